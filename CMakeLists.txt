@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(rampmerge VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Multi-agent DDPG self-play for taper-type on-ramp merging, with SUMO in the loop")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RAMPMERGE_NATIVE "Compile with -march=native (2x faster DDPG updates; binaries are not portable)" ON)
+option(RAMPMERGE_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(RAMPMERGE_BUILD_BENCH "Build the benchmarks in bench/ (libtorch baselines are optional)" OFF)
+option(RAMPMERGE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
+set(RAMPMERGE_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined (empty: none)")
+
+# Dependencies: all from Debian 12 packages (see tools/install.sh).
+find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+# Warnings live in one interface target that every project target links.
+add_library(rampmerge_warnings INTERFACE)
+target_compile_options(rampmerge_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+  -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wimplicit-fallthrough
+  $<$<BOOL:${RAMPMERGE_WERROR}>:-Werror>
+  # GCC 12 reports false -Wrestrict/-Wstringop-overflow on std::string code (GCC bug 105329)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+
+# Optimisation and sanitizer flags shared by the project's own targets.
+add_library(rampmerge_options INTERFACE)
+if(RAMPMERGE_NATIVE)
+  target_compile_options(rampmerge_options INTERFACE -march=native)
+endif()
+if(RAMPMERGE_SANITIZE)
+  target_compile_options(rampmerge_options INTERFACE -fsanitize=${RAMPMERGE_SANITIZE} -fno-omit-frame-pointer)
+  target_link_options(rampmerge_options INTERFACE -fsanitize=${RAMPMERGE_SANITIZE})
+endif()
+
+# Version, git SHA and source root for run folders and tests.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE RAMPMERGE_GIT_SHA OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RAMPMERGE_GIT_SHA)
+  set(RAMPMERGE_GIT_SHA "unknown")
+endif()
+configure_file(src/core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/rampmerge/version.hpp @ONLY)
+
+# Pipeline stages, upstream first. A stage folder joins the build once it has a CMakeLists.txt.
+set(RAMPMERGE_MODULES core config scenario sumo observation agent policy reward env ideal
+    training evaluation report replay app)
+add_subdirectory(src)
+
+if(RAMPMERGE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RAMPMERGE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
