@@ -1,0 +1,57 @@
+#include "app/common.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "core/rng.hpp"
+
+namespace rampmerge::app {
+
+World make_world(const config::Config& config, sumo::SessionOptions options) {
+  World w;
+  w.geometry = scenario::load_geometry(config.scene.network_dir);
+  options.net_file = w.geometry.net_file;
+  options.seed = derive_seed(config.seed, "sumo");
+  options.step_length_s = config.scene.limits.dt_s;
+  w.session = std::make_unique<sumo::SumoSession>(options);
+  w.bridge = std::make_unique<sumo::Bridge>(*w.session, w.geometry, config.scene.limits);
+  w.env = std::make_unique<env::MergeEnv>(config, *w.bridge);
+  return w;
+}
+
+config::Config load(const std::string& file, std::optional<uint64_t> seed) {
+  config::Config c = config::load_config(file);
+  if (seed) c.seed = *seed;
+  return c;
+}
+
+Progress::Progress(std::string what, int64_t total, double interval_s)
+    : what_(std::move(what)), total_(total), interval_s_(interval_s),
+      start_(std::chrono::steady_clock::now()), last_(start_), tty_(::isatty(2) != 0) {}
+
+double Progress::elapsed_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void Progress::update(int64_t done, const std::string& status) {
+  const auto now = std::chrono::steady_clock::now();
+  if (interval_s_ <= 0.0 || std::chrono::duration<double>(now - last_).count() < interval_s_) return;
+  last_ = now;
+  const double t = elapsed_s();
+  const double rate = t > 0 ? double(done) / t : 0.0;
+  const double eta = rate > 0 ? double(total_ - done) / rate : 0.0;
+  std::fprintf(stderr, "%s%s %lld/%lld (%.1f%%) %.0f/s ETA %.0fs %s%s", tty_ ? "\r\033[K" : "",
+               what_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
+               total_ > 0 ? 100.0 * double(done) / double(total_) : 0.0, rate, eta, status.c_str(),
+               tty_ ? "" : "\n");
+  std::fflush(stderr);
+  printed_ = true;
+}
+
+void Progress::finish() {
+  if (printed_ && tty_) std::fprintf(stderr, "\n");
+  printed_ = false;
+}
+
+}  // namespace rampmerge::app

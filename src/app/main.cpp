@@ -1,0 +1,47 @@
+// rampmerge: multi-agent DDPG self-play for taper-type on-ramp merging, with SUMO in the loop.
+// main() only wires the subcommands; each lives in its own file of src/app/.
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <exception>
+#include <functional>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "rampmerge/version.hpp"
+#include "sumo/session.hpp"
+
+int main(int argc, char** argv) {
+  // humans read spdlog on stderr; stdout carries results (tables, JSON)
+  auto logger = spdlog::stderr_color_mt("rampmerge");
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+
+  CLI::App app{"rampmerge: multi-agent DDPG for highway on-ramp merging, with SUMO in the loop"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("rampmerge ") + rampmerge::kVersion + " (" +
+                                        rampmerge::kGitSha + ")");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose, "Log debug detail");
+
+  std::function<int()> run;
+  rampmerge::app::add_simulate(app, run);
+  rampmerge::app::add_config(app, run);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (verbose) spdlog::set_level(spdlog::level::debug);
+  try {
+    return run ? run() : 2;
+  } catch (const rampmerge::Error& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    spdlog::critical("internal error: {}", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,625 @@
+#include "config/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "config/schema.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace rampmerge::config {
+
+std::string_view to_string(SceneKind kind) {
+  switch (kind) {
+    case SceneKind::kTwoVehicle: return "two_vehicle";
+    case SceneKind::kThreeVehicle: return "three_vehicle";
+    case SceneKind::kFullScene: return "full_scene";
+  }
+  return "?";
+}
+
+std::string_view to_string(TrafficPolicy policy) {
+  switch (policy) {
+    case TrafficPolicy::kConstant: return "constant";
+    case TrafficPolicy::kRandom: return "random";
+    case TrafficPolicy::kReactive: return "reactive";
+  }
+  return "?";
+}
+
+namespace {
+
+// Formats a number the shortest way that reads back exactly.
+std::string fmt_num(double v) {
+  char buf[64];
+  for (int prec = 1; prec <= 17; ++prec) {
+    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  // keep TOML floats recognisable as floats
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string fmt_list(const std::vector<double>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt_num(v[i]);
+  return s + "]";
+}
+
+std::string fmt_ints(const std::vector<int>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
+  return s + "]";
+}
+
+std::string fmt_policies(const std::vector<TrafficPolicy>& v) {
+  std::string s = "[";
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + std::string(to_string(v[i])) + "\"";
+  return s + "]";
+}
+
+std::string fmt_range(const Range& r) { return "[" + fmt_num(r.lo) + ", " + fmt_num(r.hi) + "]"; }
+
+std::string fmt_bounds(double lo, double hi) { return "[" + fmt_num(lo) + ", " + fmt_num(hi) + "]"; }
+
+const std::vector<std::pair<std::string, SceneKind>>& scene_names() {
+  static const std::vector<std::pair<std::string, SceneKind>> names = {
+      {"two_vehicle", SceneKind::kTwoVehicle},
+      {"three_vehicle", SceneKind::kThreeVehicle},
+      {"full_scene", SceneKind::kFullScene}};
+  return names;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The schema, written once as a visit over the Config. Three visitors read it: the parser, the
+// TOML writer and the documenter.
+
+template <class V>
+void visit_schema(Config& c, V& v) {
+  constexpr Origin P = Origin::kPaper;
+  constexpr Origin D = Origin::kDefault;
+
+  v.table("");
+  v.integer_u64("seed", c.seed, "", D, "the one seed every random draw derives from");
+
+  v.table("scene");
+  v.choice("kind", c.scene.kind, scene_names(), D,
+           "two_vehicle: ego + 1 traffic; three_vehicle: ego + rear and front traffic; "
+           "full_scene: 2 merge vehicles + a regenerating traffic stream");
+  v.path("network", c.scene.network_dir, D,
+         "network folder (geometry.toml + .net.xml), relative to this file");
+  v.number("dt_s", c.scene.limits.dt_s, 0.01, 1.0, "s", P, "simulation step");
+  v.number("a_min_mps2", c.scene.limits.a_min_mps2, -20.0, 0.0, "m/s^2", P, "strongest braking");
+  v.number("a_max_mps2", c.scene.limits.a_max_mps2, 0.0, 20.0, "m/s^2", P, "strongest acceleration");
+  v.number("v_max_mps", c.scene.limits.v_max_mps, 1.0, 100.0, "m/s", D, "speed cap");
+  v.integer("max_steps", c.scene.max_steps, 1, 100000, "steps", D,
+            "episode ends as a stall after this many steps without reaching the goal");
+  v.number("collision_tolerance_m", c.scene.collision_tolerance_m, 0.0, 0.1, "m", D,
+           "an overlap must exceed this to count as a collision");
+  v.number("stream_extent_m", c.scene.stream_extent_m, 0.0, 1000.0, "m", D,
+           "full scene: the stream covers L + this on both sides of the reference vehicle");
+
+  v.table("sampling");
+  v.range("ramp_length_m", c.sampling.ramp_length_m, 0.0, 1000.0, "m", D, "ramp length L");
+  v.range("differential_m", c.sampling.differential_m, -500.0, 500.0, "m", D,
+          "start differential d = x_ego - x_ref");
+  v.range("gap_m", c.sampling.gap_m, 0.0, 500.0, "m", D, "bumper-to-bumper traffic gap");
+  v.range("speed_mps", c.sampling.speed_mps, 0.0, 100.0, "m/s", D, "initial speed of each vehicle");
+  v.range("traffic_length_m", c.sampling.traffic_length_m, 1.0, 30.0, "m", D,
+          "length of each traffic vehicle");
+  v.number("merge_length_m", c.sampling.merge_length_m, 1.0, 30.0, "m", D,
+           "length of the merge vehicles");
+  v.range("tiv_threshold_s", c.sampling.tiv_threshold_s, 0.0, 10.0, "s", P,
+          "constant policy brakes below this TIV");
+  v.range("front_merge_gap_m", c.sampling.front_merge_gap_m, 0.0, 500.0, "m", D,
+          "full scene: bumper gap from the ego to the front merge vehicle");
+  v.policies("traffic_policies", c.sampling.traffic_policies, P,
+             "policies a traffic vehicle draws from, uniformly");
+
+  v.table("test");
+  v.list("ramp_lengths_m", c.test.ramp_lengths_m, 0.0, 1000.0, "m", D, "grid: ramp lengths L");
+  v.list("differentials_m", c.test.differentials_m, -500.0, 500.0, "m", D,
+         "grid: start differentials d");
+  v.list("gaps_m", c.test.gaps_m, 0.0, 500.0, "m", D, "grid: traffic gaps");
+  v.number("speed_mps", c.test.speed_mps, 0.0, 100.0, "m/s", D, "initial speed of every vehicle");
+  v.number("length_m", c.test.length_m, 1.0, 30.0, "m", D, "length of every vehicle");
+  v.number("tiv_threshold_s", c.test.tiv_threshold_s, 0.0, 10.0, "s", P,
+           "constant-policy TIV threshold in test");
+  v.integer("random_episodes", c.test.random_episodes, 1, 10000, "episodes", D,
+            "seeded episodes per cell under the random policy");
+  v.policies("traffic_policies", c.test.traffic_policies, P, "policies every cell is run under");
+
+  v.table("reward");
+  v.number("success", c.reward.success, -1e9, 1e9, "", P, "successful merge");
+  v.number("collision_at_fault", c.reward.collision_at_fault, -1e9, 1e9, "", P,
+           "collision, this vehicle at fault");
+  v.number("collision_not_at_fault", c.reward.collision_not_at_fault, -1e9, 1e9, "", P,
+           "collision, the other vehicle at fault");
+  v.number("stall", c.reward.stall, -1e9, 1e9, "", D, "ego did not reach the goal in time");
+  v.number("action_weight", c.reward.action_weight, 0.0, 1e6, "1/(m/s^2)", P,
+           "every step costs action_weight * |a|");
+
+  v.table("learner");
+  v.ints("hidden", c.learner.hidden, 1, 4096, "units", P, "hidden layer widths (actor and critic)");
+  v.number("actor_lr", c.learner.actor_lr, 1e-8, 1.0, "", P, "actor Adam learning rate");
+  v.number("critic_lr", c.learner.critic_lr, 1e-8, 1.0, "", P, "critic Adam learning rate");
+  v.number("gamma", c.learner.gamma, 0.0, 1.0, "", P, "discount factor");
+  v.number("tau", c.learner.tau, 0.0, 1.0, "", D, "soft target update rate");
+  v.integer("replay_capacity", c.learner.replay_capacity, 1, 100000000, "transitions", P,
+            "replay buffer capacity");
+  v.integer("batch_size", c.learner.batch_size, 1, 65536, "transitions", P, "minibatch size");
+  v.number("sigma0_mps2", c.learner.sigma0_mps2, 0.0, 100.0, "m/s^2", D,
+           "initial exploration noise std");
+  v.number("sigma_decay", c.learner.sigma_decay, 0.0, 1.0, "per step", P,
+           "noise std multiplier per vehicle-step");
+  v.number("reward_scale", c.learner.reward_scale, 1e-12, 1e6, "", D,
+           "critic trains on reward * reward_scale");
+
+  v.table("train");
+  v.integer64("episodes", c.train.episodes, 1, int64_t{1} << 40, "episodes", D,
+              "training episodes (rampmerge train --episodes overrides)");
+  v.integer64("checkpoint_every", c.train.checkpoint_every, 1, int64_t{1} << 40, "episodes", P,
+              "checkpoint period");
+  v.integer("eval_random_episodes", c.train.eval_random_episodes, 1, 10000, "episodes", D,
+            "random-policy episodes per cell when a checkpoint is scored");
+  v.number("eval_grid_fraction", c.train.eval_grid_fraction, 0.0, 1.0, "", D,
+           "share of the standard grid used to score each checkpoint (0: no scoring)");
+  v.integer64("capture_every", c.train.capture_every, 0, int64_t{1} << 40, "episodes", D,
+              "capture one training episode every N (0: none)");
+  v.number("progress_interval_s", c.train.progress_interval_s, 0.0, 3600.0, "s", D,
+           "period of the progress line");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parser: reads a toml table strictly.
+
+class Parser {
+ public:
+  Parser(const toml::table& root, std::string file, std::filesystem::path base)
+      : root_(root), file_(std::move(file)), base_(std::move(base)) {}
+
+  void table(const std::string& name) {
+    name_ = name;
+    if (name.empty()) {
+      current_ = &root_;
+      return;
+    }
+    seen_tables_.insert(name);
+    const toml::node* n = root_.get(name);
+    if (n == nullptr) {
+      current_ = nullptr;  // whole table defaulted
+      return;
+    }
+    current_ = n->as_table();
+    if (current_ == nullptr) fail(name, *n, "must be a table [" + name + "]");
+  }
+
+  void number(const char* key, double& out, double lo, double hi, const char*, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    out = as_double(key, *n);
+    check_bounds(key, *n, out, lo, hi);
+  }
+
+  void integer(const char* key, int& out, int lo, int hi, const char*, Origin, const char*) {
+    int64_t v = out;
+    integer64(key, v, lo, hi, "", Origin::kDefault, "");
+    out = static_cast<int>(v);
+  }
+
+  void integer64(const char* key, int64_t& out, int64_t lo, int64_t hi, const char*, Origin,
+                 const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const auto v = n->value_exact<int64_t>();
+    if (!v) fail(key, *n, "must be an integer");
+    if (*v < lo || *v > hi) {
+      fail(key, *n, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    }
+    out = *v;
+  }
+
+  void integer_u64(const char* key, uint64_t& out, const char*, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const auto v = n->value_exact<int64_t>();
+    if (!v || *v < 0) fail(key, *n, "must be a non-negative integer");
+    out = static_cast<uint64_t>(*v);
+  }
+
+  template <class E>
+  void choice(const char* key, E& out, const std::vector<std::pair<std::string, E>>& names, Origin,
+              const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const auto s = n->value_exact<std::string>();
+    std::string allowed;
+    for (const auto& [name, value] : names) {
+      allowed += (allowed.empty() ? "" : ", ") + name;
+      if (s && *s == name) {
+        out = value;
+        return;
+      }
+    }
+    fail(key, *n, "must be one of " + allowed);
+  }
+
+  void path(const char* key, std::filesystem::path& out, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const auto s = n->value_exact<std::string>();
+    if (!s || s->empty()) fail(key, *n, "must be a non-empty string (a folder path)");
+    std::filesystem::path p = *s;
+    out = p.is_absolute() ? p : (base_ / p).lexically_normal();
+  }
+
+  void range(const char* key, Range& out, double lo, double hi, const char*, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->size() != 2) fail(key, *n, "must be a pair [lo, hi]");
+    const double x = as_double(key, *a->get(0));
+    const double y = as_double(key, *a->get(1));
+    check_bounds(key, *n, x, lo, hi);
+    check_bounds(key, *n, y, lo, hi);
+    if (x > y) fail(key, *n, "must have lo <= hi");
+    out = {x, y};
+  }
+
+  void list(const char* key, std::vector<double>& out, double lo, double hi, const char*, Origin,
+            const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->empty()) fail(key, *n, "must be a non-empty list of numbers");
+    std::vector<double> v;
+    for (const toml::node& e : *a) {
+      const double x = as_double(key, e);
+      check_bounds(key, e, x, lo, hi);
+      v.push_back(x);
+    }
+    out = std::move(v);
+  }
+
+  void ints(const char* key, std::vector<int>& out, int lo, int hi, const char*, Origin,
+            const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->empty()) fail(key, *n, "must be a non-empty list of integers");
+    std::vector<int> v;
+    for (const toml::node& e : *a) {
+      const auto x = e.value_exact<int64_t>();
+      if (!x) fail(key, e, "must hold integers only");
+      if (*x < lo || *x > hi) {
+        fail(key, e, "must hold integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      }
+      v.push_back(static_cast<int>(*x));
+    }
+    out = std::move(v);
+  }
+
+  void policies(const char* key, std::vector<TrafficPolicy>& out, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->empty()) fail(key, *n, "must be a non-empty list of policy names");
+    std::vector<TrafficPolicy> v;
+    for (const toml::node& e : *a) {
+      const auto s = e.value_exact<std::string>();
+      bool ok = false;
+      for (auto p : {TrafficPolicy::kConstant, TrafficPolicy::kRandom, TrafficPolicy::kReactive}) {
+        if (s && *s == to_string(p)) {
+          if (std::find(v.begin(), v.end(), p) != v.end()) fail(key, e, "lists a policy twice");
+          v.push_back(p);
+          ok = true;
+        }
+      }
+      if (!ok) fail(key, e, "must hold constant, random or reactive");
+    }
+    out = std::move(v);
+  }
+
+  // Fails on any key or table the schema did not read.
+  void finish() {
+    for (const auto& [k, node] : root_) {
+      const std::string key(k.str());
+      if (node.is_table()) {
+        if (!seen_tables_.count(key)) fail_unknown(key, node);
+        for (const auto& [k2, node2] : *node.as_table()) {
+          const std::string full = key + "." + std::string(k2.str());
+          if (!seen_keys_.count(full)) fail_unknown(full, node2);
+        }
+      } else if (!seen_keys_.count(key)) {
+        fail_unknown(key, node);
+      }
+    }
+  }
+
+ private:
+  std::string full(const char* key) const { return name_.empty() ? key : name_ + "." + key; }
+
+  const toml::node* get(const char* key) {
+    seen_keys_.insert(full(key));
+    return current_ ? current_->get(key) : nullptr;
+  }
+
+  double as_double(const char* key, const toml::node& n) const {
+    if (auto d = n.value_exact<double>()) {
+      if (!std::isfinite(*d)) fail(key, n, "must be a finite number");
+      return *d;
+    }
+    if (auto i = n.value_exact<int64_t>()) return static_cast<double>(*i);
+    fail(key, n, "must be a number");
+  }
+
+  void check_bounds(const char* key, const toml::node& n, double x, double lo, double hi) const {
+    if (x < lo || x > hi) fail(key, n, "must be in " + fmt_bounds(lo, hi));
+  }
+
+  std::string where(const toml::node& n) const {
+    const auto& src = n.source();
+    return src.begin.line ? file_ + ":" + std::to_string(src.begin.line) : file_;
+  }
+
+  static std::string show(const toml::node& n) {
+    std::ostringstream ss;
+    n.visit([&](const auto& value) { ss << value; });
+    std::string s = ss.str();
+    return s.size() > 60 ? s.substr(0, 57) + "..." : s;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const toml::node& n, const std::string& why) const {
+    const std::string k = key.find('.') != std::string::npos || name_.empty() ? key : name_ + "." + key;
+    throw ConfigError(where(n) + ": key '" + k + "' = " + show(n) + ": " + why);
+  }
+
+  [[noreturn]] void fail_unknown(const std::string& key, const toml::node& n) const {
+    throw ConfigError(where(n) + ": unknown key '" + key + "' = " + show(n) +
+                      " (see README, 'Config keys', or run `rampmerge config --keys`)");
+  }
+
+  const toml::table& root_;
+  std::string file_;
+  std::filesystem::path base_;
+  std::string name_;
+  const toml::table* current_ = nullptr;
+  std::set<std::string> seen_tables_;
+  std::set<std::string> seen_keys_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Writer: emits every key as TOML.
+
+class Writer {
+ public:
+  void table(const std::string& name) {
+    if (!name.empty()) out_ << "\n[" << name << "]\n";
+  }
+  void number(const char* key, double& v, double, double, const char* unit, Origin, const char*) {
+    line(key, fmt_num(v), unit);
+  }
+  void integer(const char* key, int& v, int, int, const char* unit, Origin, const char*) {
+    line(key, std::to_string(v), unit);
+  }
+  void integer64(const char* key, int64_t& v, int64_t, int64_t, const char* unit, Origin,
+                 const char*) {
+    line(key, std::to_string(v), unit);
+  }
+  void integer_u64(const char* key, uint64_t& v, const char*, Origin, const char*) {
+    line(key, std::to_string(v), "");
+  }
+  template <class E>
+  void choice(const char* key, E& v, const std::vector<std::pair<std::string, E>>& names, Origin,
+              const char*) {
+    for (const auto& [name, value] : names) {
+      if (value == v) line(key, "\"" + name + "\"", "");
+    }
+  }
+  void path(const char* key, std::filesystem::path& v, Origin, const char*) {
+    line(key, toml_string(v.string()), "");
+  }
+  void range(const char* key, Range& v, double, double, const char* unit, Origin, const char*) {
+    line(key, fmt_range(v), unit);
+  }
+  void list(const char* key, std::vector<double>& v, double, double, const char* unit, Origin,
+            const char*) {
+    line(key, fmt_list(v), unit);
+  }
+  void ints(const char* key, std::vector<int>& v, int, int, const char* unit, Origin, const char*) {
+    line(key, fmt_ints(v), unit);
+  }
+  void policies(const char* key, std::vector<TrafficPolicy>& v, Origin, const char*) {
+    line(key, fmt_policies(v), "");
+  }
+  std::string str() const { return out_.str(); }
+
+ private:
+  static std::string toml_string(const std::string& s) {
+    std::string r = "\"";
+    for (char c : s) {
+      if (c == '"' || c == '\\') r += '\\';
+      r += c;
+    }
+    return r + "\"";
+  }
+  void line(const char* key, const std::string& value, const char* unit) {
+    out_ << key << " = " << value;
+    if (unit && *unit) out_ << "  # " << unit;
+    out_ << "\n";
+  }
+  std::ostringstream out_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Documenter: one KeyDoc per key.
+
+class Documenter {
+ public:
+  void table(const std::string& name) { name_ = name; }
+  void number(const char* key, double& v, double lo, double hi, const char* unit, Origin o,
+              const char* doc) {
+    add(key, "number", fmt_num(v), unit, fmt_bounds(lo, hi), o, doc);
+  }
+  void integer(const char* key, int& v, int lo, int hi, const char* unit, Origin o, const char* doc) {
+    add(key, "integer", std::to_string(v), unit,
+        "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", o, doc);
+  }
+  void integer64(const char* key, int64_t& v, int64_t lo, int64_t hi, const char* unit, Origin o,
+                 const char* doc) {
+    add(key, "integer", std::to_string(v), unit,
+        "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", o, doc);
+  }
+  void integer_u64(const char* key, uint64_t& v, const char* unit, Origin o, const char* doc) {
+    add(key, "integer", std::to_string(v), unit, ">= 0", o, doc);
+  }
+  template <class E>
+  void choice(const char* key, E& v, const std::vector<std::pair<std::string, E>>& names, Origin o,
+              const char* doc) {
+    std::string def, allowed;
+    for (const auto& [name, value] : names) {
+      if (value == v) def = name;
+      allowed += (allowed.empty() ? "" : ", ") + name;
+    }
+    add(key, "string", def, "", allowed, o, doc);
+  }
+  void path(const char* key, std::filesystem::path&, Origin o, const char* doc) {
+    add(key, "string", "(required)", "", "existing folder", o, doc);
+  }
+  void range(const char* key, Range& v, double lo, double hi, const char* unit, Origin o,
+             const char* doc) {
+    add(key, "[lo, hi]", fmt_range(v), unit, "within " + fmt_bounds(lo, hi), o, doc);
+  }
+  void list(const char* key, std::vector<double>& v, double lo, double hi, const char* unit,
+            Origin o, const char* doc) {
+    add(key, "list of numbers", fmt_list(v), unit, "each in " + fmt_bounds(lo, hi), o, doc);
+  }
+  void ints(const char* key, std::vector<int>& v, int lo, int hi, const char* unit, Origin o,
+            const char* doc) {
+    add(key, "list of integers", fmt_ints(v), unit,
+        "each in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", o, doc);
+  }
+  void policies(const char* key, std::vector<TrafficPolicy>& v, Origin o, const char* doc) {
+    add(key, "list of strings", fmt_policies(v), "", "constant, random, reactive", o, doc);
+  }
+  std::vector<KeyDoc> docs;
+
+ private:
+  void add(const char* key, std::string type, std::string def, const char* unit,
+           std::string allowed, Origin o, const char* doc) {
+    docs.push_back({name_.empty() ? key : name_ + "." + key, std::move(type), std::move(def), unit,
+                    std::move(allowed), o, doc});
+  }
+  std::string name_;
+};
+
+void validate(const Config& c, const std::string& file) {
+  auto bad = [&](const std::string& what) { throw ConfigError(file + ": " + what); };
+  if (c.scene.network_dir.empty()) bad("key 'scene.network' is missing: name the network folder");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(c.scene.network_dir, ec)) {
+    bad("key 'scene.network' = \"" + c.scene.network_dir.string() + "\": no such folder");
+  }
+  if (c.scene.limits.a_min_mps2 >= c.scene.limits.a_max_mps2) {
+    bad("keys 'scene.a_min_mps2' and 'scene.a_max_mps2' must satisfy a_min < a_max");
+  }
+  for (double g : c.test.gaps_m) {
+    if (g < 0) bad("key 'test.gaps_m' holds a negative gap " + fmt_num(g));
+  }
+  const double vmax = c.scene.limits.v_max_mps;
+  if (c.sampling.speed_mps.hi > vmax) {
+    bad("key 'sampling.speed_mps' = " + fmt_range(c.sampling.speed_mps) +
+        ": exceeds scene.v_max_mps = " + fmt_num(vmax));
+  }
+  if (c.test.speed_mps > vmax) {
+    bad("key 'test.speed_mps' = " + fmt_num(c.test.speed_mps) + ": exceeds scene.v_max_mps = " +
+        fmt_num(vmax));
+  }
+}
+
+}  // namespace
+
+Config parse_config(std::string_view text, const std::string& name,
+                    const std::filesystem::path& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ConfigError(name + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) +
+                      ": not valid TOML: " + std::string(e.description()));
+  }
+  Config c;
+  c.scene.network_dir.clear();
+  Parser parser(root, name, base_dir);
+  visit_schema(c, parser);
+  parser.finish();
+  validate(c, name);
+  return c;
+}
+
+Config load_config(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw ConfigError("config file '" + file.string() + "' does not exist");
+  }
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (!in && !in.eof()) throw ConfigError("config file '" + file.string() + "' cannot be read");
+  const auto base = std::filesystem::absolute(file).parent_path();
+  Config c = parse_config(ss.str(), file.string(), base);
+  c.source_file = file;
+  return c;
+}
+
+std::string to_toml(const Config& config) {
+  Config c = config;
+  Writer w;
+  visit_schema(c, w);
+  return "# rampmerge resolved config\n" + w.str();
+}
+
+std::string config_hash(const Config& config) {
+  const std::string text = to_toml(config);
+  uint64_t h = derive_seed(0, text);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<KeyDoc> schema() {
+  Config c;
+  Documenter d;
+  visit_schema(c, d);
+  return std::move(d.docs);
+}
+
+std::string schema_markdown() {
+  std::string out;
+  std::string current = "?";
+  for (const KeyDoc& k : schema()) {
+    const auto dot = k.key.find('.');
+    const std::string table = dot == std::string::npos ? "" : k.key.substr(0, dot);
+    if (table != current) {
+      current = table;
+      out += "\n**" + (table.empty() ? std::string("top level") : "[" + table + "]") + "**\n\n";
+      out += "| key | default | unit | allowed | origin | meaning |\n";
+      out += "|---|---|---|---|---|---|\n";
+    }
+    out += "| `" + k.key + "` | `" + k.default_value + "` | " + k.unit + " | " + k.allowed + " | " +
+           (k.origin == Origin::kPaper ? "[paper]" : "[default]") + " | " + k.description + " |\n";
+  }
+  return out;
+}
+
+}  // namespace rampmerge::config

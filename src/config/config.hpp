@@ -1,0 +1,144 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/kinematics.hpp"
+
+namespace rampmerge::config {
+
+// The three scenes of SPEC section 3.
+enum class SceneKind { kTwoVehicle, kThreeVehicle, kFullScene };
+
+// A traffic vehicle's policy, picked at episode start and kept (SPEC section 4).
+enum class TrafficPolicy { kConstant, kRandom, kReactive };
+
+std::string_view to_string(SceneKind kind);
+std::string_view to_string(TrafficPolicy policy);
+
+// A closed interval [lo, hi] to sample from uniformly; lo == hi is a fixed value.
+struct Range {
+  double lo = 0.0;
+  double hi = 0.0;
+
+  bool operator==(const Range&) const = default;
+};
+
+// The road, the vehicles' limits and the episode rules (SPEC sections 1, 2, 6).
+struct SceneConfig {
+  SceneKind kind = SceneKind::kThreeVehicle;
+  std::filesystem::path network_dir;  // folder with geometry.toml and the .net.xml
+  Limits limits;                      // dt [paper], action bounds [paper], v_max [default]
+  int max_steps = 300;                // stall after 30 s without reaching the goal [default]
+  double collision_tolerance_m = 1e-6;  // overlap that counts as a collision [default]
+  double stream_extent_m = 100.0;     // full scene: stream covers L + this on both sides [default]
+
+  bool operator==(const SceneConfig&) const = default;
+};
+
+// How training scenarios are drawn (SPEC section 7); simulate uses the same draws.
+struct SamplingConfig {
+  Range ramp_length_m{10.0, 150.0};
+  Range differential_m{-30.0, 30.0};
+  Range gap_m{5.0, 100.0};
+  Range speed_mps{20.0, 30.0};
+  Range traffic_length_m{4.5, 5.5};
+  double merge_length_m = 5.0;
+  Range tiv_threshold_s{0.5, 2.5};
+  Range front_merge_gap_m{5.0, 50.0};
+  std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
+                                              TrafficPolicy::kReactive};
+
+  bool operator==(const SamplingConfig&) const = default;
+};
+
+// The standard test grid and its conditions (SPEC section 8).
+struct TestConfig {
+  std::vector<double> ramp_lengths_m{10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 125, 150};
+  std::vector<double> differentials_m{-20, -15, -10, -5, 0, 5, 10, 15, 20};
+  std::vector<double> gaps_m{5, 10, 15, 25, 50, 100};
+  double speed_mps = 25.0;
+  double length_m = 5.0;
+  double tiv_threshold_s = 0.8;
+  int random_episodes = 20;
+  std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
+                                              TrafficPolicy::kReactive};
+
+  bool operator==(const TestConfig&) const = default;
+};
+
+// Rewards in paper units (SPEC section 6).
+struct RewardConfig {
+  double success = 1e3;
+  double collision_at_fault = -1e5;
+  double collision_not_at_fault = -1e6;
+  double stall = 0.0;
+  double action_weight = 1.0;  // every step: -action_weight * |a|
+
+  bool operator==(const RewardConfig&) const = default;
+};
+
+// DDPG hyperparameters (SPEC section 7), one set shared by the merge and traffic networks.
+struct LearnerConfig {
+  std::vector<int> hidden{30, 30};
+  double actor_lr = 1e-3;
+  double critic_lr = 1e-3;
+  double gamma = 0.9;
+  double tau = 1e-3;
+  int replay_capacity = 10000;
+  int batch_size = 32;
+  double sigma0_mps2 = 2.25;
+  double sigma_decay = 0.999995;
+  double reward_scale = 1e-3;
+
+  bool operator==(const LearnerConfig&) const = default;
+};
+
+// The training run (issue: self-play training).
+struct TrainConfig {
+  int64_t episodes = 2000;
+  int64_t checkpoint_every = 25000;
+  int eval_random_episodes = 2;      // random-policy episodes per grid cell when scoring checkpoints
+  double eval_grid_fraction = 1.0;   // share of the standard grid used to score checkpoints
+  int64_t capture_every = 0;         // capture one training episode every N (0: none)
+  double progress_interval_s = 2.0;  // progress line period
+
+  bool operator==(const TrainConfig&) const = default;
+};
+
+// A whole resolved config file.
+struct Config {
+  std::filesystem::path source_file;  // where it was read from (empty for the built-in default)
+  uint64_t seed = 1;
+  SceneConfig scene;
+  SamplingConfig sampling;
+  TestConfig test;
+  RewardConfig reward;
+  LearnerConfig learner;
+  TrainConfig train;
+
+  bool operator==(const Config& o) const {
+    return seed == o.seed && scene == o.scene && sampling == o.sampling && test == o.test &&
+           reward == o.reward && learner == o.learner && train == o.train;
+  }
+};
+
+// Reads and validates a config file. Relative paths in it resolve against the file's folder.
+// Throws: ConfigError naming the file, the key and the bad value (unknown key, wrong type,
+// out-of-range value, missing network folder).
+Config load_config(const std::filesystem::path& file);
+
+// Parses config text as if read from `name`; relative paths resolve against `base_dir`.
+Config parse_config(std::string_view text, const std::string& name,
+                    const std::filesystem::path& base_dir);
+
+// The config as TOML text with every key written out; loading it again gives the same Config.
+std::string to_toml(const Config& config);
+
+// A stable hash of the resolved config (hex), for run folders and captures.
+std::string config_hash(const Config& config);
+
+}  // namespace rampmerge::config

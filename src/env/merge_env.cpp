@@ -1,0 +1,111 @@
+#include "env/merge_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/assert.hpp"
+#include "core/error.hpp"
+
+namespace rampmerge::env {
+
+using scenario::LaneGroup;
+using scenario::Role;
+
+MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
+    : config_(config), bridge_(bridge) {
+  // the ramp must hold the ego at the largest L the config can ask for
+  const double ramp = -bridge.layout().ramp_start_x();
+  double need = config.sampling.ramp_length_m.hi;
+  const char* key = "sampling.ramp_length_m";
+  for (double L : config.test.ramp_lengths_m) {
+    if (L > need) {
+      need = L;
+      key = "test.ramp_lengths_m";
+    }
+  }
+  if (need > ramp) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "%s: the ramp is shorter than the largest L of the grid: its ramp path covers "
+                  "%.1f m before the goal line, but %s asks for L = %.1f m",
+                  (bridge.geometry().dir / "geometry.toml").c_str(), ramp, key, need);
+    throw NetworkError(buf);
+  }
+}
+
+void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
+  scenario_ = scenario;
+  specs_ = scenario.vehicles;
+  rng_.seed(seed);
+  outcome_ = Outcome::kRunning;
+  front_merged_ = false;
+  events_.clear();
+  bridge_.begin_episode();
+  for (int slot = 0; slot < int(specs_.size()); ++slot) bridge_.insert(slot, specs_[slot]);
+  bridge_.read(now_);
+  now_.step = 0;
+  before_ = now_;
+  applied_.assign(specs_.size(), 0.0);
+}
+
+void MergeEnv::step(std::span<const double> accel_by_slot) {
+  RM_ASSERT(!done(), "step after the episode ended");
+  RM_ASSERT(accel_by_slot.size() >= specs_.size(), "one acceleration per slot");
+  const Limits& lim = config_.scene.limits;
+
+  // command every vehicle; a merge vehicle whose front reaches the goal line in this step moves
+  // into the traffic lane in this same step
+  std::fill(applied_.begin(), applied_.end(), 0.0);
+  for (const VehicleState& v : now_.vehicles) {
+    const double a = clip_accel(accel_by_slot[v.slot], lim);
+    const double v1 = next_speed(v.speed_mps, a, lim);
+    applied_[v.slot] = a;
+    bridge_.command_speed(v.slot, v1);
+    if (v.lane == LaneGroup::kRamp && v.x_m + step_distance(v.speed_mps, v1, lim.dt_s) >= 0.0) {
+      bridge_.request_merge(v.slot);
+    }
+  }
+
+  std::swap(before_, now_);
+  bridge_.step(now_);
+  now_.step = before_.step + 1;
+
+  reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
+  outcome_ = reward::step_outcome(events_, kEgoSlot, now_.step, config_.scene.max_steps);
+  for (const auto& m : events_.merges) {
+    if (specs_[m.slot].role == Role::kFrontMerge) front_merged_ = true;
+  }
+  if (!done() && scenario_.stream.regenerate) regenerate_stream();
+}
+
+void MergeEnv::regenerate_stream() {
+  // the rearmost stream vehicle
+  const VehicleState* rear = nullptr;
+  for (const VehicleState& v : now_.vehicles) {
+    if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;
+  }
+  if (rear == nullptr) return;
+  const double x = rear->x_m - rear->length_m - scenario_.stream.gap_m;
+  if (x < scenario_.stream.insert_x_m) return;
+  const scenario::VehicleSpec spec = scenario::stream_vehicle(scenario_.stream, x, rear->speed_mps, rng_);
+  const int slot = static_cast<int>(specs_.size());
+  specs_.push_back(spec);
+  applied_.push_back(0.0);
+  bridge_.insert(slot, spec);
+  now_.vehicles.push_back(bridge_.read_one(slot));  // the largest slot: order is kept
+}
+
+observation::Observation MergeEnv::observe(const VehicleState& v) const {
+  const auto kind = config_.scene.kind;
+  return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v)
+                                    : observation::observe_traffic(kind, now_, v);
+}
+
+reward::RewardTerms MergeEnv::reward(int slot) const {
+  const Role role = specs_[slot].role;
+  return reward::step_reward(config_.reward, events_, slot, scenario::is_merge(role),
+                             role == Role::kEgo, applied_accel(slot), outcome_);
+}
+
+}  // namespace rampmerge::env

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "config/config.hpp"
+#include "core/rng.hpp"
+#include "observation/observation.hpp"
+#include "reward/events.hpp"
+#include "reward/reward.hpp"
+#include "scenario/scenario.hpp"
+#include "sumo/bridge.hpp"
+
+namespace rampmerge::env {
+
+using reward::Outcome;
+using scenario::TrafficSnapshot;
+using scenario::VehicleState;
+
+// The taper-merge environment: SUMO in the loop through the bridge, observations, events,
+// rewards and the episode-end rules. One step is 100 ms of SUMO time; every vehicle is commanded.
+//
+//   env.reset(scenario, seed);
+//   while (!env.done()) { fill accel_by_slot from policies; env.step(accel_by_slot); }
+class MergeEnv {
+ public:
+  // Throws: NetworkError if the network's ramp is shorter than the largest L the config asks for.
+  MergeEnv(const config::Config& config, sumo::Bridge& bridge);
+
+  MergeEnv(const MergeEnv&) = delete;
+  MergeEnv& operator=(const MergeEnv&) = delete;
+
+  // Starts an episode: removes the last one's vehicles (one empty SUMO step), places this one's,
+  // and seeds the episode RNG (random policies and stream regeneration draw from it).
+  void reset(const scenario::Scenario& scenario, uint64_t seed);
+
+  // Applies one acceleration per slot (entries of absent vehicles are ignored; values are
+  // clipped to the action bounds, NaN reads as 0), steps SUMO and evaluates the step.
+  // Precondition: !done() and accel_by_slot.size() >= num_slots().
+  void step(std::span<const double> accel_by_slot);
+
+  // The state after the last step (or the start state after reset), and the one before it.
+  const TrafficSnapshot& snapshot() const { return now_; }
+  const TrafficSnapshot& previous() const { return before_; }
+
+  // The observation of a present vehicle, merge or traffic by its role.
+  observation::Observation observe(const VehicleState& v) const;
+
+  // The events, outcome and rewards of the last step.
+  const reward::StepEvents& events() const { return events_; }
+  Outcome outcome() const { return outcome_; }
+  bool done() const { return outcome_ != Outcome::kRunning; }
+  reward::RewardTerms reward(int slot) const;
+
+  // The clipped acceleration slot applied in the last step (0 if it did not act).
+  double applied_accel(int slot) const { return slot < int(applied_.size()) ? applied_[slot] : 0.0; }
+
+  // Slots used so far this episode (the stream adds slots as it regenerates), and their specs.
+  int num_slots() const { return static_cast<int>(specs_.size()); }
+  const scenario::VehicleSpec& spec(int slot) const { return specs_[slot]; }
+  const scenario::Scenario& scenario() const { return scenario_; }
+  int steps() const { return now_.step; }
+  static constexpr int kEgoSlot = 0;
+
+  // The episode RNG, for the policies that draw.
+  Rng& rng() { return rng_; }
+
+  const config::Config& config() const { return config_; }
+  sumo::Bridge& bridge() { return bridge_; }
+
+  // Whether the front merge vehicle (full scene) has merged, and when it collided (if it did).
+  bool front_merged() const { return front_merged_; }
+
+ private:
+  void regenerate_stream();
+
+  const config::Config& config_;
+  sumo::Bridge& bridge_;
+  scenario::Scenario scenario_;
+  std::vector<scenario::VehicleSpec> specs_;
+  TrafficSnapshot before_;
+  TrafficSnapshot now_;
+  reward::StepEvents events_;
+  Outcome outcome_ = Outcome::kRunning;
+  std::vector<double> applied_;
+  Rng rng_;
+  bool front_merged_ = false;
+};
+
+}  // namespace rampmerge::env

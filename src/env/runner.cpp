@@ -1,0 +1,63 @@
+#include "env/runner.hpp"
+
+#include "core/error.hpp"
+
+namespace rampmerge::env {
+
+using scenario::Role;
+
+EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
+                                const Controllers& c, StepObserver* observer) {
+  if (c.merge == nullptr) throw ConfigError("no controller for the merge vehicles");
+  for (const auto& v : scenario.vehicles) {
+    if (v.role == Role::kTraffic && c.for_traffic(v.policy) == nullptr) {
+      throw ConfigError("traffic policy '" + std::string(config::to_string(v.policy)) +
+                        "' has no controller (reactive traffic needs a trained traffic network)");
+    }
+  }
+  env.reset(scenario, seed);
+  if (observer) observer->on_reset(env);
+
+  EpisodeStats st;
+  while (!env.done()) {
+    // every present vehicle picks its acceleration from what it sees
+    accel_.assign(size_t(env.num_slots()), 0.0);
+    for (const auto& v : env.snapshot().vehicles) {
+      const auto& spec = env.spec(v.slot);
+      policy::Policy* p = scenario::is_merge(v.role) ? c.merge : c.for_traffic(spec.policy);
+      if (p == nullptr) {
+        throw ConfigError("traffic policy '" + std::string(config::to_string(spec.policy)) +
+                          "' has no controller");
+      }
+      const auto obs = env.observe(v);
+      accel_[size_t(v.slot)] = p->act({obs, env.snapshot(), v, spec, env.steps()}, env.rng());
+    }
+    env.step(accel_);
+    if (observer) observer->on_step(env, accel_);
+
+    // tally the step
+    for (const auto& v : env.previous().vehicles) {
+      const double r = env.reward(v.slot).total();
+      const Role role = env.spec(v.slot).role;
+      if (role == Role::kEgo) {
+        st.ego_return += r;
+        const double a = env.applied_accel(v.slot);
+        if (a > 0.0) {
+          ++st.ego_accel_steps;
+          st.ego_accel_sum += a;
+        } else if (a < 0.0) {
+          ++st.ego_decel_steps;
+          st.ego_decel_sum += a;
+        }
+      } else if (role == Role::kTraffic) {
+        st.traffic_return += r;
+      }
+    }
+  }
+  st.outcome = env.outcome();
+  st.steps = env.steps();
+  st.front_merged = env.front_merged();
+  return st;
+}
+
+}  // namespace rampmerge::env

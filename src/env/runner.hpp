@@ -1,0 +1,56 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "env/merge_env.hpp"
+#include "policy/policy.hpp"
+
+namespace rampmerge::env {
+
+// The controllers of an episode: one for the merge vehicles (ego and front merge vehicle share
+// the merge network), one per traffic policy kind. A null entry is a kind that cannot be run.
+struct Controllers {
+  policy::Policy* merge = nullptr;
+  std::array<policy::Policy*, 3> traffic{};  // indexed by config::TrafficPolicy
+
+  policy::Policy* for_traffic(config::TrafficPolicy p) const { return traffic[static_cast<size_t>(p)]; }
+};
+
+// What one episode came to.
+struct EpisodeStats {
+  Outcome outcome = Outcome::kRunning;
+  int steps = 0;
+  double ego_return = 0.0;      // paper units
+  double traffic_return = 0.0;  // summed over traffic vehicles, paper units
+  int ego_accel_steps = 0;      // steps with a > 0
+  int ego_decel_steps = 0;      // steps with a < 0
+  double ego_accel_sum = 0.0;   // sum of a over accel steps (m/s^2)
+  double ego_decel_sum = 0.0;   // sum of a over decel steps (m/s^2, negative)
+  bool front_merged = false;    // full scene: the front merge vehicle merged
+
+  bool operator==(const EpisodeStats&) const = default;
+};
+
+// Watches an episode step by step (captures, GUI replay).
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void on_reset(const MergeEnv&) {}
+  // Called after each step with the accelerations the policies asked for.
+  virtual void on_step(const MergeEnv&, std::span<const double> accel_by_slot) { (void)accel_by_slot; }
+};
+
+// Runs whole episodes with fixed controllers (no learning). Holds its buffers across episodes.
+class EpisodeRunner {
+ public:
+  // Throws: ConfigError if a traffic vehicle's policy has no controller.
+  EpisodeStats run(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
+                   const Controllers& controllers, StepObserver* observer = nullptr);
+
+ private:
+  std::vector<double> accel_;
+};
+
+}  // namespace rampmerge::env

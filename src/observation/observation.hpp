@@ -1,0 +1,72 @@
+#pragma once
+
+#include <array>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "config/config.hpp"
+#include "scenario/snapshot.hpp"
+
+namespace rampmerge::observation {
+
+using config::SceneKind;
+using scenario::TrafficSnapshot;
+using scenario::VehicleState;
+
+// The largest state vector (full-scene traffic).
+inline constexpr int kMaxSize = 8;
+
+// The range of one state variable (paper Table 1); values are clipped to it, then scaled.
+struct VarRange {
+  double lo;
+  double hi;
+};
+inline constexpr VarRange kGapRange{-2.5, 30.0};          // m, bumper to bumper
+inline constexpr VarRange kClosingRange{-10.0, 10.0};     // m/s, positive when closing
+inline constexpr VarRange kGoalGapRange{-160.0, 150.0};   // m, distance to the goal line
+inline constexpr VarRange kGoalSpeedRange{0.0, 40.0};     // m/s
+inline constexpr VarRange kTivRange{0.0, 2.5};            // s
+inline constexpr VarRange kTimeToGoalRange{0.0, 3.0};     // s
+inline constexpr VarRange kOffsetRange{-30.0, 30.0};      // m, two-vehicle front-to-front offset
+inline constexpr double kMissingGap_m = 100.0;            // a missing vehicle reads as this gap [paper]
+
+// One vehicle's state vector: `raw` in physical units (unclipped), `scaled` clipped and mapped
+// onto [-1, 1] for the networks.
+struct Observation {
+  std::array<float, kMaxSize> scaled{};
+  std::array<double, kMaxSize> raw{};
+  int size = 0;
+
+  std::span<const float> values() const { return {scaled.data(), static_cast<size_t>(size)}; }
+  bool operator==(const Observation&) const = default;
+};
+
+// State sizes per scene: merge 4 / 6 / 7, traffic 5 / 5 / 8.
+int merge_size(SceneKind kind);
+int traffic_size(SceneKind kind);
+
+// Variable names, in vector order, for documentation and captures.
+std::vector<std::string_view> merge_names(SceneKind kind);
+std::vector<std::string_view> traffic_names(SceneKind kind);
+
+// The merge network's state for merge vehicle `self` (the ego or the front merge vehicle).
+// Next-lane neighbours are the traffic-lane vehicles behind and ahead of its front; a missing one
+// reads as gap 100 m and closing speed 0, which is also the full scene's placeholder when the front
+// merge vehicle is ahead of every traffic vehicle.
+Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self);
+
+// The traffic network's state for traffic vehicle `self`.
+Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self);
+
+// Time in between vehicles: bumper gap to the vehicle ahead in self's own lane divided by self's
+// speed (s). No vehicle ahead reads as gap 100 m. +inf at speed 0 with a positive gap.
+double tiv_to_leader(const TrafficSnapshot& snap, const VehicleState& self);
+
+// Maps v, clipped to r, onto [-1, 1].
+inline float scale(double v, VarRange r) {
+  const double c = v < r.lo ? r.lo : (v > r.hi ? r.hi : v);
+  return static_cast<float>(2.0 * (c - r.lo) / (r.hi - r.lo) - 1.0);
+}
+
+}  // namespace rampmerge::observation

@@ -1,0 +1,46 @@
+#include "reward/reward.hpp"
+
+#include <cmath>
+
+namespace rampmerge::reward {
+
+std::string_view to_string(Outcome o) {
+  switch (o) {
+    case Outcome::kRunning: return "running";
+    case Outcome::kSuccess: return "success";
+    case Outcome::kCollision: return "collision";
+    case Outcome::kTrafficCollision: return "traffic_collision";
+    case Outcome::kStall: return "stall";
+  }
+  return "?";
+}
+
+Outcome step_outcome(const StepEvents& events, int ego_slot, int steps_done, int max_steps) {
+  if (!events.collisions.empty()) {
+    return events.collided(ego_slot) ? Outcome::kCollision : Outcome::kTrafficCollision;
+  }
+  if (events.merged(ego_slot)) return Outcome::kSuccess;
+  if (steps_done >= max_steps) return Outcome::kStall;
+  return Outcome::kRunning;
+}
+
+RewardTerms step_reward(const config::RewardConfig& cfg, const StepEvents& events, int slot,
+                        bool merge, bool ego, double accel_mps2, Outcome outcome) {
+  RewardTerms r;
+  r.action = -cfg.action_weight * std::abs(accel_mps2);
+  bool hit = false;
+  for (const Collision& c : events.collisions) {
+    if (!c.involves(slot)) continue;
+    hit = true;
+    r.collision += c.at_fault_slot == slot ? cfg.collision_at_fault : cfg.collision_not_at_fault;
+  }
+  if (merge) {
+    if (events.merged(slot) && !hit) r.success = cfg.success;
+    if (ego && outcome == Outcome::kStall) r.stall = cfg.stall;
+  } else if (outcome != Outcome::kRunning && !hit) {
+    r.success = cfg.success;
+  }
+  return r;
+}
+
+}  // namespace rampmerge::reward

@@ -1,0 +1,91 @@
+#pragma once
+
+#include <vector>
+
+#include "config/config.hpp"
+#include "core/rng.hpp"
+#include "scenario/snapshot.hpp"
+
+namespace rampmerge::scenario {
+
+using config::Range;
+using config::SceneKind;
+using config::TrafficPolicy;
+
+// One vehicle to place at episode start.
+struct VehicleSpec {
+  Role role = Role::kTraffic;
+  LaneGroup lane = LaneGroup::kTraffic;
+  double x_m = 0.0;  // front bumper, relative to the goal line
+  double speed_mps = 25.0;
+  double length_m = 5.0;
+  TrafficPolicy policy = TrafficPolicy::kConstant;  // traffic only
+  double tiv_threshold_s = 0.8;                     // traffic only: constant-policy threshold
+
+  bool operator==(const VehicleSpec&) const = default;
+};
+
+// How the full scene's stream regenerates: a new vehicle enters upstream whenever the rearmost
+// one has moved a spacing beyond the insertion line.
+struct StreamSpec {
+  bool regenerate = false;
+  double gap_m = 0.0;
+  double insert_x_m = 0.0;  // new vehicles enter no further upstream than this
+  Range length_m{5.0, 5.0};
+  Range tiv_threshold_s{0.8, 0.8};
+  std::vector<TrafficPolicy> policies{TrafficPolicy::kConstant};  // drawn uniformly per vehicle
+
+  bool operator==(const StreamSpec&) const = default;
+};
+
+// One episode's setup: immutable once built. Vehicles are in slot order: the ego is slot 0, the
+// full scene's front merge vehicle (if it fits on the ramp) slot 1, then traffic upstream first.
+struct Scenario {
+  SceneKind kind = SceneKind::kThreeVehicle;
+  double ramp_length_m = 0.0;   // L: the ego's front starts L before the goal
+  double differential_m = 0.0;  // d = x_ego - x_ref
+  double gap_m = 0.0;           // bumper-to-bumper traffic gap
+  std::vector<VehicleSpec> vehicles;
+  StreamSpec stream;
+
+  bool operator==(const Scenario&) const = default;
+};
+
+// One cell of the standard test grid.
+struct GridCell {
+  double gap_m = 0.0;
+  double ramp_length_m = 0.0;
+  double differential_m = 0.0;
+
+  bool operator==(const GridCell&) const = default;
+};
+
+// The draws that make a scenario's vehicles; degenerate ranges give fixed values.
+struct VehicleDraws {
+  Range speed_mps{25.0, 25.0};
+  Range traffic_length_m{5.0, 5.0};
+  double merge_length_m = 5.0;
+  Range tiv_threshold_s{0.8, 0.8};
+  std::vector<TrafficPolicy> policies{TrafficPolicy::kConstant};
+};
+
+// Builds the scene of SPEC section 3 for ramp length L, differential d, traffic gap and (full
+// scene) front-merge gap, drawing speeds, lengths, TIV thresholds and policies from `draws`.
+Scenario build_scenario(SceneKind kind, double ramp_length_m, double differential_m, double gap_m,
+                        double front_merge_gap_m, double stream_extent_m,
+                        const VehicleDraws& draws, Rng& rng);
+
+// A training scenario, sampled as SPEC section 7 says (simulate uses the same).
+Scenario sample_training_scenario(const config::Config& config, Rng& rng);
+
+// A standard-test scenario: test speed, length and TIV threshold; every traffic vehicle uses
+// `policy` (SPEC section 8).
+Scenario test_scenario(const config::Config& config, const GridCell& cell, TrafficPolicy policy);
+
+// The grid of the standard test, gap-major, then ramp length, then differential.
+std::vector<GridCell> test_grid(const config::TestConfig& test);
+
+// A spec for a new stream vehicle entering at x behind `rear` (full scene).
+VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mps, Rng& rng);
+
+}  // namespace rampmerge::scenario

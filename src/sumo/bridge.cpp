@@ -1,0 +1,350 @@
+#include "sumo/bridge.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "core/assert.hpp"
+#include "sumo/guard.hpp"
+
+namespace rampmerge::sumo {
+
+using detail::guarded;
+using scenario::LaneGroup;
+using scenario::LaneSpan;
+using scenario::Role;
+
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+// A lane's index on its edge: SUMO names every lane "<edge>_<index>".
+int lane_index(const std::string& lane) {
+  const std::string edge = guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(lane); });
+  int index = 0;
+  if (lane.size() <= edge.size() + 1 || lane[edge.size()] != '_') return 0;
+  for (size_t i = edge.size() + 1; i < lane.size(); ++i) index = index * 10 + (lane[i] - '0');
+  return index;
+}
+
+}  // namespace
+
+Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits)
+    : session_(session), geometry_(geometry), limits_(limits) {
+  build_layout();
+
+  // routes: the ramp path, then on along the traffic path after the goal edge
+  auto edge_of = [](const std::string& lane) {
+    return guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(lane); });
+  };
+  std::vector<std::string> merge_edges, traffic_edges;
+  auto push_edge = [](std::vector<std::string>& edges, const std::string& e) {
+    if (edges.empty() || edges.back() != e) edges.push_back(e);
+  };
+  for (const auto& l : geometry_.merge_lanes) push_edge(merge_edges, edge_of(l));
+  bool after_goal = false;
+  for (const auto& l : geometry_.traffic_lanes) {
+    push_edge(traffic_edges, edge_of(l));
+    if (after_goal) push_edge(merge_edges, edge_of(l));
+    if (l == geometry_.merge_target_lane) after_goal = true;
+  }
+  merge_route_ = "rampmerge.merge";
+  traffic_route_ = "rampmerge.traffic";
+  guarded("Route::add", "", [&] {
+    libsumo::Route::add(merge_route_, merge_edges);
+    libsumo::Route::add(traffic_route_, traffic_edges);
+  });
+
+  // one vehicle type: no speed deviation, the project's speed cap; lengths are set per vehicle
+  vtype_ = "rampmerge.car";
+  guarded("VehicleType::copy", "", [&] {
+    libsumo::VehicleType::copy("DEFAULT_VEHTYPE", vtype_);
+    libsumo::VehicleType::setLength(vtype_, 5.0);
+    libsumo::VehicleType::setMinGap(vtype_, 0.0);
+    libsumo::VehicleType::setMaxSpeed(vtype_, limits_.v_max_mps);
+    libsumo::VehicleType::setSpeedFactor(vtype_, 1.0);
+    libsumo::VehicleType::setSpeedDeviation(vtype_, 0.0);
+    libsumo::VehicleType::setAccel(vtype_, std::max(1.0, limits_.a_max_mps2));
+    libsumo::VehicleType::setDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
+    libsumo::VehicleType::setEmergencyDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
+  });
+}
+
+std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool traffic,
+                                   const char* key) const {
+  const std::string file = (geometry_.dir / "geometry.toml").string();
+  std::vector<LaneSpan> spans;
+  double x = 0.0;
+  for (size_t i = 0; i < lanes.size(); ++i) {
+    const std::string& id = lanes[i];
+    LaneSpan s;
+    s.id = id;
+    s.traffic = traffic;
+    s.x_start_m = x;
+    s.length_m = guarded("Lane::getLength", "", [&] { return libsumo::Lane::getLength(id); });
+    s.index = lane_index(id);
+    spans.push_back(s);
+    x += s.length_m;
+    if (i + 1 == lanes.size()) break;
+
+    // the connection to the next lane, through any internal junction lanes
+    const std::string& next = lanes[i + 1];
+    const auto links = guarded("Lane::getLinks", "", [&] { return libsumo::Lane::getLinks(id); });
+    auto link = std::find_if(links.begin(), links.end(),
+                             [&](const libsumo::TraCIConnection& c) { return c.approachedLane == next; });
+    if (link == links.end()) {
+      throw NetworkError(file + ": " + key + ": the lanes don't connect: '" + geometry_.net_file.filename().string() +
+                         "' has no connection from '" + id + "' to '" + next + "'");
+    }
+    std::string via = link->approachedInternal;
+    for (int guard = 0; !via.empty() && guard < 16; ++guard) {
+      LaneSpan in;
+      in.id = via;
+      in.traffic = traffic;
+      in.x_start_m = x;
+      in.length_m = guarded("Lane::getLength", "", [&] { return libsumo::Lane::getLength(via); });
+      in.index = lane_index(via);
+      spans.push_back(in);
+      x += in.length_m;
+      const auto inner = guarded("Lane::getLinks", "", [&] { return libsumo::Lane::getLinks(via); });
+      auto l2 = std::find_if(inner.begin(), inner.end(),
+                             [&](const libsumo::TraCIConnection& c) { return c.approachedLane == next; });
+      via = l2 == inner.end() ? std::string() : l2->approachedInternal;
+    }
+  }
+  return spans;
+}
+
+void Bridge::build_layout() {
+  const std::string file = (geometry_.dir / "geometry.toml").string();
+  const auto ids = guarded("Lane::getIDList", "", [] { return libsumo::Lane::getIDList(); });
+  const std::set<std::string> known(ids.begin(), ids.end());
+  auto check = [&](const std::vector<std::string>& lanes, const char* key) {
+    for (const auto& l : lanes) {
+      if (!known.count(l)) {
+        throw NetworkError(file + ": " + key + " names lane '" + l + "', which is not in '" +
+                           geometry_.net_file.string() + "'");
+      }
+    }
+  };
+  check(geometry_.merge_lanes, "merge_lanes");
+  check(geometry_.traffic_lanes, "traffic_lanes");
+
+  layout_.ramp = walk(geometry_.merge_lanes, false, "merge_lanes");
+  layout_.traffic = walk(geometry_.traffic_lanes, true, "traffic_lanes");
+
+  // the goal line must sit on its lane with room after it for one step at full speed
+  const LaneSpan& goal = layout_.ramp.back();
+  const double runout = goal.length_m - geometry_.goal_pos_m;
+  const double need = limits_.v_max_mps * limits_.dt_s + 1.0;
+  if (geometry_.goal_pos_m > goal.length_m) {
+    throw NetworkError(file + ": goal_pos_m = " + num(geometry_.goal_pos_m) + " lies beyond the end of goal lane '" +
+                       goal.id + "' (" + num(goal.length_m) + " m long)");
+  }
+  if (runout < need) {
+    throw NetworkError(file + ": the goal line leaves only " + num(runout) + " m of lane '" + goal.id +
+                       "' after it; a vehicle crossing it in one step at v_max needs at least " +
+                       num(need) + " m, or SUMO stops it at the lane end");
+  }
+
+  // the merge target lane sits beside the goal lane, on the same edge, with the same length
+  const std::string goal_edge = guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(goal.id); });
+  const std::string target_edge =
+      guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(geometry_.merge_target_lane); });
+  if (goal_edge != target_edge) {
+    throw NetworkError(file + ": merge_target_lane '" + geometry_.merge_target_lane + "' is on edge '" +
+                       target_edge + "', not beside the goal lane on edge '" + goal_edge + "'");
+  }
+  auto target = std::find_if(layout_.traffic.begin(), layout_.traffic.end(),
+                             [&](const LaneSpan& s) { return s.id == geometry_.merge_target_lane; });
+  RM_ASSERT(target != layout_.traffic.end(), "merge target lane missing from the traffic path");
+  if (std::abs(target->length_m - goal.length_m) > 1e-6) {
+    throw NetworkError(file + ": goal lane '" + goal.id + "' (" + num(goal.length_m) +
+                       " m) and merge_target_lane '" + target->id + "' (" + num(target->length_m) +
+                       " m) differ in length, so x would jump at the merge; pin the edge length");
+  }
+  layout_.merge_target_index = target->index;
+
+  // shift both paths so that x = 0 at the goal line
+  const double ramp_shift = -(goal.x_start_m + geometry_.goal_pos_m);
+  for (auto& s : layout_.ramp) s.x_start_m += ramp_shift;
+  const double traffic_shift = -(target->x_start_m + geometry_.goal_pos_m);
+  for (auto& s : layout_.traffic) s.x_start_m += traffic_shift;
+
+  for (const auto& s : layout_.ramp) lanes_[s.id] = {false, s.x_start_m};
+  for (const auto& s : layout_.traffic) lanes_[s.id] = {true, s.x_start_m};
+}
+
+void Bridge::refuse(const std::string& call, int slot, const std::string& why) const {
+  std::string who = slot >= 0 && slot < int(slots_.size()) && !slots_[slot].id.empty()
+                        ? " (vehicle '" + slots_[slot].id + "')"
+                        : " (slot " + std::to_string(slot) + ")";
+  char t[32];
+  std::snprintf(t, sizeof t, "%.2f", session_.time_s());
+  throw SumoError("bridge refused " + call + who + " at t=" + t + " s: " + why);
+}
+
+const std::string& Bridge::vehicle_id(int slot) const {
+  RM_ASSERT(slot >= 0 && slot < int(slots_.size()), "slot out of range");
+  return slots_[slot].id;
+}
+
+void Bridge::begin_episode() {
+  // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo slower)
+  for (int slot : present_slots_) {
+    const std::string& id = slots_[slot].id;
+    guarded("Vehicle::remove", id, [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
+  }
+  present_slots_.clear();
+  slots_.clear();
+  session_.step();  // the empty step between removing and re-adding
+  ++episode_;
+  prefix_ = "e" + std::to_string(episode_) + ".";
+}
+
+void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
+  if (slot < 0 || slot > 100000) refuse("insert", slot, "slot out of range");
+  if (slot >= int(slots_.size())) slots_.resize(size_t(slot) + 1);
+  Slot& s = slots_[slot];
+  if (s.present || !s.id.empty()) refuse("insert", slot, "slot is already used in this episode");
+  s.id = prefix_ + std::to_string(slot);
+  s.role = spec.role;
+  s.length_m = spec.length_m;
+  s.on_traffic = spec.lane == LaneGroup::kTraffic;
+
+  // validate before SUMO sees it: moveTo with a position off the lane aborts the process
+  if (!std::isfinite(spec.x_m) || !std::isfinite(spec.speed_mps) || spec.speed_mps < 0.0 ||
+      spec.speed_mps > limits_.v_max_mps) {
+    refuse("insert", slot, "position " + num(spec.x_m) + " m or speed " + num(spec.speed_mps) +
+                               " m/s is not valid");
+  }
+  if (!(spec.length_m > 0.0) || spec.length_m > 50.0) {
+    refuse("insert", slot, "length " + num(spec.length_m) + " m is not valid");
+  }
+  if (spec.role == Role::kTraffic && spec.lane != LaneGroup::kTraffic) {
+    refuse("insert", slot, "traffic vehicles start in the traffic lane");
+  }
+  const scenario::LaneSpan* lane = layout_.locate(s.on_traffic, spec.x_m);
+  if (lane == nullptr) {
+    const bool t = s.on_traffic;
+    refuse("insert", slot, "x = " + num(spec.x_m) + " m lies off the " + (t ? "traffic" : "ramp") +
+                               " path, which covers [" +
+                               num(t ? layout_.traffic_start_x() : layout_.ramp_start_x()) + ", " +
+                               num(t ? layout_.traffic_end_x() : layout_.ramp_end_x()) + "] m");
+  }
+  const double pos = std::clamp(spec.x_m - lane->x_start_m, 0.0, lane->length_m);
+  const std::string& route = s.on_traffic && is_merge(spec.role) ? merge_route_
+                             : s.on_traffic                      ? traffic_route_
+                                                                 : merge_route_;
+  const std::string& id = s.id;
+  guarded("Vehicle::add", id, [&] {
+    libsumo::Vehicle::add(id, route, vtype_, "now", "first", "base", "0");
+  });
+  guarded("Vehicle::moveTo", id, [&] { libsumo::Vehicle::moveTo(id, lane->id, pos); });
+  guarded("Vehicle::setSpeedMode", id, [&] {
+    libsumo::Vehicle::setSpeedMode(id, 0);
+    libsumo::Vehicle::setLaneChangeMode(id, 0);
+    if (spec.length_m != 5.0) libsumo::Vehicle::setLength(id, spec.length_m);
+    libsumo::Vehicle::setPreviousSpeed(id, spec.speed_mps);
+  });
+  s.present = true;
+  present_slots_.insert(std::upper_bound(present_slots_.begin(), present_slots_.end(), slot), slot);
+}
+
+void Bridge::command_speed(int slot, double speed_mps) {
+  if (!present(slot)) refuse("setSpeed", slot, "vehicle is not in the simulation");
+  if (!std::isfinite(speed_mps) || speed_mps < 0.0 || speed_mps > limits_.v_max_mps + 1e-9) {
+    refuse("setSpeed", slot, "speed " + num(speed_mps) + " m/s is outside [0, v_max]");
+  }
+  const std::string& id = slots_[slot].id;
+  guarded("Vehicle::setSpeed", id, [&] { libsumo::Vehicle::setSpeed(id, speed_mps); });
+}
+
+void Bridge::request_merge(int slot) {
+  if (!present(slot)) refuse("changeLane", slot, "vehicle is not in the simulation");
+  Slot& s = slots_[slot];
+  if (!is_merge(s.role) || s.on_traffic) refuse("changeLane", slot, "only a merge vehicle on the ramp merges");
+  guarded("Vehicle::changeLane", s.id, [&] {
+    libsumo::Vehicle::changeLane(s.id, layout_.merge_target_index, limits_.dt_s);
+  });
+  s.merge_requested = true;
+}
+
+int Bridge::slot_of(const std::string& id) const {
+  if (id.compare(0, prefix_.size(), prefix_) != 0) return -1;
+  int slot = 0;
+  for (size_t i = prefix_.size(); i < id.size(); ++i) {
+    if (id[i] < '0' || id[i] > '9') return -1;
+    slot = slot * 10 + (id[i] - '0');
+  }
+  return slot < int(slots_.size()) ? slot : -1;
+}
+
+void Bridge::step(scenario::TrafficSnapshot& out) {
+  session_.step();
+
+  // vehicles that drove off the end of the network
+  if (libsumo::Simulation::getArrivedNumber() > 0) {
+    for (const std::string& id : libsumo::Simulation::getArrivedIDList()) {
+      const int slot = slot_of(id);
+      if (slot < 0 || !slots_[slot].present) continue;
+      slots_[slot].present = false;
+      present_slots_.erase(std::find(present_slots_.begin(), present_slots_.end(), slot));
+    }
+  }
+  read(out);
+
+  // a merge SUMO did not execute would leave the vehicle to an emergency stop at the lane end
+  for (int slot : present_slots_) {
+    Slot& s = slots_[slot];
+    if (s.merge_requested && !s.on_traffic) {
+      refuse("changeLane", slot, "the vehicle crossed the goal line but SUMO kept it on the ramp");
+    }
+    s.merge_requested = false;
+  }
+}
+
+scenario::VehicleState Bridge::read_slot(int slot) {
+  Slot& s = slots_[slot];
+  const std::string& id = s.id;
+  scenario::VehicleState v;
+  v.slot = slot;
+  v.role = s.role;
+  v.length_m = s.length_m;
+  const std::string lane = guarded("Vehicle::getLaneID", id, [&] { return libsumo::Vehicle::getLaneID(id); });
+  const auto it = lanes_.find(lane);
+  if (it == lanes_.end()) {
+    refuse("getLaneID", slot, "SUMO reports lane '" + lane + "', which is on neither path of geometry.toml");
+  }
+  const double pos = guarded("Vehicle::getLanePosition", id, [&] { return libsumo::Vehicle::getLanePosition(id); });
+  v.speed_mps = guarded("Vehicle::getSpeed", id, [&] { return libsumo::Vehicle::getSpeed(id); });
+  v.x_m = it->second.x_start_m + pos;
+  s.on_traffic = it->second.traffic;
+  v.lane = s.on_traffic ? LaneGroup::kTraffic : LaneGroup::kRamp;
+  return v;
+}
+
+void Bridge::read(scenario::TrafficSnapshot& out) {
+  out.vehicles.clear();
+  for (int slot : present_slots_) out.vehicles.push_back(read_slot(slot));
+}
+
+scenario::VehicleState Bridge::read_one(int slot) {
+  if (!present(slot)) refuse("read", slot, "vehicle is not in the simulation");
+  return read_slot(slot);
+}
+
+std::vector<SumoCollision> Bridge::sumo_collisions() const {
+  std::vector<SumoCollision> out;
+  for (const auto& c : guarded("Simulation::getCollisions", "", [] { return libsumo::Simulation::getCollisions(); })) {
+    out.push_back({slot_of(c.collider), slot_of(c.victim), c.type, c.lane});
+  }
+  return out;
+}
+
+}  // namespace rampmerge::sumo

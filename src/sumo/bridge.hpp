@@ -1,0 +1,117 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/kinematics.hpp"
+#include "scenario/geometry.hpp"
+#include "scenario/scenario.hpp"
+#include "scenario/snapshot.hpp"
+#include "sumo/session.hpp"
+
+namespace rampmerge::sumo {
+
+// A collision as SUMO itself reported it, mapped to the episode's slots.
+struct SumoCollision {
+  int collider_slot = -1;  // the follower, in SUMO's terms
+  int victim_slot = -1;
+  std::string type;   // "collision", ...
+  std::string lane;
+
+  bool operator==(const SumoCollision&) const = default;
+};
+
+// The bridge between the project's plain structs and SUMO: it places vehicles, applies speed
+// commands, moves merging vehicles into the traffic lane, and reads every vehicle back into a
+// TrafficSnapshot. It validates every command before it reaches SUMO (the Debian build aborts
+// on some bad calls) and owns the x coordinate laid over the network.
+class Bridge {
+ public:
+  // Builds the layout from the network SUMO has loaded and checks geometry.toml against it:
+  // lanes exist, paths connect, the goal line fits its lane, goal and target lanes match.
+  // Throws: NetworkError naming the file and what does not fit.
+  Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits);
+
+  Bridge(const Bridge&) = delete;
+  Bridge& operator=(const Bridge&) = delete;
+
+  const scenario::Layout& layout() const { return layout_; }
+  const scenario::Geometry& geometry() const { return geometry_; }
+  SumoSession& session() { return session_; }
+
+  // Removes the previous episode's vehicles, runs one empty step (SUMO_NOTES: removing and
+  // re-adding in one step aborts), and starts a fresh id prefix. Never reloads the network.
+  void begin_episode();
+
+  // Places a vehicle at once, front bumper at spec.x_m, under bridge control: speed mode 0 and
+  // lane-change mode 0, so SUMO neither prevents collisions nor changes lanes on its own.
+  // Throws: SumoError if the slot is taken or x lies off its path.
+  void insert(int slot, const scenario::VehicleSpec& spec);
+
+  // Commands the speed the vehicle reaches at the end of the coming step.
+  // Throws: SumoError if the vehicle is absent or the speed is negative or not finite.
+  void command_speed(int slot, double speed_mps);
+
+  // Moves a merge vehicle on the ramp into the traffic lane in the coming step.
+  void request_merge(int slot);
+
+  // Advances SUMO by one step and reads every vehicle into `out.vehicles`.
+  // Throws: SumoError if SUMO fails or leaves a vehicle where the bridge did not put it.
+  void step(scenario::TrafficSnapshot& out);
+
+  // Reads every vehicle into `out.vehicles` without stepping.
+  void read(scenario::TrafficSnapshot& out);
+
+  // Reads one present vehicle. Throws: SumoError if it is absent.
+  scenario::VehicleState read_one(int slot);
+
+  // The collisions SUMO reported in the last step.
+  std::vector<SumoCollision> sumo_collisions() const;
+
+  // The SUMO id of a slot in the current episode ("e12.3").
+  const std::string& vehicle_id(int slot) const;
+
+  // Whether the slot's vehicle is in the simulation.
+  bool present(int slot) const { return slot >= 0 && slot < int(slots_.size()) && slots_[slot].present; }
+
+  // Episodes begun so far.
+  uint64_t episodes() const { return episode_; }
+
+ private:
+  struct Slot {
+    std::string id;
+    scenario::Role role = scenario::Role::kTraffic;
+    double length_m = 5.0;
+    bool present = false;
+    bool merge_requested = false;
+    bool on_traffic = false;
+  };
+  struct LaneRef {
+    bool traffic = false;
+    double x_start_m = 0.0;
+  };
+
+  void build_layout();
+  std::vector<scenario::LaneSpan> walk(const std::vector<std::string>& lanes, bool traffic,
+                                       const char* key) const;
+  int slot_of(const std::string& id) const;
+  scenario::VehicleState read_slot(int slot);
+  [[noreturn]] void refuse(const std::string& call, int slot, const std::string& why) const;
+
+  SumoSession& session_;
+  scenario::Geometry geometry_;
+  Limits limits_;
+  scenario::Layout layout_;
+  std::unordered_map<std::string, LaneRef> lanes_;
+  std::string merge_route_;
+  std::string traffic_route_;
+  std::string vtype_;
+  uint64_t episode_ = 0;
+  std::string prefix_;
+  std::vector<Slot> slots_;
+  std::vector<int> present_slots_;  // sorted
+};
+
+}  // namespace rampmerge::sumo

@@ -1,0 +1,113 @@
+#include "sumo/session.hpp"
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+
+#include "sumo/guard.hpp"
+
+namespace rampmerge::sumo {
+namespace {
+
+// libsumo holds one simulation per process; this flag makes that rule explicit.
+std::atomic<bool> g_session_live{false};
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+namespace detail {
+
+std::string describe_failure(std::string_view call, std::string_view vehicle, const char* what) {
+  std::string msg = "libsumo " + std::string(call);
+  if (!vehicle.empty()) msg += " (vehicle '" + std::string(vehicle) + "')";
+  try {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", libsumo::Simulation::getTime());
+    msg += " failed at t=" + std::string(buf) + " s";
+  } catch (...) {
+    msg += " failed";
+  }
+  return msg + ": " + what;
+}
+
+}  // namespace detail
+
+std::vector<std::string> sumo_args(const SessionOptions& o) {
+  std::vector<std::string> a = {
+      o.gui ? "sumo-gui" : "sumo",
+      "--net-file", o.net_file.string(),
+      "--step-length", num(o.step_length_s),
+      "--seed", std::to_string(o.seed % 2147483647),
+      "--step-method.ballistic", "true",
+      "--no-step-log", "true",
+      "--no-warnings", "true",
+      "--duration-log.disable", "true",
+      "--collision.action", "warn",
+      "--collision.check-junctions", "true",
+      "--collision.mingap-factor", "0",
+      "--time-to-teleport", "-1",
+  };
+  if (!o.fcd_output.empty()) {
+    a.insert(a.end(), {"--fcd-output", o.fcd_output.string(), "--fcd-output.acceleration", "true"});
+  }
+  if (o.gui) {
+    a.insert(a.end(), {"--start", "true", "--quit-on-end", "true"});
+    if (!o.gui_settings.empty()) a.insert(a.end(), {"--gui-settings-file", o.gui_settings.string()});
+  }
+  a.insert(a.end(), o.extra_args.begin(), o.extra_args.end());
+  return a;
+}
+
+SumoSession::SumoSession(const SessionOptions& options) : options_(options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(options.net_file, ec)) {
+    throw SumoError("SUMO network file '" + options.net_file.string() + "' does not exist");
+  }
+  if (!options.gui_settings.empty() && !std::filesystem::is_regular_file(options.gui_settings, ec)) {
+    throw SumoError("sumo-gui settings file '" + options.gui_settings.string() + "' does not exist");
+  }
+  if (g_session_live.exchange(true)) {
+    throw SumoError(
+        "a SUMO session is already live in this process (libsumo runs one simulation per "
+        "process; use one process per simulation)");
+  }
+  // netconvert and sumo warn without SUMO_HOME; Debian installs SUMO here
+  ::setenv("SUMO_HOME", "/usr/share/sumo", 0);
+  args_ = sumo_args(options);
+  try {
+    detail::guarded("Simulation::start", "", [&] { libsumo::Simulation::start(args_); });
+  } catch (...) {
+    g_session_live = false;
+    throw;
+  }
+}
+
+SumoSession::~SumoSession() {
+  try {
+    libsumo::Simulation::close();
+  } catch (...) {
+    // closing must not throw; SUMO has already reported what went wrong
+  }
+  g_session_live = false;
+}
+
+double SumoSession::time_s() const { return libsumo::Simulation::getTime(); }
+
+void SumoSession::step() {
+  detail::guarded("Simulation::step", "", [] { libsumo::Simulation::step(); });
+}
+
+std::string SumoSession::version() {
+  try {
+    return libsumo::Simulation::getVersion().second;
+  } catch (...) {
+    return "unknown";
+  }
+}
+
+}  // namespace rampmerge::sumo
