@@ -32,6 +32,12 @@ inline double step_distance(double v_mps, double v_next_mps, double dt_s) {
   return 0.5 * (v_mps + v_next_mps) * dt_s;
 }
 
+// The merge rule (SPEC section 2): a vehicle on the ramp at x moves into the traffic lane in the
+// step that takes its front from v to v_next across (or onto) the goal line x = 0.
+inline bool reaches_goal(double x_m, double v_mps, double v_next_mps, double dt_s) {
+  return x_m + step_distance(v_mps, v_next_mps, dt_s) >= 0.0;
+}
+
 // One vehicle's longitudinal state.
 struct Motion {
   double x_m = 0.0;

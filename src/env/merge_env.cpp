@@ -62,7 +62,7 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
     const double v1 = next_speed(v.speed_mps, a, lim);
     applied_[v.slot] = a;
     bridge_.command_speed(v.slot, v1);
-    if (v.lane == LaneGroup::kRamp && v.x_m + step_distance(v.speed_mps, v1, lim.dt_s) >= 0.0) {
+    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) {
       bridge_.request_merge(v.slot);
     }
   }
