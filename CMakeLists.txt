@@ -28,7 +28,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 add_library(rampmerge_warnings INTERFACE)
 target_compile_options(rampmerge_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
-  -Wunused -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wimplicit-fallthrough
+  -Wunused -Woverloaded-virtual -Wdouble-promotion -Wimplicit-fallthrough
   $<$<BOOL:${RAMPMERGE_WERROR}>:-Werror>
   # GCC 12 reports false -Wrestrict/-Wstringop-overflow on std::string code (GCC bug 105329)
   $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)

@@ -43,8 +43,9 @@ void detect_events(const TrafficSnapshot& before, const TrafficSnapshot& after, 
       const double xo = position_within_step(o0->x_m, o0->speed_mps, o1.speed_mps, t, dt_s);
       const double ov = body_overlap(0.0, m1.length_m, xo, o1.length_m);
       if (ov > tolerance_m) {
-        // the vehicle whose front is behind the other's front is at fault; a tie goes to the merger
-        add(out, m1.slot, o1.slot, xo < 0.0 ? o1.slot : m1.slot, CollisionKind::kMergePoint, ov);
+        // the vehicle whose front is behind the other's front is at fault; on level fronts the
+        // merge vehicle counts as ahead (as SUMO orders them after the lane change)
+        add(out, m1.slot, o1.slot, xo <= 0.0 ? o1.slot : m1.slot, CollisionKind::kMergePoint, ov);
       }
     }
   }
@@ -64,8 +65,11 @@ void detect_events(const TrafficSnapshot& before, const TrafficSnapshot& after, 
     for (const VehicleState& v : after.vehicles) {
       if (v.lane == lane) order[n++] = &v;
     }
+    // rear to front; on level fronts a merge vehicle counts as ahead of a traffic vehicle
     std::sort(order, order + n, [](const VehicleState* a, const VehicleState* b) {
-      return a->x_m != b->x_m ? a->x_m < b->x_m : a->slot < b->slot;
+      if (a->x_m != b->x_m) return a->x_m < b->x_m;
+      if (scenario::is_merge(a->role) != scenario::is_merge(b->role)) return !scenario::is_merge(a->role);
+      return a->slot < b->slot;
     });
     for (size_t i = 1; i < n; ++i) {
       const VehicleState& rear = *order[i - 1];

@@ -1,0 +1,5 @@
+# The command line, run as a user would (each test starts the real binary).
+rampmerge_add_test(cli_test
+  SOURCES cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS sumo)

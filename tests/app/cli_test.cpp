@@ -1,0 +1,103 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "run_command.hpp"
+
+namespace rampmerge {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_rampmerge;
+
+TEST(Cli, EveryCommandHasHelp) {
+  const auto top = run_rampmerge("--help");
+  EXPECT_EQ(top.exit_code, 0) << top.err;
+  for (const char* cmd : {"simulate", "config", "train", "test", "ideal", "select", "replay"}) {
+    if (top.out.find(std::string(cmd)) == std::string::npos) continue;  // not built yet
+    const auto r = run_rampmerge(std::string(cmd) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+  }
+  EXPECT_NE(top.out.find("simulate"), std::string::npos);
+}
+
+TEST(Cli, SimulateJsonIsExactlyOneObjectWithTheCounts) {
+  const auto r = run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // throws if stdout holds anything else
+  ASSERT_TRUE(j.is_object());
+  for (const char* k : {"episodes", "success", "collision", "stall", "steps", "wall_s"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_EQ(j["episodes"], 30);
+  EXPECT_EQ(j["success"].get<int>() + j["collision"].get<int>() + j["stall"].get<int>() +
+                j["traffic_collision"].get<int>(),
+            30);
+  EXPECT_GT(j["steps"].get<int>(), 30);
+  // the same seed gives the same counts
+  const auto again = nlohmann::json::parse(
+      run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json").out);
+  EXPECT_EQ(again["steps"], j["steps"]);
+  EXPECT_EQ(again["collision"], j["collision"]);
+}
+
+TEST(Cli, SimulateRunsEveryShippedSceneAndPolicy) {
+  for (const char* cfg : {"two_vehicle", "three_vehicle", "full_scene"}) {
+    for (const char* ego : {"constant", "random", "accel", "brake"}) {
+      const auto r = run_rampmerge(std::string("simulate --config configs/") + cfg +
+                                   ".toml --episodes 5 --json --ego-policy " + ego);
+      ASSERT_EQ(r.exit_code, 0) << cfg << " " << ego << ": " << r.err;
+      EXPECT_EQ(nlohmann::json::parse(r.out)["episodes"], 5);
+    }
+  }
+  const auto r = run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 3 --traffic-policy random");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("success"), std::string::npos);
+}
+
+// A config in a temp folder whose network points at the shipped taper network.
+fs::path temp_config(const std::string& name, const std::string& body) {
+  const fs::path p = fs::temp_directory_path() / ("rampmerge_cli_" + name + ".toml");
+  std::ofstream(p) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR "/sumo_networks/taper\"\n" << body;
+  return p;
+}
+
+TEST(Cli, BadConfigValueIsRefusedNamingFileKeyAndValue) {
+  const fs::path p = temp_config("range", "dt_s = 7\n");
+  const auto r = run_rampmerge("simulate --config " + p.string() + " --episodes 1");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(p.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("scene.dt_s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("7"), std::string::npos) << r.err;
+  const auto u = run_rampmerge("simulate --config " + temp_config("unknown", "colour = \"red\"\n").string());
+  EXPECT_NE(u.exit_code, 0);
+  EXPECT_NE(u.err.find("unknown key 'scene.colour'"), std::string::npos) << u.err;
+}
+
+TEST(Cli, MissingNetworkIsReportedBeforeSumoStarts) {
+  const fs::path dir = fs::temp_directory_path() / "rampmerge_cli_nonet";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "geometry.toml")
+      << "net = \"gone.net.xml\"\nmerge_lanes = [\"a_0\"]\ntraffic_lanes = [\"b_0\"]\n"
+         "goal_lane = \"a_0\"\ngoal_pos_m = 1.0\nmerge_target_lane = \"b_0\"\n";
+  const fs::path cfg = fs::temp_directory_path() / "rampmerge_cli_nonet.toml";
+  std::ofstream(cfg) << "[scene]\nnetwork = \"" << dir.string() << "\"\n";
+  const auto r = run_rampmerge("simulate --config " + cfg.string() + " --episodes 1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("gone.net.xml"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Process Error"), std::string::npos) << "SUMO was started: " << r.err;
+}
+
+TEST(Cli, UsageErrorsExitNonZero) {
+  EXPECT_NE(run_rampmerge("simulate --config configs/three_vehicle.toml --ego-policy fly").exit_code, 0);
+  EXPECT_NE(run_rampmerge("simulate").exit_code, 0);
+  EXPECT_NE(run_rampmerge("no-such-command").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace rampmerge

@@ -1,0 +1,147 @@
+#include "config/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "config/schema.hpp"
+#include "core/error.hpp"
+
+namespace rampmerge::config {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSource = RAMPMERGE_SOURCE_DIR;
+const fs::path kConfigs = kSource / "configs";
+
+// Parses `text` as a config in configs/ (so "../sumo_networks/taper" resolves) and returns the
+// ConfigError message, or "" if it parsed.
+std::string error_of(const std::string& text) {
+  try {
+    (void)parse_config(text, "bad.toml", kConfigs);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+constexpr const char* kHeader = "[scene]\nnetwork = \"../sumo_networks/taper\"\n";
+
+TEST(Config, ShippedConfigsLoadWithTheirScenes) {
+  EXPECT_EQ(load_config(kConfigs / "two_vehicle.toml").scene.kind, SceneKind::kTwoVehicle);
+  EXPECT_EQ(load_config(kConfigs / "three_vehicle.toml").scene.kind, SceneKind::kThreeVehicle);
+  EXPECT_EQ(load_config(kConfigs / "full_scene.toml").scene.kind, SceneKind::kFullScene);
+}
+
+TEST(Config, DefaultsAreTheSpecValues) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_EQ(c.scene.limits.dt_s, 0.1);
+  EXPECT_EQ(c.scene.limits.a_min_mps2, -5.0);
+  EXPECT_EQ(c.scene.limits.a_max_mps2, 4.0);
+  EXPECT_EQ(c.scene.limits.v_max_mps, 40.0);
+  EXPECT_EQ(c.scene.max_steps, 300);
+  EXPECT_EQ(c.scene.collision_tolerance_m, 1e-6);
+  EXPECT_EQ(c.sampling.ramp_length_m, (Range{10, 150}));
+  EXPECT_EQ(c.sampling.differential_m, (Range{-30, 30}));
+  EXPECT_EQ(c.sampling.gap_m, (Range{5, 100}));
+  EXPECT_EQ(c.sampling.tiv_threshold_s, (Range{0.5, 2.5}));
+  EXPECT_EQ(c.test.ramp_lengths_m.size(), 12u);
+  EXPECT_EQ(c.test.differentials_m.size(), 9u);
+  EXPECT_EQ(c.test.gaps_m.size(), 6u);
+  EXPECT_EQ(c.test.tiv_threshold_s, 0.8);
+  EXPECT_EQ(c.test.random_episodes, 20);
+  EXPECT_EQ(c.reward.collision_at_fault, -1e5);
+  EXPECT_EQ(c.reward.collision_not_at_fault, -1e6);
+  EXPECT_EQ(c.learner.hidden, (std::vector<int>{30, 30}));
+  EXPECT_EQ(c.learner.gamma, 0.9);
+  EXPECT_EQ(c.learner.replay_capacity, 10000);
+  EXPECT_EQ(c.learner.batch_size, 32);
+  EXPECT_EQ(c.learner.sigma_decay, 0.999995);
+  EXPECT_EQ(c.train.checkpoint_every, 25000);
+}
+
+TEST(Config, ResolvedTomlReadsBackToTheSameConfig) {
+  Config c = load_config(kConfigs / "full_scene.toml");
+  c.seed = 77;
+  c.sampling.gap_m = {6.5, 7.25};
+  c.learner.hidden = {16, 8, 4};
+  const Config back = parse_config(to_toml(c), "resolved.toml", kConfigs);
+  EXPECT_EQ(back, c);
+  EXPECT_EQ(config_hash(back), config_hash(c));
+  c.seed = 78;
+  EXPECT_NE(config_hash(back), config_hash(c));
+}
+
+TEST(Config, UnknownKeyNamesFileKeyAndValue) {
+  const std::string e = error_of(std::string(kHeader) + "dt = 0.2\n");
+  EXPECT_NE(e.find("bad.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'scene.dt'"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.2"), std::string::npos) << e;
+  EXPECT_NE(error_of(std::string(kHeader) + "[trainer]\nepisodes = 3\n").find("unknown key 'trainer'"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string("sed = 3\n") + kHeader).find("unknown key 'sed'"), std::string::npos);
+}
+
+TEST(Config, WrongTypeNamesKeyAndValue) {
+  const std::string e = error_of(std::string(kHeader) + "max_steps = \"many\"\n");
+  EXPECT_NE(e.find("'scene.max_steps'"), std::string::npos) << e;
+  EXPECT_NE(e.find("many"), std::string::npos) << e;
+  EXPECT_NE(e.find("integer"), std::string::npos) << e;
+  EXPECT_NE(error_of(std::string(kHeader) + "[learner]\nhidden = [30, 2.5]\n").find("learner.hidden"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHeader) + "kind = \"four_vehicle\"\n").find("must be one of"),
+            std::string::npos);
+}
+
+TEST(Config, OutOfRangeNamesKeyValueAndBounds) {
+  const std::string e = error_of(std::string(kHeader) + "dt_s = -0.1\n");
+  EXPECT_NE(e.find("'scene.dt_s' = -0.1"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be in [0.01, 1.0]"), std::string::npos) << e;
+  EXPECT_NE(error_of(std::string(kHeader) + "[sampling]\ngap_m = [50, 5]\n").find("lo <= hi"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHeader) + "[learner]\ngamma = 1.5\n").find("learner.gamma"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"constant\", \"lazy\"]\n")
+                .find("test.traffic_policies"),
+            std::string::npos);
+  EXPECT_NE(error_of(std::string(kHeader) + "[test]\nspeed_mps = 45\n").find("v_max"), std::string::npos);
+}
+
+TEST(Config, MissingOrAbsentNetworkIsReported) {
+  EXPECT_NE(error_of("seed = 1\n").find("'scene.network' is missing"), std::string::npos);
+  const std::string e = error_of("[scene]\nnetwork = \"../sumo_networks/nowhere\"\n");
+  EXPECT_NE(e.find("no such folder"), std::string::npos) << e;
+  EXPECT_NE(e.find("nowhere"), std::string::npos) << e;
+}
+
+TEST(Config, BrokenTomlAndMissingFileAreReported) {
+  EXPECT_NE(error_of("[scene\n").find("not valid TOML"), std::string::npos);
+  EXPECT_THROW(load_config(kConfigs / "does_not_exist.toml"), ConfigError);
+}
+
+TEST(Config, SchemaDocumentsEveryKeyWithItsOrigin) {
+  const auto keys = schema();
+  ASSERT_GT(keys.size(), 40u);
+  for (const auto& k : keys) {
+    EXPECT_FALSE(k.description.empty()) << k.key;
+    EXPECT_FALSE(k.default_value.empty()) << k.key;
+  }
+  const std::string md = schema_markdown();
+  EXPECT_NE(md.find("| `scene.dt_s` | `0.1` | s | [0.01, 1.0] | [paper] |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `scene.v_max_mps` | `40.0` | m/s |"), std::string::npos);
+}
+
+TEST(Config, ReadmeListsEveryKey) {
+  std::ifstream in(kSource / "README.md");
+  ASSERT_TRUE(in) << "README.md is missing";
+  const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& k : schema()) {
+    EXPECT_NE(readme.find("`" + k.key + "`"), std::string::npos) << "README does not document " << k.key;
+  }
+}
+
+}  // namespace
+}  // namespace rampmerge::config

@@ -1,0 +1,4 @@
+rampmerge_add_test(reward_test
+  SOURCES events_test.cpp reward_test.cpp
+  LIBS rampmerge_reward
+  LABELS unit)
