@@ -195,10 +195,15 @@ const std::string& Bridge::vehicle_id(int slot) const {
 }
 
 void Bridge::begin_episode() {
-  // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo slower)
-  for (int slot : present_slots_) {
-    const std::string& id = slots_[slot].id;
-    guarded("Vehicle::remove", id, [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
+  // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo slower);
+  // vehicles may have left the network since the bridge last stepped, so ask SUMO who is there
+  if (!present_slots_.empty()) {
+    const auto live = guarded("Vehicle::getIDList", "", [] { return libsumo::Vehicle::getIDList(); });
+    for (int slot : present_slots_) {
+      const std::string& id = slots_[slot].id;
+      if (std::find(live.begin(), live.end(), id) == live.end()) continue;
+      guarded("Vehicle::remove", id, [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
+    }
   }
   present_slots_.clear();
   slots_.clear();

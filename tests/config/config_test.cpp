@@ -134,13 +134,24 @@ TEST(Config, SchemaDocumentsEveryKeyWithItsOrigin) {
   EXPECT_NE(md.find("| `scene.v_max_mps` | `40.0` | m/s |"), std::string::npos);
 }
 
-TEST(Config, ReadmeListsEveryKey) {
+TEST(Config, ReadmeKeyTableIsTheGeneratedOne) {
   std::ifstream in(kSource / "README.md");
   ASSERT_TRUE(in) << "README.md is missing";
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& k : schema()) {
     EXPECT_NE(readme.find("`" + k.key + "`"), std::string::npos) << "README does not document " << k.key;
   }
+  const std::string begin = "<!-- keys:begin -->\n", end = "<!-- keys:end -->";
+  const auto b = readme.find(begin), e = readme.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  auto trim = [](std::string s) {
+    while (!s.empty() && s.front() == '\n') s.erase(s.begin());
+    while (!s.empty() && s.back() == '\n') s.pop_back();
+    return s;
+  };
+  EXPECT_EQ(trim(readme.substr(b + begin.size(), e - b - begin.size())), trim(schema_markdown()))
+      << "README's key table is stale: run tools/readme_keys.sh";
 }
 
 }  // namespace
