@@ -11,5 +11,6 @@ namespace rampmerge::app {
 // Each subcommand registers itself on the app; its callback stores the work to run in `run`.
 void add_simulate(CLI::App& app, std::function<int()>& run);
 void add_config(CLI::App& app, std::function<int()>& run);
+void add_ideal(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rampmerge::app

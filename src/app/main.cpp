@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   std::function<int()> run;
   rampmerge::app::add_simulate(app, run);
   rampmerge::app::add_config(app, run);
+  rampmerge::app::add_ideal(app, run);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,134 @@
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "ideal/plan.hpp"
+#include "ideal/rollout.hpp"
+#include "scenario/scenario.hpp"
+
+namespace rampmerge::ideal {
+
+// The two ideal tables of SPEC section 8.
+enum class Table { kCooperative, kEgoVsConstant };
+std::string_view to_string(Table t);
+
+// How wide the search is. The defaults are what README documents.
+struct SearchOptions {
+  StrategyOptions ego;          // the ego's plans
+  StrategyOptions front_merge;  // full scene: the front merge vehicle's plans (each one costs a
+                                // simulation of the whole stream, so coarser by default)
+  // Between two neighbouring constant plans that hit different vehicles, bisect on a for a free
+  // window narrower than the grid (cells that are still unavoidable after the grid only).
+  int refine_iterations = 60;
+  // Stop the ego-vs-constant search at a success with at least this clearance (m).
+  double good_margin_m = 1.0;
+  // In long streams, judge an ego plan on the vehicles near the ego only (same outcome, see
+  // Oracle::judge); off: always on the full snapshots (tests compare the two).
+  bool local_judge = true;
+
+  SearchOptions() {
+    front_merge.accel_step_mps2 = 1.0;
+    front_merge.switch_stride = 5;
+    front_merge.max_switch_step = 60;
+  }
+};
+
+// The traffic's side of a joint strategy, for the cooperative table.
+struct TrafficStrategy {
+  std::string name;  // "constant rule", "R=-5 F=4", "split 3 (ahead +4, behind -5)", ...
+  Drivers drivers;   // the traffic entries (merge vehicles' entries are overwritten)
+};
+
+// The best the merge vehicles found for one table of one cell.
+struct Verdict {
+  bool unavoidable = true;             // no strategy of the search ends without a collision
+  Outcome outcome = Outcome::kCollision;  // of the chosen strategy
+  int steps = 0;                       // episode length under the chosen strategy
+  double margin_m = 0.0;               // smallest clearance of the ego under it (m)
+  Plan ego;                            // the chosen ego plan
+  std::optional<Plan> front_merge;     // full scene: the chosen front merge plan
+  std::string traffic;                 // the traffic strategy (cooperative)
+
+  bool operator==(const Verdict&) const = default;
+};
+
+// Both tables for one grid cell.
+struct CellSolution {
+  scenario::GridCell cell;
+  Verdict ego_vs_constant;
+  Verdict cooperative;
+
+  const Verdict& table(Table t) const { return t == Table::kCooperative ? cooperative : ego_vs_constant; }
+};
+
+// The ideal-table oracle: exhaustive search over the strategy set on the same discrete-time
+// kinematics and the same collision code as the SUMO runs, with no SUMO.
+//
+// The ego and (full scene) the front merge vehicle play open-loop plans from merge_strategies.
+// Traffic plays the constant rule (ego_vs_constant), or for the cooperative table also: every
+// traffic vehicle at a_min, 0 or a_max (each vehicle on its own in two_vehicle/three_vehicle;
+// the whole stream, and the split family "ahead of slot j a_max, the rest a_min" in full_scene).
+// An outcome of success or stall avoids; a collision of any vehicle does not. Among avoiding
+// ego plans the oracle prefers success over stall, then the larger clearance, then the earlier
+// (gentler) plan; the plan it returns is re-run through Rollout as a whole episode.
+//
+// The cell's background (everything but the ego) does not depend on the ego while the ego is on
+// the ramp, so each background is simulated once and every ego plan is judged against it by
+// calling reward::detect_events on the full snapshots of the step that ends its episode.
+class Oracle {
+ public:
+  // Throws: ConfigError if the test conditions draw anything (test scenarios are deterministic).
+  explicit Oracle(const config::Config& config, SearchOptions options = {});
+
+  // Solves one cell. Keeps per-ramp-length caches of ego trajectories (hence not const).
+  CellSolution solve(const scenario::GridCell& cell);
+
+  // The traffic strategies of the cooperative table for a scenario (the constant rule first).
+  std::vector<TrafficStrategy> traffic_strategies(const scenario::Scenario& scenario) const;
+
+  const config::Config& config() const { return config_; }
+  const SearchOptions& options() const { return options_; }
+
+  // The ego's trajectory under one plan, alone: states[n] after n steps, up to the step in which
+  // it crosses the goal line (cross_step) or max_steps.
+  struct Track {
+    Plan plan;
+    std::vector<Motion> states;
+    int cross_step = -1;  // the step whose end finds it in the traffic lane, or -1
+  };
+
+ private:
+  struct Background;
+  struct Judgement {
+    Outcome outcome = Outcome::kRunning;
+    int steps = 0;
+    double margin_m = 0.0;
+    int hit_slot = -1;  // the vehicle the ego hit first (collisions), for refinement
+  };
+
+  const std::vector<Track>& tracks_for(double ramp_length_m, const scenario::VehicleSpec& ego);
+  Track make_track(const Plan& plan, const scenario::VehicleSpec& ego) const;
+  Judgement judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego);
+  Verdict search(const scenario::Scenario& sc, Table table, bool skip_constant_rule);
+  Verdict refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
+                 const std::optional<Plan>& front, const std::string& traffic);
+  void verify(const scenario::Scenario& sc, const Verdict& v, const Drivers& traffic) const;
+
+  config::Config config_;
+  SearchOptions options_;
+  std::vector<Plan> ego_plans_;
+  std::vector<Plan> front_plans_;
+  std::map<double, std::vector<Track>> tracks_;  // by ramp length
+  double local_window_m_ = 0.0;                  // see judge()
+  TrafficSnapshot before_, after_;               // scratch snapshots for judge()
+  reward::StepEvents events_;
+};
+
+// Solves every cell of the config's test grid (grid order: gap, ramp length, differential).
+std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options = {});
+
+}  // namespace rampmerge::ideal

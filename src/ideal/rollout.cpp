@@ -1,0 +1,152 @@
+#include "ideal/rollout.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "core/assert.hpp"
+#include "core/kinematics.hpp"
+
+namespace rampmerge::ideal {
+
+using scenario::LaneGroup;
+using scenario::Role;
+
+namespace {
+constexpr size_t kBatchFrom = 8;  // vehicles; below this TivConstant's O(n) per vehicle is cheaper
+}  // namespace
+
+Rollout::Rollout(const config::Config& config, const scenario::Scenario& scenario, Drivers drivers,
+                 bool include_ego)
+    : config_(config),
+      scenario_(scenario),
+      specs_(scenario.vehicles),
+      drivers_(std::move(drivers.by_slot)),
+      stream_driver_(drivers.stream),
+      constant_rule_(config.scene.limits),
+      rng_(0) {
+  RM_ASSERT(drivers_.size() == specs_.size(), "one driver per scenario slot");
+  // the start state, in slot order, as the bridge reads it after inserting every vehicle
+  for (int slot = 0; slot < int(specs_.size()); ++slot) {
+    const auto& s = specs_[size_t(slot)];
+    if (slot == 0 && !include_ego) continue;
+    now_.vehicles.push_back({slot, s.role, s.lane, s.x_m, s.speed_mps, s.length_m});
+  }
+  now_.step = 0;
+  before_ = now_;
+}
+
+const Driver& Rollout::driver_of(int slot) const {
+  return size_t(slot) < drivers_.size() ? drivers_[size_t(slot)] : stream_driver_;
+}
+
+void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenario::VehicleSpec>& specs,
+                          std::vector<char>& brakes) {
+  const auto& vs = snap.vehicles;
+  brakes.assign(vs.size(), 0);
+  std::vector<size_t> order;
+  for (LaneGroup lane : {LaneGroup::kRamp, LaneGroup::kTraffic}) {
+    // the lane's vehicles by front position; equal fronts in snapshot order, as tiv_to_leader
+    // keeps the first of equally near leaders
+    order.clear();
+    for (size_t i = 0; i < vs.size(); ++i) {
+      if (vs[i].lane == lane) order.push_back(i);
+    }
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return vs[a].x_m != vs[b].x_m ? vs[a].x_m < vs[b].x_m : a < b;
+    });
+    // walk from the front: the leader is the first vehicle of the next group of equal fronts
+    size_t group_start = order.size();  // start (in `order`) of the group ahead of the current one
+    size_t k = order.size();
+    while (k > 0) {
+      size_t g = k - 1;  // find the current group [g, k)
+      while (g > 0 && vs[order[g - 1]].x_m == vs[order[k - 1]].x_m) --g;
+      const VehicleState* lead = group_start < order.size() ? &vs[order[group_start]] : nullptr;
+      for (size_t m = g; m < k; ++m) {
+        const VehicleState& self = vs[order[m]];
+        const double gap = lead ? lead->x_m - lead->length_m - self.x_m : observation::kMissingGap_m;
+        double tiv;
+        if (self.speed_mps > 0.0) {
+          tiv = gap / self.speed_mps;
+        } else {
+          tiv = gap > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+        }
+        brakes[order[m]] = tiv < specs[size_t(self.slot)].tiv_threshold_s;
+      }
+      group_start = g;
+      k = g;
+    }
+  }
+}
+
+void Rollout::step() {
+  RM_ASSERT(!done(), "step after the episode ended");
+  const Limits& lim = config_.scene.limits;
+
+  // every vehicle decides from the same snapshot, then all move (MergeEnv::step); the constant
+  // rule is TivConstant itself in small scenes, its batch form in long streams
+  const size_t n = now_.vehicles.size();
+  accel_.resize(n);
+  const bool batch = n > kBatchFrom;
+  if (batch) constant_rule_brakes(now_, specs_, brakes_);
+  for (size_t i = 0; i < n; ++i) {
+    const VehicleState& v = now_.vehicles[i];
+    const Driver& d = driver_of(v.slot);
+    if (d.kind == Driver::Kind::kPlan) {
+      accel_[i] = d.plan.accel(now_.step);
+    } else if (batch) {
+      accel_[i] = brakes_[i] ? lim.a_min_mps2 : 0.0;
+    } else {
+      accel_[i] = constant_rule_.act({no_obs_, now_, v, specs_[size_t(v.slot)], now_.step}, rng_);
+    }
+  }
+  std::swap(before_, now_);
+  now_.vehicles = before_.vehicles;
+  now_.step = before_.step + 1;
+  for (size_t i = 0; i < now_.vehicles.size(); ++i) {
+    VehicleState& v = now_.vehicles[i];
+    const double a = clip_accel(accel_[i], lim);
+    const double v1 = next_speed(v.speed_mps, a, lim);
+    // a merge vehicle whose front reaches the goal line in this step changes lane in this step
+    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) {
+      v.lane = LaneGroup::kTraffic;
+    }
+    v.x_m += step_distance(v.speed_mps, v1, lim.dt_s);
+    v.speed_mps = v1;
+  }
+
+  reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
+  outcome_ = reward::step_outcome(events_, 0, now_.step, config_.scene.max_steps);
+  if (!done() && scenario_.stream.regenerate) regenerate_stream();
+}
+
+void Rollout::regenerate_stream() {
+  // MergeEnv::regenerate_stream: one new vehicle a spacing behind the rearmost traffic vehicle,
+  // once that spot has moved past the insertion line, at the rearmost vehicle's speed
+  const VehicleState* rear = nullptr;
+  for (const VehicleState& v : now_.vehicles) {
+    if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;
+  }
+  if (rear == nullptr) return;
+  const double x = rear->x_m - rear->length_m - scenario_.stream.gap_m;
+  if (x < scenario_.stream.insert_x_m) return;
+  const scenario::VehicleSpec spec = scenario::stream_vehicle(scenario_.stream, x, rear->speed_mps, rng_);
+  const int slot = static_cast<int>(specs_.size());
+  specs_.push_back(spec);
+  now_.vehicles.push_back({slot, spec.role, spec.lane, spec.x_m, spec.speed_mps, spec.length_m});
+}
+
+RolloutResult run_episode(const config::Config& config, const scenario::Scenario& scenario,
+                          const Drivers& drivers, bool keep_trace) {
+  Rollout r(config, scenario, drivers, true);
+  RolloutResult out;
+  if (keep_trace) out.trace.push_back(r.snapshot());
+  while (!r.done()) {
+    r.step();
+    if (keep_trace) out.trace.push_back(r.snapshot());
+  }
+  out.outcome = r.outcome();
+  out.steps = r.steps();
+  return out;
+}
+
+}  // namespace rampmerge::ideal
