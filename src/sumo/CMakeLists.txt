@@ -1,4 +1,4 @@
 # The only module that includes libsumo.
 rampmerge_add_module(sumo
-  SOURCES session.cpp bridge.cpp
+  SOURCES session.cpp bridge.cpp gui.cpp
   DEPS rampmerge_scenario SUMO::libsumocpp)
