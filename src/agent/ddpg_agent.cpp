@@ -1,0 +1,435 @@
+#include "agent/ddpg_agent.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "core/assert.hpp"
+#include "core/error.hpp"
+
+namespace rampmerge::agent {
+
+namespace {
+
+constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
+constexpr uint32_t kAgentFormat = 1;
+
+[[noreturn]] void bad(const std::string& field, const std::string& why) {
+  throw ConfigError("DDPG config: " + field + " " + why);
+}
+
+std::string join(const std::vector<int>& v) {
+  std::ostringstream os;
+  for (size_t i = 0; i < v.size(); ++i) os << (i ? "," : "") << v[i];
+  return os.str();
+}
+
+MlpShape actor_shape(int state_dim, const DdpgConfig& cfg) {
+  return {state_dim, cfg.hidden, 1, OutputActivation::kTanh};
+}
+
+MlpShape critic_shape(int state_dim, const DdpgConfig& cfg) {
+  // action concatenated at the input [default]
+  return {state_dim + 1, cfg.hidden, 1, OutputActivation::kLinear};
+}
+
+AdamConfig with_lr(AdamConfig a, double lr) {
+  a.lr = lr;
+  return a;
+}
+
+}  // namespace
+
+void validate(const DdpgConfig& cfg) {
+  if (cfg.hidden.empty()) bad("hidden", "must list at least one width");
+  for (int w : cfg.hidden) {
+    if (w < 1) bad("hidden", "widths must be >= 1, got " + join(cfg.hidden));
+  }
+  auto positive = [](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) bad(name, "must be > 0, got " + std::to_string(v));
+  };
+  positive("actor_lr", cfg.actor_lr);
+  positive("critic_lr", cfg.critic_lr);
+  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0)) bad("gamma", "must be in [0, 1], got " + std::to_string(cfg.gamma));
+  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0)) bad("tau", "must be in (0, 1], got " + std::to_string(cfg.tau));
+  if (cfg.batch_size < 1) bad("batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
+  if (cfg.replay_capacity < cfg.batch_size) {
+    bad("replay_capacity", "must be >= batch_size, got " + std::to_string(cfg.replay_capacity));
+  }
+  if (!(cfg.sigma0 >= 0.0) || !std::isfinite(cfg.sigma0)) bad("sigma0", "must be >= 0, got " + std::to_string(cfg.sigma0));
+  if (!(cfg.sigma_decay > 0.0 && cfg.sigma_decay <= 1.0)) {
+    bad("sigma_decay", "must be in (0, 1], got " + std::to_string(cfg.sigma_decay));
+  }
+  positive("reward_scale", cfg.reward_scale);
+  if (!(cfg.a_min < cfg.a_max) || !std::isfinite(cfg.a_min) || !std::isfinite(cfg.a_max)) {
+    bad("a_min/a_max", "must satisfy a_min < a_max, got " + std::to_string(cfg.a_min) + ", " +
+                           std::to_string(cfg.a_max));
+  }
+  if (!(cfg.adam.beta1 >= 0.0 && cfg.adam.beta1 < 1.0)) bad("adam.beta1", "must be in [0, 1)");
+  if (!(cfg.adam.beta2 >= 0.0 && cfg.adam.beta2 < 1.0)) bad("adam.beta2", "must be in [0, 1)");
+  if (!(cfg.adam.eps > 0.0)) bad("adam.eps", "must be > 0");
+}
+
+template <class S>
+BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t seed)
+    : state_dim_(state_dim),
+      cfg_((validate(cfg), cfg)),
+      a_mid_(0.5 * (cfg.a_max + cfg.a_min)),
+      a_half_(0.5 * (cfg.a_max - cfg.a_min)),
+      in_mul_(static_cast<S>(cfg.critic_normalized_action ? 1.0 : a_half_)),
+      in_add_(static_cast<S>(cfg.critic_normalized_action ? 0.0 : a_mid_)),
+      init_rng_(derive_seed(seed, "init")),
+      replay_rng_(derive_seed(seed, "replay")),
+      noise_(cfg.sigma0, cfg.sigma_decay, derive_seed(seed, "noise")),
+      actor_(actor_shape(state_dim, cfg), init_rng_),
+      critic_(critic_shape(state_dim, cfg), init_rng_),
+      actor_target_(actor_),  // theta' <- theta (Lillicrap et al. 2016, Alg. 1)
+      critic_target_(critic_),
+      actor_adam_(static_cast<int>(actor_.flat().size()), with_lr(cfg.adam, cfg.actor_lr)),
+      critic_adam_(static_cast<int>(critic_.flat().size()), with_lr(cfg.adam, cfg.critic_lr)),
+      replay_(cfg.replay_capacity, state_dim),
+      ws_actor_(actor_.make_workspace(cfg.batch_size)),
+      ws_actor_target_(actor_.make_workspace(cfg.batch_size)),
+      ws_critic_(critic_.make_workspace(cfg.batch_size)),
+      ws_critic_target_(critic_.make_workspace(cfg.batch_size)),
+      ws_critic_pi_(critic_.make_workspace(cfg.batch_size)),
+      scaled_reward_(Vector::Zero(cfg.batch_size)),
+      discount_(Vector::Zero(cfg.batch_size)),
+      grad_actor_(actor_.zero_like()),
+      grad_critic_(critic_.zero_like()),
+      one_in_(Vector::Zero(state_dim + 1)),
+      one_out_(Vector::Zero(1)) {
+  RM_ASSERT(state_dim >= 1, "DDPG: state_dim must be >= 1");
+  batch_.resize(cfg.batch_size, state_dim);
+  int widest = 1;
+  for (int w : cfg.hidden) widest = std::max(widest, w);
+  one_scratch_ = Vector::Zero(2 * widest);
+}
+
+template <class S>
+double BasicDdpgAgent<S>::act(std::span<const float> state) const {
+  RM_ASSERT(static_cast<int>(state.size()) == state_dim_, "act: state of the wrong size");
+  for (int i = 0; i < state_dim_; ++i) one_in_(i) = static_cast<S>(state[i]);
+  actor_.forward_one(std::span<const S>(one_in_.data(), static_cast<size_t>(state_dim_)),
+                     std::span<S>(one_out_.data(), 1), one_scratch_);
+  // tanh output mapped affinely onto [a_min, a_max]
+  const double a = a_mid_ + a_half_ * static_cast<double>(one_out_(0));
+  return std::clamp(a, cfg_.a_min, cfg_.a_max);
+}
+
+template <class S>
+double BasicDdpgAgent<S>::explore(std::span<const float> state) {
+  // Gaussian exploration on the action, then clipped (SPEC 7)
+  return std::clamp(act(state) + noise_.sample(), cfg_.a_min, cfg_.a_max);
+}
+
+template <class S>
+double BasicDdpgAgent<S>::q_value(std::span<const float> state, double action) const {
+  RM_ASSERT(static_cast<int>(state.size()) == state_dim_, "q_value: state of the wrong size");
+  for (int i = 0; i < state_dim_; ++i) one_in_(i) = static_cast<S>(state[i]);
+  const double u = (action - a_mid_) / a_half_;
+  one_in_(state_dim_) = static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+  critic_.forward_one(std::span<const S>(one_in_.data(), static_cast<size_t>(state_dim_ + 1)),
+                      std::span<S>(one_out_.data(), 1), one_scratch_);
+  return static_cast<double>(one_out_(0));
+}
+
+template <class S>
+void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r, std::span<const float> s_next,
+                                 bool done) {
+  replay_.add(s, a, r, s_next, done);
+}
+
+template <class S>
+std::optional<UpdateStats> BasicDdpgAgent<S>::learn() {
+  if (replay_.size() < cfg_.batch_size) return std::nullopt;
+  replay_.sample(replay_rng_, cfg_.batch_size, batch_);
+  return update(batch_);
+}
+
+template <class S>
+void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
+  const int n = batch.size();
+  RM_ASSERT(n >= 1 && n <= cfg_.batch_size, "update: batch size outside [1, batch_size]");
+  RM_ASSERT(batch.state_dim == state_dim_, "update: batch of another state_dim");
+  RM_ASSERT(static_cast<int>(batch.states.size()) == n * state_dim_ &&
+                static_cast<int>(batch.next_states.size()) == n * state_dim_ &&
+                batch.size() == static_cast<int>(batch.rewards.size()) &&
+                batch.size() == static_cast<int>(batch.dones.size()),
+            "update: inconsistent batch");
+  for (auto* ws : {&ws_actor_, &ws_actor_target_, &ws_critic_, &ws_critic_target_, &ws_critic_pi_}) {
+    ws->set_batch(n);
+  }
+  // batch-major inputs: column c holds feature c of every sample
+  const int ld = ws_actor_.ld();
+  S* xa = ws_actor_.input_data();
+  S* xat = ws_actor_target_.input_data();
+  S* xc = ws_critic_.input_data();
+  S* xct = ws_critic_target_.input_data();
+  S* xp = ws_critic_pi_.input_data();
+  const int d = state_dim_;
+  for (int j = 0; j < n; ++j) {
+    const float* s = batch.states.data() + static_cast<size_t>(j) * static_cast<size_t>(d);
+    const float* sn = batch.next_states.data() + static_cast<size_t>(j) * static_cast<size_t>(d);
+    for (int c = 0; c < d; ++c) {
+      const S v = static_cast<S>(s[c]);
+      const S vn = static_cast<S>(sn[c]);
+      const size_t at = static_cast<size_t>(c) * static_cast<size_t>(ld) + static_cast<size_t>(j);
+      xa[at] = v;
+      xc[at] = v;
+      xp[at] = v;
+      xat[at] = vn;
+      xct[at] = vn;
+    }
+    // the stored action, as the critic sees it
+    const double u = (batch.actions[static_cast<size_t>(j)] - a_mid_) / a_half_;
+    xc[static_cast<size_t>(d) * static_cast<size_t>(ld) + static_cast<size_t>(j)] =
+        static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+    scaled_reward_(j) = static_cast<S>(batch.rewards[static_cast<size_t>(j)] * cfg_.reward_scale);
+    discount_(j) = static_cast<S>(batch.dones[static_cast<size_t>(j)] ? 0.0 : cfg_.gamma);
+  }
+}
+
+template <class S>
+double BasicDdpgAgent<S>::critic_pass(bool with_grad) {
+  const int n = ws_critic_.batch();
+  const int ld = ws_critic_.ld();
+  const int d = state_dim_;
+
+  // target action mu'(s') into the target critic's action column
+  actor_target_.forward(ws_actor_target_);
+  {
+    const S* u = ws_actor_target_.output_data();
+    S* col = ws_critic_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
+    for (int j = 0; j < n; ++j) col[j] = in_mul_ * u[j] + in_add_;
+  }
+  critic_target_.forward(ws_critic_target_);
+
+  // critic target y = r * reward_scale + gamma (1 - done) Q'(s', mu'(s')) (Lillicrap et al. 2016)
+  critic_.forward(ws_critic_);
+  const S* q_next = ws_critic_target_.output_data();
+  const S* q = ws_critic_.output_data();
+  S* g = ws_critic_.output_grad_data();
+  const S two_over_n = static_cast<S>(2.0 / n);
+  double loss = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const S y = scaled_reward_(j) + discount_(j) * q_next[j];
+    const S err = q[j] - y;
+    loss += static_cast<double>(err) * static_cast<double>(err);
+    g[j] = two_over_n * err;  // d mean(err^2) / dq
+  }
+  loss /= n;
+  if (with_grad) critic_.backward(ws_critic_, &grad_critic_);
+  return loss;
+}
+
+template <class S>
+double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
+  const int n = ws_actor_.batch();
+  const int ld = ws_actor_.ld();
+  const int d = state_dim_;
+
+  // mu(s) into the critic's action column
+  actor_.forward(ws_actor_);
+  {
+    const S* u = ws_actor_.output_data();
+    S* col = ws_critic_pi_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
+    for (int j = 0; j < n; ++j) col[j] = in_mul_ * u[j] + in_add_;
+  }
+  critic_.forward(ws_critic_pi_);
+  const S* q = ws_critic_pi_.output_data();
+  double mean_q = 0.0;
+  for (int j = 0; j < n; ++j) mean_q += static_cast<double>(q[j]);
+  mean_q /= n;
+  if (!with_grad) return -mean_q;
+
+  // actor follows the critic's action gradient: dL/du = -(1/n) dQ/da * da/du (Silver et al. 2014)
+  S* gq = ws_critic_pi_.output_grad_data();
+  const S neg_inv_n = static_cast<S>(-1.0 / n);
+  for (int j = 0; j < n; ++j) gq[j] = neg_inv_n;
+  critic_.backward(ws_critic_pi_, nullptr, d, 1);
+  const S* dq_din = ws_critic_pi_.input_grad_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
+  S* gu = ws_actor_.output_grad_data();
+  for (int j = 0; j < n; ++j) gu[j] = dq_din[j] * in_mul_;
+  // then through tanh inside the actor's backward pass
+  actor_.backward(ws_actor_, &grad_actor_);
+  return -mean_q;
+}
+
+template <class S>
+UpdateStats BasicDdpgAgent<S>::update(const Batch& batch) {
+  load_batch(batch);
+  UpdateStats stats;
+  // critic step, then the actor step through the updated critic (Lillicrap et al. 2016, Alg. 1)
+  stats.critic_loss = critic_pass(true);
+  critic_adam_.step(std::span<S>(critic_.flat().data(), static_cast<size_t>(critic_.flat().size())),
+                    std::span<const S>(grad_critic_.data(), static_cast<size_t>(grad_critic_.size())));
+  stats.actor_loss = actor_pass(true);
+  actor_adam_.step(std::span<S>(actor_.flat().data(), static_cast<size_t>(actor_.flat().size())),
+                   std::span<const S>(grad_actor_.data(), static_cast<size_t>(grad_actor_.size())));
+  // soft target updates
+  soft_update(critic_target_, critic_, cfg_.tau);
+  soft_update(actor_target_, actor_, cfg_.tau);
+  ++updates_;
+  RM_ASSERT(std::isfinite(stats.critic_loss) && std::isfinite(stats.actor_loss), "DDPG: non-finite loss");
+  return stats;
+}
+
+template <class S>
+double BasicDdpgAgent<S>::critic_loss(const Batch& batch) {
+  load_batch(batch);
+  return critic_pass(false);
+}
+
+template <class S>
+double BasicDdpgAgent<S>::actor_loss(const Batch& batch) {
+  load_batch(batch);
+  return actor_pass(false);
+}
+
+template <class S>
+void BasicDdpgAgent<S>::critic_gradient(const Batch& batch, Vector& grad) {
+  load_batch(batch);
+  critic_pass(true);
+  grad = grad_critic_;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::actor_gradient(const Batch& batch, Vector& grad) {
+  load_batch(batch);
+  actor_pass(true);
+  grad = grad_actor_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// checkpoints
+
+namespace {
+
+template <class S>
+void write_net_values(BinaryWriter& w, const Mlp<S>& net, const typename Mlp<S>::Vector& padded) {
+  std::vector<S> values(static_cast<size_t>(net.num_parameters()));
+  net.pack(padded, values);
+  w.write_array(std::span<const S>(values));
+}
+
+}  // namespace
+
+template <class S>
+typename BasicDdpgAgent<S>::Vector BasicDdpgAgent<S>::read_net_values(BinaryReader& r, const Net& net,
+                                                                      const char* what) {
+  std::vector<S> values(static_cast<size_t>(net.num_parameters()));
+  r.read_array(std::span<S>(values), what);
+  for (S v : values) {
+    if (!std::isfinite(v)) r.fail(std::string("non-finite value in ") + what);
+  }
+  Vector padded;
+  net.unpack(values, padded);
+  return padded;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
+  // shape and config
+  w.write_string(kAgentTag);
+  w.write_u32(kAgentFormat);
+  w.write_u32(sizeof(S));
+  w.write_i32(state_dim_);
+  w.write_u32(static_cast<uint32_t>(cfg_.hidden.size()));
+  for (int h : cfg_.hidden) w.write_i32(h);
+  w.write_i32(cfg_.replay_capacity);
+  w.write_i32(cfg_.batch_size);
+  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.gamma, cfg_.tau, cfg_.sigma0, cfg_.sigma_decay,
+                   cfg_.reward_scale, cfg_.a_min, cfg_.a_max, cfg_.adam.beta1, cfg_.adam.beta2, cfg_.adam.eps}) {
+    w.write_f64(v);
+  }
+  w.write_bool(cfg_.critic_normalized_action);
+
+  // networks, then optimizers (step count and both moments)
+  write_net_values(w, actor_, actor_.flat());
+  write_net_values(w, critic_, critic_.flat());
+  write_net_values(w, actor_target_, actor_target_.flat());
+  write_net_values(w, critic_target_, critic_target_.flat());
+  for (const auto& [net, adam] : {std::pair{&actor_, &actor_adam_}, std::pair{&critic_, &critic_adam_}}) {
+    w.write_u64(adam->steps());
+    write_net_values(w, *net, adam->first_moment());
+    write_net_values(w, *net, adam->second_moment());
+  }
+
+  // replay, engines, noise schedule, counters
+  replay_.save(w);
+  w.write_rng(init_rng_);
+  w.write_rng(replay_rng_);
+  noise_.save(w);
+  w.write_u64(updates_);
+}
+
+template <class S>
+void BasicDdpgAgent<S>::load(BinaryReader& r) {
+  // what the section is and its shape
+  const std::string tag = r.read_string("agent tag");
+  if (tag != kAgentTag) r.fail("not a DDPG agent section (tag '" + tag.substr(0, 40) + "')");
+  const uint32_t format = r.read_u32("agent format");
+  if (format != kAgentFormat) {
+    r.fail("unsupported agent format " + std::to_string(format) + " (this build reads " +
+           std::to_string(kAgentFormat) + ")");
+  }
+  const uint32_t scalar = r.read_u32("scalar size");
+  if (scalar != sizeof(S)) {
+    r.fail("wrong shape: networks of " + std::to_string(scalar) + "-byte scalars in the file, " +
+           std::to_string(sizeof(S)) + "-byte here");
+  }
+  r.expect_i32(state_dim_, "state_dim");
+  const uint32_t layers = r.read_u32("hidden layer count");
+  if (layers > 1000) r.fail("bad hidden layer count " + std::to_string(layers));
+  std::vector<int> hidden;
+  for (uint32_t i = 0; i < layers; ++i) hidden.push_back(r.read_i32("hidden width"));
+  if (hidden != cfg_.hidden) {
+    r.fail("wrong shape: hidden widths " + join(hidden) + " in the file, " + join(cfg_.hidden) + " here");
+  }
+  r.expect_i32(cfg_.replay_capacity, "replay capacity");
+  r.read_i32("batch size");
+  double stored[12];
+  for (double& v : stored) v = r.read_f64("config value");
+  const bool normalized = r.read_bool("critic action input");
+  if (stored[7] != cfg_.a_min || stored[8] != cfg_.a_max || normalized != cfg_.critic_normalized_action) {
+    r.fail("wrong shape: action range [" + std::to_string(stored[7]) + ", " + std::to_string(stored[8]) +
+           "] (critic input " + (normalized ? "normalized" : "paper units") + ") in the file, [" +
+           std::to_string(cfg_.a_min) + ", " + std::to_string(cfg_.a_max) + "] here");
+  }
+
+  // read everything into a copy, so that a failure leaves this agent unchanged
+  BasicDdpgAgent next(*this);
+  next.actor_.flat() = read_net_values(r, actor_, "actor parameters");
+  next.critic_.flat() = read_net_values(r, critic_, "critic parameters");
+  next.actor_target_.flat() = read_net_values(r, actor_, "target actor parameters");
+  next.critic_target_.flat() = read_net_values(r, critic_, "target critic parameters");
+  for (const auto& [net, adam] : {std::pair{&actor_, &next.actor_adam_}, std::pair{&critic_, &next.critic_adam_}}) {
+    const uint64_t steps = r.read_u64("Adam step count");
+    const Vector m = read_net_values(r, *net, "Adam first moment");
+    const Vector v = read_net_values(r, *net, "Adam second moment");
+    adam->set_state(steps, m, v);
+  }
+  next.replay_.load(r);
+  next.init_rng_ = r.read_rng("init engine");
+  next.replay_rng_ = r.read_rng("replay engine");
+  next.noise_.load(r);
+  next.updates_ = r.read_u64("update count");
+  r.expect_end();
+  *this = std::move(next);
+}
+
+template <class S>
+bool BasicDdpgAgent<S>::operator==(const BasicDdpgAgent& o) const {
+  return state_dim_ == o.state_dim_ && cfg_ == o.cfg_ && init_rng_ == o.init_rng_ &&
+         replay_rng_ == o.replay_rng_ && noise_ == o.noise_ && actor_ == o.actor_ && critic_ == o.critic_ &&
+         actor_target_ == o.actor_target_ && critic_target_ == o.critic_target_ &&
+         actor_adam_ == o.actor_adam_ && critic_adam_ == o.critic_adam_ && replay_ == o.replay_ &&
+         updates_ == o.updates_;
+}
+
+template class BasicDdpgAgent<float>;
+template class BasicDdpgAgent<double>;
+
+}  // namespace rampmerge::agent

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <cstdint>
+
+#include "agent/checkpoint.hpp"
+#include "core/rng.hpp"
+
+namespace rampmerge::agent {
+
+// Gaussian exploration noise N(0, sigma^2) whose sigma decays geometrically: sigma <- sigma *
+// decay per decay() call (SPEC 7: sigma0 = 2.25 m/s^2, decay 0.999995 per vehicle-step).
+class GaussianNoise {
+ public:
+  // Precondition: sigma0 >= 0, decay in (0, 1].
+  GaussianNoise(double sigma0, double decay, uint64_t seed);
+
+  // One draw sigma * z, z ~ N(0, 1) (one standard_normal per call). Does not decay sigma.
+  double sample();
+  // sigma <- sigma * decay.
+  void decay();
+
+  double sigma() const { return sigma_; }
+  double decay_factor() const { return decay_; }
+  // How many times decay() has been called.
+  uint64_t decays() const { return decays_; }
+
+  // Writes sigma, the decay count and the engine state.
+  void save(BinaryWriter& w) const;
+  // Reads what save() wrote. Throws: CheckpointError. On error the noise is unchanged.
+  void load(BinaryReader& r);
+
+  bool operator==(const GaussianNoise&) const = default;
+
+ private:
+  double decay_;
+  double sigma_;
+  uint64_t decays_ = 0;
+  Rng rng_;
+};
+
+}  // namespace rampmerge::agent

@@ -1,0 +1,80 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "agent/checkpoint.hpp"
+#include "core/rng.hpp"
+
+namespace rampmerge::agent {
+
+// A minibatch of transitions (s, a, r, s', done), sample-major: sample j's state is
+// states[j * state_dim, (j + 1) * state_dim). Actions and rewards are in paper units.
+struct Batch {
+  int state_dim = 0;
+  std::vector<float> states;
+  std::vector<double> actions;
+  std::vector<double> rewards;
+  std::vector<float> next_states;
+  std::vector<uint8_t> dones;
+
+  int size() const { return static_cast<int>(actions.size()); }
+  // Sets the size; keeps the capacity, so a reused batch stops allocating.
+  void resize(int n, int dim);
+  bool operator==(const Batch&) const = default;
+};
+
+// The replay memory: a ring buffer of transitions that overwrites the oldest when full
+// (capacity 10,000 in SPEC 7). Storage is allocated once, in the constructor.
+class ReplayBuffer {
+ public:
+  // An empty buffer. Precondition: capacity >= 1, state_dim >= 1.
+  ReplayBuffer(int capacity, int state_dim);
+
+  // Stores one transition in the slot at cursor() and advances the cursor (wrapping).
+  // Precondition: s and s_next have state_dim() values.
+  void add(std::span<const float> s, double a, double r, std::span<const float> s_next, bool done);
+
+  // Draws n transitions uniformly with replacement from the size() stored, into out (resized to
+  // n). Each draw is one uniform_index(rng, size()). Precondition: size() >= 1.
+  void sample(Rng& rng, int n, Batch& out) const;
+  // Copies the transitions in the given slots into out. Precondition: every slot < size().
+  void gather(std::span<const int> slots, Batch& out) const;
+
+  int capacity() const { return capacity_; }
+  int state_dim() const { return state_dim_; }
+  int size() const { return size_; }
+  // The slot the next add() writes.
+  int cursor() const { return cursor_; }
+  bool full() const { return size_ == capacity_; }
+
+  // The transition in a slot (slot < size()).
+  std::span<const float> state(int slot) const;
+  std::span<const float> next_state(int slot) const;
+  double action(int slot) const { return actions_[slot]; }
+  double reward(int slot) const { return rewards_[slot]; }
+  bool done(int slot) const { return dones_[slot] != 0; }
+
+  // Writes capacity, state_dim, size, cursor and the stored transitions.
+  void save(BinaryWriter& w) const;
+  // Reads what save() wrote. Throws: CheckpointError if the capacity or state_dim differ from
+  // this buffer's, or the data is inconsistent. On error the buffer is unchanged.
+  void load(BinaryReader& r);
+
+  // Equality of shape, cursor and the stored transitions.
+  bool operator==(const ReplayBuffer& other) const;
+
+ private:
+  int capacity_;
+  int state_dim_;
+  int size_ = 0;
+  int cursor_ = 0;
+  std::vector<float> states_;  // capacity x state_dim
+  std::vector<double> actions_;
+  std::vector<double> rewards_;
+  std::vector<float> next_states_;
+  std::vector<uint8_t> dones_;
+};
+
+}  // namespace rampmerge::agent

@@ -1,0 +1,84 @@
+// The DDPG losses' gradients against central finite differences, in double (label: gradcheck).
+// The critic gradient comes from the TD loss; the actor gradient flows through the critic's
+// action input and the tanh mapping.
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "agent/ddpg_agent.hpp"
+#include "agent_test_util.hpp"
+
+namespace rampmerge::agent {
+namespace {
+
+using Agent = BasicDdpgAgent<double>;
+using testing::rel_error;
+
+constexpr double kStep = 1e-5;
+constexpr double kTolerance = 1e-5;
+
+// An agent whose four networks are no longer copies of each other, with weights large enough for
+// gradients well above rounding.
+Agent make_agent(int state_dim, Rng& rng, bool normalized_action) {
+  DdpgConfig cfg;
+  cfg.critic_normalized_action = normalized_action;
+  cfg.tau = 0.3;
+  Agent agent(state_dim, cfg, 5);
+  for (int i = 0; i < 3; ++i) {
+    testing::randomize(agent.actor(), rng, 0.4);
+    testing::randomize(agent.critic(), rng, 0.4);
+    agent.update(testing::random_batch(rng, cfg.batch_size, state_dim));
+  }
+  return agent;
+}
+
+enum class Which { kCritic, kActor };
+
+void check(Which which, bool normalized_action) {
+  Rng rng(derive_seed(3, which == Which::kCritic ? "critic" : "actor"));
+  const int state_dim = 6;
+  Agent agent = make_agent(state_dim, rng, normalized_action);
+  // rewards of order 1 after scaling keep the loss, and so its rounding, small
+  Batch batch = testing::random_batch(rng, 32, state_dim, false);
+  for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
+
+  Agent::Net& net = which == Which::kCritic ? agent.critic() : agent.actor();
+  auto loss = [&] { return which == Which::kCritic ? agent.critic_loss(batch) : agent.actor_loss(batch); };
+  Agent::Vector grad;
+  if (which == Which::kCritic) {
+    agent.critic_gradient(batch, grad);
+  } else {
+    agent.actor_gradient(batch, grad);
+  }
+  const std::vector<double> g = testing::logical(net, grad);
+  std::vector<double> p = testing::logical(net, net.flat());
+
+  int bad = 0;
+  int zero = 0;
+  for (size_t k = 0; k < p.size(); ++k) {
+    std::vector<double> q = p;
+    q[k] = p[k] + kStep;
+    net.unpack(q, net.flat());
+    const double lp = loss();
+    q[k] = p[k] - kStep;
+    net.unpack(q, net.flat());
+    const double lm = loss();
+    const double numeric = (lp - lm) / (2.0 * kStep);
+    if (numeric == 0.0 && g[k] == 0.0) ++zero;
+    if (rel_error(g[k], numeric) >= kTolerance) {
+      ++bad;
+      ADD_FAILURE() << "parameter " << k << ": backprop " << g[k] << ", numeric " << numeric;
+      if (bad > 10) break;
+    }
+  }
+  net.unpack(p, net.flat());
+  EXPECT_LT(zero, static_cast<int>(p.size()) / 2) << "most gradients are zero: the check would be vacuous";
+}
+
+TEST(DdpgGradcheck, CriticGradientMatchesTdLoss) { check(Which::kCritic, true); }
+TEST(DdpgGradcheck, ActorGradientFollowsTheCriticsActionGradient) { check(Which::kActor, true); }
+TEST(DdpgGradcheck, ActorGradientWithTheActionInPaperUnits) { check(Which::kActor, false); }
+
+}  // namespace
+}  // namespace rampmerge::agent

@@ -1,0 +1,390 @@
+#include "agent/ddpg_agent.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "agent_test_util.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace rampmerge::agent {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<float> random_state(Rng& rng, int n) {
+  std::vector<float> s(static_cast<size_t>(n));
+  for (auto& v : s) v = static_cast<float>(uniform(rng, -1.0, 1.0));
+  return s;
+}
+
+// Drives an agent as the trainer does: explore, remember, learn, decay; the environment is a
+// deterministic function of the step and env_rng.
+template <class Agent>
+void drive(Agent& agent, Rng& env_rng, int steps) {
+  const int d = agent.state_dim();
+  std::vector<float> s = random_state(env_rng, d);
+  for (int t = 0; t < steps; ++t) {
+    const double a = agent.explore(s);
+    std::vector<float> sn = random_state(env_rng, d);
+    const bool done = t % 17 == 16;
+    const double r = -std::abs(a) + (done ? (t % 2 ? 1e3 : -1e5) : 0.0);
+    agent.remember(s, a, r, sn, done);
+    agent.learn();
+    agent.decay_noise();
+    s = done ? random_state(env_rng, d) : sn;
+  }
+}
+
+TEST(DdpgAgent, ActIsDeterministicAndInsideTheActionRange) {
+  DdpgConfig cfg;
+  DdpgAgent agent(6, cfg, 1);
+  Rng rng(2);
+  for (int i = 0; i < 100; ++i) {
+    const auto s = random_state(rng, 6);
+    const double a = agent.act(s);
+    EXPECT_GE(a, cfg.a_min);
+    EXPECT_LE(a, cfg.a_max);
+    EXPECT_EQ(a, agent.act(s));
+  }
+  // a fresh actor outputs almost exactly the middle of the range (final layer +-3e-3)
+  EXPECT_NEAR(agent.act(random_state(rng, 6)), -0.5, 0.1);
+}
+
+TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
+  DdpgConfig cfg;
+  cfg.sigma0 = 100.0;
+  DdpgAgent agent(4, cfg, 3);
+  Rng rng(4);
+  const auto s = random_state(rng, 4);
+  int at_min = 0, at_max = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const double a = agent.explore(s);
+    ASSERT_GE(a, cfg.a_min);
+    ASSERT_LE(a, cfg.a_max);
+    at_min += a == cfg.a_min;
+    at_max += a == cfg.a_max;
+  }
+  EXPECT_GT(at_min, 400);
+  EXPECT_GT(at_max, 400);
+  EXPECT_EQ(agent.sigma(), 100.0);
+  agent.decay_noise();
+  EXPECT_EQ(agent.sigma(), 100.0 * cfg.sigma_decay);
+
+  // the noise has sigma's spread around act()
+  DdpgConfig small;
+  small.sigma0 = 0.5;
+  DdpgAgent b(4, small, 3);
+  double sum = 0.0, sum2 = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    const double e = b.explore(s) - b.act(s);
+    sum += e;
+    sum2 += e * e;
+  }
+  EXPECT_NEAR(sum / 20000, 0.0, 0.02);
+  EXPECT_NEAR(std::sqrt(sum2 / 20000), 0.5, 0.02);
+}
+
+TEST(DdpgAgent, LearnWaitsForAFullBatch) {
+  DdpgConfig cfg;
+  DdpgAgent agent(5, cfg, 5);
+  Rng rng(6);
+  for (int i = 0; i < cfg.batch_size - 1; ++i) {
+    agent.remember(random_state(rng, 5), 0.0, -1.0, random_state(rng, 5), false);
+    const DdpgAgent before = agent;
+    EXPECT_FALSE(agent.learn().has_value());
+    EXPECT_TRUE(agent == before);
+  }
+  agent.remember(random_state(rng, 5), 0.0, -1.0, random_state(rng, 5), false);
+  const auto stats = agent.learn();
+  ASSERT_TRUE(stats.has_value());
+  EXPECT_GT(stats->critic_loss, 0.0);
+  EXPECT_EQ(agent.updates(), 1u);
+}
+
+// The critic's loss is the mean squared TD error against the target networks, on scaled rewards,
+// with no bootstrap after a terminal transition. Recomputed here sample by sample.
+TEST(DdpgAgent, CriticLossUsesTargetNetworksRewardScaleAndDone) {
+  using Agent = BasicDdpgAgent<double>;
+  for (bool normalized : {true, false}) {
+    DdpgConfig cfg;
+    cfg.reward_scale = 2e-3;
+    cfg.critic_normalized_action = normalized;
+    Agent agent(6, cfg, 7);
+    Rng rng(8);
+    // make online and target networks differ
+    testing::randomize(agent.actor(), rng, 0.3);
+    testing::randomize(agent.critic(), rng, 0.3);
+    agent.update(testing::random_batch(rng, 32, 6));
+    testing::randomize(agent.critic(), rng, 0.3);
+    const Batch batch = testing::random_batch(rng, 32, 6);
+
+    const double a_mid = 0.5 * (cfg.a_max + cfg.a_min), a_half = 0.5 * (cfg.a_max - cfg.a_min);
+    auto critic_input = [&](double u) { return normalized ? u : a_mid + a_half * u; };
+    Agent::Vector scratch;
+    double expected = 0.0;
+    for (int j = 0; j < 32; ++j) {
+      std::vector<double> s(6), sn(6), x(7), xn(7);
+      for (int i = 0; i < 6; ++i) {
+        s[i] = batch.states[j * 6 + i];
+        sn[i] = batch.next_states[j * 6 + i];
+      }
+      double u_next = 0.0;
+      agent.actor_target().forward_one(sn, std::span<double>(&u_next, 1), scratch);
+      std::copy(sn.begin(), sn.end(), xn.begin());
+      xn[6] = critic_input(u_next);
+      double q_next = 0.0;
+      agent.critic_target().forward_one(xn, std::span<double>(&q_next, 1), scratch);
+      const double y = batch.rewards[j] * cfg.reward_scale + (batch.dones[j] ? 0.0 : cfg.gamma * q_next);
+      std::copy(s.begin(), s.end(), x.begin());
+      x[6] = critic_input((batch.actions[j] - a_mid) / a_half);
+      double q = 0.0;
+      agent.critic().forward_one(x, std::span<double>(&q, 1), scratch);
+      expected += (q - y) * (q - y) / 32.0;
+    }
+    EXPECT_NEAR(agent.critic_loss(batch), expected, 1e-12 * std::max(1.0, expected));
+  }
+}
+
+TEST(DdpgAgent, ActorLossIsMinusMeanQOfTheGreedyAction) {
+  using Agent = BasicDdpgAgent<double>;
+  DdpgConfig cfg;
+  Agent agent(5, cfg, 9);
+  Rng rng(10);
+  testing::randomize(agent.actor(), rng, 0.5);
+  testing::randomize(agent.critic(), rng, 0.5);
+  const Batch batch = testing::random_batch(rng, 20, 5);
+  double mean_q = 0.0;
+  for (int j = 0; j < 20; ++j) {
+    const std::span<const float> s(batch.states.data() + j * 5, 5);
+    mean_q += agent.q_value(s, agent.act(s)) / 20.0;
+  }
+  EXPECT_NEAR(agent.actor_loss(batch), -mean_q, 1e-12);
+}
+
+// update() is: one Adam step on the critic gradient, one Adam step on the actor gradient taken
+// through the updated critic, then soft target updates. On Adam's first step the change of each
+// parameter is -lr g / (|g| + eps).
+TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
+  using Agent = BasicDdpgAgent<double>;
+  DdpgConfig cfg;
+  cfg.tau = 0.05;
+  Agent agent(6, cfg, 11);
+  Rng rng(12);
+  testing::randomize(agent.actor(), rng, 0.3);
+  testing::randomize(agent.critic(), rng, 0.3);
+  const Batch batch = testing::random_batch(rng, 32, 6);
+  const Agent before = agent;
+
+  Agent probe = before;
+  Agent::Vector gc;
+  probe.critic_gradient(batch, gc);
+  const UpdateStats stats = agent.update(batch);
+  EXPECT_EQ(stats.critic_loss, Agent(before).critic_loss(batch));
+
+  auto first_adam_step = [](const Agent::Vector& p, const Agent::Vector& g, double lr) {
+    return Agent::Vector(p.array() - lr * g.array() / (g.array().abs() + 1e-8));
+  };
+  const Agent::Vector critic_expected = first_adam_step(before.critic().flat(), gc, cfg.critic_lr);
+  EXPECT_LT((agent.critic().flat() - critic_expected).cwiseAbs().maxCoeff(), 1e-15);
+
+  // the actor gradient is taken with the critic already updated
+  probe.critic().flat() = agent.critic().flat();
+  Agent::Vector ga;
+  probe.actor_gradient(batch, ga);
+  EXPECT_NEAR(stats.actor_loss, probe.actor_loss(batch), 1e-15);
+  const Agent::Vector actor_expected = first_adam_step(before.actor().flat(), ga, cfg.actor_lr);
+  EXPECT_LT((agent.actor().flat() - actor_expected).cwiseAbs().maxCoeff(), 1e-15);
+
+  // soft updates with the new online weights
+  const Agent::Vector ct = cfg.tau * agent.critic().flat() + (1 - cfg.tau) * before.critic_target().flat();
+  const Agent::Vector at = cfg.tau * agent.actor().flat() + (1 - cfg.tau) * before.actor_target().flat();
+  EXPECT_LT((agent.critic_target().flat() - ct).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((agent.actor_target().flat() - at).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(agent.updates(), 1u);
+  EXPECT_EQ(agent.critic_optimizer().steps(), 1u);
+  EXPECT_EQ(agent.actor_optimizer().steps(), 1u);
+}
+
+TEST(DdpgAgent, SameSeedSameInputsGiveBitIdenticalAgents) {
+  DdpgConfig cfg;
+  DdpgAgent a(6, cfg, 42), b(6, cfg, 42), c(6, cfg, 43);
+  Rng ea(1), eb(1), ec(1);
+  drive(a, ea, 300);
+  drive(b, eb, 300);
+  drive(c, ec, 300);
+  EXPECT_EQ(a.updates(), 300u - static_cast<uint64_t>(cfg.batch_size) + 1u);
+  EXPECT_TRUE(weights_equal(a, b));
+  EXPECT_TRUE(a == b);
+  EXPECT_TRUE(a.replay() == b.replay());
+  EXPECT_FALSE(weights_equal(a, c));
+  EXPECT_FALSE(a.replay() == c.replay());  // different exploration, different transitions
+}
+
+TEST(DdpgAgent, BadConfigIsAConfigError) {
+  DdpgConfig cfg;
+  cfg.a_min = 4.0;
+  EXPECT_THROW(DdpgAgent(6, cfg, 1), ConfigError);
+  DdpgConfig cfg2;
+  cfg2.hidden = {};
+  EXPECT_THROW(DdpgAgent(6, cfg2, 1), ConfigError);
+  DdpgConfig cfg3;
+  cfg3.replay_capacity = 8;
+  EXPECT_THROW(DdpgAgent(6, cfg3, 1), ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// checkpoints of an agent
+
+class DdpgAgentCheckpoint : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rampmerge_agent_ckpt_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // A checkpoint as the trainer writes it: two agents and a section of its own.
+  fs::path write(const DdpgAgent& merge, const DdpgAgent& traffic) {
+    CheckpointFile f;
+    BinaryWriter m, t, trainer;
+    merge.save(m);
+    traffic.save(t);
+    trainer.write_u64(123456);
+    f.add_section("merge_agent", std::move(m));
+    f.add_section("traffic_agent", std::move(t));
+    f.add_section("trainer", std::move(trainer));
+    const fs::path path = dir_ / "ckpt_000025000.ckpt";
+    f.write(path);
+    return path;
+  }
+
+  fs::path dir_;
+};
+
+// Expects CheckpointError naming the file, with every part in the message.
+template <class F>
+void expect_refused(F&& f, const fs::path& file, const std::vector<std::string>& parts = {}) {
+  try {
+    f();
+    ADD_FAILURE() << "no CheckpointError";
+  } catch (const CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(file.string()), std::string::npos) << msg;
+    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+  }
+}
+
+TEST_F(DdpgAgentCheckpoint, RoundTripIsBitExactAndContinuesIdentically) {
+  DdpgConfig cfg;
+  DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
+  Rng env(3);
+  drive(merge, env, 200);
+  drive(traffic, env, 100);
+  const fs::path path = write(merge, traffic);
+
+  // agents built with other seeds take over the whole state
+  DdpgAgent merge2(6, cfg, 99), traffic2(5, cfg, 98);
+  const CheckpointFile f = CheckpointFile::read(path);
+  BinaryReader rm = f.section("merge_agent");
+  merge2.load(rm);
+  BinaryReader rt = f.section("traffic_agent");
+  traffic2.load(rt);
+  EXPECT_EQ(f.section("trainer").read_u64("steps"), 123456u);
+  EXPECT_TRUE(merge2 == merge);
+  EXPECT_TRUE(traffic2 == traffic);
+
+  // continuing after the reload equals continuing without it
+  Rng e1(4), e2(4);
+  drive(merge, e1, 150);
+  drive(merge2, e2, 150);
+  EXPECT_TRUE(merge2 == merge);
+  EXPECT_EQ(merge2.sigma(), merge.sigma());
+}
+
+TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
+  DdpgConfig cfg;
+  cfg.replay_capacity = 200;
+  DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
+  Rng env(3);
+  drive(merge, env, 60);
+  const fs::path path = write(merge, traffic);
+  const std::string bytes = read_file(path);
+  for (size_t n : {size_t{0}, size_t{5}, size_t{30}, bytes.size() / 3, bytes.size() / 2, bytes.size() - 4,
+                   bytes.size() - 1}) {
+    write_file_atomic(path, bytes.substr(0, n));
+    expect_refused([&] { CheckpointFile::read(path); }, path);
+  }
+}
+
+TEST_F(DdpgAgentCheckpoint, AnyFlippedByteIsRefusedAndLeavesTheAgentUnchanged) {
+  DdpgConfig cfg;
+  cfg.replay_capacity = 100;
+  DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
+  Rng env(3);
+  drive(merge, env, 60);
+  const fs::path path = write(merge, traffic);
+  const std::string bytes = read_file(path);
+  Rng pick(5);
+  for (int k = 0; k < 300; ++k) {
+    // the header and the last bytes always, elsewhere at random
+    const size_t i = k < 40 ? static_cast<size_t>(k) : k < 44 ? bytes.size() - static_cast<size_t>(k - 39)
+                                                            : static_cast<size_t>(uniform_index(pick, bytes.size()));
+    std::string bad = bytes;
+    bad[i] = static_cast<char>(bad[i] ^ (1 << (k % 8)));
+    write_file_atomic(path, bad);
+    expect_refused([&] { CheckpointFile::read(path); }, path);
+  }
+}
+
+TEST_F(DdpgAgentCheckpoint, WrongShapesAreRefusedAndLeaveTheAgentUnchanged) {
+  DdpgConfig cfg;
+  cfg.replay_capacity = 100;
+  DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
+  Rng env(3);
+  drive(merge, env, 40);
+  const fs::path path = write(merge, traffic);
+  const CheckpointFile f = CheckpointFile::read(path);
+
+  // a traffic agent (state 5) given the merge section (state 6)
+  DdpgAgent other(5, cfg, 7);
+  const DdpgAgent before = other;
+  expect_refused([&] { BinaryReader r = f.section("merge_agent"); other.load(r); }, path,
+                 {"merge_agent", "wrong shape", "state_dim"});
+  EXPECT_TRUE(other == before);
+
+  DdpgConfig wide = cfg;
+  wide.hidden = {64, 64};
+  DdpgAgent w(6, wide, 7);
+  expect_refused([&] { BinaryReader r = f.section("merge_agent"); w.load(r); }, path,
+                 {"wrong shape", "hidden widths 30,30", "64,64"});
+
+  DdpgConfig bigger = cfg;
+  bigger.replay_capacity = 1000;
+  DdpgAgent b(6, bigger, 7);
+  expect_refused([&] { BinaryReader r = f.section("merge_agent"); b.load(r); }, path, {"replay capacity"});
+
+  BasicDdpgAgent<double> d(6, cfg, 7);
+  expect_refused([&] { BinaryReader r = f.section("merge_agent"); d.load(r); }, path, {"scalars"});
+
+  DdpgConfig range = cfg;
+  range.a_max = 3.0;
+  DdpgAgent ra(6, range, 7);
+  expect_refused([&] { BinaryReader r = f.section("merge_agent"); ra.load(r); }, path, {"action range"});
+
+  // a section that is not an agent
+  DdpgAgent m(6, cfg, 7);
+  expect_refused([&] { BinaryReader r = f.section("trainer"); m.load(r); }, path, {"trainer"});
+}
+
+}  // namespace
+}  // namespace rampmerge::agent
