@@ -12,5 +12,6 @@ namespace rampmerge::app {
 void add_simulate(CLI::App& app, std::function<int()>& run);
 void add_config(CLI::App& app, std::function<int()>& run);
 void add_ideal(CLI::App& app, std::function<int()>& run);
+void add_test(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rampmerge::app

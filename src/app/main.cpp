@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   rampmerge::app::add_simulate(app, run);
   rampmerge::app::add_config(app, run);
   rampmerge::app::add_ideal(app, run);
+  rampmerge::app::add_test(app, run);
 
   try {
     app.parse(argc, argv);

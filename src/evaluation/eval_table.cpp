@@ -1,0 +1,143 @@
+#include "evaluation/eval_table.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "core/assert.hpp"
+#include "core/error.hpp"
+
+namespace rampmerge::evaluation {
+
+namespace {
+
+std::string hex(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string serialize(const ShardResults& shard) {
+  std::ostringstream os;
+  os << "rampmerge-shard 1\n";
+  for (const CellIdeal& c : shard.ideal) {
+    os << "ideal " << c.cell << " " << int(c.cooperative) << " " << int(c.ego_vs_constant) << "\n";
+  }
+  for (const CellStats& r : shard.rows) {
+    os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.episodes << " " << r.collisions << " "
+       << r.stalls << " " << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
+       << " " << r.decel_steps << " " << hex(r.accel_sum) << " " << hex(r.decel_sum) << "\n";
+  }
+  os << "end\n";
+  return os.str();
+}
+
+ShardResults parse_shard(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  int lineno = 0;
+  auto fail = [&](const std::string& why) {
+    throw IoError(source + ":" + std::to_string(lineno) + ": " + why);
+  };
+  ShardResults out;
+  bool ended = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (lineno == 1) {
+      int version = 0;
+      ls >> version;
+      if (tag != "rampmerge-shard" || version != 1) fail("not a shard results file");
+      continue;
+    }
+    if (tag == "end") {
+      ended = true;
+      break;
+    }
+    if (tag == "ideal") {
+      CellIdeal c;
+      int coop = -1, evc = -1;
+      ls >> c.cell >> coop >> evc;
+      if (!ls || (coop != 0 && coop != 1) || (evc != 0 && evc != 1)) fail("malformed ideal line");
+      c.cooperative = coop == 1;
+      c.ego_vs_constant = evc == 1;
+      out.ideal.push_back(c);
+    } else if (tag == "row") {
+      CellStats r;
+      std::string policy, a, d;
+      ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.stalls >> r.traffic_collisions >> r.successes >>
+          r.steps >> r.accel_steps >> r.decel_steps >> a >> d;
+      if (!ls) fail("malformed row line");
+      if (policy == "constant") {
+        r.policy = TrafficPolicy::kConstant;
+      } else if (policy == "random") {
+        r.policy = TrafficPolicy::kRandom;
+      } else if (policy == "reactive") {
+        r.policy = TrafficPolicy::kReactive;
+      } else {
+        fail("unknown policy '" + policy + "'");
+      }
+      char* end = nullptr;
+      r.accel_sum = std::strtod(a.c_str(), &end);
+      if (*end != '\0') fail("bad number '" + a + "'");
+      r.decel_sum = std::strtod(d.c_str(), &end);
+      if (*end != '\0') fail("bad number '" + d + "'");
+      out.rows.push_back(r);
+    } else {
+      fail("unknown line '" + line + "'");
+    }
+  }
+  if (!ended) fail("truncated (no 'end' line)");
+  return out;
+}
+
+void assemble(EvalTable& table, const std::vector<ShardResults>& shards) {
+  const size_t n_cells = table.grid.size();
+  const size_t n_pol = table.policies.size();
+  std::vector<CellStats> rows(n_cells * n_pol);
+  std::vector<char> seen(rows.size(), 0);
+  std::vector<CellIdeal> ideal(n_cells);
+  std::vector<char> ideal_seen(n_cells, 0);
+  size_t n_ideal = 0;
+  for (const ShardResults& s : shards) {
+    for (const CellStats& r : s.rows) {
+      size_t p = 0;
+      while (p < n_pol && table.policies[p] != r.policy) ++p;
+      if (r.cell < 0 || size_t(r.cell) >= n_cells || p == n_pol) {
+        throw Error("shard results: row for cell " + std::to_string(r.cell) + ", policy " +
+                    std::string(config::to_string(r.policy)) + " is not part of this test");
+      }
+      const size_t i = size_t(r.cell) * n_pol + p;
+      if (seen[i]) throw Error("shard results: cell " + std::to_string(r.cell) + " given twice");
+      seen[i] = 1;
+      rows[i] = r;
+    }
+    for (const CellIdeal& c : s.ideal) {
+      if (c.cell < 0 || size_t(c.cell) >= n_cells || ideal_seen[size_t(c.cell)]) {
+        throw Error("shard results: ideal verdict for cell " + std::to_string(c.cell) + " is out of range or twice");
+      }
+      ideal_seen[size_t(c.cell)] = 1;
+      ideal[size_t(c.cell)] = c;
+      ++n_ideal;
+    }
+  }
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!seen[i]) throw Error("shard results: no row for cell " + std::to_string(i / n_pol));
+  }
+  if (n_ideal != 0 && n_ideal != n_cells) throw Error("shard results: ideal verdicts for only some cells");
+  table.rows = std::move(rows);
+  table.ideal = n_ideal ? std::move(ideal) : std::vector<CellIdeal>{};
+}
+
+std::vector<size_t> shard_cells(size_t grid_size, int index, int count) {
+  RM_ASSERT(count >= 1 && index >= 0 && index < count, "shard index out of range");
+  std::vector<size_t> cells;
+  for (size_t c = size_t(index); c < grid_size; c += size_t(count)) cells.push_back(c);
+  return cells;
+}
+
+}  // namespace rampmerge::evaluation

@@ -1,0 +1,87 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "scenario/scenario.hpp"
+
+namespace rampmerge::evaluation {
+
+using config::TrafficPolicy;
+
+// What the ego did in the episodes of one cell under one traffic policy.
+struct CellStats {
+  int64_t cell = 0;  // index into the grid (scenario::test_grid order)
+  TrafficPolicy policy = TrafficPolicy::kConstant;
+  int64_t episodes = 0;
+  int64_t collisions = 0;          // episodes that ended in a collision involving the ego
+  int64_t stalls = 0;              // episodes in which the ego did not reach the goal in time
+  int64_t traffic_collisions = 0;  // episodes ended by a collision the ego was not part of
+  int64_t successes = 0;
+  int64_t steps = 0;
+  int64_t accel_steps = 0;  // ego steps with a > 0
+  int64_t decel_steps = 0;  // ego steps with a < 0
+  double accel_sum = 0.0;   // sum of a over the accel steps (m/s^2)
+  double decel_sum = 0.0;   // sum of |a| over the decel steps (m/s^2)
+
+  // Mean acceleration over the accel steps, mean deceleration (a positive magnitude) over the
+  // decel steps; 0 without such steps.
+  double mean_accel() const { return accel_steps ? accel_sum / double(accel_steps) : 0.0; }
+  double mean_decel() const { return decel_steps ? decel_sum / double(decel_steps) : 0.0; }
+
+  bool operator==(const CellStats&) const = default;
+};
+
+// The ideal tables' verdict on one cell, carried with the results (computed beside them).
+struct CellIdeal {
+  int64_t cell = 0;
+  bool cooperative = false;      // unavoidable in the cooperative table
+  bool ego_vs_constant = false;  // unavoidable in the ego_vs_constant table
+
+  bool operator==(const CellIdeal&) const = default;
+};
+
+// A traffic policy of the test config that was not run, and why.
+struct SkippedPolicy {
+  TrafficPolicy policy = TrafficPolicy::kReactive;
+  std::string reason;
+
+  bool operator==(const SkippedPolicy&) const = default;
+};
+
+// The results of one standard test: per cell and policy, in grid order then policy order.
+struct EvalTable {
+  std::string ego;                      // the ego spec, as given
+  std::vector<scenario::GridCell> grid;
+  std::vector<TrafficPolicy> policies;  // run, in config order
+  std::vector<SkippedPolicy> skipped;
+  std::vector<CellStats> rows;          // grid.size() * policies.size()
+  std::vector<CellIdeal> ideal;         // grid.size(), or empty if not computed
+
+  const CellStats& at(size_t cell, size_t policy) const { return rows[cell * policies.size() + policy]; }
+  bool operator==(const EvalTable&) const = default;
+};
+
+// The partial results of one worker process, as exact text (doubles as hex floats), so that a
+// table merged from shards is bit-identical to one computed in one process.
+struct ShardResults {
+  std::vector<CellStats> rows;
+  std::vector<CellIdeal> ideal;
+
+  bool operator==(const ShardResults&) const = default;
+};
+std::string serialize(const ShardResults& shard);
+// Throws: IoError naming `source` and the line when the text is malformed.
+ShardResults parse_shard(const std::string& text, const std::string& source);
+
+// Puts the rows and ideal verdicts of shards into grid order. Throws: Error if a cell or
+// (cell, policy) row is missing or given twice.
+void assemble(EvalTable& table, const std::vector<ShardResults>& shards);
+
+// The cells worker `index` of `count` runs: index, index + count, ... (interleaved, so that
+// every worker gets its share of short and long ramps).
+std::vector<size_t> shard_cells(size_t grid_size, int index, int count);
+
+}  // namespace rampmerge::evaluation

@@ -1,0 +1,35 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "policy/policy.hpp"
+
+namespace rampmerge::evaluation {
+
+// A trained actor as a policy: it maps the vehicle's scaled state vector to an acceleration.
+// The DDPG learner's `double DdpgAgent::act(std::span<const float>) const` plugs in as `act`.
+class ActorPolicy final : public policy::Policy {
+ public:
+  using ActFn = std::function<double(std::span<const float>)>;
+  ActorPolicy(std::string name, ActFn act) : name_(std::move(name)), act_(std::move(act)) {}
+  double act(const policy::PolicyInput& in, Rng&) override { return act_(in.obs.values()); }
+  std::string name() const override { return name_; }
+
+ private:
+  std::string name_;
+  ActFn act_;
+};
+
+// Which of a checkpoint's two networks to drive with (SPEC section 7: they are separate).
+enum class Network { kMerge, kTraffic };
+
+// Loads one network of a checkpoint as a policy, without exploration noise.
+// Throws: CheckpointError naming the file when it is missing or cannot be read.
+// TODO(agent): loading is not wired in yet; a present file fails with a message saying so.
+std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which);
+
+}  // namespace rampmerge::evaluation

@@ -1,0 +1,110 @@
+#include "evaluation/standard_test.hpp"
+
+#include <algorithm>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "env/runner.hpp"
+#include "evaluation/network_policy.hpp"
+
+namespace rampmerge::evaluation {
+
+StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
+                           const std::optional<std::filesystem::path>& traffic_checkpoint)
+    : config_(config), ego_spec_(ego), grid_(scenario::test_grid(config.test)), oracle_(config) {
+  const std::string where = config.source_file.empty() ? "the config" : config.source_file.string();
+  if (grid_.empty()) throw ConfigError(where + ": the test grid is empty (test.gaps_m, test.ramp_lengths_m "
+                                               "and test.differentials_m must each list at least one value)");
+  const Limits& lim = config.scene.limits;
+
+  // the merge controller; checkpoints are opened now, before any SUMO starts
+  switch (ego.kind) {
+    case EgoSpec::Kind::kFixed: ego_ = policy::make_fixed_ego_policy(ego.name, lim); break;
+    case EgoSpec::Kind::kIdeal: break;
+    case EgoSpec::Kind::kCheckpoint: ego_ = load_network_policy(ego.checkpoint, Network::kMerge); break;
+  }
+
+  // the traffic controllers: reactive traffic drives with a trained traffic network
+  constant_ = policy::make_traffic_policy(TrafficPolicy::kConstant, lim);
+  random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, lim);
+  for (TrafficPolicy p : config.test.traffic_policies) {
+    if (p == TrafficPolicy::kReactive && !reactive_) {
+      if (traffic_checkpoint) {
+        reactive_ = load_network_policy(*traffic_checkpoint, Network::kTraffic);
+      } else if (ego.kind == EgoSpec::Kind::kCheckpoint) {
+        reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic);
+      } else {
+        skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" + ego.text() +
+                                   "', give --traffic-checkpoint PATH"});
+        continue;
+      }
+    }
+    if (std::find(policies_.begin(), policies_.end(), p) == policies_.end()) policies_.push_back(p);
+  }
+  if (traffic_checkpoint && !reactive_) {
+    // not needed by this config's policies, but a wrong path is still a mistake worth reporting
+    if (!std::filesystem::exists(*traffic_checkpoint)) {
+      throw CheckpointError("checkpoint '" + traffic_checkpoint->string() + "': no such file");
+    }
+  }
+  if (policies_.empty()) throw ConfigError(where + ": no traffic policy of test.traffic_policies can be run");
+}
+
+int StandardTest::episodes_per_cell(TrafficPolicy p) const {
+  return p == TrafficPolicy::kRandom ? config_.test.random_episodes : 1;
+}
+
+EvalTable StandardTest::empty_table() const {
+  EvalTable t;
+  t.ego = ego_spec_.text();
+  t.grid = grid_;
+  t.policies = policies_;
+  t.skipped = skipped_;
+  return t;
+}
+
+ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& cells,
+                               const std::function<void()>& on_cell) {
+  env::Controllers controllers;
+  controllers.merge = ego_spec_.kind == EgoSpec::Kind::kIdeal ? &plan_ : ego_.get();
+  controllers.traffic = {constant_.get(), random_.get(), reactive_.get()};
+
+  ShardResults out;
+  env::EpisodeRunner runner;
+  for (size_t c : cells) {
+    const scenario::GridCell& cell = grid_.at(c);
+
+    // the ideal tables' verdicts, and the ideal ego's plans against constant traffic
+    const ideal::CellSolution sol = oracle_.solve(cell);
+    out.ideal.push_back({int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable});
+    plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
+
+    for (TrafficPolicy p : policies_) {
+      CellStats s;
+      s.cell = int64_t(c);
+      s.policy = p;
+      const scenario::Scenario sc = scenario::test_scenario(config_, cell, p);
+      const int n = episodes_per_cell(p);
+      const std::string stream = "test/" + std::string(config::to_string(p));
+      for (int e = 0; e < n; ++e) {
+        const uint64_t seed = derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
+        const env::EpisodeStats st = runner.run(env, sc, seed, controllers);
+        ++s.episodes;
+        s.steps += st.steps;
+        s.collisions += st.outcome == reward::Outcome::kCollision;
+        s.stalls += st.outcome == reward::Outcome::kStall;
+        s.traffic_collisions += st.outcome == reward::Outcome::kTrafficCollision;
+        s.successes += st.outcome == reward::Outcome::kSuccess;
+        s.accel_steps += st.ego_accel_steps;
+        s.decel_steps += st.ego_decel_steps;
+        s.accel_sum += st.ego_accel_sum;
+        s.decel_sum -= st.ego_decel_sum;
+      }
+      out.rows.push_back(s);
+    }
+    if (on_cell) on_cell();
+  }
+  return out;
+}
+
+}  // namespace rampmerge::evaluation

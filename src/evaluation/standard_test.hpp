@@ -1,0 +1,65 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "config/config.hpp"
+#include "env/merge_env.hpp"
+#include "evaluation/ego_spec.hpp"
+#include "evaluation/eval_table.hpp"
+#include "evaluation/plan_policy.hpp"
+#include "ideal/oracle.hpp"
+#include "policy/policy.hpp"
+
+namespace rampmerge::evaluation {
+
+// The standard test of SPEC section 8: every cell of the config's grid under each traffic
+// policy of test.traffic_policies (constant and reactive: one deterministic episode; random:
+// test.random_episodes seeded episodes), the ego driven by `ego` without exploration noise.
+//
+// Episode e of a cell under policy p is seeded with derive_seed(seed, "test/<p>", cell *
+// episodes_per_cell + e), so a cell's results do not depend on which process runs it, or when.
+//
+//   StandardTest test(config, EgoSpec::parse("constant"), std::nullopt);
+//   ShardResults r = test.run(env, cells, on_cell);
+class StandardTest {
+ public:
+  // Resolves the controllers; reactive traffic needs a traffic network (the ego's checkpoint, or
+  // `traffic_checkpoint`), else it is skipped (see skipped()). Starts no SUMO.
+  // Throws: ConfigError (empty grid, no policy left to run), CheckpointError (a checkpoint file
+  // that is missing or cannot be read).
+  StandardTest(const config::Config& config, const EgoSpec& ego,
+               const std::optional<std::filesystem::path>& traffic_checkpoint);
+
+  StandardTest(const StandardTest&) = delete;
+  StandardTest& operator=(const StandardTest&) = delete;
+
+  const std::vector<scenario::GridCell>& grid() const { return grid_; }
+  const std::vector<TrafficPolicy>& policies() const { return policies_; }
+  const std::vector<SkippedPolicy>& skipped() const { return skipped_; }
+  int episodes_per_cell(TrafficPolicy p) const;
+
+  // A table with the test's identity (ego, grid, policies, skipped) and no results yet.
+  EvalTable empty_table() const;
+
+  // Runs the given cells (indices into grid()) in `env`, with each cell's ideal verdicts;
+  // `on_cell` is called after each cell. Throws: SumoError.
+  ShardResults run(env::MergeEnv& env, const std::vector<size_t>& cells,
+                   const std::function<void()>& on_cell = {});
+
+ private:
+  const config::Config& config_;
+  EgoSpec ego_spec_;
+  std::vector<scenario::GridCell> grid_;
+  std::vector<TrafficPolicy> policies_;
+  std::vector<SkippedPolicy> skipped_;
+  std::unique_ptr<policy::Policy> ego_;  // fixed or network
+  PlanPolicy plan_;                      // the ideal ego
+  std::unique_ptr<policy::Policy> constant_, random_, reactive_;
+  ideal::Oracle oracle_;
+};
+
+}  // namespace rampmerge::evaluation

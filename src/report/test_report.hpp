@@ -1,0 +1,31 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "config/config.hpp"
+#include "evaluation/eval_table.hpp"
+
+namespace rampmerge::report {
+
+// collisions.csv: one row per cell and traffic policy, grid order then policy order:
+// gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,
+// accel_steps,decel_steps. mean_accel is the mean a over the ego's steps with a > 0, mean_decel
+// the mean |a| over its steps with a < 0 (m/s^2, 0 without such steps).
+std::string collisions_csv(const evaluation::EvalTable& table);
+
+// summary.json: totals, per policy and per gap (episodes, collisions, stalls,
+// traffic_collisions, successes, the ego's mean accel/decel and step counts, and their
+// occurrence difference accel_steps - decel_steps), skipped policies, and the excess over each
+// ideal table (see README "Standard test"). Deterministic: no times, no host names.
+std::string summary_json(const config::Config& config, const evaluation::EvalTable& table);
+
+// tables.md: the paper-style collision-frequency tables per gap, the policies mixed, then per
+// policy; cells unavoidable in an ideal table are marked.
+std::string tables_markdown(const config::Config& config, const evaluation::EvalTable& table);
+
+// Writes collisions.csv, summary.json and tables.md into `dir`, each atomically. Throws: IoError.
+void write_test_report(const std::filesystem::path& dir, const config::Config& config,
+                       const evaluation::EvalTable& table);
+
+}  // namespace rampmerge::report
