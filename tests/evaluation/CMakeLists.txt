@@ -1,0 +1,13 @@
+rampmerge_add_test(eval_table_test
+  SOURCES eval_table_test.cpp
+  LIBS rampmerge_eval_table
+  LABELS unit)
+rampmerge_add_test(standard_test_test
+  SOURCES standard_test_test.cpp
+  LIBS rampmerge_evaluation
+  LABELS sumo)
+# The commands as a user runs them (the real binary).
+rampmerge_add_test(test_cmd_test
+  SOURCES test_cmd_test.cpp
+  LIBS nlohmann_json::nlohmann_json
+  LABELS sumo)

@@ -1,0 +1,117 @@
+#include "evaluation/eval_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "evaluation/ego_spec.hpp"
+
+namespace rampmerge::evaluation {
+namespace {
+
+CellStats row(int64_t cell, TrafficPolicy p, double accel_sum) {
+  CellStats r;
+  r.cell = cell;
+  r.policy = p;
+  r.episodes = 3;
+  r.collisions = 1;
+  r.stalls = 1;
+  r.traffic_collisions = 0;
+  r.successes = 1;
+  r.steps = 77;
+  r.accel_steps = 7;
+  r.decel_steps = 9;
+  r.accel_sum = accel_sum;
+  r.decel_sum = 0.1 + 0.2;  // not a short decimal: the round trip must be exact
+  return r;
+}
+
+TEST(ShardResults, RoundTripIsBitExact) {
+  ShardResults s;
+  s.rows = {row(0, TrafficPolicy::kConstant, 1.0 / 3.0), row(4, TrafficPolicy::kRandom, std::nextafter(2.5, 3.0)),
+            row(4, TrafficPolicy::kReactive, 0.0)};
+  s.ideal = {{0, true, false}, {4, false, true}};
+  const ShardResults back = parse_shard(serialize(s), "test");
+  EXPECT_EQ(back, s);
+}
+
+TEST(ShardResults, RefusesTruncatedOrForeignText) {
+  ShardResults s;
+  s.rows = {row(0, TrafficPolicy::kConstant, 1.0)};
+  std::string text = serialize(s);
+  EXPECT_THROW(parse_shard(text.substr(0, text.size() - 4), "shard.txt"), IoError);
+  EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
+  try {
+    parse_shard("rampmerge-shard 1\nrow 0 sometimes 1 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n", "shard.txt");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("shard.txt:2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvalTable, AssembleOrdersShardsByCellAndPolicy) {
+  EvalTable t;
+  t.grid.resize(3);
+  t.policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
+  ShardResults a, b;
+  // worker 0 ran cells 0 and 2, worker 1 cell 1, each in its own order
+  a.rows = {row(2, TrafficPolicy::kRandom, 6), row(2, TrafficPolicy::kConstant, 5), row(0, TrafficPolicy::kConstant, 1),
+            row(0, TrafficPolicy::kRandom, 2)};
+  b.rows = {row(1, TrafficPolicy::kConstant, 3), row(1, TrafficPolicy::kRandom, 4)};
+  a.ideal = {{2, false, true}, {0, false, false}};
+  b.ideal = {{1, true, true}};
+  assemble(t, {b, a});
+  ASSERT_EQ(t.rows.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(t.rows[size_t(i)].accel_sum, double(i + 1));
+  EXPECT_EQ(t.at(1, 1).policy, TrafficPolicy::kRandom);
+  ASSERT_EQ(t.ideal.size(), 3u);
+  EXPECT_TRUE(t.ideal[1].cooperative);
+  EXPECT_TRUE(t.ideal[2].ego_vs_constant);
+
+  // a missing cell or a cell given twice is an error, not a silent zero
+  EXPECT_THROW(assemble(t, {a}), Error);
+  EXPECT_THROW(assemble(t, {a, b, b}), Error);
+}
+
+TEST(EvalTable, ShardsPartitionTheGrid) {
+  std::vector<int> seen(11, 0);
+  for (int i = 0; i < 3; ++i) {
+    for (size_t c : shard_cells(11, i, 3)) ++seen[c];
+  }
+  for (int s : seen) EXPECT_EQ(s, 1);
+  EXPECT_EQ(shard_cells(11, 1, 3), (std::vector<size_t>{1, 4, 7, 10}));
+}
+
+TEST(CellStats, MeansOfAccelAndDecel) {
+  CellStats r;
+  EXPECT_EQ(r.mean_accel(), 0.0);  // no steps: 0, not NaN
+  EXPECT_EQ(r.mean_decel(), 0.0);
+  r.accel_steps = 4;
+  r.accel_sum = 6.0;
+  r.decel_steps = 2;
+  r.decel_sum = 7.0;
+  EXPECT_EQ(r.mean_accel(), 1.5);
+  EXPECT_EQ(r.mean_decel(), 3.5);  // a positive magnitude
+}
+
+TEST(EgoSpec, ParsesEveryFormAndRefusesOthers) {
+  EXPECT_EQ(EgoSpec::parse("constant").kind, EgoSpec::Kind::kFixed);
+  EXPECT_EQ(EgoSpec::parse("brake").name, "brake");
+  EXPECT_EQ(EgoSpec::parse("ideal").kind, EgoSpec::Kind::kIdeal);
+  const EgoSpec c = EgoSpec::parse("checkpoint:runs/a b/ckpt.bin");
+  EXPECT_EQ(c.kind, EgoSpec::Kind::kCheckpoint);
+  EXPECT_EQ(c.checkpoint, std::filesystem::path("runs/a b/ckpt.bin"));
+  EXPECT_EQ(c.text(), "checkpoint:runs/a b/ckpt.bin");
+  for (const char* bad : {"", "Constant", "ideal2", "checkpoint:", "checkpoint", "reactive"}) {
+    try {
+      EgoSpec::parse(bad);
+      FAIL() << bad;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("checkpoint:PATH"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace rampmerge::evaluation

@@ -1,0 +1,196 @@
+// `rampmerge test` and `rampmerge ideal` as a user runs them (the real binary, RAMPMERGE_BIN),
+// on a reduced grid: --jobs 2 equals --jobs 1 byte for byte, every output file has its schema,
+// and bad input fails with a clear message.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "run_command.hpp"
+
+namespace rampmerge {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_rampmerge;
+using testing::slurp;
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rampmerge_test_cmd_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// A small three-vehicle grid: 2 gaps x 3 ramp lengths x 3 differentials.
+fs::path small_config(const fs::path& dir, const std::string& extra = "") {
+  const fs::path p = dir / "small.toml";
+  std::ofstream(p) << "seed = 7\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+                      "/sumo_networks/taper\"\n[test]\ngaps_m = [5.0, 25.0]\nramp_lengths_m = [10.0, 30.0, 100.0]\n"
+                      "differentials_m = [-10.0, 0.0, 10.0]\nrandom_episodes = 3\n"
+                   << extra;
+  return p;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(slurp(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cols;
+    std::string c;
+    std::istringstream ls(line);
+    while (std::getline(ls, c, ',')) cols.push_back(c);
+    rows.push_back(cols);
+  }
+  return rows;
+}
+
+TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
+  const fs::path dir = temp_dir("jobs");
+  const fs::path cfg = small_config(dir);
+  for (const char* ego : {"random", "ideal"}) {
+    const fs::path one = dir / (std::string(ego) + "_1"), two = dir / (std::string(ego) + "_2");
+    const auto r1 = run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + one.string());
+    ASSERT_EQ(r1.exit_code, 0) << r1.err;
+    const auto r2 =
+        run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + two.string() + " --jobs 2");
+    ASSERT_EQ(r2.exit_code, 0) << r2.err;
+    for (const char* f : {"collisions.csv", "summary.json", "tables.md"}) {
+      const std::string a = slurp(one / f);
+      EXPECT_FALSE(a.empty()) << f;
+      EXPECT_EQ(a, slurp(two / f)) << ego << ": " << f << " differs between --jobs 1 and --jobs 2";
+    }
+    // no worker files are left behind
+    for (const auto& e : fs::directory_iterator(two)) {
+      EXPECT_EQ(e.path().filename().string().find(".shard"), std::string::npos) << e.path();
+    }
+  }
+}
+
+TEST(TestCommand, OutputFilesHaveTheirSchemas) {
+  const fs::path dir = temp_dir("schema");
+  const fs::path cfg = small_config(dir);
+  const fs::path out = dir / "out";
+  const auto r = run_rampmerge("test --config " + cfg.string() + " --ego constant --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("reactive traffic skipped"), std::string::npos) << r.err;
+
+  // collisions.csv: the exact header, one row per cell and run policy, grid order
+  const auto rows = read_csv(out / "collisions.csv");
+  ASSERT_EQ(rows.size(), 1u + 18u * 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "policy", "episodes", "collisions",
+                                               "stalls", "mean_accel", "mean_decel", "accel_steps", "decel_steps"}));
+  EXPECT_EQ(rows[1], (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", "0", "0", "0"}));
+  int64_t collisions = 0, episodes = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 11u) << i;
+    EXPECT_EQ(rows[i][3], i % 2 ? "constant" : "random");
+    EXPECT_EQ(rows[i][4], i % 2 ? "1" : "3");
+    const int c = std::stoi(rows[i][5]);
+    EXPECT_GE(c, 0);
+    EXPECT_LE(c, std::stoi(rows[i][4]));
+    collisions += c;
+    episodes += std::stoi(rows[i][4]);
+  }
+
+  // summary.json: totals that add up, per policy, skipped reactive, both ideal tables' excess
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["ego"], "constant");
+  EXPECT_EQ(j["grid"]["cells"], 18);
+  EXPECT_EQ(j["collisions"], collisions);
+  EXPECT_EQ(j["totals"]["episodes"], episodes);
+  EXPECT_EQ(j["per_policy"]["constant"]["episodes"], 18);
+  EXPECT_EQ(j["per_policy"]["random"]["episodes"], 54);
+  EXPECT_EQ(j["per_policy"]["constant"]["collisions"].get<int64_t>() + j["per_policy"]["random"]["collisions"].get<int64_t>(),
+            collisions);
+  EXPECT_EQ(j["skipped_policies"][0]["policy"], "reactive");
+  EXPECT_TRUE(j["stalls"].is_number_integer());
+  EXPECT_TRUE(j["traffic_collisions"].is_number_integer());
+  for (const char* t : {"cooperative", "ego_vs_constant"}) {
+    ASSERT_TRUE(j["ideal"][t].is_object()) << t;
+    for (const char* k : {"excess", "excess_cells", "below_ideal_cells", "unavoidable_cells", "per_gap"}) {
+      EXPECT_TRUE(j["ideal"][t].contains(k)) << t << " " << k;
+    }
+    EXPECT_TRUE(j["ideal"][t]["per_gap"].contains("5")) << t;
+    EXPECT_TRUE(j["ideal"][t]["per_gap"].contains("25")) << t;
+  }
+  // the constant ego under constant traffic: the ideal cells it collides in are no excess
+  EXPECT_GE(j["ideal"]["ego_vs_constant"]["excess"].get<int64_t>(), 0);
+
+  // tables.md: a mixed table and one per policy, for every gap
+  const std::string md = slurp(out / "tables.md");
+  for (const char* s : {"## All policies mixed", "## Traffic policy constant", "## Traffic policy random",
+                        "### gap 5 m", "### gap 25 m", "| L \\ d | -10 | 0 | 10 |", "Not run: reactive"}) {
+    EXPECT_NE(md.find(s), std::string::npos) << s;
+  }
+  // run.json holds what differs between runs
+  const auto run = nlohmann::json::parse(slurp(out / "run.json"));
+  EXPECT_EQ(run["jobs"], 1);
+  EXPECT_TRUE(run["wall_s"].is_number());
+}
+
+TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
+  const fs::path dir = temp_dir("ideal");
+  const fs::path cfg = small_config(dir);
+  const auto r = run_rampmerge("ideal --config " + cfg.string() + " --out " + (dir / "ideal").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_csv(dir / "ideal" / "ideal.csv");
+  ASSERT_EQ(rows.size(), 1u + 2u * 18u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"table", "gap", "ramp_length", "differential", "unavoidable"}));
+  int coop = 0, evc = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 5u);
+    EXPECT_EQ(rows[i][0], i <= 18 ? "cooperative" : "ego_vs_constant");
+    ASSERT_TRUE(rows[i][4] == "0" || rows[i][4] == "1") << rows[i][4];
+    (i <= 18 ? coop : evc) += rows[i][4] == "1";
+  }
+  // three_vehicle gap 5: L = 10 at d = 0 and 10 is unavoidable in both (tests/ideal derives it)
+  EXPECT_EQ(rows[2], (std::vector<std::string>{"cooperative", "5", "10", "0", "1"}));
+  EXPECT_EQ(rows[1 + 18 + 2], (std::vector<std::string>{"ego_vs_constant", "5", "10", "10", "1"}));
+  EXPECT_GE(evc, coop);
+  const std::string md = slurp(dir / "ideal" / "ideal.md");
+  for (const char* s : {"## cooperative", "## ego_vs_constant", "### gap 5 m", "| 10 | . | X | X |"}) {
+    EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+  }
+  EXPECT_FALSE(slurp(dir / "ideal" / "ideal_plans.csv").empty());
+}
+
+TEST(TestCommand, BadInputFailsWithAClearMessage) {
+  const fs::path dir = temp_dir("bad");
+  const fs::path cfg = small_config(dir);
+  const std::string base = "test --config " + cfg.string() + " --out " + (dir / "x").string();
+
+  auto r = run_rampmerge(base + " --ego sometimes");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("unknown ego 'sometimes'"), std::string::npos) << r.err;
+
+  r = run_rampmerge(base + " --ego checkpoint:" + (dir / "missing.ckpt").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find((dir / "missing.ckpt").string() + "': no such file"), std::string::npos) << r.err;
+
+  r = run_rampmerge(base + " --ego constant --traffic-checkpoint " + (dir / "traffic.ckpt").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("traffic.ckpt"), std::string::npos) << r.err;
+
+  // an empty grid is refused, naming the file and the key
+  const fs::path empty = dir / "empty.toml";
+  std::ofstream(empty) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR "/sumo_networks/taper\"\n[test]\ngaps_m = []\n";
+  for (const char* cmd : {"test --ego constant", "ideal"}) {
+    r = run_rampmerge(std::string(cmd) + " --config " + empty.string() + " --out " + (dir / "y").string());
+    EXPECT_NE(r.exit_code, 0) << cmd;
+    EXPECT_NE(r.err.find(empty.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("test.gaps_m"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "x" / "collisions.csv"));
+
+  // a missing config is a usage error of both commands
+  r = run_rampmerge("ideal --config " + (dir / "nope.toml").string() + " --out " + (dir / "z").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("nope.toml"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace rampmerge

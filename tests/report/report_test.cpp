@@ -1,0 +1,132 @@
+// Report files from constructed tables: the excess over the ideal tables, number formats, marks.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "report/format.hpp"
+#include "report/ideal_report.hpp"
+#include "report/test_report.hpp"
+
+namespace rampmerge::report {
+namespace {
+
+using evaluation::CellStats;
+using evaluation::EvalTable;
+using config::TrafficPolicy;
+
+// Two cells (gap 5 and 25, L 10, d 0) under constant (1 episode) and random (4 episodes).
+config::Config grid_config() {
+  config::Config c;
+  c.test.gaps_m = {5, 25};
+  c.test.ramp_lengths_m = {10};
+  c.test.differentials_m = {0};
+  return c;
+}
+
+EvalTable table(int64_t c0_const, int64_t c0_rand, int64_t c1_const, int64_t c1_rand) {
+  EvalTable t;
+  t.ego = "constant";
+  t.grid = {{5, 10, 0}, {25, 10, 0}};
+  t.policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
+  auto row = [](int64_t cell, TrafficPolicy p, int64_t eps, int64_t col) {
+    CellStats r;
+    r.cell = cell;
+    r.policy = p;
+    r.episodes = eps;
+    r.collisions = col;
+    r.successes = eps - col;
+    r.accel_steps = 2;
+    r.accel_sum = 3.0;
+    r.decel_steps = 1;
+    r.decel_sum = 0.1;
+    return r;
+  };
+  t.rows = {row(0, TrafficPolicy::kConstant, 1, c0_const), row(0, TrafficPolicy::kRandom, 4, c0_rand),
+            row(1, TrafficPolicy::kConstant, 1, c1_const), row(1, TrafficPolicy::kRandom, 4, c1_rand)};
+  return t;
+}
+
+TEST(Summary, ExcessOverEachIdealTable) {
+  const auto c = grid_config();
+  // cell 0 is unavoidable in both tables, cell 1 only against constant traffic
+  EvalTable t = table(1, 3, 1, 1);
+  t.ideal = {{0, true, true}, {1, false, true}};
+  const auto j = nlohmann::json::parse(summary_json(c, t));
+  EXPECT_EQ(j["collisions"], 6);
+  EXPECT_EQ(j["totals"]["episodes"], 10);
+  EXPECT_EQ(j["totals"]["occurrence_difference"], 4);  // 8 accel steps - 4 decel steps
+  EXPECT_DOUBLE_EQ(j["totals"]["mean_accel"].get<double>(), 1.5);
+  // cooperative: cell 0 is doomed in every one of its 5 episodes (4 collisions: 1 below the
+  // ideal, which means a traffic collision or a search gap); cell 1 owes nothing (2 excess)
+  const auto& coop = j["ideal"]["cooperative"];
+  EXPECT_EQ(coop["excess"], (4 - 5) + 2);
+  EXPECT_EQ(coop["excess_cells"], 1);
+  EXPECT_EQ(coop["below_ideal_cells"], 1);
+  EXPECT_EQ(coop["unavoidable_cells"], 1);
+  EXPECT_EQ(coop["per_gap"]["25"]["excess"], 2);
+  // ego_vs_constant compares the constant episode: 1 - 1 in both cells
+  const auto& evc = j["ideal"]["ego_vs_constant"];
+  EXPECT_EQ(evc["excess"], 0);
+  EXPECT_EQ(evc["excess_cells"], 0);
+  EXPECT_EQ(evc["unavoidable_cells"], 2);
+  // without ideal verdicts there is no excess, and says so
+  t.ideal.clear();
+  EXPECT_TRUE(nlohmann::json::parse(summary_json(c, t))["ideal"].is_null());
+}
+
+TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
+  const auto c = grid_config();
+  EvalTable t = table(0, 1, 0, 0);
+  t.ideal = {{0, false, false}, {1, false, false}};
+  EXPECT_EQ(summary_json(c, t), summary_json(c, t));
+  const std::string csv = collisions_csv(t);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,accel_steps,decel_steps");
+  EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
+  EXPECT_EQ(number(0.1), "0.1");
+  EXPECT_EQ(number(-0.0), "0");
+  EXPECT_EQ(number(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(percent(1, 3), "33.3");
+  EXPECT_EQ(percent(0, 0), "-");
+}
+
+TEST(Tables, MixedAndPerPolicyWithIdealMarks) {
+  const auto c = grid_config();
+  EvalTable t = table(1, 3, 0, 1);
+  t.ideal = {{0, true, true}, {1, false, true}};
+  const std::string md = tables_markdown(c, t);
+  // mixed: cell 0 has 4 of 5 (80 %), bold as cooperatively unavoidable; cell 1 1 of 5, italic
+  EXPECT_NE(md.find("| 10 | **80.0** |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 10 | *20.0* |"), std::string::npos) << md;
+  // per policy: constant traffic, cell 0 is 1 of 1
+  EXPECT_NE(md.find("## Traffic policy constant"), std::string::npos);
+  EXPECT_NE(md.find("| 10 | **100.0** |"), std::string::npos) << md;
+}
+
+TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rampmerge_report_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto good = dir / "ideal.csv";
+  std::ofstream(good) << "table,gap,ramp_length,differential,unavoidable\ncooperative,5,10,0,1\n"
+                         "ego_vs_constant,5,10,0,1\nego_vs_constant,5,10,5,0\n";
+  const IdealFlags f = read_ideal_csv(good);
+  EXPECT_TRUE(f.cooperative.at({5, 10, 0}));
+  EXPECT_FALSE(f.ego_vs_constant.at({5, 10, 5}));
+  for (const char* bad : {"gap,ramp\n", "table,gap,ramp_length,differential,unavoidable\nideal,5,10,0,1\n",
+                          "table,gap,ramp_length,differential,unavoidable\ncooperative,5,x,0,1\n",
+                          "table,gap,ramp_length,differential,unavoidable\ncooperative,5,10,0,2\n"}) {
+    std::ofstream(dir / "bad.csv") << bad;
+    try {
+      read_ideal_csv(dir / "bad.csv");
+      FAIL() << bad;
+    } catch (const IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rampmerge::report
