@@ -7,9 +7,29 @@
 
 namespace rampmerge::agent {
 
+namespace {
+
+// The first step from which 1 - beta^t rounds to exactly 1 (beta^t <= 2^-54), with margin.
+uint64_t exact_one_from(double beta) {
+  if (beta <= 0.0) return 1;
+  return static_cast<uint64_t>(std::ceil(-54.0 * std::log(2.0) / std::log(beta))) + 2;
+}
+
+// 1 - beta^t; pow (slow once it underflows, as 0.9^t does after a few thousand steps) only
+// while the result can differ from 1.
+double bias_correction(double beta, uint64_t t, uint64_t one_from) {
+  return t >= one_from ? 1.0 : 1.0 - std::pow(beta, static_cast<double>(t));
+}
+
+}  // namespace
+
 template <class S>
 Adam<S>::Adam(int n, const AdamConfig& config)
-    : config_(config), m_(Vector::Zero(n)), v_(Vector::Zero(n)) {
+    : config_(config),
+      one_from1_(exact_one_from(config.beta1)),
+      one_from2_(exact_one_from(config.beta2)),
+      m_(Vector::Zero(n)),
+      v_(Vector::Zero(n)) {
   RM_ASSERT(n >= 0, "Adam: negative size");
 }
 
@@ -20,9 +40,8 @@ void Adam<S>::step(std::span<S> params, std::span<const S> grad) {
             "Adam: parameter and gradient sizes must match the optimizer");
   ++t_;
   // bias corrections in double, as PyTorch computes them on the host (Kingma and Ba 2015, Alg. 1)
-  const double t = static_cast<double>(t_);
-  const double bc1 = 1.0 - std::pow(config_.beta1, t);
-  const double bc2 = 1.0 - std::pow(config_.beta2, t);
+  const double bc1 = bias_correction(config_.beta1, t_, one_from1_);
+  const double bc2 = bias_correction(config_.beta2, t_, one_from2_);
   const S b1 = static_cast<S>(config_.beta1);
   const S b2 = static_cast<S>(config_.beta2);
   const S one_minus_b1 = static_cast<S>(1.0 - config_.beta1);

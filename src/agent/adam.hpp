@@ -48,6 +48,8 @@ class Adam {
 
  private:
   AdamConfig config_;
+  uint64_t one_from1_;  // steps from which 1 - beta^t is exactly 1
+  uint64_t one_from2_;
   uint64_t t_ = 0;
   Vector m_;
   Vector v_;

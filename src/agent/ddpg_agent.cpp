@@ -101,7 +101,7 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       one_in_(Vector::Zero(state_dim + 1)),
       one_out_(Vector::Zero(1)) {
   RM_ASSERT(state_dim >= 1, "DDPG: state_dim must be >= 1");
-  batch_.resize(cfg.batch_size, state_dim);
+  slots_.resize(static_cast<size_t>(cfg.batch_size));
   int widest = 1;
   for (int w : cfg.hidden) widest = std::max(widest, w);
   one_scratch_ = Vector::Zero(2 * widest);
@@ -144,51 +144,72 @@ void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r, s
 template <class S>
 std::optional<UpdateStats> BasicDdpgAgent<S>::learn() {
   if (replay_.size() < cfg_.batch_size) return std::nullopt;
-  replay_.sample(replay_rng_, cfg_.batch_size, batch_);
-  return update(batch_);
+  // the same draws as replay_.sample(), read straight from the buffer
+  replay_.sample_slots(replay_rng_, slots_);
+  struct FromReplay {
+    const ReplayBuffer& rb;
+    const std::vector<int>& slots;
+    const float* state(int j) const { return rb.state(slots[static_cast<size_t>(j)]).data(); }
+    const float* next_state(int j) const { return rb.next_state(slots[static_cast<size_t>(j)]).data(); }
+    double action(int j) const { return rb.action(slots[static_cast<size_t>(j)]); }
+    double reward(int j) const { return rb.reward(slots[static_cast<size_t>(j)]); }
+    bool done(int j) const { return rb.done(slots[static_cast<size_t>(j)]); }
+  };
+  load_transitions(cfg_.batch_size, FromReplay{replay_, slots_});
+  return update_loaded();
 }
 
 template <class S>
 void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
   const int n = batch.size();
-  RM_ASSERT(n >= 1 && n <= cfg_.batch_size, "update: batch size outside [1, batch_size]");
   RM_ASSERT(batch.state_dim == state_dim_, "update: batch of another state_dim");
   RM_ASSERT(static_cast<int>(batch.states.size()) == n * state_dim_ &&
                 static_cast<int>(batch.next_states.size()) == n * state_dim_ &&
                 batch.size() == static_cast<int>(batch.rewards.size()) &&
                 batch.size() == static_cast<int>(batch.dones.size()),
             "update: inconsistent batch");
+  struct FromBatch {
+    const Batch& b;
+    size_t d;
+    const float* state(int j) const { return b.states.data() + static_cast<size_t>(j) * d; }
+    const float* next_state(int j) const { return b.next_states.data() + static_cast<size_t>(j) * d; }
+    double action(int j) const { return b.actions[static_cast<size_t>(j)]; }
+    double reward(int j) const { return b.rewards[static_cast<size_t>(j)]; }
+    bool done(int j) const { return b.dones[static_cast<size_t>(j)] != 0; }
+  };
+  load_transitions(n, FromBatch{batch, static_cast<size_t>(state_dim_)});
+}
+
+template <class S>
+template <class Source>
+void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
+  RM_ASSERT(n >= 1 && n <= cfg_.batch_size, "update: batch size outside [1, batch_size]");
   for (auto* ws : {&ws_actor_, &ws_actor_target_, &ws_critic_, &ws_critic_target_, &ws_critic_pi_}) {
     ws->set_batch(n);
   }
   // batch-major inputs: column c holds feature c of every sample
-  const int ld = ws_actor_.ld();
-  S* xa = ws_actor_.input_data();
-  S* xat = ws_actor_target_.input_data();
+  const size_t ld = static_cast<size_t>(ws_actor_.ld());
+  const size_t d = static_cast<size_t>(state_dim_);
   S* xc = ws_critic_.input_data();
   S* xct = ws_critic_target_.input_data();
-  S* xp = ws_critic_pi_.input_data();
-  const int d = state_dim_;
   for (int j = 0; j < n; ++j) {
-    const float* s = batch.states.data() + static_cast<size_t>(j) * static_cast<size_t>(d);
-    const float* sn = batch.next_states.data() + static_cast<size_t>(j) * static_cast<size_t>(d);
-    for (int c = 0; c < d; ++c) {
-      const S v = static_cast<S>(s[c]);
-      const S vn = static_cast<S>(sn[c]);
-      const size_t at = static_cast<size_t>(c) * static_cast<size_t>(ld) + static_cast<size_t>(j);
-      xa[at] = v;
-      xc[at] = v;
-      xp[at] = v;
-      xat[at] = vn;
-      xct[at] = vn;
+    const float* s = src.state(j);
+    const float* sn = src.next_state(j);
+    const size_t row = static_cast<size_t>(j);
+    for (size_t c = 0; c < d; ++c) {
+      xc[c * ld + row] = static_cast<S>(s[c]);
+      xct[c * ld + row] = static_cast<S>(sn[c]);
     }
     // the stored action, as the critic sees it
-    const double u = (batch.actions[static_cast<size_t>(j)] - a_mid_) / a_half_;
-    xc[static_cast<size_t>(d) * static_cast<size_t>(ld) + static_cast<size_t>(j)] =
-        static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
-    scaled_reward_(j) = static_cast<S>(batch.rewards[static_cast<size_t>(j)] * cfg_.reward_scale);
-    discount_(j) = static_cast<S>(batch.dones[static_cast<size_t>(j)] ? 0.0 : cfg_.gamma);
+    const double u = (src.action(j) - a_mid_) / a_half_;
+    xc[d * ld + row] = static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+    scaled_reward_(j) = static_cast<S>(src.reward(j) * cfg_.reward_scale);
+    discount_(j) = static_cast<S>(src.done(j) ? 0.0 : cfg_.gamma);
   }
+  // the state columns form one contiguous block: copy it to the other inputs that need it
+  std::copy(xc, xc + d * ld, ws_actor_.input_data());
+  std::copy(xc, xc + d * ld, ws_critic_pi_.input_data());
+  std::copy(xct, xct + d * ld, ws_actor_target_.input_data());
 }
 
 template <class S>
@@ -260,6 +281,11 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
 template <class S>
 UpdateStats BasicDdpgAgent<S>::update(const Batch& batch) {
   load_batch(batch);
+  return update_loaded();
+}
+
+template <class S>
+UpdateStats BasicDdpgAgent<S>::update_loaded() {
   UpdateStats stats;
   // critic step, then the actor step through the updated critic (Lillicrap et al. 2016, Alg. 1)
   stats.critic_loss = critic_pass(true);

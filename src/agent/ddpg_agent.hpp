@@ -115,6 +115,8 @@ class BasicDdpgAgent {
   const Adam<S>& actor_optimizer() const { return actor_adam_; }
   const Adam<S>& critic_optimizer() const { return critic_adam_; }
   const ReplayBuffer& replay() const { return replay_; }
+  // The engine learn() samples minibatches with (a copy of its current state).
+  Rng replay_engine() const { return replay_rng_; }
   const GaussianNoise& noise() const { return noise_; }
 
   // Writes the full state: shape and config, the four networks, both Adam states, the replay
@@ -132,6 +134,11 @@ class BasicDdpgAgent {
 
  private:
   void load_batch(const Batch& batch);
+  // Fills the workspaces from n transitions: state(j), next_state(j) -> const float*, action(j),
+  // reward(j), done(j).
+  template <class Source>
+  void load_transitions(int n, const Source& src);
+  UpdateStats update_loaded();
   double critic_pass(bool with_grad);  // on the loaded batch
   double actor_pass(bool with_grad);
   static Vector read_net_values(BinaryReader& r, const Net& net, const char* what);
@@ -167,7 +174,7 @@ class BasicDdpgAgent {
   Vector discount_;  // gamma * (1 - done)
   Vector grad_actor_;
   Vector grad_critic_;
-  Batch batch_;
+  std::vector<int> slots_;  // replay slots of learn()'s minibatch
   // scratch of the single-sample passes
   mutable Vector one_in_;
   mutable Vector one_out_;

@@ -70,7 +70,8 @@ void MlpWorkspace<S>::set_batch(int batch) {
   // padding rows stay zero, so they are finite in the forward pass and zero in the backward pass
   const int rows = detail::round_up(batch, detail::kPacketSize<S>);
   if (rows > batch) {
-    input_.middleRows(batch, rows - batch).setZero();
+    // (not the column of ones)
+    input_.block(batch, 0, rows - batch, input_.cols() - 1).setZero();
     output_grad_.middleRows(batch, rows - batch).setZero();
   }
 }

@@ -55,13 +55,18 @@ std::span<const float> ReplayBuffer::next_state(int slot) const {
           static_cast<size_t>(state_dim_)};
 }
 
+void ReplayBuffer::sample_slots(Rng& rng, std::span<int> out) const {
+  RM_ASSERT(size_ >= 1, "replay: sampling an empty buffer");
+  // uniform with replacement over the stored transitions
+  for (int& slot : out) slot = static_cast<int>(uniform_index(rng, static_cast<uint64_t>(size_)));
+}
+
 void ReplayBuffer::sample(Rng& rng, int n, Batch& out) const {
   RM_ASSERT(size_ >= 1, "replay: sampling an empty buffer");
   RM_ASSERT(n >= 1, "replay: batch size must be >= 1");
   out.resize(n, state_dim_);
   const size_t d = static_cast<size_t>(state_dim_);
   for (int j = 0; j < n; ++j) {
-    // uniform with replacement over the stored transitions
     const auto slot = static_cast<size_t>(uniform_index(rng, static_cast<uint64_t>(size_)));
     std::memcpy(out.states.data() + j * d, states_.data() + slot * d, d * sizeof(float));
     std::memcpy(out.next_states.data() + j * d, next_states_.data() + slot * d, d * sizeof(float));

@@ -39,6 +39,8 @@ class ReplayBuffer {
   // Draws n transitions uniformly with replacement from the size() stored, into out (resized to
   // n). Each draw is one uniform_index(rng, size()). Precondition: size() >= 1.
   void sample(Rng& rng, int n, Batch& out) const;
+  // The slots that sample() would copy, one uniform_index(rng, size()) each, into out.
+  void sample_slots(Rng& rng, std::span<int> out) const;
   // Copies the transitions in the given slots into out. Precondition: every slot < size().
   void gather(std::span<const int> slots, Batch& out) const;
 

@@ -37,6 +37,23 @@ TEST(Adam, FirstTwoStepsMatchHandComputation) {
   EXPECT_NEAR(p[1], -2.0 + 1e-3 * 0.25 / (0.25 + 1e-8) - 1e-3 * (m1 / 0.19) / (std::sqrt(v1 / 0.001999) + 1e-8), 1e-15);
 }
 
+// Far into training, 1 - beta^t is exactly 1; the optimizer must still follow the formula.
+TEST(Adam, LongRunsFollowThePowFormula) {
+  Adam<double> adam(1, AdamConfig{});
+  std::vector<double> p{0.5};
+  double m = 0.0, v = 0.0, q = 0.5;
+  for (uint64_t t = 1; t <= 45000; ++t) {
+    const double g = std::sin(0.001 * static_cast<double>(t)) + 0.1;
+    adam.step(p, std::vector<double>{g});
+    m = 0.9 * m + 0.1 * g;
+    v = 0.999 * v + 0.001 * g * g;
+    const double bc1 = 1.0 - std::pow(0.9, static_cast<double>(t));
+    const double bc2 = 1.0 - std::pow(0.999, static_cast<double>(t));
+    q -= (1e-3 / bc1) * m / (std::sqrt(v) / std::sqrt(bc2) + 1e-8);
+  }
+  EXPECT_NEAR(p[0], q, 1e-12);
+}
+
 TEST(Adam, ZeroGradientsLeaveParametersAndMomentsZero) {
   Adam<float> adam(16, AdamConfig{});
   std::vector<float> p(16, 0.0f), g(16, 0.0f);

@@ -211,6 +211,49 @@ TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
   EXPECT_EQ(agent.actor_optimizer().steps(), 1u);
 }
 
+// A smaller batch pads its rows; a later full batch must not see anything of it.
+TEST(DdpgAgent, BatchesOfDifferentSizesDoNotInterfere) {
+  using Agent = BasicDdpgAgent<double>;
+  DdpgConfig cfg;
+  Agent a(6, cfg, 13);
+  Rng rng(14);
+  testing::randomize(a.actor(), rng, 0.3);
+  testing::randomize(a.critic(), rng, 0.3);
+  Agent b = a;
+  const Batch small = testing::random_batch(rng, 5, 6);
+  const Batch full = testing::random_batch(rng, 32, 6);
+  Agent::Vector g_small, ga, gb, aa, ab;
+  a.critic_gradient(small, g_small);
+  a.actor_gradient(small, g_small);
+  a.critic_gradient(full, ga);
+  b.critic_gradient(full, gb);
+  EXPECT_EQ(ga, gb);
+  a.actor_gradient(full, aa);
+  b.actor_gradient(full, ab);
+  EXPECT_EQ(aa, ab);
+  EXPECT_EQ(a.update(full), b.update(full));
+  EXPECT_TRUE(a == b);
+}
+
+// learn() reads its minibatch straight from the replay buffer; it must equal update() on the
+// batch that ReplayBuffer::sample() draws with the same engine state.
+TEST(DdpgAgent, LearnEqualsUpdateOnTheSampledBatch) {
+  DdpgConfig cfg;
+  DdpgAgent a(6, cfg, 15);
+  Rng env(16);
+  drive(a, env, 100);
+  DdpgAgent b = a;
+  // replay the engine: b's replay engine is a's; sample with a copy of it
+  const auto stats_a = a.learn();
+  ASSERT_TRUE(stats_a.has_value());
+  Batch batch;
+  Rng replay_engine = b.replay_engine();
+  b.replay().sample(replay_engine, cfg.batch_size, batch);
+  const UpdateStats stats_b = b.update(batch);
+  EXPECT_EQ(*stats_a, stats_b);
+  EXPECT_TRUE(weights_equal(a, b));
+}
+
 TEST(DdpgAgent, SameSeedSameInputsGiveBitIdenticalAgents) {
   DdpgConfig cfg;
   DdpgAgent a(6, cfg, 42), b(6, cfg, 42), c(6, cfg, 43);
