@@ -61,7 +61,9 @@ int run_test(const TestArgs& a) {
     return 0;
   }
 
-  for (const auto& s : test.skipped()) spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
+  for (const auto& s : test.skipped()) {
+    spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
+  }
   const int jobs = std::max(1, std::min<int>(a.jobs, int(n_cells)));
   spdlog::info("test: ego {} on {} cells of {}, policies {}, {} job{}", ego.text(), n_cells,
                config::to_string(cfg.scene.kind), [&] {

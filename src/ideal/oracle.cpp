@@ -232,22 +232,19 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
 
   const double lo = lim.a_min_mps2, hi = lim.a_max_mps2;
   if (sc.kind != config::SceneKind::kFullScene) {
-    // every vehicle at an extreme or 0, each on its own: 3^n combinations (rear opens first)
-    const double rear_first[3] = {lo, hi, 0.0};
+    // every vehicle at a_min, a_max or 0, each on its own: 3^n combinations
+    const double values[3] = {lo, hi, 0.0};
     size_t combos = 1;
     for (size_t i = 0; i < traffic.size(); ++i) combos *= 3;
     for (size_t c = 0; c < combos; ++c) {
       Drivers d = base();
       std::string name;
       size_t code = c;
-      for (size_t i = 0; i < traffic.size(); ++i) {
-        // the front vehicle prefers a_max, the rear one a_min
-        const double a = i + 1 == traffic.size() && traffic.size() > 1 ? rear_first[(code % 3 + 1) % 3]
-                                                                        : rear_first[code % 3];
-        code /= 3;
+      for (size_t i = 0; i < traffic.size(); ++i, code /= 3) {
+        const double a = values[code % 3];
         d.by_slot[size_t(traffic[i])] = Driver::fixed(a);
-        name += (name.empty() ? "" : " ") + std::string(traffic.size() == 1 ? "T" : (i == 0 ? "R" : "F")) +
-                "=" + num(a);
+        const char* who = traffic.size() == 1 ? "T" : (i == 0 ? "R" : (i == 1 ? "F" : "V"));
+        name += (name.empty() ? "" : " ") + std::string(who) + "=" + num(a);
       }
       out.push_back({name, d});
     }

@@ -81,7 +81,6 @@ struct CellSolution {
 // calling reward::detect_events on the full snapshots of the step that ends its episode.
 class Oracle {
  public:
-  // Throws: ConfigError if the test conditions draw anything (test scenarios are deterministic).
   explicit Oracle(const config::Config& config, SearchOptions options = {});
 
   // Solves one cell. Keeps per-ramp-length caches of ego trajectories (hence not const).
@@ -93,6 +92,7 @@ class Oracle {
   const config::Config& config() const { return config_; }
   const SearchOptions& options() const { return options_; }
 
+ private:
   // The ego's trajectory under one plan, alone: states[n] after n steps, up to the step in which
   // it crosses the goal line (cross_step) or max_steps.
   struct Track {
@@ -100,8 +100,6 @@ class Oracle {
     std::vector<Motion> states;
     int cross_step = -1;  // the step whose end finds it in the traffic lane, or -1
   };
-
- private:
   struct Background;
   struct Judgement {
     Outcome outcome = Outcome::kRunning;

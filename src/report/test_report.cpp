@@ -196,7 +196,9 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
   for (auto p : t.policies) os << " " << config::to_string(p);
   os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); columns: "
         "start differential d (m).\n";
-  for (const auto& s : t.skipped) os << "\n> Not run: " << config::to_string(s.policy) << " traffic. " << s.reason << ".\n";
+  for (const auto& s : t.skipped) {
+    os << "\n> Not run: " << config::to_string(s.policy) << " traffic. " << s.reason << ".\n";
+  }
   if (!t.ideal.empty()) {
     os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable only against "
           "constant traffic (ego_vs_constant).\n";

@@ -83,7 +83,8 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   ASSERT_EQ(rows.size(), 1u + 18u * 2u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "policy", "episodes", "collisions",
                                                "stalls", "mean_accel", "mean_decel", "accel_steps", "decel_steps"}));
-  EXPECT_EQ(rows[1], (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", "0", "0", "0"}));
+  EXPECT_EQ(rows[1],
+            (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", "0", "0", "0"}));
   int64_t collisions = 0, episodes = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), 11u) << i;
@@ -104,7 +105,8 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   EXPECT_EQ(j["totals"]["episodes"], episodes);
   EXPECT_EQ(j["per_policy"]["constant"]["episodes"], 18);
   EXPECT_EQ(j["per_policy"]["random"]["episodes"], 54);
-  EXPECT_EQ(j["per_policy"]["constant"]["collisions"].get<int64_t>() + j["per_policy"]["random"]["collisions"].get<int64_t>(),
+  EXPECT_EQ(j["per_policy"]["constant"]["collisions"].get<int64_t>() +
+                j["per_policy"]["random"]["collisions"].get<int64_t>(),
             collisions);
   EXPECT_EQ(j["skipped_policies"][0]["policy"], "reactive");
   EXPECT_TRUE(j["stalls"].is_number_integer());

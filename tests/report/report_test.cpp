@@ -83,7 +83,8 @@ TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
   EXPECT_EQ(summary_json(c, t), summary_json(c, t));
   const std::string csv = collisions_csv(t);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,accel_steps,decel_steps");
+            "gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,"
+            "accel_steps,decel_steps");
   EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
   EXPECT_EQ(number(0.1), "0.1");
   EXPECT_EQ(number(-0.0), "0");
