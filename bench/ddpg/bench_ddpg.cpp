@@ -11,7 +11,6 @@
 // Usage: bench_ddpg [--repeats N] [--ms-per-repeat T]
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -116,7 +115,8 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
   const agent::DdpgConfig cfg;  // SPEC 7: 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
   const uint64_t seed = derive_seed(7, arch);
   const agent::DdpgAgent fresh(state_dim, cfg, seed);
-  const std::vector<agent::Batch> batches = make_batches(state_dim, 64, cfg.batch_size, derive_seed(seed, "batches"));
+  const std::vector<agent::Batch> batches =
+      make_batches(state_dim, 64, cfg.batch_size, derive_seed(seed, "batches"));
   const int nb = static_cast<int>(batches.size());
 
   // --- the same update everywhere: 20 updates from the same start, compared with ours in double
@@ -135,7 +135,9 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
       bm.update(batches[static_cast<size_t>(i)]);
     }
     const auto ra = logical(ref.actor()), rc = logical(ref.critic());
-    std::printf("  check (%s): max |parameter - double reference| after 20 updates, actor / critic:\n", arch.c_str());
+    std::printf(
+        "  check (%s): max |parameter - double reference| after 20 updates, actor / critic:\n",
+        arch.c_str());
     std::printf("    ours float           %.2e / %.2e\n", max_abs_diff(logical(ours.actor()), ra),
                 max_abs_diff(logical(ours.critic()), rc));
     std::printf("    plain Eigen, feature %.2e / %.2e\n", max_abs_diff(fm.actor_parameters(), ra),
@@ -155,7 +157,8 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
       const auto& b = batches[static_cast<size_t>(i)];
       torch.update(torch.add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones}));
     }
-    std::printf("    libtorch             %.2e / %.2e\n", max_abs_diff(torch.actor_parameters(), ra),
+    std::printf("    libtorch             %.2e / %.2e\n",
+                max_abs_diff(torch.actor_parameters(), ra),
                 max_abs_diff(torch.critic_parameters(), rc));
     const double moved = max_abs_diff(logical(fresh.actor()), ra);
     std::printf("    (the actor itself moved by %.2e)\n", moved);
@@ -165,15 +168,45 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
   // --- contenders, each with its own copy of the start state
   ArchResult res{arch, {}};
   auto ours = std::make_shared<agent::DdpgAgent>(fresh);
-  res.contenders.push_back({"ours (float)", [ours, &batches, nb](int i) { ours->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {}, false});
+  res.contenders.push_back(
+      {"ours (float)",
+       [ours, &batches, nb](int i) { ours->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
   auto ours_d = std::make_shared<agent::BasicDdpgAgent<double>>(state_dim, cfg, seed);
-  res.contenders.push_back({"ours (double)", [ours_d, &batches, nb](int i) { ours_d->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {}, false});
+  res.contenders.push_back(
+      {"ours (double)",
+       [ours_d, &batches, nb](int i) { ours_d->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
   auto fm = std::make_shared<PlainEigenDdpg<float, true>>(fresh, cfg.batch_size);
-  res.contenders.push_back({"plain Eigen, feature-major (float)", [fm, &batches, nb](int i) { fm->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {}, false});
+  res.contenders.push_back(
+      {"plain Eigen, feature-major (float)",
+       [fm, &batches, nb](int i) { fm->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
   auto bm = std::make_shared<PlainEigenDdpg<float, false>>(fresh, cfg.batch_size);
-  res.contenders.push_back({"plain Eigen, batch-major (float)", [bm, &batches, nb](int i) { bm->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {}, false});
+  res.contenders.push_back(
+      {"plain Eigen, batch-major (float)",
+       [bm, &batches, nb](int i) { bm->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
   auto fmd = std::make_shared<PlainEigenDdpg<double, true>>(fresh, cfg.batch_size);
-  res.contenders.push_back({"plain Eigen, feature-major (double)", [fmd, &batches, nb](int i) { fmd->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {}, false});
+  res.contenders.push_back(
+      {"plain Eigen, feature-major (double)",
+       [fmd, &batches, nb](int i) { fmd->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
 #ifdef RAMPMERGE_HAVE_LIBTORCH
   for (int threads : {1, 0}) {
     TorchDdpgSpec spec;
@@ -185,10 +218,16 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
     spec.critic_target = f32(logical(fresh.critic_target()));
     auto torch = std::make_shared<TorchDdpg>(spec);
     // tensors are made before timing, which favours libtorch
-    for (const auto& b : batches) torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
+    for (const auto& b : batches)
+      torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
     const int n = threads > 0 ? threads : cpu_count();
-    res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) + " thread" + (n > 1 ? "s" : "") + ")",
-                              [torch, nb](int i) { torch->update(i % nb); }, [n] { TorchDdpg::set_threads(n); }, 0, {}, true});
+    res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) +
+                                  " thread" + (n > 1 ? "s" : "") + ")",
+                              [torch, nb](int i) { torch->update(i % nb); },
+                              [n] { TorchDdpg::set_threads(n); },
+                              0,
+                              {},
+                              true});
   }
 #endif
 
@@ -229,8 +268,10 @@ int main(int argc, char** argv) {
   int repeats = 7;
   double ms = 60.0;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
-    else if (std::strcmp(argv[i], "--ms-per-repeat") == 0 && i + 1 < argc) ms = std::max(1.0, std::atof(argv[++i]));
+    if (std::strcmp(argv[i], "--repeats") == 0 && i + 1 < argc)
+      repeats = std::max(1, std::atoi(argv[++i]));
+    else if (std::strcmp(argv[i], "--ms-per-repeat") == 0 && i + 1 < argc)
+      ms = std::max(1.0, std::atof(argv[++i]));
     else {
       std::fprintf(stderr, "usage: %s [--repeats N] [--ms-per-repeat T]\n", argv[0]);
       return 2;
@@ -246,11 +287,13 @@ int main(int argc, char** argv) {
 #else
               "unknown compiler",
 #endif
-              EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION, Eigen::SimdInstructionSetsInUse());
+              EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION,
+              Eigen::SimdInstructionSetsInUse());
 #ifndef RAMPMERGE_HAVE_LIBTORCH
   std::printf("libtorch: not found at configure time; the baseline is missing\n");
 #endif
-  std::printf("%d interleaved repeats of about %.0f ms per contender and network; medians\n\n", repeats, ms);
+  std::printf("%d interleaved repeats of about %.0f ms per contender and network; medians\n\n",
+              repeats, ms);
 
   std::vector<ArchResult> results;
   results.push_back(run_arch("merge", 6, repeats, ms));
@@ -269,8 +312,9 @@ int main(int argc, char** argv) {
   }
   const double ours_per_s = 2e6 / ours_us;
   const double torch_per_s = 2e6 / torch_us;
-  std::printf("\nours (float) vs libtorch (its faster thread setting): %.1fx\n", ours_per_s / torch_per_s);
-  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n", ours_per_s / torch_per_s,
-              ours_per_s, torch_per_s);
+  std::printf("\nours (float) vs libtorch (its faster thread setting): %.1fx\n",
+              ours_per_s / torch_per_s);
+  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n",
+              ours_per_s / torch_per_s, ours_per_s, torch_per_s);
   return 0;
 }

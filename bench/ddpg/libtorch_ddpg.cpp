@@ -72,8 +72,9 @@ struct TorchDdpg::Impl {
         critic_t(sp.state_dim + 1, sp.hidden, false),
         actor_opt(actor->parameters(),
                   torch::optim::AdamOptions(sp.actor_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)),
-        critic_opt(critic->parameters(),
-                   torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
+        critic_opt(
+            critic->parameters(),
+            torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
     actor->load(sp.actor);
     critic->load(sp.critic);
     actor_t->load(sp.actor_target);
@@ -100,14 +101,16 @@ struct TorchDdpg::Impl {
 
     // actor through the updated critic
     const torch::Tensor u = actor->forward(b.s);
-    const torch::Tensor actor_loss = -critic->forward(torch::cat({b.s, u * in_mul + in_add}, 1)).mean();
+    const torch::Tensor actor_loss =
+        -critic->forward(torch::cat({b.s, u * in_mul + in_add}, 1)).mean();
     actor_opt.zero_grad();
     actor_loss.backward();
     actor_opt.step();
 
     // soft target updates: theta' <- tau theta + (1 - tau) theta'
     torch::NoGradGuard no_grad;
-    for (auto [target, online] : {std::pair{actor_t.ptr(), actor.ptr()}, std::pair{critic_t.ptr(), critic.ptr()}}) {
+    for (auto [target, online] :
+         {std::pair{actor_t.ptr(), actor.ptr()}, std::pair{critic_t.ptr(), critic.ptr()}}) {
       auto tp = target->parameters();
       auto op = online->parameters();
       for (size_t i = 0; i < tp.size(); ++i) tp[i].mul_(1.0 - spec.tau).add_(op[i], spec.tau);
@@ -129,7 +132,8 @@ int TorchDdpg::add_batch(const TorchBatch& batch) {
   const int64_t d = impl_->spec.state_dim;
   Tensors t;
   t.s = torch::from_blob(const_cast<float*>(batch.states.data()), {n, d}, torch::kFloat32).clone();
-  t.s2 = torch::from_blob(const_cast<float*>(batch.next_states.data()), {n, d}, torch::kFloat32).clone();
+  t.s2 = torch::from_blob(const_cast<float*>(batch.next_states.data()), {n, d}, torch::kFloat32)
+             .clone();
   t.a_in = torch::empty({n, 1}, torch::kFloat32);
   t.r = torch::empty({n, 1}, torch::kFloat32);
   t.gd = torch::empty({n, 1}, torch::kFloat32);
@@ -146,7 +150,9 @@ int TorchDdpg::add_batch(const TorchBatch& batch) {
   return static_cast<int>(impl_->batches.size()) - 1;
 }
 
-void TorchDdpg::update(int batch_index) { impl_->update(impl_->batches[static_cast<size_t>(batch_index)]); }
+void TorchDdpg::update(int batch_index) {
+  impl_->update(impl_->batches[static_cast<size_t>(batch_index)]);
+}
 
 std::vector<double> TorchDdpg::actor_parameters() const { return impl_->actor->dump(); }
 std::vector<double> TorchDdpg::critic_parameters() const { return impl_->critic->dump(); }

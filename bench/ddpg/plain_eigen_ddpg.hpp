@@ -9,7 +9,6 @@
 // critic, soft target updates; Adam in PyTorch's order.
 
 #include <Eigen/Core>
-
 #include <cmath>
 #include <vector>
 
@@ -60,7 +59,8 @@ class PlainEigenDdpg {
         at(xn_, c, j) = at(sn_, c, j);
         at(xp_, c, j) = at(s_, c, j);
       }
-      at(xc_, d, j) = static_cast<S>(in_from_u((b.actions[static_cast<size_t>(j)] - a_mid_) / a_half_));
+      at(xc_, d, j) =
+          static_cast<S>(in_from_u((b.actions[static_cast<size_t>(j)] - a_mid_) / a_half_));
       r_(j) = static_cast<S>(b.rewards[static_cast<size_t>(j)] * cfg_.reward_scale);
       gd_(j) = static_cast<S>(b.dones[static_cast<size_t>(j)] ? 0.0 : cfg_.gamma);
     }
@@ -99,25 +99,37 @@ class PlainEigenDdpg {
 
  private:
   struct Net {
-    std::vector<int> in, out;        // per layer
-    std::vector<int> w_off, b_off;   // into params
+    std::vector<int> in, out;       // per layer
+    std::vector<int> w_off, b_off;  // into params
     bool tanh_out = false;
     Vector params, m, v, grad;
     uint64_t t = 0;
-    std::vector<Matrix> acts;        // per layer activation, in the layout
+    std::vector<Matrix> acts;  // per layer activation, in the layout
   };
 
   static Matrix shaped(int features, int batch) {
     return kFeatureMajor ? Matrix::Zero(features, batch) : Matrix::Zero(batch, features);
   }
-  static S& at(Matrix& m, int feature, int sample) { return kFeatureMajor ? m(feature, sample) : m(sample, feature); }
-  static S at(const Matrix& m, int feature, int sample) { return kFeatureMajor ? m(feature, sample) : m(sample, feature); }
+  static S& at(Matrix& m, int feature, int sample) {
+    return kFeatureMajor ? m(feature, sample) : m(sample, feature);
+  }
+  static S at(const Matrix& m, int feature, int sample) {
+    return kFeatureMajor ? m(feature, sample) : m(sample, feature);
+  }
   static S out(const Net& n, int sample) { return at(n.acts.back(), 0, sample); }
-  double in_from_u(double u) const { return cfg_.critic_normalized_action ? u : a_mid_ + a_half_ * u; }
+  double in_from_u(double u) const {
+    return cfg_.critic_normalized_action ? u : a_mid_ + a_half_ * u;
+  }
 
-  static Eigen::Map<Matrix> w(Net& n, int l) { return {n.params.data() + n.w_off[l], n.out[l], n.in[l]}; }
-  static Eigen::Map<const Matrix> w(const Net& n, int l) { return {n.params.data() + n.w_off[l], n.out[l], n.in[l]}; }
-  static Eigen::Map<const Vector> b(const Net& n, int l) { return {n.params.data() + n.b_off[l], n.out[l]}; }
+  static Eigen::Map<Matrix> w(Net& n, int l) {
+    return {n.params.data() + n.w_off[l], n.out[l], n.in[l]};
+  }
+  static Eigen::Map<const Matrix> w(const Net& n, int l) {
+    return {n.params.data() + n.w_off[l], n.out[l], n.in[l]};
+  }
+  static Eigen::Map<const Vector> b(const Net& n, int l) {
+    return {n.params.data() + n.b_off[l], n.out[l]};
+  }
 
   Net copy(const agent::Mlp<float>& m) const {
     Net n;
@@ -140,7 +152,8 @@ class PlainEigenDdpg {
 
   static std::vector<double> pack(const Net& n) {
     std::vector<double> p(static_cast<size_t>(n.params.size()));
-    for (Eigen::Index i = 0; i < n.params.size(); ++i) p[static_cast<size_t>(i)] = static_cast<double>(n.params(i));
+    for (Eigen::Index i = 0; i < n.params.size(); ++i)
+      p[static_cast<size_t>(i)] = static_cast<double>(n.params(i));
     return p;
   }
 
@@ -172,8 +185,10 @@ class PlainEigenDdpg {
     for (int l = static_cast<int>(n.acts.size()) - 1; l >= 0; --l) {
       const Matrix& h = l == 0 ? x : n.acts[static_cast<size_t>(l - 1)];
       if (with_grad) {
-        Eigen::Map<Matrix> gw(n.grad.data() + n.w_off[static_cast<size_t>(l)], n.out[static_cast<size_t>(l)], n.in[static_cast<size_t>(l)]);
-        Eigen::Map<Vector> gb(n.grad.data() + n.b_off[static_cast<size_t>(l)], n.out[static_cast<size_t>(l)]);
+        Eigen::Map<Matrix> gw(n.grad.data() + n.w_off[static_cast<size_t>(l)],
+                              n.out[static_cast<size_t>(l)], n.in[static_cast<size_t>(l)]);
+        Eigen::Map<Vector> gb(n.grad.data() + n.b_off[static_cast<size_t>(l)],
+                              n.out[static_cast<size_t>(l)]);
         if constexpr (kFeatureMajor) {
           gw.noalias() = d * h.transpose();
           gb = d.rowwise().sum();

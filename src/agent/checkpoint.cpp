@@ -28,7 +28,7 @@ constexpr std::array<uint32_t, 256> kCrcTable = make_crc_table();
 template <class T>
 void encode(T v, char* out) {
   using U = std::conditional_t<sizeof(T) == 1, uint8_t,
-            std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>;
+                               std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>;
   static_assert(sizeof(T) == sizeof(U));
   U u;
   std::memcpy(&u, &v, sizeof(T));
@@ -38,9 +38,10 @@ void encode(T v, char* out) {
 template <class T>
 T decode(const char* in) {
   using U = std::conditional_t<sizeof(T) == 1, uint8_t,
-            std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>;
+                               std::conditional_t<sizeof(T) == 4, uint32_t, uint64_t>>;
   U u = 0;
-  for (size_t i = 0; i < sizeof(T); ++i) u |= static_cast<U>(static_cast<U>(static_cast<uint8_t>(in[i])) << (8 * i));
+  for (size_t i = 0; i < sizeof(T); ++i)
+    u |= static_cast<U>(static_cast<U>(static_cast<uint8_t>(in[i])) << (8 * i));
   T v;
   std::memcpy(&v, &u, sizeof(T));
   return v;
@@ -90,7 +91,9 @@ void BinaryWriter::write_rng(const Rng& rng) {
 BinaryReader::BinaryReader(std::string_view bytes, std::string source)
     : bytes_(bytes), source_(std::move(source)) {}
 
-void BinaryReader::fail(const std::string& message) const { throw CheckpointError(source_ + ": " + message); }
+void BinaryReader::fail(const std::string& message) const {
+  throw CheckpointError(source_ + ": " + message);
+}
 
 void BinaryReader::truncated(std::string_view what, uint64_t need) const {
   fail("truncated while reading " + std::string(what) + " (needs " + std::to_string(need) +
@@ -115,7 +118,8 @@ template double BinaryReader::get(std::string_view);
 
 bool BinaryReader::read_bool(std::string_view what) {
   const uint8_t v = read_u8(what);
-  if (v > 1) fail("bad value " + std::to_string(v) + " for " + std::string(what) + " (a flag: 0 or 1)");
+  if (v > 1)
+    fail("bad value " + std::to_string(v) + " for " + std::string(what) + " (a flag: 0 or 1)");
   return v == 1;
 }
 
@@ -199,7 +203,9 @@ CheckpointFile CheckpointFile::read(const std::filesystem::path& path) {
 CheckpointFile CheckpointFile::parse(std::string bytes, std::string source) {
   CheckpointFile file;
   file.source_ = std::move(source);
-  auto fail = [&](const std::string& msg) -> void { throw CheckpointError(file.source_ + ": " + msg); };
+  auto fail = [&](const std::string& msg) -> void {
+    throw CheckpointError(file.source_ + ": " + msg);
+  };
 
   // header: magic, version, declared size; then the checksum over everything before it
   constexpr size_t kHeader = kMagic.size() + 4 + 4 + 8;
@@ -210,7 +216,8 @@ CheckpointFile CheckpointFile::parse(std::string bytes, std::string source) {
   if (bytes.size() < kHeader + 4) {
     fail("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header");
   }
-  BinaryReader header(std::string_view(bytes).substr(kMagic.size(), kHeader - kMagic.size()), file.source_);
+  BinaryReader header(std::string_view(bytes).substr(kMagic.size(), kHeader - kMagic.size()),
+                      file.source_);
   const uint32_t version = header.read_u32("format version");
   if (version != kFormatVersion) {
     fail("unsupported format version " + std::to_string(version) + " (this build reads version " +
@@ -234,9 +241,11 @@ CheckpointFile CheckpointFile::parse(std::string bytes, std::string source) {
     const uint32_t name_len = r.read_u32(what + " name length");
     if (name_len > r.remaining()) r.fail("malformed " + what + " name");
     std::string name;
-    for (uint32_t k = 0; k < name_len; ++k) name.push_back(static_cast<char>(r.read_u8(what + " name")));
+    for (uint32_t k = 0; k < name_len; ++k)
+      name.push_back(static_cast<char>(r.read_u8(what + " name")));
     std::string payload = r.read_string("section '" + name + "'");
-    if (name.empty() || file.has_section(name)) r.fail("malformed section table: bad or repeated name '" + name + "'");
+    if (name.empty() || file.has_section(name))
+      r.fail("malformed section table: bad or repeated name '" + name + "'");
     file.sections_.push_back({std::move(name), std::move(payload)});
   }
   r.expect_end();

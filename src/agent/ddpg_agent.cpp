@@ -51,13 +51,16 @@ void validate(const DdpgConfig& cfg) {
   };
   positive("actor_lr", cfg.actor_lr);
   positive("critic_lr", cfg.critic_lr);
-  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0)) bad("gamma", "must be in [0, 1], got " + std::to_string(cfg.gamma));
-  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0)) bad("tau", "must be in (0, 1], got " + std::to_string(cfg.tau));
+  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0))
+    bad("gamma", "must be in [0, 1], got " + std::to_string(cfg.gamma));
+  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0))
+    bad("tau", "must be in (0, 1], got " + std::to_string(cfg.tau));
   if (cfg.batch_size < 1) bad("batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
   if (cfg.replay_capacity < cfg.batch_size) {
     bad("replay_capacity", "must be >= batch_size, got " + std::to_string(cfg.replay_capacity));
   }
-  if (!(cfg.sigma0 >= 0.0) || !std::isfinite(cfg.sigma0)) bad("sigma0", "must be >= 0, got " + std::to_string(cfg.sigma0));
+  if (!(cfg.sigma0 >= 0.0) || !std::isfinite(cfg.sigma0))
+    bad("sigma0", "must be >= 0, got " + std::to_string(cfg.sigma0));
   if (!(cfg.sigma_decay > 0.0 && cfg.sigma_decay <= 1.0)) {
     bad("sigma_decay", "must be in (0, 1], got " + std::to_string(cfg.sigma_decay));
   }
@@ -129,15 +132,16 @@ double BasicDdpgAgent<S>::q_value(std::span<const float> state, double action) c
   RM_ASSERT(static_cast<int>(state.size()) == state_dim_, "q_value: state of the wrong size");
   for (int i = 0; i < state_dim_; ++i) one_in_(i) = static_cast<S>(state[i]);
   const double u = (action - a_mid_) / a_half_;
-  one_in_(state_dim_) = static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+  one_in_(state_dim_) =
+      static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
   critic_.forward_one(std::span<const S>(one_in_.data(), static_cast<size_t>(state_dim_ + 1)),
                       std::span<S>(one_out_.data(), 1), one_scratch_);
   return static_cast<double>(one_out_(0));
 }
 
 template <class S>
-void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r, std::span<const float> s_next,
-                                 bool done) {
+void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r,
+                                 std::span<const float> s_next, bool done) {
   replay_.add(s, a, r, s_next, done);
 }
 
@@ -150,7 +154,9 @@ std::optional<UpdateStats> BasicDdpgAgent<S>::learn() {
     const ReplayBuffer& rb;
     const std::vector<int>& slots;
     const float* state(int j) const { return rb.state(slots[static_cast<size_t>(j)]).data(); }
-    const float* next_state(int j) const { return rb.next_state(slots[static_cast<size_t>(j)]).data(); }
+    const float* next_state(int j) const {
+      return rb.next_state(slots[static_cast<size_t>(j)]).data();
+    }
     double action(int j) const { return rb.action(slots[static_cast<size_t>(j)]); }
     double reward(int j) const { return rb.reward(slots[static_cast<size_t>(j)]); }
     bool done(int j) const { return rb.done(slots[static_cast<size_t>(j)]); }
@@ -172,7 +178,9 @@ void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
     const Batch& b;
     size_t d;
     const float* state(int j) const { return b.states.data() + static_cast<size_t>(j) * d; }
-    const float* next_state(int j) const { return b.next_states.data() + static_cast<size_t>(j) * d; }
+    const float* next_state(int j) const {
+      return b.next_states.data() + static_cast<size_t>(j) * d;
+    }
     double action(int j) const { return b.actions[static_cast<size_t>(j)]; }
     double reward(int j) const { return b.rewards[static_cast<size_t>(j)]; }
     bool done(int j) const { return b.dones[static_cast<size_t>(j)] != 0; }
@@ -184,7 +192,8 @@ template <class S>
 template <class Source>
 void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
   RM_ASSERT(n >= 1 && n <= cfg_.batch_size, "update: batch size outside [1, batch_size]");
-  for (auto* ws : {&ws_actor_, &ws_actor_target_, &ws_critic_, &ws_critic_target_, &ws_critic_pi_}) {
+  for (auto* ws :
+       {&ws_actor_, &ws_actor_target_, &ws_critic_, &ws_critic_target_, &ws_critic_pi_}) {
     ws->set_batch(n);
   }
   // batch-major inputs: column c holds feature c of every sample
@@ -202,7 +211,8 @@ void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
     }
     // the stored action, as the critic sees it
     const double u = (src.action(j) - a_mid_) / a_half_;
-    xc[d * ld + row] = static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+    xc[d * ld + row] =
+        static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
     scaled_reward_(j) = static_cast<S>(src.reward(j) * cfg_.reward_scale);
     discount_(j) = static_cast<S>(src.done(j) ? 0.0 : cfg_.gamma);
   }
@@ -270,7 +280,8 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
   const S neg_inv_n = static_cast<S>(-1.0 / n);
   for (int j = 0; j < n; ++j) gq[j] = neg_inv_n;
   critic_.backward(ws_critic_pi_, nullptr, d, 1);
-  const S* dq_din = ws_critic_pi_.input_grad_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
+  const S* dq_din =
+      ws_critic_pi_.input_grad_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
   S* gu = ws_actor_.output_grad_data();
   for (int j = 0; j < n; ++j) gu[j] = dq_din[j] * in_mul_;
   // then through tanh inside the actor's backward pass
@@ -289,8 +300,9 @@ UpdateStats BasicDdpgAgent<S>::update_loaded() {
   UpdateStats stats;
   // critic step, then the actor step through the updated critic (Lillicrap et al. 2016, Alg. 1)
   stats.critic_loss = critic_pass(true);
-  critic_adam_.step(std::span<S>(critic_.flat().data(), static_cast<size_t>(critic_.flat().size())),
-                    std::span<const S>(grad_critic_.data(), static_cast<size_t>(grad_critic_.size())));
+  critic_adam_.step(
+      std::span<S>(critic_.flat().data(), static_cast<size_t>(critic_.flat().size())),
+      std::span<const S>(grad_critic_.data(), static_cast<size_t>(grad_critic_.size())));
   stats.actor_loss = actor_pass(true);
   actor_adam_.step(std::span<S>(actor_.flat().data(), static_cast<size_t>(actor_.flat().size())),
                    std::span<const S>(grad_actor_.data(), static_cast<size_t>(grad_actor_.size())));
@@ -298,7 +310,8 @@ UpdateStats BasicDdpgAgent<S>::update_loaded() {
   soft_update(critic_target_, critic_, cfg_.tau);
   soft_update(actor_target_, actor_, cfg_.tau);
   ++updates_;
-  RM_ASSERT(std::isfinite(stats.critic_loss) && std::isfinite(stats.actor_loss), "DDPG: non-finite loss");
+  RM_ASSERT(std::isfinite(stats.critic_loss) && std::isfinite(stats.actor_loss),
+            "DDPG: non-finite loss");
   return stats;
 }
 
@@ -343,7 +356,8 @@ void write_net_values(BinaryWriter& w, const Mlp<S>& net, const typename Mlp<S>:
 }  // namespace
 
 template <class S>
-typename BasicDdpgAgent<S>::Vector BasicDdpgAgent<S>::read_net_values(BinaryReader& r, const Net& net,
+typename BasicDdpgAgent<S>::Vector BasicDdpgAgent<S>::read_net_values(BinaryReader& r,
+                                                                      const Net& net,
                                                                       const char* what) {
   std::vector<S> values(static_cast<size_t>(net.num_parameters()));
   r.read_array(std::span<S>(values), what);
@@ -366,8 +380,9 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   for (int h : cfg_.hidden) w.write_i32(h);
   w.write_i32(cfg_.replay_capacity);
   w.write_i32(cfg_.batch_size);
-  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.gamma, cfg_.tau, cfg_.sigma0, cfg_.sigma_decay,
-                   cfg_.reward_scale, cfg_.a_min, cfg_.a_max, cfg_.adam.beta1, cfg_.adam.beta2, cfg_.adam.eps}) {
+  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.gamma, cfg_.tau, cfg_.sigma0,
+                   cfg_.sigma_decay, cfg_.reward_scale, cfg_.a_min, cfg_.a_max, cfg_.adam.beta1,
+                   cfg_.adam.beta2, cfg_.adam.eps, cfg_.adam.lr}) {
     w.write_f64(v);
   }
   w.write_bool(cfg_.critic_normalized_action);
@@ -377,7 +392,8 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   write_net_values(w, critic_, critic_.flat());
   write_net_values(w, actor_target_, actor_target_.flat());
   write_net_values(w, critic_target_, critic_target_.flat());
-  for (const auto& [net, adam] : {std::pair{&actor_, &actor_adam_}, std::pair{&critic_, &critic_adam_}}) {
+  for (const auto& [net, adam] :
+       {std::pair{&actor_, &actor_adam_}, std::pair{&critic_, &critic_adam_}}) {
     w.write_u64(adam->steps());
     write_net_values(w, *net, adam->first_moment());
     write_net_values(w, *net, adam->second_moment());
@@ -392,8 +408,8 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
 }
 
 template <class S>
-void BasicDdpgAgent<S>::load(BinaryReader& r) {
-  // what the section is and its shape
+typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& r) {
+  // what the section is
   const std::string tag = r.read_string("agent tag");
   if (tag != kAgentTag) r.fail("not a DDPG agent section (tag '" + tag.substr(0, 40) + "')");
   const uint32_t format = r.read_u32("agent format");
@@ -401,37 +417,89 @@ void BasicDdpgAgent<S>::load(BinaryReader& r) {
     r.fail("unsupported agent format " + std::to_string(format) + " (this build reads " +
            std::to_string(kAgentFormat) + ")");
   }
-  const uint32_t scalar = r.read_u32("scalar size");
-  if (scalar != sizeof(S)) {
-    r.fail("wrong shape: networks of " + std::to_string(scalar) + "-byte scalars in the file, " +
-           std::to_string(sizeof(S)) + "-byte here");
-  }
-  r.expect_i32(state_dim_, "state_dim");
+  // shape and config, in save()'s order
+  Header h;
+  h.scalar_bytes = r.read_u32("scalar size");
+  h.state_dim = r.read_i32("state_dim");
   const uint32_t layers = r.read_u32("hidden layer count");
   if (layers > 1000) r.fail("bad hidden layer count " + std::to_string(layers));
-  std::vector<int> hidden;
-  for (uint32_t i = 0; i < layers; ++i) hidden.push_back(r.read_i32("hidden width"));
-  if (hidden != cfg_.hidden) {
-    r.fail("wrong shape: hidden widths " + join(hidden) + " in the file, " + join(cfg_.hidden) + " here");
+  h.cfg.hidden.clear();
+  for (uint32_t i = 0; i < layers; ++i) h.cfg.hidden.push_back(r.read_i32("hidden width"));
+  h.cfg.replay_capacity = r.read_i32("replay capacity");
+  h.cfg.batch_size = r.read_i32("batch size");
+  for (double* v : {&h.cfg.actor_lr, &h.cfg.critic_lr, &h.cfg.gamma, &h.cfg.tau, &h.cfg.sigma0,
+                    &h.cfg.sigma_decay, &h.cfg.reward_scale, &h.cfg.a_min, &h.cfg.a_max,
+                    &h.cfg.adam.beta1, &h.cfg.adam.beta2, &h.cfg.adam.eps, &h.cfg.adam.lr}) {
+    *v = r.read_f64("config value");
   }
-  r.expect_i32(cfg_.replay_capacity, "replay capacity");
-  r.read_i32("batch size");
-  double stored[12];
-  for (double& v : stored) v = r.read_f64("config value");
-  const bool normalized = r.read_bool("critic action input");
-  if (stored[7] != cfg_.a_min || stored[8] != cfg_.a_max || normalized != cfg_.critic_normalized_action) {
-    r.fail("wrong shape: action range [" + std::to_string(stored[7]) + ", " + std::to_string(stored[8]) +
-           "] (critic input " + (normalized ? "normalized" : "paper units") + ") in the file, [" +
+  h.cfg.critic_normalized_action = r.read_bool("critic action input");
+  return h;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::load(BinaryReader& r) {
+  const Header h = read_header(r);
+  if (h.scalar_bytes != sizeof(S)) {
+    r.fail("wrong shape: networks of " + std::to_string(h.scalar_bytes) +
+           "-byte scalars in the file, " + std::to_string(sizeof(S)) + "-byte here");
+  }
+  if (h.state_dim != state_dim_) {
+    r.fail("wrong shape: state_dim is " + std::to_string(h.state_dim) + " in the file, " +
+           std::to_string(state_dim_) + " here");
+  }
+  if (h.cfg.hidden != cfg_.hidden) {
+    r.fail("wrong shape: hidden widths " + join(h.cfg.hidden) + " in the file, " +
+           join(cfg_.hidden) + " here");
+  }
+  if (h.cfg.replay_capacity != cfg_.replay_capacity) {
+    r.fail("wrong shape: replay capacity is " + std::to_string(h.cfg.replay_capacity) +
+           " in the file, " + std::to_string(cfg_.replay_capacity) + " here");
+  }
+  if (h.cfg.a_min != cfg_.a_min || h.cfg.a_max != cfg_.a_max ||
+      h.cfg.critic_normalized_action != cfg_.critic_normalized_action) {
+    r.fail("wrong shape: action range [" + std::to_string(h.cfg.a_min) + ", " +
+           std::to_string(h.cfg.a_max) + "] (critic input " +
+           (h.cfg.critic_normalized_action ? "normalized" : "paper units") + ") in the file, [" +
            std::to_string(cfg_.a_min) + ", " + std::to_string(cfg_.a_max) + "] here");
   }
+  load_body(r);
+}
 
+template <class S>
+BasicDdpgAgent<S> BasicDdpgAgent<S>::restore(BinaryReader& r) {
+  BinaryReader peek = r;
+  const Header h = read_header(peek);
+  if (h.scalar_bytes != sizeof(S)) {
+    r.fail("wrong shape: networks of " + std::to_string(h.scalar_bytes) +
+           "-byte scalars in the file, " + std::to_string(sizeof(S)) + "-byte here");
+  }
+  if (h.state_dim < 1 || h.state_dim > 100000)
+    r.fail("bad state_dim " + std::to_string(h.state_dim));
+  try {
+    validate(h.cfg);
+  } catch (const ConfigError& e) {
+    r.fail(std::string("bad stored config: ") + e.what());
+  }
+  for (int w : h.cfg.hidden) {
+    if (w > 100000) r.fail("bad hidden width " + std::to_string(w));
+  }
+  if (h.cfg.replay_capacity > 100000000)
+    r.fail("bad replay capacity " + std::to_string(h.cfg.replay_capacity));
+  BasicDdpgAgent agent(h.state_dim, h.cfg, 0);
+  agent.load(r);
+  return agent;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::load_body(BinaryReader& r) {
   // read everything into a copy, so that a failure leaves this agent unchanged
   BasicDdpgAgent next(*this);
   next.actor_.flat() = read_net_values(r, actor_, "actor parameters");
   next.critic_.flat() = read_net_values(r, critic_, "critic parameters");
   next.actor_target_.flat() = read_net_values(r, actor_, "target actor parameters");
   next.critic_target_.flat() = read_net_values(r, critic_, "target critic parameters");
-  for (const auto& [net, adam] : {std::pair{&actor_, &next.actor_adam_}, std::pair{&critic_, &next.critic_adam_}}) {
+  for (const auto& [net, adam] :
+       {std::pair{&actor_, &next.actor_adam_}, std::pair{&critic_, &next.critic_adam_}}) {
     const uint64_t steps = r.read_u64("Adam step count");
     const Vector m = read_net_values(r, *net, "Adam first moment");
     const Vector v = read_net_values(r, *net, "Adam second moment");
@@ -449,10 +517,10 @@ void BasicDdpgAgent<S>::load(BinaryReader& r) {
 template <class S>
 bool BasicDdpgAgent<S>::operator==(const BasicDdpgAgent& o) const {
   return state_dim_ == o.state_dim_ && cfg_ == o.cfg_ && init_rng_ == o.init_rng_ &&
-         replay_rng_ == o.replay_rng_ && noise_ == o.noise_ && actor_ == o.actor_ && critic_ == o.critic_ &&
-         actor_target_ == o.actor_target_ && critic_target_ == o.critic_target_ &&
-         actor_adam_ == o.actor_adam_ && critic_adam_ == o.critic_adam_ && replay_ == o.replay_ &&
-         updates_ == o.updates_;
+         replay_rng_ == o.replay_rng_ && noise_ == o.noise_ && actor_ == o.actor_ &&
+         critic_ == o.critic_ && actor_target_ == o.actor_target_ &&
+         critic_target_ == o.critic_target_ && actor_adam_ == o.actor_adam_ &&
+         critic_adam_ == o.critic_adam_ && replay_ == o.replay_ && updates_ == o.updates_;
 }
 
 template class BasicDdpgAgent<float>;

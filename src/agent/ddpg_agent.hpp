@@ -1,7 +1,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -84,7 +83,8 @@ class BasicDdpgAgent {
   double q_value(std::span<const float> state, double action) const;
 
   // Stores a transition in the replay buffer. The reward is in paper units.
-  void remember(std::span<const float> s, double a, double r, std::span<const float> s_next, bool done);
+  void remember(std::span<const float> s, double a, double r, std::span<const float> s_next,
+                bool done);
   // Samples a minibatch of batch_size from the replay buffer (uniform with replacement, with the
   // agent's "replay" engine) and updates. Returns nothing, and changes nothing, while the buffer
   // holds fewer than batch_size transitions.
@@ -128,6 +128,9 @@ class BasicDdpgAgent {
   // replay capacity, action range or critic action input. Other hyperparameters come from this
   // agent's config. On error the agent is unchanged.
   void load(BinaryReader& r);
+  // An agent rebuilt from a section that save() wrote, with the state_dim and config stored in it
+  // (for tools that load a checkpoint without the training config). Throws: CheckpointError.
+  static BasicDdpgAgent restore(BinaryReader& r);
 
   // Bitwise equality of the full state (what save() writes).
   bool operator==(const BasicDdpgAgent& other) const;
@@ -142,6 +145,13 @@ class BasicDdpgAgent {
   double critic_pass(bool with_grad);  // on the loaded batch
   double actor_pass(bool with_grad);
   static Vector read_net_values(BinaryReader& r, const Net& net, const char* what);
+  struct Header {
+    uint32_t scalar_bytes = 0;
+    int state_dim = 0;
+    DdpgConfig cfg;
+  };
+  static Header read_header(BinaryReader& r);
+  void load_body(BinaryReader& r);
 
   int state_dim_;
   DdpgConfig cfg_;
@@ -187,8 +197,8 @@ using DdpgAgent = BasicDdpgAgent<float>;
 // True if the four networks of a and b are bitwise equal.
 template <class S>
 bool weights_equal(const BasicDdpgAgent<S>& a, const BasicDdpgAgent<S>& b) {
-  return a.actor() == b.actor() && a.critic() == b.critic() && a.actor_target() == b.actor_target() &&
-         a.critic_target() == b.critic_target();
+  return a.actor() == b.actor() && a.critic() == b.critic() &&
+         a.actor_target() == b.actor_target() && a.critic_target() == b.critic_target();
 }
 
 extern template class BasicDdpgAgent<float>;

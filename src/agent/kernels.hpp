@@ -11,7 +11,6 @@
 // batch, so its delta is first transposed in registers and then runs through the same kernel.
 
 #include <Eigen/Core>
-
 #include <cstddef>
 
 namespace rampmerge::agent::detail {
@@ -50,7 +49,9 @@ inline constexpr int kMaxColTile = RAMPMERGE_MAX_COL_TILE;
 template <class S>
 inline constexpr int kRowPackets = (32 / kPacketSize<S> < 4) ? 32 / kPacketSize<S> : 4;
 template <int RP>
-inline constexpr int kColTile = (kAccumulatorRegisters / RP < kMaxColTile) ? kAccumulatorRegisters / RP : kMaxColTile;
+inline constexpr int kColTile = (kAccumulatorRegisters / RP < kMaxColTile)
+                                    ? kAccumulatorRegisters / RP
+                                    : kMaxColTile;
 
 // Plain store of the accumulators.
 template <class S>
@@ -158,7 +159,8 @@ inline void gemm_row_block(int K, int N, const S* a, int lda, const S* b, int ld
     for (; n0 + W <= N; n0 += W) gemm_tile<S, RP, W, kBTrans>(K, a, lda, b, ldb, r0, n0, epi);
   });
   if (n0 < N) {
-    dispatch_width<kMax>(N - n0, [&]<int W>() { gemm_tile<S, RP, W, kBTrans>(K, a, lda, b, ldb, r0, n0, epi); });
+    dispatch_width<kMax>(
+        N - n0, [&]<int W>() { gemm_tile<S, RP, W, kBTrans>(K, a, lda, b, ldb, r0, n0, epi); });
   }
 }
 
@@ -181,7 +183,8 @@ void gemm(int rows, int K, int N, const S* a, int lda, const S* b, int ldb, cons
   constexpr int RP = kRowPackets<S>;
   constexpr int PS = kPacketSize<S>;
   int r0 = 0;
-  for (; r0 + RP * PS <= rows; r0 += RP * PS) gemm_row_block<S, RP, kBTrans>(K, N, a, lda, b, ldb, r0, epi);
+  for (; r0 + RP * PS <= rows; r0 += RP * PS)
+    gemm_row_block<S, RP, kBTrans>(K, N, a, lda, b, ldb, r0, epi);
   if (r0 < rows) gemm_row_tail<S, RP - 1, kBTrans>((rows - r0) / PS, K, N, a, lda, b, ldb, r0, epi);
 }
 
@@ -205,12 +208,14 @@ void transpose_padded(int rows, int n, const S* d, int ldd, S* dt, int ldt) {
         Eigen::internal::PacketBlock<P, PS> block;
         for (int q = 0; q < PS; ++q) {
           block.packet[q] =
-              (o0 + q < n) ? Eigen::internal::ploadu<P>(d + static_cast<std::ptrdiff_t>(o0 + q) * ldd + j0)
-                           : Eigen::internal::pset1<P>(S(0));
+              (o0 + q < n)
+                  ? Eigen::internal::ploadu<P>(d + static_cast<std::ptrdiff_t>(o0 + q) * ldd + j0)
+                  : Eigen::internal::pset1<P>(S(0));
         }
         Eigen::internal::ptranspose(block);
         for (int q = 0; q < PS; ++q) {
-          Eigen::internal::pstoreu(dt + static_cast<std::ptrdiff_t>(j0 + q) * ldt + o0, block.packet[q]);
+          Eigen::internal::pstoreu(dt + static_cast<std::ptrdiff_t>(j0 + q) * ldt + o0,
+                                   block.packet[q]);
         }
       }
     }

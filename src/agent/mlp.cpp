@@ -114,7 +114,8 @@ void Mlp<S>::init_lillicrap(Rng& rng) {
     const double bound = last ? 3e-3 : 1.0 / std::sqrt(static_cast<double>(layers_[l].in));
     MatrixMap w = weight(l);
     for (Eigen::Index i = 0; i < w.cols(); ++i) {
-      for (Eigen::Index o = 0; o < w.rows(); ++o) w(o, i) = static_cast<S>(uniform(rng, -bound, bound));
+      for (Eigen::Index o = 0; o < w.rows(); ++o)
+        w(o, i) = static_cast<S>(uniform(rng, -bound, bound));
     }
     VectorMap b = bias(l);
     for (Eigen::Index o = 0; o < b.size(); ++o) b(o) = static_cast<S>(uniform(rng, -bound, bound));
@@ -219,9 +220,11 @@ void Mlp<S>::forward(Workspace& ws) const {
     S* y = ws.act_[l].data();
     // y = act(x W^T + b): hidden layers ReLU, the output layer linear or tanh
     if (l + 1 < num_layers()) {
-      detail::gemm<S, true>(rows, L.in, L.out, x, ld, w, L.ldw, detail::BiasEpilogue<S, true>{y, ld, b});
+      detail::gemm<S, true>(rows, L.in, L.out, x, ld, w, L.ldw,
+                            detail::BiasEpilogue<S, true>{y, ld, b});
     } else {
-      detail::gemm<S, true>(rows, L.in, L.out, x, ld, w, L.ldw, detail::BiasEpilogue<S, false>{y, ld, b});
+      detail::gemm<S, true>(rows, L.in, L.out, x, ld, w, L.ldw,
+                            detail::BiasEpilogue<S, false>{y, ld, b});
       if (shape_.output == OutputActivation::kTanh) {
         auto out = ws.act_[l].topRows(rows).array();
         out = out.tanh();
@@ -267,10 +270,12 @@ void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count) c
         std::copy(dots, dots + L.in, gw);
         grad->data()[L.b_offset] = dots[L.in];
       } else {
-        // the bias block follows the weight block as its column L.in, with the same leading dimension
+        // the bias block follows the weight block as its column L.in, with the same leading
+        // dimension
         S* dt = ws.delta_t_.data();
         detail::transpose_padded(rows, L.out, d, ld, dt, L.ldw);
-        detail::gemm<S, false>(L.ldw, batch, L.in + 1, dt, L.ldw, x, ld, detail::StoreEpilogue<S>{gw, L.ldw});
+        detail::gemm<S, false>(L.ldw, batch, L.in + 1, dt, L.ldw, x, ld,
+                               detail::StoreEpilogue<S>{gw, L.ldw});
       }
     }
 
@@ -284,8 +289,9 @@ void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count) c
     } else if (in_count > 0) {
       // gradient at the network input, for the requested columns only
       S* gi = ws.input_grad_.data() + static_cast<std::ptrdiff_t>(in_begin) * ld;
-      detail::gemm<S, false>(rows, L.out, in_count, d, ld, w + static_cast<std::ptrdiff_t>(in_begin) * L.ldw,
-                             L.ldw, detail::StoreEpilogue<S>{gi, ld});
+      detail::gemm<S, false>(rows, L.out, in_count, d, ld,
+                             w + static_cast<std::ptrdiff_t>(in_begin) * L.ldw, L.ldw,
+                             detail::StoreEpilogue<S>{gi, ld});
     }
   }
 }
@@ -293,7 +299,8 @@ void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count) c
 template <class S>
 bool Mlp<S>::operator==(const Mlp& other) const {
   return shape_ == other.shape_ && flat_.size() == other.flat_.size() &&
-         std::memcmp(flat_.data(), other.flat_.data(), sizeof(S) * static_cast<size_t>(flat_.size())) == 0;
+         std::memcmp(flat_.data(), other.flat_.data(),
+                     sizeof(S) * static_cast<size_t>(flat_.size())) == 0;
 }
 
 template <class S>

@@ -1,7 +1,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <span>
 #include <string>
@@ -82,7 +81,7 @@ class MlpWorkspace {
 
   int max_batch_ = 0;
   int batch_ = 0;
-  int ld_ = 0;               // rows allocated: max_batch rounded up to the SIMD width
+  int ld_ = 0;  // rows allocated: max_batch rounded up to the SIMD width
   // The input and every activation carry one more column of ones, so that the weight-gradient
   // product yields the bias gradient too.
   Matrix input_;             // ld x (inputs + 1)
@@ -90,7 +89,7 @@ class MlpWorkspace {
   Matrix output_grad_;       // ld x outputs
   Matrix input_grad_;        // ld x inputs
   Matrix delta_[2];          // ld x widest layer: backward ping-pong
-  Matrix delta_t_;           // widest layer (padded) x ld: a delta transposed for the weight gradient
+  Matrix delta_t_;  // widest layer (padded) x ld: a delta transposed for the weight gradient
 };
 
 // A fully connected network with ReLU hidden layers and a linear or tanh output layer, with

@@ -30,8 +30,9 @@ ReplayBuffer::ReplayBuffer(int capacity, int state_dim)
 
 void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<const float> s_next,
                        bool done) {
-  RM_ASSERT(static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_,
-            "replay: state of the wrong size");
+  RM_ASSERT(
+      static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_,
+      "replay: state of the wrong size");
   const size_t off = static_cast<size_t>(cursor_) * static_cast<size_t>(state_dim_);
   std::copy(s.begin(), s.end(), states_.begin() + static_cast<std::ptrdiff_t>(off));
   std::copy(s_next.begin(), s_next.end(), next_states_.begin() + static_cast<std::ptrdiff_t>(off));
@@ -133,7 +134,8 @@ void ReplayBuffer::load(BinaryReader& r) {
 }
 
 bool ReplayBuffer::operator==(const ReplayBuffer& o) const {
-  if (capacity_ != o.capacity_ || state_dim_ != o.state_dim_ || size_ != o.size_ || cursor_ != o.cursor_) {
+  if (capacity_ != o.capacity_ || state_dim_ != o.state_dim_ || size_ != o.size_ ||
+      cursor_ != o.cursor_) {
     return false;
   }
   const size_t n = static_cast<size_t>(size_);

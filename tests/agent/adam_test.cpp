@@ -34,7 +34,10 @@ TEST(Adam, FirstTwoStepsMatchHandComputation) {
   // a zero gradient still moves a parameter with momentum: m = 0.9 * -0.025 = -0.0225
   const double m1 = 0.9 * -0.025;
   const double v1 = 0.999 * (0.001 * 0.0625);
-  EXPECT_NEAR(p[1], -2.0 + 1e-3 * 0.25 / (0.25 + 1e-8) - 1e-3 * (m1 / 0.19) / (std::sqrt(v1 / 0.001999) + 1e-8), 1e-15);
+  EXPECT_NEAR(
+      p[1],
+      -2.0 + 1e-3 * 0.25 / (0.25 + 1e-8) - 1e-3 * (m1 / 0.19) / (std::sqrt(v1 / 0.001999) + 1e-8),
+      1e-15);
 }
 
 // Far into training, 1 - beta^t is exactly 1; the optimizer must still follow the formula.

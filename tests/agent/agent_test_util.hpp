@@ -22,7 +22,8 @@ inline Batch random_batch(Rng& rng, int n, int state_dim, bool paper_terms = tru
   const double terms[] = {1e3, -1e5, -1e6, 0.0};
   for (int j = 0; j < n; ++j) {
     b.actions[j] = uniform(rng, a_min, a_max);
-    b.rewards[j] = -std::abs(b.actions[j]) + (paper_terms && j % 3 == 0 ? terms[uniform_index(rng, 4)] : 0.0);
+    b.rewards[j] =
+        -std::abs(b.actions[j]) + (paper_terms && j % 3 == 0 ? terms[uniform_index(rng, 4)] : 0.0);
     b.dones[j] = j % 5 == 4 ? 1 : 0;
   }
   return b;

@@ -20,8 +20,8 @@ namespace fs = std::filesystem;
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("rampmerge_ckpt_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    path_ = fs::temp_directory_path() / ("rampmerge_ckpt_test_" + std::to_string(::getpid()) + "_" +
+                                         std::to_string(counter_++));
     fs::create_directories(path_);
   }
   ~TempDir() {
@@ -43,7 +43,8 @@ void expect_refused(F&& f, const std::vector<std::string>& parts) {
     ADD_FAILURE() << "no CheckpointError";
   } catch (const CheckpointError& e) {
     const std::string msg = e.what();
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
   }
 }
 
@@ -174,7 +175,8 @@ TEST(CheckpointFile, EveryTruncationIsRefused) {
                    {"checkpoint 't.ckpt'"});
   }
   // and the message says so once the header is there
-  expect_refused([&] { CheckpointFile::parse(bytes.substr(0, bytes.size() - 1), "c"); }, {"truncated"});
+  expect_refused([&] { CheckpointFile::parse(bytes.substr(0, bytes.size() - 1), "c"); },
+                 {"truncated"});
 }
 
 TEST(CheckpointFile, EveryFlippedByteIsRefused) {
@@ -183,7 +185,8 @@ TEST(CheckpointFile, EveryFlippedByteIsRefused) {
     for (unsigned char mask : {0x01, 0x80, 0xFF}) {
       std::string bad = bytes;
       bad[i] = static_cast<char>(static_cast<unsigned char>(bad[i]) ^ mask);
-      EXPECT_THROW(CheckpointFile::parse(bad, "c"), CheckpointError) << "byte " << i << " mask " << int{mask};
+      EXPECT_THROW(CheckpointFile::parse(bad, "c"), CheckpointError)
+          << "byte " << i << " mask " << int{mask};
     }
   }
 }
@@ -199,8 +202,9 @@ TEST(CheckpointFile, WrongVersionIsRefusedEvenWithAValidChecksum) {
 }
 
 TEST(CheckpointFile, OtherFilesAreRefused) {
-  expect_refused([] { CheckpointFile::parse("hello world, this is no checkpoint", "checkpoint 'n'"); },
-                 {"not a rampmerge checkpoint"});
+  expect_refused(
+      [] { CheckpointFile::parse("hello world, this is no checkpoint", "checkpoint 'n'"); },
+      {"not a rampmerge checkpoint"});
   TempDir dir;
   EXPECT_THROW(CheckpointFile::read(dir.path() / "missing.ckpt"), IoError);
 }

@@ -44,7 +44,9 @@ void check(Which which, bool normalized_action) {
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
 
   Agent::Net& net = which == Which::kCritic ? agent.critic() : agent.actor();
-  auto loss = [&] { return which == Which::kCritic ? agent.critic_loss(batch) : agent.actor_loss(batch); };
+  auto loss = [&] {
+    return which == Which::kCritic ? agent.critic_loss(batch) : agent.actor_loss(batch);
+  };
   Agent::Vector grad;
   if (which == Which::kCritic) {
     agent.critic_gradient(batch, grad);
@@ -73,7 +75,8 @@ void check(Which which, bool normalized_action) {
     }
   }
   net.unpack(p, net.flat());
-  EXPECT_LT(zero, static_cast<int>(p.size()) / 2) << "most gradients are zero: the check would be vacuous";
+  EXPECT_LT(zero, static_cast<int>(p.size()) / 2)
+      << "most gradients are zero: the check would be vacuous";
 }
 
 TEST(DdpgGradcheck, CriticGradientMatchesTdLoss) { check(Which::kCritic, true); }

@@ -140,7 +140,8 @@ TEST(DdpgAgent, CriticLossUsesTargetNetworksRewardScaleAndDone) {
       xn[6] = critic_input(u_next);
       double q_next = 0.0;
       agent.critic_target().forward_one(xn, std::span<double>(&q_next, 1), scratch);
-      const double y = batch.rewards[j] * cfg.reward_scale + (batch.dones[j] ? 0.0 : cfg.gamma * q_next);
+      const double y =
+          batch.rewards[j] * cfg.reward_scale + (batch.dones[j] ? 0.0 : cfg.gamma * q_next);
       std::copy(s.begin(), s.end(), x.begin());
       x[6] = critic_input((batch.actions[j] - a_mid) / a_half);
       double q = 0.0;
@@ -202,8 +203,10 @@ TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
   EXPECT_LT((agent.actor().flat() - actor_expected).cwiseAbs().maxCoeff(), 1e-15);
 
   // soft updates with the new online weights
-  const Agent::Vector ct = cfg.tau * agent.critic().flat() + (1 - cfg.tau) * before.critic_target().flat();
-  const Agent::Vector at = cfg.tau * agent.actor().flat() + (1 - cfg.tau) * before.actor_target().flat();
+  const Agent::Vector ct =
+      cfg.tau * agent.critic().flat() + (1 - cfg.tau) * before.critic_target().flat();
+  const Agent::Vector at =
+      cfg.tau * agent.actor().flat() + (1 - cfg.tau) * before.actor_target().flat();
   EXPECT_LT((agent.critic_target().flat() - ct).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT((agent.actor_target().flat() - at).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_EQ(agent.updates(), 1u);
@@ -287,8 +290,9 @@ TEST(DdpgAgent, BadConfigIsAConfigError) {
 class DdpgAgentCheckpoint : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rampmerge_agent_ckpt_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("rampmerge_agent_ckpt_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override {
@@ -323,7 +327,8 @@ void expect_refused(F&& f, const fs::path& file, const std::vector<std::string>&
   } catch (const CheckpointError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find(file.string()), std::string::npos) << msg;
-    for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+    for (const auto& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
   }
 }
 
@@ -354,6 +359,27 @@ TEST_F(DdpgAgentCheckpoint, RoundTripIsBitExactAndContinuesIdentically) {
   EXPECT_EQ(merge2.sigma(), merge.sigma());
 }
 
+TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
+  DdpgConfig cfg;
+  cfg.hidden = {20, 10};
+  cfg.replay_capacity = 300;
+  cfg.gamma = 0.95;
+  DdpgAgent merge(7, cfg, 1), traffic(8, DdpgConfig{}, 2);
+  Rng env(3);
+  drive(merge, env, 80);
+  const fs::path path = write(merge, traffic);
+  const CheckpointFile f = CheckpointFile::read(path);
+  BinaryReader r = f.section("merge_agent");
+  const DdpgAgent back = DdpgAgent::restore(r);
+  EXPECT_EQ(back.state_dim(), 7);
+  EXPECT_EQ(back.config(), cfg);
+  EXPECT_TRUE(back == merge);
+  BinaryReader t = f.section("trainer");
+  expect_refused([&] { DdpgAgent::restore(t); }, path, {"section 'trainer'", "agent tag"});
+  BinaryReader d = f.section("traffic_agent");
+  expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
+}
+
 TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
   DdpgConfig cfg;
   cfg.replay_capacity = 200;
@@ -362,8 +388,8 @@ TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
   drive(merge, env, 60);
   const fs::path path = write(merge, traffic);
   const std::string bytes = read_file(path);
-  for (size_t n : {size_t{0}, size_t{5}, size_t{30}, bytes.size() / 3, bytes.size() / 2, bytes.size() - 4,
-                   bytes.size() - 1}) {
+  for (size_t n : {size_t{0}, size_t{5}, size_t{30}, bytes.size() / 3, bytes.size() / 2,
+                   bytes.size() - 4, bytes.size() - 1}) {
     write_file_atomic(path, bytes.substr(0, n));
     expect_refused([&] { CheckpointFile::read(path); }, path);
   }
@@ -380,8 +406,9 @@ TEST_F(DdpgAgentCheckpoint, AnyFlippedByteIsRefusedAndLeavesTheAgentUnchanged) {
   Rng pick(5);
   for (int k = 0; k < 300; ++k) {
     // the header and the last bytes always, elsewhere at random
-    const size_t i = k < 40 ? static_cast<size_t>(k) : k < 44 ? bytes.size() - static_cast<size_t>(k - 39)
-                                                            : static_cast<size_t>(uniform_index(pick, bytes.size()));
+    const size_t i = k < 40   ? static_cast<size_t>(k)
+                     : k < 44 ? bytes.size() - static_cast<size_t>(k - 39)
+                              : static_cast<size_t>(uniform_index(pick, bytes.size()));
     std::string bad = bytes;
     bad[i] = static_cast<char>(bad[i] ^ (1 << (k % 8)));
     write_file_atomic(path, bad);
@@ -401,32 +428,60 @@ TEST_F(DdpgAgentCheckpoint, WrongShapesAreRefusedAndLeaveTheAgentUnchanged) {
   // a traffic agent (state 5) given the merge section (state 6)
   DdpgAgent other(5, cfg, 7);
   const DdpgAgent before = other;
-  expect_refused([&] { BinaryReader r = f.section("merge_agent"); other.load(r); }, path,
-                 {"merge_agent", "wrong shape", "state_dim"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("merge_agent");
+        other.load(r);
+      },
+      path, {"merge_agent", "wrong shape", "state_dim"});
   EXPECT_TRUE(other == before);
 
   DdpgConfig wide = cfg;
   wide.hidden = {64, 64};
   DdpgAgent w(6, wide, 7);
-  expect_refused([&] { BinaryReader r = f.section("merge_agent"); w.load(r); }, path,
-                 {"wrong shape", "hidden widths 30,30", "64,64"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("merge_agent");
+        w.load(r);
+      },
+      path, {"wrong shape", "hidden widths 30,30", "64,64"});
 
   DdpgConfig bigger = cfg;
   bigger.replay_capacity = 1000;
   DdpgAgent b(6, bigger, 7);
-  expect_refused([&] { BinaryReader r = f.section("merge_agent"); b.load(r); }, path, {"replay capacity"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("merge_agent");
+        b.load(r);
+      },
+      path, {"replay capacity"});
 
   BasicDdpgAgent<double> d(6, cfg, 7);
-  expect_refused([&] { BinaryReader r = f.section("merge_agent"); d.load(r); }, path, {"scalars"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("merge_agent");
+        d.load(r);
+      },
+      path, {"scalars"});
 
   DdpgConfig range = cfg;
   range.a_max = 3.0;
   DdpgAgent ra(6, range, 7);
-  expect_refused([&] { BinaryReader r = f.section("merge_agent"); ra.load(r); }, path, {"action range"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("merge_agent");
+        ra.load(r);
+      },
+      path, {"action range"});
 
   // a section that is not an agent
   DdpgAgent m(6, cfg, 7);
-  expect_refused([&] { BinaryReader r = f.section("trainer"); m.load(r); }, path, {"trainer"});
+  expect_refused(
+      [&] {
+        BinaryReader r = f.section("trainer");
+        m.load(r);
+      },
+      path, {"trainer"});
 }
 
 }  // namespace

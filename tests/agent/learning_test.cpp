@@ -26,7 +26,8 @@ struct PointMass {
   double v = 0.0;
 
   std::vector<float> state() const {
-    return {static_cast<float>(std::clamp(x / 2.5, -1.0, 1.0)), static_cast<float>(std::clamp(v / 2.0, -1.0, 1.0))};
+    return {static_cast<float>(std::clamp(x / 2.5, -1.0, 1.0)),
+            static_cast<float>(std::clamp(v / 2.0, -1.0, 1.0))};
   }
   bool off_track() const { return std::abs(x) > 2.5; }
   double step(double a) {
@@ -39,21 +40,22 @@ struct PointMass {
   }
 };
 
-constexpr int kSteps = 60;        // 12 s per episode
+constexpr int kSteps = 60;          // 12 s per episode
 constexpr int kMaxEpisodes = 1000;  // at most 60,000 updates
 constexpr double kThreshold = 0.1;  // m and m/s
 
 // How far from rest the greedy policy stays over the last 2 s of 12, averaged over fixed starts
 // before the line (some moving towards it, one away from it).
 struct Evaluation {
-  double x_m = 0.0;      // mean over starts of max |x| in the last 10 steps
-  double v_mps = 0.0;    // the same for |v|
-  double ret = 0.0;      // mean return
+  double x_m = 0.0;    // mean over starts of max |x| in the last 10 steps
+  double v_mps = 0.0;  // the same for |v|
+  double ret = 0.0;    // mean return
 };
 
 template <class Policy>
 Evaluation evaluate(Policy&& policy) {
-  const double starts[][2] = {{-2.0, 0.0}, {-1.5, 0.5}, {-1.0, 1.0}, {-0.5, 0.0}, {-2.0, 1.0}, {-1.0, -0.5}};
+  const double starts[][2] = {{-2.0, 0.0}, {-1.5, 0.5}, {-1.0, 1.0},
+                              {-0.5, 0.0}, {-2.0, 1.0}, {-1.0, -0.5}};
   Evaluation e;
   for (const auto& st : starts) {
     PointMass pm{st[0], st[1]};
@@ -73,7 +75,7 @@ Evaluation evaluate(Policy&& policy) {
 }
 
 TEST(DdpgLearning, StopsAPointMassAtTheLine) {
-  DdpgConfig cfg;  // SPEC 7 defaults (30-30 nets, Adam 1e-3, batch 32, replay 10,000) except:
+  DdpgConfig cfg;    // SPEC 7 defaults (30-30 nets, Adam 1e-3, batch 32, replay 10,000) except:
   cfg.a_min = -1.0;  // the task's action range
   cfg.a_max = 1.0;
   cfg.reward_scale = 1.0;  // rewards of order 1 already
@@ -108,11 +110,13 @@ TEST(DdpgLearning, StopsAPointMassAtTheLine) {
       reached = trained.x_m < kThreshold && trained.v_mps < kThreshold;
     }
   }
-  std::printf("[ info ] after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return %.1f "
-              "(untrained: %.3f m, %.3f m/s, return %.1f)\n",
-              episodes, static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps, trained.ret,
-              untrained.x_m, untrained.v_mps, untrained.ret);
-  EXPECT_TRUE(reached) << "not at rest within " << kThreshold << " m and m/s after " << agent.updates() << " updates";
+  std::printf(
+      "[ info ] after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return %.1f "
+      "(untrained: %.3f m, %.3f m/s, return %.1f)\n",
+      episodes, static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps,
+      trained.ret, untrained.x_m, untrained.v_mps, untrained.ret);
+  EXPECT_TRUE(reached) << "not at rest within " << kThreshold << " m and m/s after "
+                       << agent.updates() << " updates";
   EXPECT_LE(agent.updates(), 60000u);
   EXPECT_GT(trained.ret, untrained.ret);
 }

@@ -15,7 +15,7 @@ namespace {
 using testing::rel_error;
 using Net = Mlp<double>;
 
-constexpr double kStep = 1e-5;      // central difference step
+constexpr double kStep = 1e-5;       // central difference step
 constexpr double kTolerance = 1e-5;  // relative error
 
 struct Case {
@@ -25,7 +25,9 @@ struct Case {
   const char* name;
 };
 
-void PrintTo(const Case& c, std::ostream* os) { *os << c.name << " (" << to_string(c.shape) << ", batch " << c.batch << ")"; }
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.name << " (" << to_string(c.shape) << ", batch " << c.batch << ")";
+}
 
 // L = sum_j sum_o R(j, o) y(j, o) for fixed random weights R.
 double loss(const Net& net, Net::Workspace& ws, const Eigen::MatrixXd& r) {
@@ -94,7 +96,8 @@ TEST_P(MlpGradcheck, BackpropMatchesCentralDifferences) {
     const double numeric = (lp - lm) / (2.0 * kStep);
     const double e = rel_error(g[k], numeric);
     worst = std::max(worst, e);
-    EXPECT_LT(e, kTolerance) << "parameter " << k << ": backprop " << g[k] << ", numeric " << numeric;
+    EXPECT_LT(e, kTolerance) << "parameter " << k << ": backprop " << g[k] << ", numeric "
+                             << numeric;
     ++checked;
   }
   EXPECT_LE(skipped, static_cast<int>(p.size()) / 100) << "too many parameters next to a ReLU kink";

@@ -59,7 +59,8 @@ TYPED_TEST(MlpTyped, BatchedForwardMatchesAReferenceImplementation) {
       const Eigen::MatrixXd expected = reference_forward(net, x.cast<S>().template cast<double>());
       const Eigen::MatrixXd got = ws.output().template cast<double>();
       ASSERT_EQ(got.rows(), batch);
-      EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), tol) << to_string(shape) << ", batch " << batch;
+      EXPECT_LT((got - expected).cwiseAbs().maxCoeff(), tol)
+          << to_string(shape) << ", batch " << batch;
     }
   }
 }
@@ -98,8 +99,10 @@ TEST(Mlp, FloatBackwardAgreesWithDouble) {
       const std::vector<double> p = testing::logical(d, d.flat());
       f.unpack(std::vector<float>(p.begin(), p.end()), f.flat());
       // the same (float-representable) inputs and output gradients
-      const Eigen::MatrixXd x = random_inputs(rng, batch, shape.inputs).cast<float>().cast<double>();
-      const Eigen::MatrixXd g = random_inputs(rng, batch, shape.outputs).cast<float>().cast<double>();
+      const Eigen::MatrixXd x =
+          random_inputs(rng, batch, shape.inputs).cast<float>().cast<double>();
+      const Eigen::MatrixXd g =
+          random_inputs(rng, batch, shape.outputs).cast<float>().cast<double>();
       auto wd = d.make_workspace(32);
       auto wf = f.make_workspace(32);
       wd.set_batch(batch);
@@ -116,12 +119,16 @@ TEST(Mlp, FloatBackwardAgreesWithDouble) {
       f.backward(wf, &gf, 0, shape.inputs);
       const std::vector<double> ld = testing::logical(d, gd);
       const std::vector<float> lf = testing::logical(f, gf);
-      const double scale = Eigen::Map<const Eigen::VectorXd>(ld.data(), static_cast<Eigen::Index>(ld.size())).cwiseAbs().maxCoeff();
+      const double scale =
+          Eigen::Map<const Eigen::VectorXd>(ld.data(), static_cast<Eigen::Index>(ld.size()))
+              .cwiseAbs()
+              .maxCoeff();
       for (size_t k = 0; k < ld.size(); ++k) {
         ASSERT_NEAR(lf[k], ld[k], 1e-5 * scale) << to_string(shape) << " parameter " << k;
       }
       const Eigen::MatrixXd di = wf.input_grad().cast<double>();
-      EXPECT_LT((di - wd.input_grad()).cwiseAbs().maxCoeff(), 1e-5 * std::max(1.0, wd.input_grad().cwiseAbs().maxCoeff()));
+      EXPECT_LT((di - wd.input_grad()).cwiseAbs().maxCoeff(),
+                1e-5 * std::max(1.0, wd.input_grad().cwiseAbs().maxCoeff()));
     }
   }
 }
@@ -159,7 +166,10 @@ TEST(Mlp, PackAndUnpackAreInverseAndPaddingStaysZero) {
   net.unpack(p, again);
   // the flat vector holds nothing but the logical parameters and zeros
   EXPECT_EQ(again, net.flat());
-  const double logical_sum = Eigen::Map<const Eigen::VectorXf>(p.data(), static_cast<Eigen::Index>(p.size())).cwiseAbs().sum();
+  const double logical_sum =
+      Eigen::Map<const Eigen::VectorXf>(p.data(), static_cast<Eigen::Index>(p.size()))
+          .cwiseAbs()
+          .sum();
   EXPECT_FLOAT_EQ(static_cast<float>(logical_sum), net.flat().cwiseAbs().sum());
 }
 
@@ -175,7 +185,8 @@ TEST(Mlp, SoftUpdateFollowsItsFormula) {
   for (int l = 0; l < target.num_layers(); ++l) {
     for (Eigen::Index i = 0; i < target.weight(l).size(); ++i) {
       const Eigen::Index r = i % target.weight(l).rows(), c = i / target.weight(l).rows();
-      EXPECT_DOUBLE_EQ(target.weight(l)(r, c), tau * source.weight(l)(r, c) + (1 - tau) * before.weight(l)(r, c));
+      EXPECT_DOUBLE_EQ(target.weight(l)(r, c),
+                       tau * source.weight(l)(r, c) + (1 - tau) * before.weight(l)(r, c));
     }
     for (Eigen::Index o = 0; o < target.bias(l).size(); ++o) {
       EXPECT_DOUBLE_EQ(target.bias(l)(o), tau * source.bias(l)(o) + (1 - tau) * before.bias(l)(o));
@@ -187,7 +198,8 @@ TEST(Mlp, SoftUpdateFollowsItsFormula) {
 }
 
 TEST(Mlp, ShapeToString) {
-  EXPECT_EQ(to_string(MlpShape{7, {30, 30}, 1, OutputActivation::kLinear}), "7 -> 30 -> 30 -> 1 (linear)");
+  EXPECT_EQ(to_string(MlpShape{7, {30, 30}, 1, OutputActivation::kLinear}),
+            "7 -> 30 -> 30 -> 1 (linear)");
 }
 
 }  // namespace
