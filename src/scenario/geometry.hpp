@@ -17,6 +17,8 @@ struct Geometry {
   std::string goal_lane;           // lane holding the goal line: the last of merge_lanes
   double goal_pos_m = 0.0;         // goal line position along goal_lane
   std::string merge_target_lane;   // traffic lane a merging vehicle moves to (beside the goal)
+  std::vector<std::filesystem::path> route_files;  // SUMO route files the session loads (SUMO-driven
+                                                   // background traffic); empty: none
 
   bool operator==(const Geometry&) const = default;
 };
@@ -25,6 +27,10 @@ struct Geometry {
 // lengths are checked when SUMO has loaded the network (sumo::Bridge).
 // Throws: NetworkError naming the folder and what is missing or inconsistent.
 Geometry load_geometry(const std::filesystem::path& dir);
+
+// The SUMO options a session needs for this network beyond its net file: `--route-files` when
+// geometry.toml names route files, else nothing. Append them to SessionOptions::extra_args.
+std::vector<std::string> sumo_options(const Geometry& geometry);
 
 // One lane of a path, with where it sits along x.
 struct LaneSpan {

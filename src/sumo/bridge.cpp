@@ -36,6 +36,17 @@ int lane_index(const std::string& lane) {
 
 Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits)
     : session_(session), geometry_(geometry), limits_(limits) {
+  // SUMO-driven background traffic comes from the route files SUMO was started with
+  if (!geometry_.route_files.empty()) {
+    const auto& args = session_.args();
+    const auto want = scenario::sumo_options(geometry_);
+    const auto it = std::search(args.begin(), args.end(), want.begin(), want.end());
+    if (it == args.end()) {
+      throw NetworkError((geometry_.dir / "geometry.toml").string() + ": key 'routes' names " + want.back() +
+                         ", but SUMO was started without them: pass scenario::sumo_options(geometry) in "
+                         "SessionOptions::extra_args (app::make_world does)");
+    }
+  }
   build_layout();
 
   // routes: the ramp path, then on along the traffic path after the goal edge
@@ -98,8 +109,13 @@ std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool t
     auto link = std::find_if(links.begin(), links.end(),
                              [&](const libsumo::TraCIConnection& c) { return c.approachedLane == next; });
     if (link == links.end()) {
+      std::string leads;
+      for (const auto& c : links) leads += (leads.empty() ? "" : ", ") + c.approachedLane;
       throw NetworkError(file + ": " + key + ": the lanes don't connect: '" + geometry_.net_file.filename().string() +
-                         "' has no connection from '" + id + "' to '" + next + "'");
+                         "' has no connection from '" + id + "' to '" + next + "' (" +
+                         (leads.empty() ? "'" + id + "' leads nowhere: the lane ends"
+                                        : "'" + id + "' leads to " + leads) +
+                         "); list the lanes in driving order, upstream first");
     }
     std::string via = link->approachedInternal;
     for (int guard = 0; !via.empty() && guard < 16; ++guard) {
@@ -127,8 +143,20 @@ void Bridge::build_layout() {
   auto check = [&](const std::vector<std::string>& lanes, const char* key) {
     for (const auto& l : lanes) {
       if (!known.count(l)) {
+        // the lanes of the edge it would be on ("<edge>_<index>"), to show what is there
+        const std::string edge = l.substr(0, l.rfind('_'));
+        std::string siblings;
+        for (const auto& k : ids) {
+          if (k.size() > edge.size() && k.compare(0, edge.size(), edge) == 0 && k[edge.size()] == '_' &&
+              k.find('_', edge.size() + 1) == std::string::npos) {
+            siblings += (siblings.empty() ? "" : ", ") + k;
+          }
+        }
         throw NetworkError(file + ": " + key + " names lane '" + l + "', which is not in '" +
-                           geometry_.net_file.string() + "'");
+                           geometry_.net_file.string() + "' (" +
+                           (siblings.empty() ? "nor is any lane of an edge '" + edge + "'"
+                                             : "edge '" + edge + "' has " + siblings) +
+                           ")");
       }
     }
   };
@@ -168,13 +196,26 @@ void Bridge::build_layout() {
                        " m) and merge_target_lane '" + target->id + "' (" + num(target->length_m) +
                        " m) differ in length, so x would jump at the merge; pin the edge length");
   }
+  if (std::abs(target->index - goal.index) != 1) {
+    throw NetworkError(file + ": merge_target_lane '" + target->id + "' (lane index " +
+                       std::to_string(target->index) + ") is not next to the goal lane '" + goal.id +
+                       "' (lane index " + std::to_string(goal.index) +
+                       "): a merge moves exactly one lane, in the step the goal line is crossed");
+  }
   layout_.merge_target_index = target->index;
 
-  // shift both paths so that x = 0 at the goal line
-  const double ramp_shift = -(goal.x_start_m + geometry_.goal_pos_m);
-  for (auto& s : layout_.ramp) s.x_start_m += ramp_shift;
-  const double traffic_shift = -(target->x_start_m + geometry_.goal_pos_m);
-  for (auto& s : layout_.traffic) s.x_start_m += traffic_shift;
+  // lay x over both paths from the goal line outwards, so that the goal lane and the lane beside
+  // it start at exactly -goal_pos_m (x = 0 exactly where SUMO's lane position is goal_pos_m,
+  // whatever rounding the lengths upstream carry)
+  auto anchor = [&](std::vector<LaneSpan>& path, size_t at) {
+    path[at].x_start_m = -geometry_.goal_pos_m;
+    for (size_t i = at; i-- > 0;) path[i].x_start_m = path[i + 1].x_start_m - path[i].length_m;
+    for (size_t i = at + 1; i < path.size(); ++i) {
+      path[i].x_start_m = path[i - 1].x_start_m + path[i - 1].length_m;
+    }
+  };
+  anchor(layout_.traffic, size_t(target - layout_.traffic.begin()));
+  anchor(layout_.ramp, layout_.ramp.size() - 1);
 
   for (const auto& s : layout_.ramp) lanes_[s.id] = {false, s.x_start_m};
   for (const auto& s : layout_.traffic) lanes_[s.id] = {true, s.x_start_m};

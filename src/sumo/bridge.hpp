@@ -30,7 +30,9 @@ struct SumoCollision {
 class Bridge {
  public:
   // Builds the layout from the network SUMO has loaded and checks geometry.toml against it:
-  // lanes exist, paths connect, the goal line fits its lane, goal and target lanes match.
+  // lanes exist, paths connect, the goal line fits its lane, the target lane is next to the goal
+  // lane with the same length, and SUMO was started with the network's route files (if any).
+  // x is laid from the goal line outwards: the goal lane starts at exactly -goal_pos_m.
   // Throws: NetworkError naming the file and what does not fit.
   Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits);
 
