@@ -1,0 +1,9 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Junction lane lengths are pinned to exact binary fractions (the junction grid of make.sh). -->
+<connections>
+    <connection from="hw_in" to="par" fromLane="0" toLane="1" length="3.50"/>
+    <connection from="ramp" to="par" fromLane="0" toLane="0" length="3.50"/>
+    <connection from="par" to="acc" fromLane="0" toLane="0" length="10.00"/>
+    <connection from="par" to="acc" fromLane="1" toLane="1" length="10.00"/>
+    <connection from="acc" to="hw_out" fromLane="1" toLane="0" length="8.00"/>
+</connections>
