@@ -3,3 +3,14 @@ rampmerge_add_test(sumo_test
   SOURCES session_test.cpp bridge_test.cpp collisions_test.cpp
   LIBS rampmerge_env
   LABELS sumo)
+# Road geometries with real SUMO: x on every shipped and a generated geometry, background traffic,
+# refusals of networks that do not fit, and results equal to the taper's where the problem is.
+rampmerge_add_test(geometry_sumo_test
+  SOURCES geometry_bridge_test.cpp geometry_refusal_test.cpp
+  LIBS rampmerge_env rampmerge_policy
+  LABELS sumo)
+rampmerge_add_test(geometry_equivalence_test
+  SOURCES geometry_equivalence_test.cpp
+  LIBS rampmerge_env rampmerge_policy
+  LABELS sumo
+  TIMEOUT 600)
