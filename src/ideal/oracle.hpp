@@ -32,7 +32,7 @@ struct SearchOptions {
 
   SearchOptions() {
     front_merge.accel_step_mps2 = 1.0;
-    front_merge.switch_stride = 5;
+    front_merge.switch_stride = 2;
     front_merge.max_switch_step = 60;
   }
 };
