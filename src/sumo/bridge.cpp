@@ -90,7 +90,7 @@ std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool t
                                    const char* key) const {
   const std::string file = (geometry_.dir / "geometry.toml").string();
   std::vector<LaneSpan> spans;
-  double x = 0.0;
+  double x = 0.0;  // from the path start; build_layout lays x out again from the goal line
   for (size_t i = 0; i < lanes.size(); ++i) {
     const std::string& id = lanes[i];
     LaneSpan s;
