@@ -13,5 +13,6 @@ void add_simulate(CLI::App& app, std::function<int()>& run);
 void add_config(CLI::App& app, std::function<int()>& run);
 void add_ideal(CLI::App& app, std::function<int()>& run);
 void add_test(CLI::App& app, std::function<int()>& run);
+void add_replay(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rampmerge::app

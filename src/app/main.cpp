@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   rampmerge::app::add_config(app, run);
   rampmerge::app::add_ideal(app, run);
   rampmerge::app::add_test(app, run);
+  rampmerge::app::add_replay(app, run);
 
   try {
     app.parse(argc, argv);

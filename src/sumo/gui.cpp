@@ -42,7 +42,7 @@ void GuiView::set_color(const std::string& vehicle_id, Color c) {
 void GuiView::highlight(const std::string& vehicle_id, Color c) {
   // size -1: SUMO picks a ring just around the vehicle; duration -1: until the vehicle leaves
   guarded("Vehicle::highlight", vehicle_id, [&] {
-    libsumo::Vehicle::highlight(vehicle_id, libsumo::TraCIColor(c.r, c.g, c.b, c.a), -1, c.a, -1, 0);
+    libsumo::Vehicle::highlight(vehicle_id, libsumo::TraCIColor(c.r, c.g, c.b, c.a), -1, -1, -1, 0);
   });
 }
 
