@@ -302,18 +302,33 @@ int main(int argc, char** argv) {
   std::printf("\n%-40s %12s %12s %14s\n", "implementation", "merge us", "traffic us", "updates/s");
   double ours_us = std::numeric_limits<double>::quiet_NaN();
   double torch_us = std::numeric_limits<double>::quiet_NaN();
+  double ours_m = 0, ours_t = 0, torch_m = 0, torch_t = 0;
   for (size_t k = 0; k < results[0].contenders.size(); ++k) {
     const double m = median(results[0].contenders[k].us);
     const double t = median(results[1].contenders[k].us);
     const double per_s = 2e6 / (m + t);
     std::printf("%-40s %12.2f %12.2f %14.0f\n", results[0].contenders[k].name.c_str(), m, t, per_s);
-    if (k == 0) ours_us = m + t;
-    if (results[0].contenders[k].baseline && !(torch_us <= m + t)) torch_us = m + t;
+    if (k == 0) {
+      ours_us = m + t;
+      ours_m = m;
+      ours_t = t;
+    }
+    if (results[0].contenders[k].baseline && !(torch_us <= m + t)) {
+      torch_us = m + t;
+      torch_m = m;
+      torch_t = t;
+    }
   }
   const double ours_per_s = 2e6 / ours_us;
   const double torch_per_s = 2e6 / torch_us;
-  std::printf("\nours (float) vs libtorch (its faster thread setting): %.1fx\n",
-              ours_per_s / torch_per_s);
+  if (std::isnan(torch_us)) {
+    std::printf("\nlibtorch baseline missing (not found when the benchmark was configured)\n");
+  } else {
+    std::printf(
+        "\nours (float) vs libtorch (its faster thread setting): %.1fx (merge %.1fx, traffic "
+        "%.1fx)\n",
+        ours_per_s / torch_per_s, torch_m / ours_m, torch_t / ours_t);
+  }
   std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n",
               ours_per_s / torch_per_s, ours_per_s, torch_per_s);
   return 0;
