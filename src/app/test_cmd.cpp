@@ -14,6 +14,7 @@
 #include "evaluation/standard_test.hpp"
 #include "evaluation/workers.hpp"
 #include "rampmerge/version.hpp"
+#include "scenario/geometry.hpp"
 #include "report/test_report.hpp"
 
 namespace rampmerge::app {
@@ -83,7 +84,9 @@ int run_test(const TestArgs& a) {
                                   [&] { progress.update(++done, ""); });
     evaluation::assemble(table, {results});
   } else {
-    // one worker process per job, each with its own libsumo; this process starts no SUMO
+    // one worker process per job, each with its own libsumo; this process starts no SUMO, but
+    // checks the network folder first so that a bad one is reported once
+    scenario::load_geometry(cfg.scene.network_dir);
     std::filesystem::create_directories(a.out);
     std::vector<std::vector<std::string>> argv;
     std::vector<std::filesystem::path> files;
@@ -99,12 +102,16 @@ int run_test(const TestArgs& a) {
       }
       argv.push_back(w);
     }
-    evaluation::run_workers(argv, [&](int64_t done) { progress.update(done, ""); });
     std::vector<evaluation::ShardResults> shards;
-    for (const auto& f : files) {
-      shards.push_back(evaluation::parse_shard(read_file(f), f.string()));
-      std::filesystem::remove(f);
+    try {
+      evaluation::run_workers(argv, [&](int64_t done) { progress.update(done, ""); });
+      for (const auto& f : files) shards.push_back(evaluation::parse_shard(read_file(f), f.string()));
+    } catch (...) {
+      progress.finish();
+      for (const auto& f : files) std::filesystem::remove(f);
+      throw;
     }
+    for (const auto& f : files) std::filesystem::remove(f);
     evaluation::assemble(table, shards);
   }
   progress.finish();
