@@ -63,6 +63,10 @@ NetworkInfo network_info(const scenario::Geometry& g) {
   n.goal_lane = g.goal_lane;
   n.goal_pos_m = g.goal_pos_m;
   n.merge_target_lane = g.merge_target_lane;
+  for (const auto& r : g.route_files) {
+    n.route_files.push_back(r.filename().string());
+    n.route_hashes.push_back(fnv1a64_hex(read_file(r)));
+  }
   return n;
 }
 
@@ -218,9 +222,12 @@ json header_json(const Capture& c) {
         {"traffic_lanes", n.traffic_lanes},
         {"goal_lane", n.goal_lane},
         {"goal_pos_m", number(n.goal_pos_m)},
-        {"merge_target_lane", n.merge_target_lane}}},
+        {"merge_target_lane", n.merge_target_lane},
+        {"route_files", n.route_files},
+        {"route_fnv1a64", n.route_hashes}}},
       {"config_hash", c.config_hash},
       {"seeds", {{"run", c.run_seed}, {"episode", c.episode_seed}, {"sumo", c.sumo_seed}}},
+      {"sumo_start_time_s", number(c.sumo_start_time_s)},
       {"limits",
        {{"dt_s", number(c.limits.dt_s)},
         {"a_min_mps2", number(c.limits.a_min_mps2)},
@@ -345,12 +352,16 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.network.goal_lane = r.str(n, "goal_lane");
   c.network.goal_pos_m = r.num(n, "goal_pos_m");
   c.network.merge_target_lane = r.str(n, "merge_target_lane");
+  c.network.route_files = r.strings(n, "route_files");
+  c.network.route_hashes = r.strings(n, "route_fnv1a64");
+  if (c.network.route_files.size() != c.network.route_hashes.size()) r.fail("one hash per route file");
   c.config_hash = r.str(h, "config_hash");
   c.config_toml = r.str(h, "config");
   const json& seeds = r.at(h, "seeds");
   c.run_seed = r.unsigned_integer(seeds, "run");
   c.episode_seed = r.unsigned_integer(seeds, "episode");
   c.sumo_seed = r.unsigned_integer(seeds, "sumo");
+  c.sumo_start_time_s = r.num(h, "sumo_start_time_s");
   const json& lim = r.at(h, "limits");
   c.limits.dt_s = r.num(lim, "dt_s");
   c.limits.a_min_mps2 = r.num(lim, "a_min_mps2");

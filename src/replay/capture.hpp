@@ -30,6 +30,11 @@ struct NetworkInfo {
   std::string goal_lane;
   double goal_pos_m = 0.0;
   std::string merge_target_lane;
+  // SUMO route files of SUMO-driven background traffic (geometry.toml `routes`): file names in
+  // the folder and their fnv1a64 hashes. That traffic is not captured: it never enters the
+  // bridge's lanes, and a replay's fresh SUMO starts it anew.
+  std::vector<std::string> route_files;
+  std::vector<std::string> route_hashes;
 
   bool operator==(const NetworkInfo&) const = default;
 };
@@ -91,6 +96,7 @@ struct Capture {
   uint64_t run_seed = 0;      // the config's seed
   uint64_t episode_seed = 0;  // the seed MergeEnv::reset got
   uint64_t sumo_seed = 0;     // SUMO's --seed
+  double sumo_start_time_s = 0.0;  // the capturing session's SUMO time when the episode began
   Limits limits;
   double collision_tolerance_m = 1e-6;
   int max_steps = 300;

@@ -37,6 +37,7 @@ CaptureObserver::CaptureObserver(CaptureOptions options, env::MergeEnv& env) : o
   base_.collision_tolerance_m = cfg.scene.collision_tolerance_m;
   base_.max_steps = cfg.scene.max_steps;
   layout_ = bridge.layout();
+  session_ = &bridge.session();
 
   std::error_code ec;
   std::filesystem::create_directories(options_.dir, ec);
@@ -87,6 +88,7 @@ void CaptureObserver::on_reset(const env::MergeEnv& env) {
   recording_ = true;
   last_written_.reset();
   current_.scenario = env.scenario();
+  current_.sumo_start_time_s = session_->time_s();
   current_.steps.clear();
   known_slots_ = env.num_slots();
   StepRecord start;

@@ -82,6 +82,7 @@ class CaptureObserver final : public env::StepObserver {
   CaptureOptions options_;
   Capture base_;  // the fields every episode shares (network, config, versions, limits)
   scenario::Layout layout_;
+  sumo::SumoSession* session_ = nullptr;  // for the SUMO time at each episode's start
   std::unique_ptr<FcdWriter> fcd_;
   bool armed_ = false;
   bool recording_ = false;

@@ -1,5 +1,6 @@
 #include "replay/replayer.hpp"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -236,6 +237,13 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file, co
       if (g.goal_lane != n.goal_lane) differs("goal_lane", n.goal_lane, g.goal_lane);
       if (g.goal_pos_m != n.goal_pos_m) differs("goal_pos_m", num(n.goal_pos_m), num(g.goal_pos_m));
       if (g.merge_target_lane != n.merge_target_lane) differs("merge_target_lane", n.merge_target_lane, g.merge_target_lane);
+      // background traffic never reaches the bridge's lanes, so other route files change only the view
+      const NetworkInfo now = network_info(g);
+      if (now.route_files != n.route_files || now.route_hashes != n.route_hashes) {
+        spdlog::warn("{}: the network's route files (SUMO-driven background traffic) differ from the capture's; "
+                     "the replayed vehicles are not affected, the background traffic in the view is",
+                     where);
+      }
       return g;
     }
     if (!first) {
@@ -269,6 +277,7 @@ ReplayReport replay_in_sumo(const Capture& c, const std::string& file, const Sum
   }
   sumo::SessionOptions so;
   so.net_file = geometry.net_file;
+  so.extra_args = scenario::sumo_options(geometry);  // the network's route files, as make_world
   so.seed = c.sumo_seed;
   so.step_length_s = c.limits.dt_s;
   so.gui = o.gui;

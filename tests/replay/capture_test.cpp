@@ -26,7 +26,8 @@ Capture sample_capture() {
   c.rampmerge_version = "0.1.0 (abc)";
   c.sumo_version = "SUMO v1_15_0";
   c.network = {"taper", "/x/sumo_networks/taper", "taper.net.xml", "0123456789abcdef", {"ramp_0", "acc_0"},
-               {"hw_in_0", "acc_1", "hw_out_0"}, "acc_0", 200.0, "acc_1"};
+               {"hw_in_0", "acc_1", "hw_out_0"}, "acc_0", 200.0, "acc_1", {"bg.rou.xml"}, {"00000000000000ff"}};
+  c.sumo_start_time_s = 1234.5;
   c.config_hash = "feedfacecafebeef";
   c.config_toml = "# rampmerge resolved config\nseed = 1\n[scene]\nkind = \"full_scene\"\n";
   c.run_seed = 1;

@@ -21,6 +21,9 @@
 #include "run_command.hpp"
 #include "scenario/scenario.hpp"
 #include "sumo_world.hpp"
+#include "scenario/geometry.hpp"
+#include "sumo/bridge.hpp"
+#include "sumo/session.hpp"
 
 namespace rampmerge {
 namespace {
@@ -54,6 +57,28 @@ CommandResult run_with_env(const std::string& env, const std::string& args) {
 }
 CommandResult run_rampmerge(const std::string& args) { return run_with_env("", args); }
 
+// SUMO, bridge and environment for a shipped config, with the network's own SUMO inputs (route
+// files of background traffic) as app::make_world starts them.
+struct World {
+  config::Config config;
+  scenario::Geometry geometry;
+  std::unique_ptr<sumo::SumoSession> session;
+  std::unique_ptr<sumo::Bridge> bridge;
+  std::unique_ptr<env::MergeEnv> env;
+
+  explicit World(config::Config c) : config(std::move(c)) {
+    geometry = scenario::load_geometry(config.scene.network_dir);
+    sumo::SessionOptions o;
+    o.net_file = geometry.net_file;
+    o.seed = derive_seed(config.seed, "sumo");
+    o.step_length_s = config.scene.limits.dt_s;
+    o.extra_args = scenario::sumo_options(geometry);
+    session = std::make_unique<sumo::SumoSession>(o);
+    bridge = std::make_unique<sumo::Bridge>(*session, geometry, config.scene.limits);
+    env = std::make_unique<env::MergeEnv>(config, *bridge);
+  }
+};
+
 struct Captured {
   std::vector<fs::path> files;
   std::vector<reward::Outcome> outcomes;  // of every episode run, kept or not
@@ -66,7 +91,7 @@ Captured capture_episodes(const std::string& scene, int episodes, const fs::path
                           const std::string& ego_policy = "random") {
   config::Config cfg = shipped_config(scene);
   cfg.sampling.traffic_policies = {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom};
-  testing::SumoWorld world(cfg);
+  World world(cfg);
   const Limits& lim = cfg.scene.limits;
   auto ego = policy::make_fixed_ego_policy(ego_policy, lim);
   auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, lim);
@@ -152,6 +177,18 @@ TEST(Replay, FullSceneEpisodesWithRegeneratingStreamsReplayToTheCapturedPosition
   }
   EXPECT_GT(inserted, 0);
   EXPECT_GT(random_traffic, 0);
+  expect_headless_replays_match(c.files);
+}
+
+TEST(Replay, EpisodesBesideSumoDrivenBackgroundTrafficReplayToTheCapturedPositions) {
+  // taper_2lane: SUMO drives a flow in the other highway lane; the capture does not hold it and
+  // the replay's fresh SUMO starts it anew, which must not move the replayed vehicles
+  const auto dir = temp_dir("bg");
+  const auto c = capture_episodes("taper_2lane", 6, dir);
+  ASSERT_EQ(c.files.size(), 6u);
+  const auto cap = replay::load_capture(c.files.back());
+  EXPECT_EQ(cap.network.route_files, std::vector<std::string>{"taper_2lane.rou.xml"});
+  EXPECT_GT(cap.sumo_start_time_s, 1.0) << "the last episode should start well into the capturing session";
   expect_headless_replays_match(c.files);
 }
 
