@@ -352,8 +352,8 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.network.goal_lane = r.str(n, "goal_lane");
   c.network.goal_pos_m = r.num(n, "goal_pos_m");
   c.network.merge_target_lane = r.str(n, "merge_target_lane");
-  c.network.route_files = r.strings(n, "route_files");
-  c.network.route_hashes = r.strings(n, "route_fnv1a64");
+  for (const json& f : r.list(n, "route_files")) c.network.route_files.push_back(r.str(f));
+  for (const json& f : r.list(n, "route_fnv1a64")) c.network.route_hashes.push_back(r.str(f));
   if (c.network.route_files.size() != c.network.route_hashes.size()) r.fail("one hash per route file");
   c.config_hash = r.str(h, "config_hash");
   c.config_toml = r.str(h, "config");
@@ -361,7 +361,7 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.run_seed = r.unsigned_integer(seeds, "run");
   c.episode_seed = r.unsigned_integer(seeds, "episode");
   c.sumo_seed = r.unsigned_integer(seeds, "sumo");
-  c.sumo_start_time_s = r.num(h, "sumo_start_time_s");
+  c.sumo_start_time_s = h.contains("sumo_start_time_s") ? r.num(h, "sumo_start_time_s") : 0.0;
   const json& lim = r.at(h, "limits");
   c.limits.dt_s = r.num(lim, "dt_s");
   c.limits.a_min_mps2 = r.num(lim, "a_min_mps2");

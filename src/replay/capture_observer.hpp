@@ -69,8 +69,10 @@ class CaptureObserver final : public env::StepObserver {
   // Capture files written so far.
   int64_t written() const { return written_; }
 
-  // Waits until the FCD helper has written every FCD file. Returns the number of captures whose
-  // FCD failed (the helper names them on stderr). Idempotent.
+  // Waits until the FCD helper has written every FCD file. Returns 0 if every FCD was written and
+  // every capture replayed to its positions, else the helper's exit status (1: some FCD could not
+  // be written; 4: some capture does not replay exactly); the helper names each on stderr.
+  // Idempotent; the destructor calls it.
   int finish();
 
   const CaptureOptions& options() const { return options_; }

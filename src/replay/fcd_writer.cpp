@@ -90,7 +90,11 @@ int FcdWriter::finish() {
     }
     pid_ = -1;
     status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-    if (status_ != 0) spdlog::warn("capture: the FCD helper failed (exit status {}); see the messages above", status_);
+    if (status_ == 4) {
+      spdlog::warn("capture: some captures do not replay to their captured positions (see the warnings above)");
+    } else if (status_ != 0) {
+      spdlog::warn("capture: the FCD helper failed (exit status {}); see the messages above", status_);
+    }
   }
   return status_;
 }
