@@ -32,6 +32,7 @@ struct SumoWorld {
     o.net_file = geometry.net_file;
     o.seed = config.seed;
     o.step_length_s = config.scene.limits.dt_s;
+    o.extra_args = scenario::sumo_options(geometry);  // the network's route files, if any
     session = std::make_unique<sumo::SumoSession>(o);
     bridge = std::make_unique<sumo::Bridge>(*session, geometry, config.scene.limits);
     env = std::make_unique<env::MergeEnv>(config, *bridge);

@@ -32,10 +32,16 @@ inline double step_distance(double v_mps, double v_next_mps, double dt_s) {
   return 0.5 * (v_mps + v_next_mps) * dt_s;
 }
 
+// How close to the goal line a front that should land exactly on it may end up through rounding.
+// Lane lengths that are not exact binary fractions (3.44 m junction lanes, OSM geometry) leave
+// ~1e-14 m of error in SUMO's positions; without the tolerance such a front would stop a hair
+// short of the line and merge one step late.
+inline constexpr double kGoalTolerance_m = 1e-9;
+
 // The merge rule (SPEC section 2): a vehicle on the ramp at x moves into the traffic lane in the
 // step that takes its front from v to v_next across (or onto) the goal line x = 0.
 inline bool reaches_goal(double x_m, double v_mps, double v_next_mps, double dt_s) {
-  return x_m + step_distance(v_mps, v_next_mps, dt_s) >= 0.0;
+  return x_m + step_distance(v_mps, v_next_mps, dt_s) >= -kGoalTolerance_m;
 }
 
 // One vehicle's longitudinal state.

@@ -291,11 +291,15 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   guarded("Vehicle::add", id, [&] {
     libsumo::Vehicle::add(id, route, vtype_, "now", "first", "base", "0");
   });
+  // the length before the placement: SUMO 1.15 aborts (getBackPositionOnLane) when a body placed
+  // at the default length spans other lanes than at its own, e.g. across a 0.1 m junction lane
+  if (spec.length_m != 5.0) {
+    guarded("Vehicle::setLength", id, [&] { libsumo::Vehicle::setLength(id, spec.length_m); });
+  }
   guarded("Vehicle::moveTo", id, [&] { libsumo::Vehicle::moveTo(id, lane->id, pos); });
   guarded("Vehicle::setSpeedMode", id, [&] {
     libsumo::Vehicle::setSpeedMode(id, 0);
     libsumo::Vehicle::setLaneChangeMode(id, 0);
-    if (spec.length_m != 5.0) libsumo::Vehicle::setLength(id, spec.length_m);
     libsumo::Vehicle::setPreviousSpeed(id, spec.speed_mps);
   });
   s.present = true;
