@@ -295,6 +295,24 @@ int main(int argc, char** argv) {
   std::printf("%d interleaved repeats of about %.0f ms per contender and network; medians\n\n",
               repeats, ms);
 
+  // the trainer's other call per vehicle-step: one greedy action for one state
+  {
+    const rampmerge::agent::DdpgAgent agent(6, rampmerge::agent::DdpgConfig{}, 1);
+    std::vector<float> s(6, 0.25f);
+    std::vector<double> us;
+    double sink = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = Clock::now();
+      for (int i = 0; i < 100000; ++i) {
+        s[static_cast<size_t>(i % 6)] = static_cast<float>(i % 7) * 0.1f;
+        sink += agent.act(s);
+      }
+      us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / 1e5);
+    }
+    std::printf("act() for one merge state: %.3f us (median)%s\n\n", median(us),
+                sink == 0.123 ? " " : "");
+  }
+
   std::vector<ArchResult> results;
   results.push_back(run_arch("merge", 6, repeats, ms));
   results.push_back(run_arch("traffic", 5, repeats, ms));

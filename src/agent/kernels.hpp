@@ -40,12 +40,14 @@ inline constexpr int kAccumulatorRegisters = 8;
 // Rounds n up to a multiple of m (m > 0).
 constexpr int round_up(int n, int m) { return (n + m - 1) / m * m; }
 
+// The widest column tile (a tuning knob; balanced tiles make 30 columns run as 3 x 10).
 #ifndef RAMPMERGE_MAX_COL_TILE
 #define RAMPMERGE_MAX_COL_TILE 12
 #endif
 inline constexpr int kMaxColTile = RAMPMERGE_MAX_COL_TILE;
 
-// The widest row tile, in packets, and the column tile that goes with a row tile of rp packets.
+// The tallest row tile, in packets (32 rows: a whole batch), and the column tile that goes with
+// a row tile of RP packets.
 template <class S>
 inline constexpr int kRowPackets = (32 / kPacketSize<S> < 4) ? 32 / kPacketSize<S> : 4;
 template <int RP>
