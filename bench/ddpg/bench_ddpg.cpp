@@ -128,11 +128,13 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
     agent::DdpgAgent ours = fresh;
     PlainEigenDdpg<float, true> fm(fresh, cfg.batch_size);
     PlainEigenDdpg<float, false> bm(fresh, cfg.batch_size);
+    PlainEigenDdpg<double, true> fmd(fresh, cfg.batch_size);
     for (int i = 0; i < 20; ++i) {
       ref.update(batches[static_cast<size_t>(i)]);
       ours.update(batches[static_cast<size_t>(i)]);
       fm.update(batches[static_cast<size_t>(i)]);
       bm.update(batches[static_cast<size_t>(i)]);
+      fmd.update(batches[static_cast<size_t>(i)]);
     }
     const auto ra = logical(ref.actor()), rc = logical(ref.critic());
     std::printf(
@@ -144,6 +146,9 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
                 max_abs_diff(fm.critic_parameters(), rc));
     std::printf("    plain Eigen, batch   %.2e / %.2e\n", max_abs_diff(bm.actor_parameters(), ra),
                 max_abs_diff(bm.critic_parameters(), rc));
+    std::printf("    plain Eigen, feature, double %.2e / %.2e\n",
+                max_abs_diff(fmd.actor_parameters(), ra),
+                max_abs_diff(fmd.critic_parameters(), rc));
 #ifdef RAMPMERGE_HAVE_LIBTORCH
     TorchDdpgSpec spec;
     spec.state_dim = state_dim;
