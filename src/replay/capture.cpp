@@ -11,6 +11,7 @@
 namespace rampmerge::replay {
 
 using nlohmann::json;
+using ojson = nlohmann::ordered_json;  // writes keep the order below: format and version first
 using scenario::LaneGroup;
 using scenario::Role;
 
@@ -185,11 +186,11 @@ constexpr std::pair<std::string_view, reward::Outcome> kOutcomes[] = {
 // ---- writing --------------------------------------------------------------------------------
 
 // Finite numbers as the shortest text that reads back exactly; others as null.
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+ojson number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 
-json range_json(const config::Range& r) { return json::array({number(r.lo), number(r.hi)}); }
+ojson range_json(const config::Range& r) { return ojson::array({number(r.lo), number(r.hi)}); }
 
-json spec_json(const scenario::VehicleSpec& s) {
+ojson spec_json(const scenario::VehicleSpec& s) {
   return {{"role", role_name(s.role)},
           {"lane", lane_name(s.lane)},
           {"x_m", number(s.x_m)},
@@ -199,12 +200,12 @@ json spec_json(const scenario::VehicleSpec& s) {
           {"tiv_threshold_s", number(s.tiv_threshold_s)}};
 }
 
-json header_json(const Capture& c) {
+ojson header_json(const Capture& c) {
   const NetworkInfo& n = c.network;
   const scenario::Scenario& s = c.scenario;
-  json vehicles = json::array();
+  ojson vehicles = ojson::array();
   for (const auto& v : s.vehicles) vehicles.push_back(spec_json(v));
-  json policies = json::array();
+  ojson policies = ojson::array();
   for (auto p : s.stream.policies) policies.push_back(config::to_string(p));
   return {
       {"format", kCaptureFormat},
@@ -258,52 +259,52 @@ json header_json(const Capture& c) {
   };
 }
 
-json collision_row(const reward::Collision& k) {
-  return json::array({k.first_slot, k.second_slot, k.at_fault_slot, to_string(k.kind), number(k.overlap_m)});
+ojson collision_row(const reward::Collision& k) {
+  return ojson::array({k.first_slot, k.second_slot, k.at_fault_slot, to_string(k.kind), number(k.overlap_m)});
 }
 
-json step_json(const StepRecord& s) {
-  json j = {{"step", s.step}};
+ojson step_json(const StepRecord& s) {
+  ojson j = {{"step", s.step}};
   if (s.step > 0) {
-    json actions = json::array();
-    for (const auto& a : s.actions) actions.push_back(json::array({a.slot, number(a.requested_mps2), number(a.applied_mps2)}));
+    ojson actions = ojson::array();
+    for (const auto& a : s.actions) actions.push_back(ojson::array({a.slot, number(a.requested_mps2), number(a.applied_mps2)}));
     j["actions"] = std::move(actions);
   }
-  json vehicles = json::array();
+  ojson vehicles = ojson::array();
   for (const auto& v : s.vehicles) {
-    vehicles.push_back(json::array({v.slot, number(v.x_m), lane_name(v.lane), number(v.speed_mps), v.sumo_lane,
+    vehicles.push_back(ojson::array({v.slot, number(v.x_m), lane_name(v.lane), number(v.speed_mps), v.sumo_lane,
                                     number(v.lane_pos_m)}));
   }
   j["vehicles"] = std::move(vehicles);
   if (!s.inserted.empty()) {
-    json ins = json::array();
+    ojson ins = ojson::array();
     for (const auto& i : s.inserted) {
-      json v = spec_json(i.spec);
+      ojson v = spec_json(i.spec);
       v["slot"] = i.slot;
       ins.push_back(std::move(v));
     }
     j["inserted"] = std::move(ins);
   }
   if (!s.merges.empty()) {
-    json m = json::array();
-    for (const auto& e : s.merges) m.push_back(json::array({e.slot, number(e.time_in_step_s)}));
+    ojson m = ojson::array();
+    for (const auto& e : s.merges) m.push_back(ojson::array({e.slot, number(e.time_in_step_s)}));
     j["merges"] = std::move(m);
   }
   if (!s.collisions.empty()) {
-    json k = json::array();
+    ojson k = ojson::array();
     for (const auto& e : s.collisions) k.push_back(collision_row(e));
     j["collisions"] = std::move(k);
   }
   return j;
 }
 
-json outcome_json(const Capture& c) {
+ojson outcome_json(const Capture& c) {
   // the fault in words, for a reader of the file; the data is the last step's collisions
   auto role_of = [&](int slot) -> std::string {
     const auto* s = c.spec(slot);
     return s ? std::string(role_name(s->role)) : "?";
   };
-  json collisions = json::array();
+  ojson collisions = ojson::array();
   for (const auto& k : c.final_collisions()) {
     collisions.push_back({{"slots", {k.first_slot, k.second_slot}},
                           {"roles", {role_of(k.first_slot), role_of(k.second_slot)}},
@@ -441,7 +442,7 @@ std::string serialize(const Capture& c) {
   out += outcome_json(c).dump();
   out += '\n';
   const size_t lines = c.steps.size() + 2;
-  const json end = {{"end", kCaptureFormat}, {"lines", lines}, {"bytes", out.size()}, {"fnv1a64", fnv1a64_hex(out)}};
+  const ojson end = {{"end", kCaptureFormat}, {"lines", lines}, {"bytes", out.size()}, {"fnv1a64", fnv1a64_hex(out)}};
   out += end.dump();
   out += '\n';
   return out;
