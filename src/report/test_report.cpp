@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
 #include <map>
 #include <sstream>
 
@@ -69,6 +70,12 @@ struct Excess {
             {"unavoidable_cells", unavoidable}};
   }
 };
+
+std::string fixed3(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
 
 int policy_index(const EvalTable& t, config::TrafficPolicy p) {
   for (size_t i = 0; i < t.policies.size(); ++i) {
@@ -197,7 +204,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
   os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); columns: "
         "start differential d (m).\n";
   for (const auto& s : t.skipped) {
-    os << "\n> Not run: " << config::to_string(s.policy) << " traffic. " << s.reason << ".\n";
+    os << "\n> Not run: " << config::to_string(s.policy) << " traffic (" << s.reason << ").\n";
   }
   if (!t.ideal.empty()) {
     os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable only against "
@@ -206,7 +213,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
 
   // the summary per policy
   std::vector<std::string> head{"policy", "episodes", "collisions", "stalls", "traffic collisions",
-                                "mean accel", "mean decel", "accel - decel steps"};
+                                "mean accel (m/s^2)", "mean decel (m/s^2)", "accel - decel steps"};
   std::vector<std::vector<std::string>> rows;
   Totals all;
   for (size_t p = 0; p < t.policies.size(); ++p) {
@@ -216,13 +223,13 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
     const json j = tot.to_json();
     rows.push_back({std::string(config::to_string(t.policies[p])), std::to_string(tot.episodes),
                     std::to_string(tot.collisions), std::to_string(tot.stalls), std::to_string(tot.traffic_collisions),
-                    number(j["mean_accel"].get<double>()),
-                    number(j["mean_decel"].get<double>()), std::to_string(tot.accel_steps - tot.decel_steps)});
+                    fixed3(j["mean_accel"].get<double>()), fixed3(j["mean_decel"].get<double>()),
+                    std::to_string(tot.accel_steps - tot.decel_steps)});
   }
   const json ja = all.to_json();
   rows.push_back({"all", std::to_string(all.episodes), std::to_string(all.collisions), std::to_string(all.stalls),
-                  std::to_string(all.traffic_collisions), number(ja["mean_accel"].get<double>()),
-                  number(ja["mean_decel"].get<double>()), std::to_string(all.accel_steps - all.decel_steps)});
+                  std::to_string(all.traffic_collisions), fixed3(ja["mean_accel"].get<double>()),
+                  fixed3(ja["mean_decel"].get<double>()), std::to_string(all.accel_steps - all.decel_steps)});
   os << "\n## Summary\n\n" << markdown_table(head, rows);
 
   // one table per gap over some of the policies
