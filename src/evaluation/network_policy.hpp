@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 
+#include "config/config.hpp"
 #include "policy/policy.hpp"
 
 namespace rampmerge::evaluation {
@@ -27,9 +28,11 @@ class ActorPolicy final : public policy::Policy {
 // Which of a checkpoint's two networks to drive with (SPEC section 7: they are separate).
 enum class Network { kMerge, kTraffic };
 
-// Loads one network of a checkpoint as a policy, without exploration noise.
+// Loads one network of a checkpoint as a policy, without exploration noise; `config` gives the
+// scene (state sizes) and the learner's shape to check the checkpoint against.
 // Throws: CheckpointError naming the file when it is missing or cannot be read.
 // TODO(agent): loading is not wired in yet; a present file fails with a message saying so.
-std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which);
+std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which,
+                                                    const config::Config& config);
 
 }  // namespace rampmerge::evaluation

@@ -21,7 +21,7 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
   switch (ego.kind) {
     case EgoSpec::Kind::kFixed: ego_ = policy::make_fixed_ego_policy(ego.name, lim); break;
     case EgoSpec::Kind::kIdeal: break;
-    case EgoSpec::Kind::kCheckpoint: ego_ = load_network_policy(ego.checkpoint, Network::kMerge); break;
+    case EgoSpec::Kind::kCheckpoint: ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config); break;
   }
 
   // the traffic controllers: reactive traffic drives with a trained traffic network
@@ -30,9 +30,9 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
   for (TrafficPolicy p : config.test.traffic_policies) {
     if (p == TrafficPolicy::kReactive && !reactive_) {
       if (traffic_checkpoint) {
-        reactive_ = load_network_policy(*traffic_checkpoint, Network::kTraffic);
+        reactive_ = load_network_policy(*traffic_checkpoint, Network::kTraffic, config);
       } else if (ego.kind == EgoSpec::Kind::kCheckpoint) {
-        reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic);
+        reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic, config);
       } else {
         skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" + ego.text() +
                                    "', give --traffic-checkpoint PATH"});

@@ -48,7 +48,7 @@ TEST(StandardTest, MissingCheckpointsFailNamingTheFile) {
       EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
     }
   }
-  EXPECT_THROW(load_network_policy(missing, Network::kTraffic), CheckpointError);
+  EXPECT_THROW(load_network_policy(missing, Network::kTraffic, c), CheckpointError);
 }
 
 TEST(StandardTest, ReactiveIsSkippedWithAFixedEgoAndNoTrafficNetwork) {
