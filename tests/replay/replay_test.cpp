@@ -34,6 +34,24 @@ using testing::rampmerge_bin;
 using testing::shipped_config;
 using testing::slurp;
 
+// Removes this process's temp folders when every test passed (they stay for a look otherwise).
+class TempCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (!::testing::UnitTest::GetInstance()->Passed()) return;
+    const std::string suffix = "_" + std::to_string(::getpid());
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(fs::temp_directory_path(), ec)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("rampmerge_replay_", 0) == 0 && n.size() > suffix.size() &&
+          n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0) {
+        fs::remove_all(e.path(), ec);
+      }
+    }
+  }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup);
+
 // A fresh temp folder for one test.
 fs::path temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("rampmerge_replay_" + name + "_" + std::to_string(::getpid()));
