@@ -12,6 +12,7 @@
 #include "core/rng.hpp"
 #include "env/runner.hpp"
 #include "policy/policy.hpp"
+#include "replay/capture_observer.hpp"
 #include "scenario/scenario.hpp"
 
 namespace rampmerge::app {
@@ -25,6 +26,8 @@ struct SimulateArgs {
   std::string ego_policy = "constant";
   std::string traffic_policy = "mixed";
   bool json = false;
+  std::string capture;
+  bool no_fcd = false;
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -55,13 +58,20 @@ int run_simulate(const SimulateArgs& a) {
   std::array<int64_t, 5> counts{};
   int64_t steps = 0;
   double ego_return = 0.0;
+  std::optional<replay::CaptureObserver> capture;
+  if (!a.capture.empty()) {
+    capture.emplace(replay::CaptureOptions{.dir = a.capture, .keep = replay::Keep::kAll, .source = "simulate",
+                                           .fcd = !a.no_fcd, .rampmerge_bin = {}},
+                    *world.env);
+  }
   env::EpisodeRunner runner;
   Progress progress("simulate", a.episodes, cfg.train.progress_interval_s);
   for (int64_t i = 0; i < a.episodes; ++i) {
     Rng draw(derive_seed(cfg.seed, "simulate/scenario", uint64_t(i)));
     const auto scenario = scenario::sample_training_scenario(cfg, draw);
-    const auto st = runner.run(*world.env, scenario, derive_seed(cfg.seed, "simulate/episode", uint64_t(i)),
-                               controllers);
+    const uint64_t seed = derive_seed(cfg.seed, "simulate/episode", uint64_t(i));
+    if (capture) capture->next_episode(replay::run_capture_name("simulate", i), seed);
+    const auto st = runner.run(*world.env, scenario, seed, controllers, capture ? &*capture : nullptr);
     ++counts[static_cast<size_t>(st.outcome)];
     steps += st.steps;
     ego_return += st.ego_return;
@@ -73,6 +83,11 @@ int run_simulate(const SimulateArgs& a) {
   }
   progress.finish();
   const double wall = progress.elapsed_s();
+  if (capture) {
+    const int fcd = capture->finish();
+    spdlog::info("captured {} episodes into '{}'", capture->written(), a.capture);
+    if (fcd != 0) throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
+  }
 
   using reward::Outcome;
   auto n = [&](Outcome o) { return counts[static_cast<size_t>(o)]; };
@@ -123,6 +138,8 @@ void add_simulate(CLI::App& app, std::function<int()>& run) {
                   "Traffic policy; mixed: each vehicle draws constant or random")
       ->check(CLI::IsMember({"constant", "random", "mixed"}));
   cmd->add_flag("--json", a->json, "Print one JSON object on stdout instead of the summary");
+  cmd->add_option("--capture", a->capture, "Capture every episode into this folder (see rampmerge replay)");
+  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
   cmd->callback([&run, a] { run = [a] { return run_simulate(*a); }; });
 }
 

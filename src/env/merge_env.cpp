@@ -38,6 +38,7 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   scenario_ = scenario;
   specs_ = scenario.vehicles;
   rng_.seed(seed);
+  seed_ = seed;
   outcome_ = Outcome::kRunning;
   front_merged_ = false;
   events_.clear();

@@ -63,8 +63,9 @@ class MergeEnv {
   int steps() const { return now_.step; }
   static constexpr int kEgoSlot = 0;
 
-  // The episode RNG, for the policies that draw.
+  // The episode RNG, for the policies that draw, and the seed reset() gave it.
   Rng& rng() { return rng_; }
+  uint64_t seed() const { return seed_; }
 
   const config::Config& config() const { return config_; }
   sumo::Bridge& bridge() { return bridge_; }
@@ -85,6 +86,7 @@ class MergeEnv {
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
   Rng rng_;
+  uint64_t seed_ = 0;
   bool front_merged_ = false;
 };
 

@@ -60,6 +60,9 @@ std::vector<std::string> sumo_args(const SessionOptions& o) {
     if (!o.gui_settings.empty()) a.insert(a.end(), {"--gui-settings-file", o.gui_settings.string()});
   }
   a.insert(a.end(), o.extra_args.begin(), o.extra_args.end());
+  // libsumo 1.15's GUI::start copies the arguments with no room for a terminator and FOX writes
+  // one past the end: with an odd count that corrupts the heap. Keep the count even.
+  if (o.gui && a.size() % 2 == 1) a.push_back("--verbose=false");
   return a;
 }
 
