@@ -81,15 +81,9 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
 }
 
 void MergeEnv::regenerate_stream() {
-  // the rearmost stream vehicle
-  const VehicleState* rear = nullptr;
-  for (const VehicleState& v : now_.vehicles) {
-    if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;
-  }
-  if (rear == nullptr) return;
-  const double x = rear->x_m - rear->length_m - scenario_.stream.gap_m;
-  if (x < scenario_.stream.insert_x_m) return;
-  const scenario::VehicleSpec spec = scenario::stream_vehicle(scenario_.stream, x, rear->speed_mps, rng_);
+  const auto next = scenario::next_stream_vehicle(scenario_.stream, now_, rng_);
+  if (!next) return;
+  const scenario::VehicleSpec& spec = *next;
   const int slot = static_cast<int>(specs_.size());
   specs_.push_back(spec);
   applied_.push_back(0.0);

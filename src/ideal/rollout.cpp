@@ -64,13 +64,7 @@ void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenari
       for (size_t m = g; m < k; ++m) {
         const VehicleState& self = vs[order[m]];
         const double gap = lead ? lead->x_m - lead->length_m - self.x_m : observation::kMissingGap_m;
-        double tiv;
-        if (self.speed_mps > 0.0) {
-          tiv = gap / self.speed_mps;
-        } else {
-          tiv = gap > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-        }
-        brakes[order[m]] = tiv < specs[size_t(self.slot)].tiv_threshold_s;
+        brakes[order[m]] = policy::tiv_rule_brakes(gap, self.speed_mps, specs[size_t(self.slot)].tiv_threshold_s);
       }
       group_start = g;
       k = g;
@@ -120,16 +114,10 @@ void Rollout::step() {
 }
 
 void Rollout::regenerate_stream() {
-  // MergeEnv::regenerate_stream: one new vehicle a spacing behind the rearmost traffic vehicle,
-  // once that spot has moved past the insertion line, at the rearmost vehicle's speed
-  const VehicleState* rear = nullptr;
-  for (const VehicleState& v : now_.vehicles) {
-    if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;
-  }
-  if (rear == nullptr) return;
-  const double x = rear->x_m - rear->length_m - scenario_.stream.gap_m;
-  if (x < scenario_.stream.insert_x_m) return;
-  const scenario::VehicleSpec spec = scenario::stream_vehicle(scenario_.stream, x, rear->speed_mps, rng_);
+  // the same rule as MergeEnv's
+  const auto next = scenario::next_stream_vehicle(scenario_.stream, now_, rng_);
+  if (!next) return;
+  const scenario::VehicleSpec& spec = *next;
   const int slot = static_cast<int>(specs_.size());
   specs_.push_back(spec);
   now_.vehicles.push_back({slot, spec.role, spec.lane, spec.x_m, spec.speed_mps, spec.length_m});

@@ -118,9 +118,13 @@ std::vector<std::string_view> traffic_names(SceneKind kind) {
   return {"gap_ego_m", "closing_ego_mps", "tiv_s", "time_to_goal_s", "proximity_ego"};
 }
 
-double tiv_to_leader(const TrafficSnapshot& snap, const VehicleState& self) {
+double gap_to_leader(const TrafficSnapshot& snap, const VehicleState& self) {
   const VehicleState* lead = nearest(snap, self, self.lane, true);
-  const double gap = lead ? pair(self, *lead).gap_m : kMissingGap_m;
+  return lead ? pair(self, *lead).gap_m : kMissingGap_m;
+}
+
+double tiv_to_leader(const TrafficSnapshot& snap, const VehicleState& self) {
+  const double gap = gap_to_leader(snap, self);
   if (self.speed_mps > 0.0) return gap / self.speed_mps;
   return gap > 0.0 ? kInf : 0.0;
 }

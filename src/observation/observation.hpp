@@ -59,8 +59,11 @@ Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const Veh
 // The traffic network's state for traffic vehicle `self`.
 Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self);
 
-// Time in between vehicles: bumper gap to the vehicle ahead in self's own lane divided by self's
-// speed (s). No vehicle ahead reads as gap 100 m. +inf at speed 0 with a positive gap.
+// Bumper gap to the vehicle ahead in self's own lane (m); no vehicle ahead reads as 100 m.
+double gap_to_leader(const TrafficSnapshot& snap, const VehicleState& self);
+
+// Time in between vehicles: gap_to_leader divided by self's speed (s). +inf at speed 0 with a
+// positive gap.
 double tiv_to_leader(const TrafficSnapshot& snap, const VehicleState& self);
 
 // Maps v, clipped to r, onto [-1, 1].

@@ -52,13 +52,25 @@ class UniformRandom final : public Policy {
   double lo_, hi_;
 };
 
+// How far below threshold * speed a gap must be for the TIV rule to brake (m). A stream that
+// settles exactly on the threshold (gap 10 m at 12.5 m/s for 0.8 s) must not brake or not by
+// rounding: SUMO's lane positions and the oracle's sums differ by ~1e-14 m.
+inline constexpr double kTivTolerance_m = 1e-6;
+
+// The TIV rule: brake while gap / speed < threshold, i.e. gap < threshold * speed, by more than
+// the tolerance. At speed 0 only an overlap brakes.
+inline bool tiv_rule_brakes(double gap_m, double speed_mps, double threshold_s) {
+  return gap_m < threshold_s * speed_mps - kTivTolerance_m;
+}
+
 // Traffic `constant`: a = 0, except a = a_min while the TIV to the vehicle ahead in its own lane
 // is below the vehicle's threshold (SPEC section 4).
 class TivConstant final : public Policy {
  public:
   explicit TivConstant(const Limits& lim) : brake_(lim.a_min_mps2) {}
   double act(const PolicyInput& in, Rng&) override {
-    return observation::tiv_to_leader(in.snap, in.self) < in.spec.tiv_threshold_s ? brake_ : 0.0;
+    const double gap = observation::gap_to_leader(in.snap, in.self);
+    return tiv_rule_brakes(gap, in.self.speed_mps, in.spec.tiv_threshold_s) ? brake_ : 0.0;
   }
   std::string name() const override { return "constant"; }
 

@@ -154,4 +154,15 @@ VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mp
   return v;
 }
 
+std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream, const TrafficSnapshot& snap, Rng& rng) {
+  const VehicleState* rear = nullptr;
+  for (const VehicleState& v : snap.vehicles) {
+    if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;
+  }
+  if (rear == nullptr) return std::nullopt;
+  const double x = rear->x_m - rear->length_m - stream.gap_m;
+  if (x < stream.insert_x_m) return std::nullopt;
+  return stream_vehicle(stream, x, rear->speed_mps, rng);
+}
+
 }  // namespace rampmerge::scenario

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "config/config.hpp"
@@ -85,7 +86,12 @@ Scenario test_scenario(const config::Config& config, const GridCell& cell, Traff
 // The grid of the standard test, gap-major, then ramp length, then differential.
 std::vector<GridCell> test_grid(const config::TestConfig& test);
 
-// A spec for a new stream vehicle entering at x behind `rear` (full scene).
+// A spec for a new stream vehicle entering at x (full scene).
 VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mps, Rng& rng);
+
+// The stream's regeneration rule: once the spot a spacing (its length + gap) behind the rearmost
+// traffic vehicle has moved past the insertion line, a new vehicle enters there at that vehicle's
+// speed. nullopt while the spot is still upstream of the line (or there is no traffic).
+std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream, const TrafficSnapshot& snap, Rng& rng);
 
 }  // namespace rampmerge::scenario
