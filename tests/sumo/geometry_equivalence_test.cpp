@@ -257,7 +257,10 @@ fs::path unpinned_curved() {
 }
 
 // Where the geometry changes the problem: lengths that are not exact binary fractions.
-TEST(GeometryEquivalence, InexactJunctionLengthsMakeAnExactArrivalMergeOneStepLate) {
+// Lane lengths that are not binary fractions (netconvert's own junction lanes) leave ~1e-14 m of
+// rounding in SUMO's positions. A front due exactly on the goal line then ends a hair short of it;
+// the merge rule's 1e-9 m tolerance (core/kinematics.hpp) still merges it in that step.
+TEST(GeometryEquivalence, InexactJunctionLengthsStillMergeAnExactArrivalOnTime) {
   const fs::path unpinned = unpinned_curved();
   // the ego starts on the ramp edge, upstream of the junction lane, and at 25 m/s covers exactly
   // 2.5 m per step: 150 m in 60 steps
@@ -293,35 +296,20 @@ TEST(GeometryEquivalence, InexactJunctionLengthsMakeAnExactArrivalMergeOneStepLa
   double x60 = 1.0;
   int lane60 = -1, merged = -1;
   ASSERT_EQ(std::sscanf(inexact.c_str(), "x60=%lg lane60=%d merged=%d", &x60, &lane60, &merged), 3) << inexact;
-  EXPECT_LT(x60, 0.0) << "rounding left it short of the goal line";
-  EXPECT_GT(x60, -1e-12);
-  EXPECT_EQ(lane60, 0);   // still on the ramp
-  EXPECT_EQ(merged, 61);  // one step late
+  EXPECT_NE(x60, 0.0) << "the unpinned lengths should leave rounding in the position: " << inexact;
+  EXPECT_LT(std::abs(x60), 1e-12) << inexact;
+  EXPECT_EQ(lane60, 1) << "merged in the step the front reached the line: " << inexact;
+  EXPECT_EQ(merged, 60) << inexact;
 }
 
-TEST(GeometryEquivalence, InexactJunctionLengthsChangeOnlyRandomCellsWhereTheEgoStartsBeforeThem) {
+TEST(GeometryEquivalence, InexactJunctionLengthsGiveTheTapersStandardTest) {
   if (!has_command("test")) GTEST_SKIP() << "rampmerge test is not built (rampmerge --help lists no 'test')";
   std::string why;
   const fs::path taper = run_command("test", "taper", testing::geometry_dir("taper"), why);
   ASSERT_FALSE(taper.empty()) << why;
   const fs::path unpinned = run_command("test", "unpinned", unpinned_curved(), why);
   ASSERT_FALSE(unpinned.empty()) << why;
-  const auto a = lines(testing::read_text(taper / "collisions.csv"));
-  const auto b = lines(testing::read_text(unpinned / "collisions.csv"));
-  ASSERT_EQ(a.size(), b.size());
-  int differ = 0;
-  for (size_t i = 1; i < a.size(); ++i) {
-    if (a[i] == b[i]) continue;
-    ++differ;
-    // gap,ramp_length,differential,policy,...: the ego must have started upstream of the
-    // junction lane (the goal lies 70 m along the acceleration lane, the junction lane before it)
-    double gap = 0, L = 0, d = 0;
-    char policy[32] = {};
-    ASSERT_EQ(std::sscanf(a[i].c_str(), "%lg,%lg,%lg,%31[^,]", &gap, &L, &d, policy), 4) << a[i];
-    EXPECT_GT(L, 70.0) << a[i] << " vs " << b[i];
-    EXPECT_STREQ(policy, "random") << a[i] << " vs " << b[i];
-  }
-  EXPECT_GT(differ, 0) << "the rounding is expected to change some random-traffic cells";
+  EXPECT_EQ(testing::read_text(taper / "collisions.csv"), testing::read_text(unpinned / "collisions.csv"));
 }
 
 }  // namespace
