@@ -15,6 +15,7 @@
 #include "evaluation/workers.hpp"
 #include "rampmerge/version.hpp"
 #include "scenario/geometry.hpp"
+#include "replay/capture_observer.hpp"
 #include "report/test_report.hpp"
 
 namespace rampmerge::app {
@@ -29,7 +30,38 @@ struct TestArgs {
   std::string traffic_checkpoint;
   std::string shard;       // hidden: "i/N", this process is worker i of N
   std::string shard_file;  // hidden: where the worker writes its results
+  std::string capture;     // capture colliding episodes (every one with capture_all) here
+  bool capture_all = false;
+  bool no_fcd = false;
 };
+
+// The capture observer of a process that runs episodes, if --capture was given.
+std::unique_ptr<replay::CaptureObserver> make_capture(const TestArgs& a, env::MergeEnv& env) {
+  if (a.capture.empty()) return nullptr;
+  return std::make_unique<replay::CaptureObserver>(
+      replay::CaptureOptions{.dir = a.capture,
+                             .keep = a.capture_all ? replay::Keep::kAll : replay::Keep::kCollisions,
+                             .source = "test",
+                             .fcd = !a.no_fcd,
+                             .rampmerge_bin = {}},
+      env);
+}
+
+// The hook that arms the observer for every episode of the test.
+evaluation::StandardTest::EpisodeHook capture_hook(replay::CaptureObserver* c) {
+  if (!c) return {};
+  return [c](const scenario::GridCell& cell, config::TrafficPolicy p, int e, uint64_t seed) -> env::StepObserver* {
+    c->next_episode(replay::test_capture_name(cell, p, e), seed);
+    return c;
+  };
+}
+
+// Waits for the FCD helper. Throws: CaptureError if some FCD could not be written.
+void finish_capture(replay::CaptureObserver* c, const std::string& dir) {
+  if (c && c->finish() != 0) {
+    throw CaptureError("the FCD helper failed for some captures in '" + dir + "' (see above)");
+  }
+}
 
 // Parses "i/N" with 0 <= i < N.
 std::pair<int, int> parse_shard(const std::string& s) {
@@ -54,10 +86,15 @@ int run_test(const TestArgs& a) {
     if (a.shard_file.empty()) throw ConfigError("--shard needs --shard-file");
     const auto [index, count] = parse_shard(a.shard);
     World world = make_world(cfg);
-    const auto results = test.run(*world.env, evaluation::shard_cells(n_cells, index, count), [] {
-      const char dot = '.';
-      if (::write(1, &dot, 1) < 0) {}  // progress for the parent; it may have gone away
-    });
+    auto capture = make_capture(a, *world.env);
+    const auto results = test.run(
+        *world.env, evaluation::shard_cells(n_cells, index, count),
+        [] {
+          const char dot = '.';
+          if (::write(1, &dot, 1) < 0) {}  // progress for the parent; it may have gone away
+        },
+        capture_hook(capture.get()));
+    finish_capture(capture.get(), a.capture);
     write_file_atomic(a.shard_file, evaluation::serialize(results));
     return 0;
   }
@@ -79,9 +116,11 @@ int run_test(const TestArgs& a) {
   if (jobs == 1) {
     World world = make_world(cfg);
     sumo_version = sumo::SumoSession::version();
+    auto capture = make_capture(a, *world.env);
     int64_t done = 0;
     const auto results = test.run(*world.env, evaluation::shard_cells(n_cells, 0, 1),
-                                  [&] { progress.update(++done, ""); });
+                                  [&] { progress.update(++done, ""); }, capture_hook(capture.get()));
+    finish_capture(capture.get(), a.capture);
     evaluation::assemble(table, {results});
   } else {
     // one worker process per job, each with its own libsumo; this process starts no SUMO, but
@@ -100,6 +139,9 @@ int run_test(const TestArgs& a) {
         w.push_back("--traffic-checkpoint");
         w.push_back(a.traffic_checkpoint);
       }
+      if (!a.capture.empty()) w.insert(w.end(), {"--capture", a.capture});
+      if (a.capture_all) w.push_back("--capture-all");
+      if (a.no_fcd) w.push_back("--no-fcd");
       argv.push_back(w);
     }
     std::vector<evaluation::ShardResults> shards;
@@ -158,6 +200,10 @@ void add_test(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--traffic-checkpoint", a->traffic_checkpoint,
                   "Checkpoint whose traffic network drives reactive traffic (without it, and with a fixed "
                   "ego, reactive traffic is skipped)");
+  cmd->add_option("--capture", a->capture,
+                  "Capture the episodes that end in a collision into this folder (see rampmerge replay)");
+  cmd->add_flag("--capture-all", a->capture_all, "With --capture: capture every episode");
+  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");
   cmd->add_option("--shard-file", a->shard_file, "internal: the worker's results file")->group("");
   cmd->callback([&run, a] { run = [a] { return run_test(*a); }; });

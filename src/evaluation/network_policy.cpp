@@ -2,7 +2,10 @@
 
 #include <system_error>
 
+#include "agent/checkpoint.hpp"
+#include "agent/ddpg_agent.hpp"
 #include "core/error.hpp"
+#include "observation/observation.hpp"
 
 namespace rampmerge::evaluation {
 
@@ -16,18 +19,20 @@ std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path&
   if (!std::filesystem::is_regular_file(status)) {
     throw CheckpointError("checkpoint '" + checkpoint.string() + "': not a regular file");
   }
-  // TODO(agent): the one change once the trainer's checkpoint layout is fixed: read the file,
-  // build the agent for the network's state size and config.learner, load its section:
-  //   auto agent = std::make_shared<agent::DdpgAgent>(state_dim(config, which), ...);
-  //   agent->load(agent::CheckpointFile::read(checkpoint).section(section_name(which)));
-  //   return std::make_unique<ActorPolicy>(checkpoint.filename().string(),
-  //                                        [agent](std::span<const float> s) { return agent->act(s); });
-  // (and rampmerge_agent in this module's DEPS)
-  (void)config;
-  throw CheckpointError("checkpoint '" + checkpoint.string() + "': reading the " +
-                        (which == Network::kMerge ? "merge" : "traffic") +
-                        " network of a checkpoint is not wired into the standard test yet "
-                        "(it waits for the DDPG learner, src/agent)");
+  // the trainer's layout: one section per network (training/trainer.cpp)
+  const bool merge = which == Network::kMerge;
+  const auto file = agent::CheckpointFile::read(checkpoint);
+  auto section = file.section(merge ? "merge_agent" : "traffic_agent");
+  auto net = std::make_shared<const agent::DdpgAgent>(agent::DdpgAgent::restore(section));
+  const int want = merge ? observation::merge_size(config.scene.kind) : observation::traffic_size(config.scene.kind);
+  if (net->state_dim() != want) {
+    throw CheckpointError("checkpoint '" + checkpoint.string() + "': its " + (merge ? "merge" : "traffic") +
+                          " network takes " + std::to_string(net->state_dim()) + " inputs, but a " +
+                          std::string(config::to_string(config.scene.kind)) + " " + (merge ? "merge" : "traffic") +
+                          " state has " + std::to_string(want) + " (a checkpoint of another scene?)");
+  }
+  return std::make_unique<ActorPolicy>(checkpoint.filename().string() + (merge ? ":merge" : ":traffic"),
+                                       [net](std::span<const float> s) { return net->act(s); });
 }
 
 }  // namespace rampmerge::evaluation

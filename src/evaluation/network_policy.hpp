@@ -28,10 +28,10 @@ class ActorPolicy final : public policy::Policy {
 // Which of a checkpoint's two networks to drive with (SPEC section 7: they are separate).
 enum class Network { kMerge, kTraffic };
 
-// Loads one network of a checkpoint as a policy, without exploration noise; `config` gives the
-// scene (state sizes) and the learner's shape to check the checkpoint against.
-// Throws: CheckpointError naming the file when it is missing or cannot be read.
-// TODO(agent): loading is not wired in yet; a present file fails with a message saying so.
+// Loads one network of a training checkpoint (its merge_agent or traffic_agent section) as a
+// policy, without exploration noise; `config` gives the scene whose state size it must take.
+// Throws: CheckpointError naming the file when it is missing, cannot be read, or belongs to
+// another scene.
 std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which,
                                                     const config::Config& config);
 

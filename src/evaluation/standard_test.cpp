@@ -64,7 +64,7 @@ EvalTable StandardTest::empty_table() const {
 }
 
 ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& cells,
-                               const std::function<void()>& on_cell) {
+                               const std::function<void()>& on_cell, const EpisodeHook& hook) {
   env::Controllers controllers;
   controllers.merge = ego_spec_.kind == EgoSpec::Kind::kIdeal ? &plan_ : ego_.get();
   controllers.traffic = {constant_.get(), random_.get(), reactive_.get()};
@@ -88,7 +88,8 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       const std::string stream = "test/" + std::string(config::to_string(p));
       for (int e = 0; e < n; ++e) {
         const uint64_t seed = derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
-        const env::EpisodeStats st = runner.run(env, sc, seed, controllers);
+        env::StepObserver* observer = hook ? hook(cell, p, e, seed) : nullptr;
+        const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);
         ++s.episodes;
         s.steps += st.steps;
         s.collisions += st.outcome == reward::Outcome::kCollision;

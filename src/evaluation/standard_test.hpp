@@ -8,6 +8,7 @@
 
 #include "config/config.hpp"
 #include "env/merge_env.hpp"
+#include "env/runner.hpp"
 #include "evaluation/ego_spec.hpp"
 #include "evaluation/eval_table.hpp"
 #include "evaluation/plan_policy.hpp"
@@ -45,10 +46,15 @@ class StandardTest {
   // A table with the test's identity (ego, grid, policies, skipped) and no results yet.
   EvalTable empty_table() const;
 
+  // An observer for one episode (captures), or nullptr: given the cell, the traffic policy, the
+  // episode within the cell and the episode's seed.
+  using EpisodeHook =
+      std::function<env::StepObserver*(const scenario::GridCell&, TrafficPolicy, int episode, uint64_t seed)>;
+
   // Runs the given cells (indices into grid()) in `env`, with each cell's ideal verdicts;
-  // `on_cell` is called after each cell. Throws: SumoError.
+  // `on_cell` is called after each cell, `hook` before each episode. Throws: SumoError.
   ShardResults run(env::MergeEnv& env, const std::vector<size_t>& cells,
-                   const std::function<void()>& on_cell = {});
+                   const std::function<void()>& on_cell = {}, const EpisodeHook& hook = {});
 
  private:
   const config::Config& config_;
