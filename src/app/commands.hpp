@@ -14,5 +14,7 @@ void add_config(CLI::App& app, std::function<int()>& run);
 void add_ideal(CLI::App& app, std::function<int()>& run);
 void add_test(CLI::App& app, std::function<int()>& run);
 void add_replay(CLI::App& app, std::function<int()>& run);
+void add_train(CLI::App& app, std::function<int()>& run);
+void add_select(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rampmerge::app

@@ -27,9 +27,11 @@ int main(int argc, char** argv) {
 
   std::function<int()> run;
   rampmerge::app::add_simulate(app, run);
+  rampmerge::app::add_train(app, run);
   rampmerge::app::add_config(app, run);
   rampmerge::app::add_ideal(app, run);
   rampmerge::app::add_test(app, run);
+  rampmerge::app::add_select(app, run);
   rampmerge::app::add_replay(app, run);
 
   try {

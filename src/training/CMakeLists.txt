@@ -1,0 +1,3 @@
+rampmerge_add_module(training
+  SOURCES trainer.cpp run_folder.cpp
+  DEPS rampmerge_env rampmerge_agent)

@@ -1,0 +1,234 @@
+#include "training/trainer.hpp"
+
+#include <cmath>
+
+#include "core/assert.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "scenario/scenario.hpp"
+
+namespace rampmerge::training {
+
+using config::TrafficPolicy;
+using scenario::Role;
+
+namespace {
+
+constexpr uint32_t kTrainerFormat = 1;
+
+}  // namespace
+
+agent::DdpgConfig ddpg_config(const config::LearnerConfig& l, const Limits& lim) {
+  agent::DdpgConfig c;
+  c.hidden = l.hidden;
+  c.actor_lr = l.actor_lr;
+  c.critic_lr = l.critic_lr;
+  c.gamma = l.gamma;
+  c.tau = l.tau;
+  c.replay_capacity = l.replay_capacity;
+  c.batch_size = l.batch_size;
+  c.sigma0 = l.sigma0_mps2;
+  c.sigma_decay = l.sigma_decay;
+  c.reward_scale = l.reward_scale;
+  c.a_min = lim.a_min_mps2;
+  c.a_max = lim.a_max_mps2;
+  return c;
+}
+
+std::string Trainer::resume_key(const config::Config& config) {
+  config::Config c = config;
+  c.train.episodes = 0;
+  c.train.progress_interval_s = 0;
+  return config::config_hash(c);
+}
+
+Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
+    : config_(config), env_(env), episodes_total_(config.train.episodes) {
+  const auto kind = config.scene.kind;
+  const auto dcfg = ddpg_config(config.learner, config.scene.limits);
+  merge_ = std::make_unique<agent::DdpgAgent>(observation::merge_size(kind), dcfg,
+                                              derive_seed(config.seed, "merge_agent"));
+  traffic_ = std::make_unique<agent::DdpgAgent>(observation::traffic_size(kind), dcfg,
+                                                derive_seed(config.seed, "traffic_agent"));
+  constant_ = policy::make_traffic_policy(TrafficPolicy::kConstant, config.scene.limits);
+  random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, config.scene.limits);
+}
+
+void Trainer::begin_episode() {
+  const uint64_t ep = uint64_t(episodes_done_);
+  Rng draw(derive_seed(config_.seed, "train/scenario", ep));
+  const auto sc = scenario::sample_training_scenario(config_, draw);
+  env_.reset(sc, derive_seed(config_.seed, "train/episode", ep));
+  in_episode_ = true;
+
+  record_ = EpisodeRecord{};
+  record_.episode = episodes_done_ + 1;
+  record_.ramp_length_m = sc.ramp_length_m;
+  record_.differential_m = sc.differential_m;
+  record_.gap_m = sc.gap_m;
+  merge_critic_sum_ = merge_actor_sum_ = traffic_critic_sum_ = traffic_actor_sum_ = 0.0;
+  traffic_return_sum_ = 0.0;
+
+  // the observations of the start state
+  obs_.resize(size_t(env_.num_slots()));
+  has_obs_.assign(size_t(env_.num_slots()), 0);
+  for (const auto& v : env_.snapshot().vehicles) {
+    obs_[size_t(v.slot)] = env_.observe(v);
+    has_obs_[size_t(v.slot)] = 1;
+  }
+}
+
+bool Trainer::step() {
+  episode_finished_ = false;
+  if (!in_episode_) {
+    if (episodes_done_ >= episodes_total_) return true;
+    begin_episode();
+  }
+
+  // every vehicle acts: merge vehicles and reactive traffic through their networks, with noise
+  const auto& snap = env_.snapshot();
+  accel_.assign(size_t(env_.num_slots()), 0.0);
+  pending_.clear();
+  const observation::Observation none;
+  for (const auto& v : snap.vehicles) {
+    const auto& spec = env_.spec(v.slot);
+    const size_t s = size_t(v.slot);
+    agent::DdpgAgent* learner = nullptr;
+    if (scenario::is_merge(v.role)) {
+      learner = merge_.get();
+    } else if (spec.policy == TrafficPolicy::kReactive) {
+      learner = traffic_.get();
+    }
+    if (learner != nullptr) {
+      RM_ASSERT(has_obs_[s], "observation of a present vehicle");
+      const double a = learner->explore(obs_[s].values());
+      learner->decay_noise();
+      accel_[s] = a;
+      pending_.push_back({v.slot, learner, obs_[s], a});
+    } else {
+      policy::Policy& p = spec.policy == TrafficPolicy::kConstant ? *constant_ : *random_;
+      accel_[s] = p.act({none, snap, v, spec, env_.steps()}, env_.rng());
+    }
+  }
+
+  env_.step(accel_);
+  ++global_steps_;
+  const bool done = env_.done();
+
+  // the next observations (the stream may have added slots)
+  obs_.resize(size_t(env_.num_slots()));
+  has_obs_.assign(size_t(env_.num_slots()), 0);
+  for (const auto& v : env_.snapshot().vehicles) {
+    if (v.role == Role::kTraffic && env_.spec(v.slot).policy != TrafficPolicy::kReactive) continue;
+    obs_[size_t(v.slot)] = env_.observe(v);
+    has_obs_[size_t(v.slot)] = 1;
+  }
+
+  // one transition and one update per controlled vehicle-step (SPEC section 7)
+  for (const Pending& p : pending_) {
+    const double r = env_.reward(p.slot).total();
+    const bool gone = !has_obs_[size_t(p.slot)];  // drove off the network: terminal for it
+    const auto& next = gone ? p.obs : obs_[size_t(p.slot)];
+    p.agent->remember(p.obs.values(), p.action, r, next.values(), done || gone);
+    if (const auto st = p.agent->learn()) {
+      if (p.agent == merge_.get()) {
+        ++record_.merge_updates;
+        merge_critic_sum_ += st->critic_loss;
+        merge_actor_sum_ += st->actor_loss;
+      } else {
+        ++record_.traffic_updates;
+        traffic_critic_sum_ += st->critic_loss;
+        traffic_actor_sum_ += st->actor_loss;
+      }
+    }
+  }
+
+  // returns of every vehicle, in paper units
+  for (const auto& v : env_.previous().vehicles) {
+    const double r = env_.reward(v.slot).total();
+    switch (env_.spec(v.slot).role) {
+      case Role::kEgo: record_.ego_return += r; break;
+      case Role::kFrontMerge: record_.front_return += r; break;
+      case Role::kTraffic: traffic_return_sum_ += r; break;
+    }
+  }
+
+  if (done) end_episode();
+  return false;
+}
+
+void Trainer::end_episode() {
+  in_episode_ = false;
+  episode_finished_ = true;
+  ++episodes_done_;
+  int traffic = 0;
+  for (int s = 0; s < env_.num_slots(); ++s) {
+    const auto& spec = env_.spec(s);
+    if (spec.role != Role::kTraffic) continue;
+    ++traffic;
+    record_.reactive_vehicles += spec.policy == TrafficPolicy::kReactive;
+  }
+  record_.global_step = global_steps_;
+  record_.steps = env_.steps();
+  record_.outcome = env_.outcome();
+  record_.traffic_return = traffic > 0 ? traffic_return_sum_ / traffic : 0.0;
+  record_.sigma = merge_->sigma();
+  record_.traffic_sigma = traffic_->sigma();
+  if (record_.merge_updates > 0) {
+    record_.critic_loss = merge_critic_sum_ / record_.merge_updates;
+    record_.actor_loss = merge_actor_sum_ / record_.merge_updates;
+  }
+  if (record_.traffic_updates > 0) {
+    record_.traffic_critic_loss = traffic_critic_sum_ / record_.traffic_updates;
+    record_.traffic_actor_loss = traffic_actor_sum_ / record_.traffic_updates;
+  }
+}
+
+void Trainer::save(agent::CheckpointFile& file) const {
+  RM_ASSERT(!in_episode_, "checkpoints are taken between episodes");
+  agent::BinaryWriter w;
+  w.write_u32(kTrainerFormat);
+  w.write_string(config::to_string(config_.scene.kind));
+  w.write_string(resume_key(config_));
+  w.write_u64(config_.seed);
+  w.write_i64(episodes_done_);
+  w.write_i64(global_steps_);
+  file.add_section("trainer", std::move(w));
+  agent::BinaryWriter m, t;
+  merge_->save(m);
+  traffic_->save(t);
+  file.add_section("merge_agent", std::move(m));
+  file.add_section("traffic_agent", std::move(t));
+}
+
+void Trainer::load(const agent::CheckpointFile& file) {
+  auto r = file.section("trainer");
+  if (r.read_u32("trainer format") != kTrainerFormat) r.fail("unknown trainer section format");
+  const std::string kind = r.read_string("scene kind");
+  if (kind != config::to_string(config_.scene.kind)) {
+    r.fail("the checkpoint is of scene '" + kind + "', the config is '" +
+           std::string(config::to_string(config_.scene.kind)) + "'");
+  }
+  const std::string key = r.read_string("config key");
+  if (key != resume_key(config_)) {
+    r.fail("the checkpoint was trained with another config (keys other than train.episodes "
+           "differ); resume with the run's own config.toml");
+  }
+  (void)r.read_u64("seed");
+  const int64_t done = r.read_i64("episodes done");
+  const int64_t steps = r.read_i64("global steps");
+  r.expect_end();
+  auto m = file.section("merge_agent");
+  auto t = file.section("traffic_agent");
+  agent::DdpgAgent merge = *merge_, traffic = *traffic_;
+  merge.load(m);
+  traffic.load(t);
+  *merge_ = std::move(merge);
+  *traffic_ = std::move(traffic);
+  episodes_done_ = done;
+  global_steps_ = steps;
+  in_episode_ = false;
+  episode_finished_ = false;
+}
+
+}  // namespace rampmerge::training

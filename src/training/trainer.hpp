@@ -1,0 +1,122 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "agent/checkpoint.hpp"
+#include "agent/ddpg_agent.hpp"
+#include "config/config.hpp"
+#include "env/merge_env.hpp"
+#include "observation/observation.hpp"
+#include "policy/policy.hpp"
+
+namespace rampmerge::training {
+
+// What one training episode came to: one row of metrics.csv.
+struct EpisodeRecord {
+  int64_t episode = 0;      // 1-based index of the episode
+  int64_t global_step = 0;  // env steps since training began, after this episode
+  int steps = 0;
+  reward::Outcome outcome = reward::Outcome::kRunning;
+  double ego_return = 0.0;      // paper units
+  double front_return = 0.0;    // full scene: the front merge vehicle's return (0 if absent)
+  double traffic_return = 0.0;  // mean return per traffic vehicle, paper units
+  double sigma = 0.0;           // merge network's exploration std after the episode
+  double traffic_sigma = 0.0;
+  double critic_loss = 0.0;  // merge network, mean over the episode's updates (0 if none)
+  double actor_loss = 0.0;
+  double traffic_critic_loss = 0.0;
+  double traffic_actor_loss = 0.0;
+  int merge_updates = 0;  // gradient updates this episode
+  int traffic_updates = 0;
+  int reactive_vehicles = 0;
+  double ramp_length_m = 0.0;
+  double differential_m = 0.0;
+  double gap_m = 0.0;
+
+  bool operator==(const EpisodeRecord&) const = default;
+};
+
+// The DDPG hyperparameters of the config, for one network's action range.
+agent::DdpgConfig ddpg_config(const config::LearnerConfig& learner, const Limits& limits);
+
+// Multi-agent DDPG self-play (SPEC section 7). The merge network drives every merge vehicle and
+// learns from each of their steps; the traffic network drives every reactive traffic vehicle and
+// learns from each of theirs; the two networks are separate. Constant and random traffic follow
+// their rules. Every controlled vehicle-step adds one transition to its network's replay and
+// makes one gradient update.
+//
+//   Trainer trainer(config, env);
+//   while (!trainer.step()) {}   // one env step + updates; true when all episodes are done
+//
+// Episodes draw their scenario and their SUMO-side randomness from seeds derived from the config
+// seed and the episode index, so a run resumed from a checkpoint taken between episodes continues
+// bit-exactly.
+class Trainer {
+ public:
+  // Fresh networks. Throws: ConfigError for bad hyperparameters.
+  Trainer(const config::Config& config, env::MergeEnv& env);
+
+  // One env step with exploration and learning; begins the next episode first if none is running.
+  // Returns true once train.episodes episodes are done (then it does nothing).
+  bool step();
+
+  // True if the last step() ended an episode; last_episode() then describes it.
+  bool episode_finished() const { return episode_finished_; }
+  const EpisodeRecord& last_episode() const { return record_; }
+
+  // Episodes finished so far, and the target.
+  int64_t episodes_done() const { return episodes_done_; }
+  int64_t episodes_total() const { return episodes_total_; }
+  void set_episodes_total(int64_t n) { episodes_total_ = n; }
+  int64_t global_steps() const { return global_steps_; }
+  bool in_episode() const { return in_episode_; }
+
+  const agent::DdpgAgent& merge_agent() const { return *merge_; }
+  const agent::DdpgAgent& traffic_agent() const { return *traffic_; }
+
+  // Adds the trainer's and both agents' sections. Precondition: !in_episode().
+  void save(agent::CheckpointFile& file) const;
+  // Restores what save() wrote. Throws: CheckpointError if the checkpoint belongs to another
+  // scene, config or network shape (naming the file and what differs).
+  void load(const agent::CheckpointFile& file);
+
+  // A key of the config that must match on resume: everything but the episode count.
+  static std::string resume_key(const config::Config& config);
+
+ private:
+  struct Pending {
+    int slot;
+    agent::DdpgAgent* agent;
+    observation::Observation obs;
+    double action;
+  };
+
+  void begin_episode();
+  void end_episode();
+
+  const config::Config& config_;
+  env::MergeEnv& env_;
+  std::unique_ptr<agent::DdpgAgent> merge_;
+  std::unique_ptr<agent::DdpgAgent> traffic_;
+  std::unique_ptr<policy::Policy> constant_;
+  std::unique_ptr<policy::Policy> random_;
+
+  int64_t episodes_total_;
+  int64_t episodes_done_ = 0;
+  int64_t global_steps_ = 0;
+  bool in_episode_ = false;
+  bool episode_finished_ = false;
+  EpisodeRecord record_;
+  double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0, traffic_actor_sum_ = 0;
+  double traffic_return_sum_ = 0;
+
+  // per-step buffers, kept to avoid allocation
+  std::vector<double> accel_;
+  std::vector<Pending> pending_;
+  std::vector<observation::Observation> obs_;  // by slot, for the current snapshot
+  std::vector<uint8_t> has_obs_;
+};
+
+}  // namespace rampmerge::training

@@ -1,0 +1,160 @@
+// `rampmerge train` as a user runs it: files, resume after SIGKILL and Ctrl-C, determinism.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "agent/checkpoint.hpp"
+#include "run_command.hpp"
+#include "training/run_folder.hpp"
+
+namespace rampmerge {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_rampmerge;
+using testing::slurp;
+
+fs::path temp(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rampmerge_train_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+// A three-vehicle config with a small replay and no checkpoint scoring, so runs are quick.
+fs::path quick_config(const std::string& extra = "") {
+  const fs::path p = temp("config.toml");
+  std::ofstream(p) << "seed = 3\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+                      "/sumo_networks/taper\"\n[train]\neval_grid_fraction = 0.0\nprogress_interval_s = 0.0\n"
+                   << extra;
+  return p;
+}
+
+int count_lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
+
+TEST(TrainCli, ShortRunWritesEveryFile) {
+  const fs::path out = temp("short");
+  const auto r = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
+                               " --episodes 300 --checkpoint-every 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"config.toml", "run.json", "metrics.csv", "resume.ckpt", "checkpoints/ckpt_0000000100.ckpt",
+                        "checkpoints/ckpt_0000000200.ckpt", "checkpoints/ckpt_0000000300.ckpt"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  }
+  const std::string metrics = slurp(out / "metrics.csv");
+  EXPECT_EQ(metrics.substr(0, metrics.find('\n')), training::kMetricsHeader);
+  EXPECT_EQ(count_lines(metrics), 301);
+  const std::string run = slurp(out / "run.json");
+  EXPECT_NE(run.find("\"sumo_version\": \"SUMO 1.15"), std::string::npos) << run;
+  EXPECT_NE(run.find("\"git_sha\""), std::string::npos);
+  // the resolved config loads back
+  EXPECT_EQ(run_rampmerge("config --check " + (out / "config.toml").string()).exit_code, 0);
+  // a second fresh run into the same folder is refused
+  const auto again = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
+                                   " --episodes 10");
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+}
+
+TEST(TrainCli, SameSeedSameMetrics) {
+  const fs::path a = temp("seed_a"), b = temp("seed_b"), c = temp("seed_c");
+  const std::string cfg = quick_config().string();
+  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + a.string() + " --episodes 150").exit_code, 0);
+  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + b.string() + " --episodes 150").exit_code, 0);
+  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + c.string() + " --episodes 150 --seed 4").exit_code, 0);
+  EXPECT_EQ(slurp(a / "metrics.csv"), slurp(b / "metrics.csv"));
+  EXPECT_EQ(slurp(a / "resume.ckpt"), slurp(b / "resume.ckpt"));
+  EXPECT_NE(slurp(a / "metrics.csv"), slurp(c / "metrics.csv"));
+}
+
+// Starts `rampmerge args` in the background and returns its pid.
+pid_t spawn(const std::string& args) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd = "exec '" + testing::rampmerge_bin() + "' " + args + " >/dev/null 2>&1";
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+bool wait_for(const fs::path& file, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (fs::exists(file)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+TEST(TrainCli, KilledRunResumesToTheSameWeights) {
+  const std::string cfg = quick_config().string();
+  const fs::path straight = temp("straight"), killed = temp("killed");
+  const std::string common = " --episodes 3000 --checkpoint-every 500";
+  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
+
+  const pid_t pid = spawn("train --config " + cfg + " --out " + killed.string() + common);
+  ASSERT_TRUE(wait_for(killed / "checkpoints" / "ckpt_0000001000.ckpt", 120.0));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run finished before it could be killed";
+  EXPECT_FALSE(fs::exists(killed / "checkpoints" / "ckpt_0000003000.ckpt"));
+
+  const auto r = run_rampmerge("train --out " + killed.string() + " --resume --episodes 3000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(straight / "resume.ckpt"), slurp(killed / "resume.ckpt"));
+  EXPECT_EQ(slurp(straight / "checkpoints" / "ckpt_0000003000.ckpt"),
+            slurp(killed / "checkpoints" / "ckpt_0000003000.ckpt"));
+  EXPECT_EQ(slurp(straight / "metrics.csv"), slurp(killed / "metrics.csv"));
+}
+
+TEST(TrainCli, CtrlCWritesACheckpointAndResumeContinues) {
+  const std::string cfg = quick_config().string();
+  const fs::path straight = temp("int_straight"), stopped = temp("int_stopped");
+  const std::string common = " --episodes 3000 --checkpoint-every 1000";
+  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
+  const pid_t pid = spawn("train --config " + cfg + " --out " + stopped.string() + common);
+  ASSERT_TRUE(wait_for(stopped / "metrics.csv", 60.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 130) << "the run should stop on SIGINT with exit code 130";
+  const auto ckpt = agent::CheckpointFile::read(stopped / "resume.ckpt");  // readable, complete
+  EXPECT_TRUE(ckpt.has_section("merge_agent"));
+  const auto r = run_rampmerge("train --out " + stopped.string() + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp(straight / "resume.ckpt"), slurp(stopped / "resume.ckpt"));
+  EXPECT_EQ(slurp(straight / "metrics.csv"), slurp(stopped / "metrics.csv"));
+}
+
+TEST(TrainCli, BadValuesAreRefusedBeforeTrainingStarts) {
+  const fs::path out = temp("bad");
+  const auto r = run_rampmerge("train --config " + quick_config("[learner]\nbatch_size = 0\n").string() +
+                               " --out " + out.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("learner.batch_size"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out / "metrics.csv"));
+  const auto h = run_rampmerge("train --config " + quick_config("[learner]\nhidden = []\n").string() + " --out " +
+                               out.string());
+  EXPECT_NE(h.exit_code, 0);
+  EXPECT_NE(h.err.find("learner.hidden"), std::string::npos) << h.err;
+  const auto n = run_rampmerge("train --out " + temp("nothing").string() + " --resume");
+  EXPECT_NE(n.exit_code, 0);
+  EXPECT_NE(n.err.find("no training run"), std::string::npos) << n.err;
+  const auto e = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
+                               " --episodes 0");
+  EXPECT_NE(e.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace rampmerge

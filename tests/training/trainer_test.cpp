@@ -1,0 +1,128 @@
+#include "training/trainer.hpp"
+
+#include <gtest/gtest.h>
+
+#include "agent/checkpoint.hpp"
+#include "core/error.hpp"
+#include "sumo_world.hpp"
+#include "training/run_folder.hpp"
+
+namespace rampmerge::training {
+namespace {
+
+config::Config small(const std::string& scene, int64_t episodes) {
+  auto c = testing::shipped_config(scene);
+  c.train.episodes = episodes;
+  c.learner.replay_capacity = 2000;
+  return c;
+}
+
+TEST(Trainer, EveryControlledVehicleStepMakesOneUpdate) {
+  testing::SumoWorld w(small("three_vehicle", 60));
+  Trainer t(w.config, *w.env);
+  int64_t merge_updates = 0, traffic_updates = 0, reactive = 0;
+  while (!t.step()) {
+    if (!t.episode_finished()) continue;
+    const auto& r = t.last_episode();
+    merge_updates += r.merge_updates;
+    traffic_updates += r.traffic_updates;
+    reactive += r.reactive_vehicles;
+    EXPECT_NE(r.outcome, reward::Outcome::kRunning);
+    EXPECT_GT(r.steps, 0);
+  }
+  EXPECT_EQ(t.episodes_done(), 60);
+  // one update per merge vehicle-step once the replay holds a batch (the first 31 wait)
+  EXPECT_EQ(merge_updates, t.global_steps() - (w.config.learner.batch_size - 1));
+  EXPECT_EQ(t.merge_agent().updates(), uint64_t(merge_updates));
+  EXPECT_EQ(t.traffic_agent().updates(), uint64_t(traffic_updates));
+  EXPECT_GT(reactive, 0);
+  EXPECT_GT(traffic_updates, 0);
+  EXPECT_LT(t.merge_agent().sigma(), w.config.learner.sigma0_mps2);
+}
+
+TEST(Trainer, FullSceneFeedsBothMergeVehiclesToTheMergeNetwork) {
+  auto c = small("full_scene", 30);
+  c.sampling.ramp_length_m = {120.0, 150.0};  // long ramps: the front merge vehicle fits
+  testing::SumoWorld w(c);
+  Trainer t(w.config, *w.env);
+  int64_t merge_updates = 0, steps = 0;
+  while (!t.step()) {
+    if (t.episode_finished()) {
+      merge_updates += t.last_episode().merge_updates;
+      steps += t.last_episode().steps;
+    }
+  }
+  // two merge vehicles per step while both are in the scene
+  EXPECT_GT(merge_updates, steps + steps / 2);
+}
+
+TEST(Trainer, CheckpointBetweenEpisodesContinuesBitExactly) {
+  auto c = small("three_vehicle", 80);
+  std::string straight, resumed;
+  {
+    testing::SumoWorld w(c);
+    Trainer t(w.config, *w.env);
+    while (!t.step()) {}
+    agent::CheckpointFile f;
+    t.save(f);
+    straight = f.serialize();
+  }
+  {
+    testing::SumoWorld w(c);
+    agent::CheckpointFile mid;
+    {
+      Trainer t(w.config, *w.env);
+      t.set_episodes_total(35);
+      while (!t.step()) {}
+      t.save(mid);
+    }
+    Trainer t2(w.config, *w.env);
+    t2.load(agent::CheckpointFile::parse(mid.serialize(), "mid"));
+    EXPECT_EQ(t2.episodes_done(), 35);
+    t2.set_episodes_total(80);
+    while (!t2.step()) {}
+    agent::CheckpointFile f;
+    t2.save(f);
+    resumed = f.serialize();
+  }
+  EXPECT_EQ(straight, resumed);
+}
+
+TEST(Trainer, RefusesACheckpointOfAnotherSceneOrConfig) {
+  auto c = small("three_vehicle", 3);
+  agent::CheckpointFile f;
+  {
+    testing::SumoWorld w(c);
+    Trainer t(w.config, *w.env);
+    while (!t.step()) {}
+    t.save(f);
+  }
+  auto other = c;
+  other.learner.gamma = 0.5;
+  testing::SumoWorld w(other);
+  Trainer t(w.config, *w.env);
+  try {
+    t.load(agent::CheckpointFile::parse(f.serialize(), "old.ckpt"));
+    FAIL() << "expected CheckpointError";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("another config"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(t.episodes_done(), 0);
+}
+
+TEST(RunFolder, MetricsRowsFollowTheHeader) {
+  EpisodeRecord r;
+  r.episode = 3;
+  r.outcome = reward::Outcome::kStall;
+  const std::string row = metrics_row(r);
+  const std::string header = kMetricsHeader;
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(header.begin(), header.end(), ','));
+  EXPECT_EQ(header.rfind("episode,global_step,steps,outcome,ego_return", 0), 0u);
+  for (const char* col : {"sigma", "critic_loss", "actor_loss", "traffic_return"}) {
+    EXPECT_NE(header.find(col), std::string::npos) << col;
+  }
+  EXPECT_NE(row.find(",stall,"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rampmerge::training
