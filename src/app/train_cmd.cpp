@@ -11,6 +11,7 @@
 #include "app/common.hpp"
 #include "app/checkpoint_eval.hpp"
 #include "core/error.hpp"
+#include "replay/capture_observer.hpp"
 #include "training/run_folder.hpp"
 #include "training/trainer.hpp"
 
@@ -33,6 +34,8 @@ struct TrainArgs {
   std::optional<int64_t> checkpoint_every;
   std::optional<uint64_t> seed;
   bool resume = false;
+  std::string capture;
+  bool no_fcd = false;
 };
 
 // Moving statistics over the last `n` episodes, for the progress line.
@@ -111,6 +114,23 @@ int run_train(const TrainArgs& a) {
                out.string());
   CheckpointEvaluator evaluator(cfg, *world.env, run.dir());
 
+  // one captured episode every train.capture_every
+  std::unique_ptr<replay::CaptureObserver> capture;
+  if (!a.capture.empty()) {
+    if (cfg.train.capture_every <= 0) {
+      throw ConfigError("train --capture: set train.capture_every (episodes between captures) in the config");
+    }
+    capture = std::make_unique<replay::CaptureObserver>(
+        replay::CaptureOptions{.dir = a.capture, .keep = replay::Keep::kAll, .source = "train", .fcd = !a.no_fcd,
+                               .rampmerge_bin = {}},
+        *world.env);
+    trainer.set_episode_hook([&capture, every = cfg.train.capture_every](int64_t e, uint64_t seed) -> env::StepObserver* {
+      if (!replay::capture_due(e, every)) return nullptr;
+      capture->next_episode(replay::run_capture_name("train", e), seed);
+      return capture.get();
+    });
+  }
+
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
   Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s);
@@ -140,6 +160,9 @@ int run_train(const TrainArgs& a) {
   }
   progress.finish();
   const double wall = progress.elapsed_s();
+  if (capture && capture->finish() != 0) {
+    throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
+  }
   spdlog::info("trained {} episodes ({} env steps) in {:.1f} s; run folder '{}'", trainer.episodes_done() - start,
                trainer.global_steps(), wall, out.string());
   if (evaluator.enabled()) {
@@ -161,6 +184,8 @@ void add_train(CLI::App& app, std::function<int()>& run) {
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--seed", a->seed, "Override the config's seed");
   cmd->add_flag("--resume", a->resume, "Continue the run in --out from its last checkpoint");
+  cmd->add_option("--capture", a->capture, "Capture one episode every train.capture_every into this folder");
+  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
   cmd->callback([&run, a] { run = [a] { return run_train(*a); }; });
 }
 

@@ -58,7 +58,10 @@ void Trainer::begin_episode() {
   const uint64_t ep = uint64_t(episodes_done_);
   Rng draw(derive_seed(config_.seed, "train/scenario", ep));
   const auto sc = scenario::sample_training_scenario(config_, draw);
-  env_.reset(sc, derive_seed(config_.seed, "train/episode", ep));
+  const uint64_t seed = derive_seed(config_.seed, "train/episode", ep);
+  observer_ = hook_ ? hook_(int64_t(ep), seed) : nullptr;
+  env_.reset(sc, seed);
+  if (observer_) observer_->on_reset(env_);
   in_episode_ = true;
 
   record_ = EpisodeRecord{};
@@ -112,6 +115,7 @@ bool Trainer::step() {
   }
 
   env_.step(accel_);
+  if (observer_) observer_->on_step(env_, accel_);
   ++global_steps_;
   const bool done = env_.done();
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -8,6 +9,7 @@
 #include "agent/ddpg_agent.hpp"
 #include "config/config.hpp"
 #include "env/merge_env.hpp"
+#include "env/runner.hpp"
 #include "observation/observation.hpp"
 #include "policy/policy.hpp"
 
@@ -76,6 +78,11 @@ class Trainer {
   const agent::DdpgAgent& merge_agent() const { return *merge_; }
   const agent::DdpgAgent& traffic_agent() const { return *traffic_; }
 
+  // An observer for one episode (captures), or nullptr; given the 0-based episode index and the
+  // seed its env reset gets. Observers see the episode exactly as MergeEnv runs it.
+  using EpisodeHook = std::function<env::StepObserver*(int64_t episode, uint64_t seed)>;
+  void set_episode_hook(EpisodeHook hook) { hook_ = std::move(hook); }
+
   // Adds the trainer's and both agents' sections. Precondition: !in_episode().
   void save(agent::CheckpointFile& file) const;
   // Restores what save() wrote. Throws: CheckpointError if the checkpoint belongs to another
@@ -102,6 +109,9 @@ class Trainer {
   std::unique_ptr<agent::DdpgAgent> traffic_;
   std::unique_ptr<policy::Policy> constant_;
   std::unique_ptr<policy::Policy> random_;
+
+  EpisodeHook hook_;
+  env::StepObserver* observer_ = nullptr;  // of the current episode
 
   int64_t episodes_total_;
   int64_t episodes_done_ = 0;

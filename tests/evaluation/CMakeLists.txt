@@ -11,3 +11,7 @@ rampmerge_add_test(test_cmd_test
   SOURCES test_cmd_test.cpp
   LIBS nlohmann_json::nlohmann_json
   LABELS sumo)
+rampmerge_add_test(selection_test
+  SOURCES selection_test.cpp
+  LIBS rampmerge_evaluation
+  LABELS unit)

@@ -27,12 +27,15 @@ fs::path temp(const std::string& name) {
   return p;
 }
 
-// A three-vehicle config with a small replay and no checkpoint scoring, so runs are quick.
+// A three-vehicle config without checkpoint scoring (unless `extra` sets it), so runs are quick;
+// `extra` goes into its [train] table, or opens other tables.
 fs::path quick_config(const std::string& extra = "") {
-  const fs::path p = temp("config.toml");
+  static int n = 0;
+  const fs::path p = temp("config" + std::to_string(n++) + ".toml");
+  const bool scored = extra.find("eval_grid_fraction") != std::string::npos;
   std::ofstream(p) << "seed = 3\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
-                      "/sumo_networks/taper\"\n[train]\neval_grid_fraction = 0.0\nprogress_interval_s = 0.0\n"
-                   << extra;
+                      "/sumo_networks/taper\"\n[train]\nprogress_interval_s = 0.0\n"
+                   << (scored ? "" : "eval_grid_fraction = 0.0\n") << extra;
   return p;
 }
 
@@ -154,6 +157,64 @@ TEST(TrainCli, BadValuesAreRefusedBeforeTrainingStarts) {
   const auto e = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
                                " --episodes 0");
   EXPECT_NE(e.exit_code, 0);
+}
+
+TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
+  // a run that scores each checkpoint on 3% of the grid as it trains
+  const fs::path out = temp("scored");
+  const auto r = run_rampmerge("train --config " + quick_config("eval_grid_fraction = 0.03\n").string() +
+                               " --out " + out.string() + " --episodes 300 --checkpoint-every 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out / "selection.csv")) << r.err;
+  ASSERT_TRUE(fs::exists(out / "best.ckpt"));
+  const std::string sel = slurp(out / "selection.csv");
+  EXPECT_EQ(count_lines(sel), 4) << sel;  // header + 3 checkpoints
+  // select has nothing left to test and keeps the same choice; the best is one of the checkpoints
+  const auto s = run_rampmerge("select " + out.string());
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(s.err.find("0 to test"), std::string::npos) << s.err;
+  EXPECT_EQ(slurp(out / "selection.csv"), sel);
+  const std::string best = slurp(out / "best.ckpt");
+  bool found = false;
+  for (const char* c : {"ckpt_0000000100.ckpt", "ckpt_0000000200.ckpt", "ckpt_0000000300.ckpt"}) {
+    found |= slurp(out / "checkpoints" / c) == best;
+  }
+  EXPECT_TRUE(found);
+  // the best controller runs in the standard test, with its own traffic network as reactive traffic
+  const fs::path test_dir = temp("best_test");
+  const auto t = run_rampmerge("test --config " + (out / "config.toml").string() + " --ego checkpoint:" +
+                               (out / "best.ckpt").string() + " --out " + test_dir.string());
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(slurp(test_dir / "collisions.csv").find(",reactive,"), std::string::npos);
+}
+
+TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
+  const fs::path out = temp("unscored");
+  ASSERT_EQ(run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
+                          " --episodes 200 --checkpoint-every 100").exit_code, 0);
+  EXPECT_FALSE(fs::exists(out / "selection.csv"));
+  const auto s = run_rampmerge("select " + out.string() + " --fraction 0.02");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(s.err.find("2 to test"), std::string::npos) << s.err;
+  EXPECT_EQ(count_lines(slurp(out / "selection.csv")), 3);
+  EXPECT_TRUE(fs::exists(out / "best.ckpt"));
+  // bad input
+  const auto n = run_rampmerge("select " + temp("not_a_run").string());
+  EXPECT_NE(n.exit_code, 0);
+  EXPECT_NE(n.err.find("not a training run"), std::string::npos) << n.err;
+}
+
+TEST(TrainCli, CapturesEveryNthEpisode) {
+  const fs::path out = temp("captured"), caps = temp("captures");
+  const auto r = run_rampmerge("train --config " + quick_config("capture_every = 40\n").string() + " --out " +
+                               out.string() + " --episodes 120 --capture " + caps.string() + " --no-fcd");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"train_000039.capture", "train_000079.capture", "train_000119.capture"}) {
+    EXPECT_TRUE(fs::exists(caps / f)) << f;
+    const auto rp = run_rampmerge("replay " + (caps / f).string());
+    EXPECT_EQ(rp.exit_code, 0) << rp.out << rp.err;
+  }
+  EXPECT_FALSE(fs::exists(caps / "train_000038.capture"));
 }
 
 }  // namespace
