@@ -1,12 +1,40 @@
 #!/usr/bin/env bash
-# The main job from a fresh clone: installs what is missing, builds, then runs the embedded
-# default. Until training lands this is a simulation of the three-vehicle scene with the fixed
-# ego policies, so you can see SUMO in the loop and the outcome counts.
+# The main job, from a fresh clone: installs what is missing, builds, then runs the embedded
+# default (configs/quickstart.toml): a short three-vehicle self-play training run, best-checkpoint
+# selection, the standard test of the best controller next to the ideal tables, and the plots.
+# Everything lands in one run folder (default runs/quickstart; pass another as $1).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+run=${1:-$here/runs/quickstart}
 bash "$here/tools/install.sh"
 cd "$here"
-for ego in constant accel brake random; do
-  echo "== ego policy: $ego"
-  ./build/rampmerge simulate --config configs/three_vehicle.toml --episodes 2000 --ego-policy "$ego"
-done
+bin=./build/rampmerge
+config=configs/quickstart.toml
+jobs=$(nproc 2>/dev/null || echo 2)
+
+if [ -f "$run/config.toml" ]; then
+  echo "== continuing the training run in $run"
+  "$bin" train --out "$run" --resume
+else
+  echo "== training: $config -> $run"
+  "$bin" train --config "$config" --out "$run"
+fi
+echo "== best-controller selection"
+"$bin" select "$run"
+echo "== ideal tables"
+"$bin" ideal --config "$run/config.toml" --out "$run/test"
+echo "== standard test of the best controller"
+"$bin" test --config "$run/config.toml" --ego "checkpoint:$run/best.ckpt" --out "$run/test" --jobs "$jobs"
+echo "== plots"
+/usr/bin/python3 tools/plot_training.py "$run"
+/usr/bin/python3 tools/plot_tables.py "$run/test" --selection "$run/selection.csv" --out "$run/plots"
+cat <<MSG
+
+Done. In $run:
+  metrics.csv, training.png        training curves (moving mean and cumulative average of returns)
+  selection.csv, best.ckpt         every checkpoint's score and the best controller
+  test/tables.md, test/summary.json the standard test of best.ckpt (collision frequency per gap)
+  test/ideal.md                    the ideal tables of the same grid
+  plots/*.png                      the tables as heatmaps (ideal-unavoidable cells marked),
+                                   and the per-checkpoint plot
+MSG
