@@ -126,7 +126,8 @@ def main():
                     help="C++ episodes per repeat for the headline figure (its log gives the loop time "
                          "to 0.1 s, so it needs a few seconds of training)")
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--probe-episodes", type=int, default=60, help="Python episodes per thread-probe run")
+    ap.add_argument("--probe-episodes", type=int, default=40, help="Python episodes per thread-probe run")
+    ap.add_argument("--probe-runs", type=int, default=4, help="thread-probe runs per candidate")
     ap.add_argument("--threads", type=int, default=0, help="torch threads for Python (0: probe 1 vs default vs cores)")
     a = ap.parse_args()
 
@@ -145,7 +146,7 @@ def main():
     print(f"machine: {machine()}; load average {load()} at start")
     for b in busy_processes():
         print(f"  busy: {b}")
-    print(f"ours: {version} ({binary})")
+    print(f"ours: {version} ({binary}, run from a copy)")
     print(f"python: {PYTHON} {py_version}, torch {torch_version} (CPU), {sumo_version} libsumo")
     print(f"scene three_vehicle; repeat i trains with seed i on both sides; Python {a.episodes} episodes per "
           f"repeat; C++ {a.cpp_episodes} episodes per repeat for the headline, plus a run of {a.episodes} (the "
@@ -153,20 +154,27 @@ def main():
 
     with tempfile.TemporaryDirectory(prefix="bench_train_") as tmp:
         config = write_config(tmp)
+        # run a copy, so that a rebuild during the benchmark cannot swap the binary between repeats
+        binary = shutil.copy2(binary, os.path.join(tmp, "rampmerge"))
 
         # torch threads for the baseline: 1, torch's default and the core count, the faster wins
         threads = a.threads
         if not threads:
             candidates = sorted({1, int(default_threads), os.cpu_count() or 1})
             probes = {t: [] for t in candidates}
-            for k in range(3):
+            for k in range(a.probe_runs):
                 for t in candidates if k % 2 == 0 else reversed(candidates):
                     probes[t].append(run_python(a.probe_episodes, t, 1)["steps_per_s"])
             med = {t: statistics.median(v) for t, v in probes.items()}
-            threads = max(med, key=med.get)
-            print(f"torch threads probe ({a.probe_episodes} episodes x 3 each, medians; torch's default here is "
-                  f"{default_threads}): " + ", ".join(f"{t} thread{'s' if t > 1 else ''} {med[t]:.0f} steps/s"
-                                                      for t in candidates) + f" -> {threads}")
+            # the fastest, but more threads must beat fewer by over 3% (the noise of this probe)
+            threads = candidates[0]
+            for t in candidates[1:]:
+                if med[t] > 1.03 * med[threads]:
+                    threads = t
+            print(f"torch threads probe ({a.probe_episodes} episodes x {a.probe_runs} each, interleaved, medians; "
+                  f"torch's default here is {default_threads}): " +
+                  ", ".join(f"{t} thread{'s' if t > 1 else ''} {med[t]:.0f} steps/s" for t in candidates) +
+                  f" -> {threads} (more threads must be over 3% faster to win)")
 
         cpp, cpp_same, py = [], [], []
         print(f"\n{'repeat':>6} {'C++ steps/s':>12} {'C++ loop s':>10} {'C++ same-count':>15} "
