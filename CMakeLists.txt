@@ -30,8 +30,10 @@ target_compile_options(rampmerge_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
   -Wunused -Woverloaded-virtual -Wdouble-promotion -Wimplicit-fallthrough
   $<$<BOOL:${RAMPMERGE_WERROR}>:-Werror>
-  # GCC 12 reports false -Wrestrict/-Wstringop-overflow on std::string code (GCC bug 105329)
-  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+  # GCC 12 reports false -Wrestrict on std::string code (GCC bug 105329), and its own AVX-512
+  # intrinsics, reached through Eigen under -march=native, as uninitialized (GCC bug 105593);
+  # both are fixed in GCC 13
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict -Wno-uninitialized -Wno-maybe-uninitialized>)
 
 # Optimisation and sanitizer flags shared by the project's own targets.
 add_library(rampmerge_options INTERFACE)

@@ -20,7 +20,17 @@ function(rampmerge_add_test name)
   set(env "SUMO_HOME=/usr/share/sumo")
   if(TARGET rampmerge)
     list(APPEND env "RAMPMERGE_BIN=$<TARGET_FILE:rampmerge>")
-    add_dependencies(${name} rampmerge)
+    # only tests that run the binary wait for it to build
+    set(uses_bin FALSE)
+    foreach(src IN LISTS T_SOURCES)
+      file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${src} text)
+      if(text MATCHES "run_command\\.hpp|RAMPMERGE_BIN|rampmerge_bin")
+        set(uses_bin TRUE)
+      endif()
+    endforeach()
+    if(uses_bin)
+      add_dependencies(${name} rampmerge)
+    endif()
   endif()
   gtest_discover_tests(${name}
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} ENVIRONMENT "${env}"

@@ -2,7 +2,7 @@
 # libtorch is optional and looked up here only; without it the benchmark still builds and says
 # that the baseline is missing.
 add_executable(bench_ddpg bench_ddpg.cpp)
-target_link_libraries(bench_ddpg PRIVATE rampmerge_agent rampmerge_agent_gcc12_workaround
+target_link_libraries(bench_ddpg PRIVATE rampmerge_agent
                       rampmerge_warnings rampmerge_options)
 
 find_package(Torch QUIET PATHS /usr/lib/x86_64-linux-gnu/cmake/Torch)
