@@ -6,6 +6,7 @@
 
 #include "config/config.hpp"
 #include "env/merge_env.hpp"
+#include "env/world.hpp"
 #include "scenario/geometry.hpp"
 #include "sumo/bridge.hpp"
 #include "sumo/session.hpp"
@@ -19,6 +20,7 @@ inline config::Config shipped_config(const std::string& name) {
   return config::load_config(source_dir() / "configs" / (name + ".toml"));
 }
 
+// A real SUMO world built exactly as the commands build theirs (env::make_world), holding its config.
 struct SumoWorld {
   config::Config config;
   scenario::Geometry geometry;
@@ -27,15 +29,11 @@ struct SumoWorld {
   std::unique_ptr<env::MergeEnv> env;
 
   explicit SumoWorld(config::Config c) : config(std::move(c)) {
-    geometry = scenario::load_geometry(config.scene.network_dir);
-    sumo::SessionOptions o;
-    o.net_file = geometry.net_file;
-    o.seed = config.seed;
-    o.step_length_s = config.scene.limits.dt_s;
-    o.extra_args = scenario::sumo_options(geometry);  // the network's route files, if any
-    session = std::make_unique<sumo::SumoSession>(o);
-    bridge = std::make_unique<sumo::Bridge>(*session, geometry, config.scene.limits);
-    env = std::make_unique<env::MergeEnv>(config, *bridge);
+    env::World w = env::make_world(config);
+    geometry = std::move(w.geometry);
+    session = std::move(w.session);
+    bridge = std::move(w.bridge);
+    env = std::move(w.env);
   }
 };
 

@@ -2,29 +2,16 @@
 
 #include <chrono>
 #include <cstdint>
-#include <memory>
 #include <optional>
 #include <string>
 
 #include "config/config.hpp"
-#include "env/merge_env.hpp"
-#include "scenario/geometry.hpp"
-#include "sumo/bridge.hpp"
-#include "sumo/session.hpp"
+#include "env/world.hpp"
 
 namespace rampmerge::app {
 
-// SUMO, the bridge and the environment for one config, in construction order.
-struct World {
-  scenario::Geometry geometry;
-  std::unique_ptr<sumo::SumoSession> session;
-  std::unique_ptr<sumo::Bridge> bridge;
-  std::unique_ptr<env::MergeEnv> env;
-};
-
-// Checks the network folder before SUMO starts, then starts SUMO and builds the environment.
-// Throws: NetworkError, SumoError.
-World make_world(const config::Config& config, sumo::SessionOptions options = {});
+using env::make_world;
+using env::World;
 
 // Loads a config and applies a --seed override.
 config::Config load(const std::string& file, std::optional<uint64_t> seed);

@@ -283,12 +283,7 @@ ReplayReport replay_in_sumo(const Capture& c, const std::string& file, const Sum
   so.gui = o.gui;
   so.gui_settings = o.gui_settings;
   so.fcd_output = fcd_tmp;
-  // SUMO 1.15's libsumo GUI::start copies the command line into new char*[argc], and FOX's
-  // FXApp::init then writes argv[argc] = NULL one past its end. With an odd count that lands on
-  // the next heap chunk's header and the process aborts later ("free(): invalid pointer" in
-  // Simulation::close, at exit, or in fontconfig); with an even count it lands in malloc's
-  // padding. One no-op token makes the count even.
-  if (o.gui && sumo::sumo_args(so).size() % 2 == 1) so.extra_args.push_back("--verbose=false");
+  // (sumo_args keeps a GUI command line even: libsumo 1.15 corrupts the heap otherwise)
 
   ReplayReport report;
   std::unique_ptr<sumo::SumoSession> session;

@@ -75,27 +75,8 @@ CommandResult run_with_env(const std::string& env, const std::string& args) {
 }
 CommandResult run_rampmerge(const std::string& args) { return run_with_env("", args); }
 
-// SUMO, bridge and environment for a shipped config, with the network's own SUMO inputs (route
-// files of background traffic) as app::make_world starts them.
-struct World {
-  config::Config config;
-  scenario::Geometry geometry;
-  std::unique_ptr<sumo::SumoSession> session;
-  std::unique_ptr<sumo::Bridge> bridge;
-  std::unique_ptr<env::MergeEnv> env;
-
-  explicit World(config::Config c) : config(std::move(c)) {
-    geometry = scenario::load_geometry(config.scene.network_dir);
-    sumo::SessionOptions o;
-    o.net_file = geometry.net_file;
-    o.seed = derive_seed(config.seed, "sumo");
-    o.step_length_s = config.scene.limits.dt_s;
-    o.extra_args = scenario::sumo_options(geometry);
-    session = std::make_unique<sumo::SumoSession>(o);
-    bridge = std::make_unique<sumo::Bridge>(*session, geometry, config.scene.limits);
-    env = std::make_unique<env::MergeEnv>(config, *bridge);
-  }
-};
+// SUMO, bridge and environment for a config, as the commands build them.
+using World = testing::SumoWorld;
 
 struct Captured {
   std::vector<fs::path> files;
