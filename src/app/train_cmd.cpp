@@ -163,7 +163,7 @@ int run_train(const TrainArgs& a) {
   if (capture && capture->finish() != 0) {
     throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
   }
-  spdlog::info("trained {} episodes ({} env steps) in {:.1f} s; run folder '{}'", trainer.episodes_done() - start,
+  spdlog::info("trained {} episodes ({} env steps) in {:.3f} s; run folder '{}'", trainer.episodes_done() - start,
                trainer.global_steps(), wall, out.string());
   if (evaluator.enabled()) {
     spdlog::info("best checkpoint so far: '{}' (see selection.csv)", (out / "best.ckpt").string());
