@@ -32,7 +32,10 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
     const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
                               std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
                               ", plan " + v.ego.describe();
-    EXPECT_EQ(st.outcome == reward::Outcome::kCollision, v.unavoidable) << where;
+    // in the full scene a collision of the front merge vehicle also fails the cell
+    const bool failed = st.outcome == reward::Outcome::kCollision ||
+                        (scene == "full_scene" && st.outcome == reward::Outcome::kTrafficCollision);
+    EXPECT_EQ(failed, v.unavoidable) << where;
     EXPECT_EQ(reward::to_string(st.outcome), reward::to_string(v.outcome)) << where;
     EXPECT_EQ(st.steps, v.steps) << where;
     unavoidable += v.unavoidable;
@@ -45,6 +48,10 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
 TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) { expect_sumo_reproduces_the_table("three_vehicle"); }
 
 TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) { expect_sumo_reproduces_the_table("two_vehicle"); }
+
+// Both merge vehicles play the oracle's plans against a regenerating constant stream; this held
+// only once the TIV rule got its tolerance (the stream settles exactly on the threshold).
+TEST(IdealEgoInSumo, ReproducesTheFullSceneTable) { expect_sumo_reproduces_the_table("full_scene"); }
 
 }  // namespace
 }  // namespace rampmerge::ideal
