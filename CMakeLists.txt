@@ -51,6 +51,17 @@ execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJEC
 if(NOT RAMPMERGE_GIT_SHA)
   set(RAMPMERGE_GIT_SHA "unknown")
 endif()
+# Re-run configure when HEAD moves (commit, checkout), so run folders never carry a stale SHA.
+foreach(git_file HEAD logs/HEAD)
+  execute_process(COMMAND git rev-parse --git-path ${git_file} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE git_path OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(git_path AND NOT IS_ABSOLUTE "${git_path}")
+    set(git_path "${PROJECT_SOURCE_DIR}/${git_path}")
+  endif()
+  if(git_path AND EXISTS "${git_path}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${git_path}")
+  endif()
+endforeach()
 configure_file(src/core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/rampmerge/version.hpp @ONLY)
 
 # Pipeline stages, upstream first. A stage folder joins the build once it has a CMakeLists.txt.

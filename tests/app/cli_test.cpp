@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,22 @@ TEST(Cli, EveryCommandHasHelp) {
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
   }
   EXPECT_NE(top.out.find("simulate"), std::string::npos);
+}
+
+// Run folders and summaries record the SHA; a commit must not leave the build reporting the old one.
+TEST(Cli, VersionNamesTheCheckedOutCommit) {
+  const std::string git = "git -C '" RAMPMERGE_SOURCE_DIR "' rev-parse --short=12 HEAD 2>/dev/null";
+  std::string sha;
+  if (FILE* p = ::popen(git.c_str(), "r")) {
+    char buf[64] = {};
+    if (std::fgets(buf, sizeof buf, p)) sha = buf;
+    ::pclose(p);
+  }
+  while (!sha.empty() && (sha.back() == '\n' || sha.back() == '\r')) sha.pop_back();
+  if (sha.empty()) GTEST_SKIP() << "the source folder is not a git checkout";
+  const auto r = run_rampmerge("--version");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(" + sha + ")"), std::string::npos) << r.out << " vs HEAD " << sha;
 }
 
 TEST(Cli, SimulateJsonIsExactlyOneObjectWithTheCounts) {
