@@ -3,6 +3,9 @@
 # Usage: sumo_networks/build_net.sh sumo_networks/taper [output.net.xml]
 # The checked-in .net.xml is this script's output; tests/scenario rebuild it and compare.
 set -euo pipefail
+case "${1:-}" in  # --help prints the comment block above
+  -h|--help) sed -n '2,/^set /p' "$0" | sed -n 's/^# \{0,1\}//p'; exit 0 ;;
+esac
 dir=${1:?usage: build_net.sh FOLDER [OUTPUT]}
 name=$(basename "$dir")
 out=${2:-$name.net.xml}

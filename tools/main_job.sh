@@ -4,6 +4,9 @@
 # selection, the standard test of the best controller next to the ideal tables, and the plots.
 # Everything lands in one run folder (default runs/quickstart; pass another as $1).
 set -euo pipefail
+case "${1:-}" in  # --help prints the comment block above
+  -h|--help) sed -n '2,/^set /p' "$0" | sed -n 's/^# \{0,1\}//p'; exit 0 ;;
+esac
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 run=${1:-$here/runs/quickstart}
 bash "$here/tools/install.sh"

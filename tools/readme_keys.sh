@@ -2,6 +2,9 @@
 # Regenerates README's config-key table from the code (`rampmerge config --keys`).
 # Usage: tools/readme_keys.sh [path/to/rampmerge]   (default: build/rampmerge)
 set -euo pipefail
+case "${1:-}" in  # --help prints the comment block above
+  -h|--help) sed -n '2,/^set /p' "$0" | sed -n 's/^# \{0,1\}//p'; exit 0 ;;
+esac
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=${1:-$here/build/rampmerge}
 keys=$("$bin" config --keys)

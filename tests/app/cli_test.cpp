@@ -25,6 +25,27 @@ TEST(Cli, EveryCommandHasHelp) {
   EXPECT_NE(top.out.find("simulate"), std::string::npos);
 }
 
+// The project's scripts answer --help with their usage, and do nothing else (a script that
+// ignored it would start installing, building or training and hit the timeout).
+TEST(Cli, EveryScriptHasHelp) {
+  for (const char* script : {"tools/install.sh", "tools/main_job.sh", "tools/test.sh", "tools/readme_keys.sh",
+                             "sumo_networks/build_net.sh", "sumo_networks/curved/make.sh",
+                             "sumo_networks/parallel/make.sh", "sumo_networks/taper_2lane/make.sh"}) {
+    const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && timeout 20 bash " + std::string(script) +
+                            " --help 2>&1";
+    std::string out;
+    int status = -1;
+    if (FILE* p = ::popen(cmd.c_str(), "r")) {
+      char buf[256];
+      while (std::fgets(buf, sizeof buf, p)) out += buf;
+      status = ::pclose(p);
+    }
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << script << ": " << out;
+    EXPECT_GT(out.size(), 40u) << script << " printed no usage";
+    EXPECT_EQ(out.find("Built target"), std::string::npos) << script << " built instead of printing its usage";
+  }
+}
+
 // Run folders and summaries record the SHA; a commit must not leave the build reporting the old one.
 TEST(Cli, VersionNamesTheCheckedOutCommit) {
   const std::string git = "git -C '" RAMPMERGE_SOURCE_DIR "' rev-parse --short=12 HEAD 2>/dev/null";
