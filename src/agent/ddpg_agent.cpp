@@ -13,7 +13,7 @@ namespace rampmerge::agent {
 namespace {
 
 constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
-constexpr uint32_t kAgentFormat = 1;
+constexpr uint32_t kAgentFormat = 2;  // 2 adds actor_saturation_penalty; 1 is still read (as 0)
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("DDPG config: " + field + " " + why);
@@ -65,6 +65,9 @@ void validate(const DdpgConfig& cfg) {
     bad("sigma_decay", "must be in (0, 1], got " + std::to_string(cfg.sigma_decay));
   }
   positive("reward_scale", cfg.reward_scale);
+  if (!(cfg.actor_saturation_penalty >= 0.0) || !std::isfinite(cfg.actor_saturation_penalty)) {
+    bad("actor_saturation_penalty", "must be >= 0, got " + std::to_string(cfg.actor_saturation_penalty));
+  }
   if (!(cfg.a_min < cfg.a_max) || !std::isfinite(cfg.a_min) || !std::isfinite(cfg.a_max)) {
     bad("a_min/a_max", "must satisfy a_min < a_max, got " + std::to_string(cfg.a_min) + ", " +
                            std::to_string(cfg.a_max));
@@ -273,7 +276,20 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
   double mean_q = 0.0;
   for (int j = 0; j < n; ++j) mean_q += static_cast<double>(q[j]);
   mean_q /= n;
-  if (!with_grad) return -mean_q;
+  // lambda * mean(log cosh z), z = atanh(u); log cosh(atanh u) = -log(1 - u^2) / 2. Where float
+  // tanh saturates (u exactly +-1) the reported value is capped at 1 - u^2 = 1e-12 (|z| ~ 14);
+  // the gradient, lambda * u, needs no cap.
+  const double lambda = cfg_.actor_saturation_penalty;
+  double penalty = 0.0;
+  if (lambda != 0.0) {
+    const S* u = ws_actor_.output_data();
+    for (int j = 0; j < n; ++j) {
+      const double uj = static_cast<double>(u[j]);
+      penalty += -0.5 * std::log(std::max(1.0 - uj * uj, 1e-12));
+    }
+    penalty *= lambda / n;
+  }
+  if (!with_grad) return -mean_q + penalty;
 
   // actor follows the critic's action gradient: dL/du = -(1/n) dQ/da * da/du (Silver et al. 2014)
   S* gq = ws_critic_pi_.output_grad_data();
@@ -284,9 +300,9 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
       ws_critic_pi_.input_grad_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
   S* gu = ws_actor_.output_grad_data();
   for (int j = 0; j < n; ++j) gu[j] = dq_din[j] * in_mul_;
-  // then through tanh inside the actor's backward pass
-  actor_.backward(ws_actor_, &grad_actor_);
-  return -mean_q;
+  // then through tanh inside the actor's backward pass, with the penalty's lambda/n * u at z
+  actor_.backward(ws_actor_, &grad_actor_, 0, 0, static_cast<S>(lambda / n));
+  return -mean_q + penalty;
 }
 
 template <class S>
@@ -386,6 +402,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
     w.write_f64(v);
   }
   w.write_bool(cfg_.critic_normalized_action);
+  w.write_f64(cfg_.actor_saturation_penalty);
 
   // networks, then optimizers (step count and both moments)
   write_net_values(w, actor_, actor_.flat());
@@ -413,7 +430,7 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   const std::string tag = r.read_string("agent tag");
   if (tag != kAgentTag) r.fail("not a DDPG agent section (tag '" + tag.substr(0, 40) + "')");
   const uint32_t format = r.read_u32("agent format");
-  if (format != kAgentFormat) {
+  if (format != kAgentFormat && format != 1) {
     r.fail("unsupported agent format " + std::to_string(format) + " (this build reads " +
            std::to_string(kAgentFormat) + ")");
   }
@@ -433,6 +450,7 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
     *v = r.read_f64("config value");
   }
   h.cfg.critic_normalized_action = r.read_bool("critic action input");
+  h.cfg.actor_saturation_penalty = format >= 2 ? r.read_f64("actor saturation penalty") : 0.0;
   return h;
 }
 

@@ -32,6 +32,10 @@ struct DdpgConfig {
   // The critic sees the action mapped onto [-1, 1] like the state (true), or in paper units.
   bool critic_normalized_action = true;  // [default]
   AdamConfig adam{};                     // betas and eps; lr is taken from actor_lr / critic_lr
+  // The actor's loss adds lambda * mean(log cosh z) of its tanh pre-activation z. Its gradient,
+  // lambda * tanh(z), stays finite where tanh saturates and the critic's gradient vanishes, so an
+  // actor pinned at an action bound can come back. 0: off, the paper's actor [default].
+  double actor_saturation_penalty = 0.0;
 
   bool operator==(const DdpgConfig&) const = default;
 };

@@ -235,7 +235,7 @@ void Mlp<S>::forward(Workspace& ws) const {
 }
 
 template <class S>
-void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count) const {
+void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count, S output_pull) const {
   RM_ASSERT(ws.input_.cols() == shape_.inputs + 1 && ws.act_.size() == layers_.size(),
             "backward: workspace made for another shape");
   RM_ASSERT(in_begin >= 0 && in_count >= 0 && in_begin + in_count <= shape_.inputs,
@@ -252,7 +252,11 @@ void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count) c
     const int out = shape_.outputs;
     auto y = ws.act_.back().topRows(rows).array();
     auto g = ws.output_grad_.topRows(rows).array();
-    ws.delta_[cur].block(0, 0, rows, out).array() = g * (S(1) - y.square());
+    if (output_pull == S(0)) {
+      ws.delta_[cur].block(0, 0, rows, out).array() = g * (S(1) - y.square());
+    } else {
+      ws.delta_[cur].block(0, 0, rows, out).array() = g * (S(1) - y.square()) + output_pull * y;
+    }
     d = ws.delta_[cur].data();
   }
 

@@ -159,8 +159,11 @@ class Mlp {
   // Backward pass from ws.output_grad() (dLoss/dOutput), after forward(ws) on the same input.
   // If grad is non-null, writes dLoss/dParameters into it (layout of flat(); overwritten, not
   // accumulated). Writes dLoss/dInput into columns [in_begin, in_begin + in_count) of
-  // ws.input_grad().
-  void backward(Workspace& ws, Vector* grad, int in_begin = 0, int in_count = 0) const;
+  // ws.input_grad(). For a tanh output, output_pull adds output_pull * y to the gradient at the
+  // output pre-activation z, the gradient of output_pull * sum(log cosh z): a pull towards z = 0
+  // that does not vanish when tanh saturates (0: none, the plain backward pass).
+  void backward(Workspace& ws, Vector* grad, int in_begin = 0, int in_count = 0,
+                S output_pull = S(0)) const;
 
   // Bitwise equality of shapes and parameters.
   bool operator==(const Mlp& other) const;

@@ -167,6 +167,8 @@ void visit_schema(Config& c, V& v) {
            "noise std multiplier per vehicle-step");
   v.number("reward_scale", c.learner.reward_scale, 1e-12, 1e6, "", D,
            "critic trains on reward * reward_scale");
+  v.number("actor_saturation_penalty", c.learner.actor_saturation_penalty, 0.0, 1e3, "", D,
+           "actor loss adds this * mean log cosh of its tanh pre-activation (0: off)");
 
   v.table("train");
   v.integer64("episodes", c.train.episodes, 1, int64_t{1} << 40, "episodes", D,

@@ -93,6 +93,7 @@ struct LearnerConfig {
   double sigma0_mps2 = 2.25;
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
+  double actor_saturation_penalty = 0.0;
 
   bool operator==(const LearnerConfig&) const = default;
 };

@@ -30,6 +30,7 @@ agent::DdpgConfig ddpg_config(const config::LearnerConfig& l, const Limits& lim)
   c.sigma0 = l.sigma0_mps2;
   c.sigma_decay = l.sigma_decay;
   c.reward_scale = l.reward_scale;
+  c.actor_saturation_penalty = l.actor_saturation_penalty;
   c.a_min = lim.a_min_mps2;
   c.a_max = lim.a_max_mps2;
   return c;

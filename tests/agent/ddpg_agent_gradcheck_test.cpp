@@ -20,9 +20,10 @@ constexpr double kTolerance = 1e-5;
 
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
-Agent make_agent(int state_dim, Rng& rng, bool normalized_action) {
+Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty) {
   DdpgConfig cfg;
   cfg.critic_normalized_action = normalized_action;
+  cfg.actor_saturation_penalty = saturation_penalty;
   cfg.tau = 0.3;
   Agent agent(state_dim, cfg, 5);
   for (int i = 0; i < 3; ++i) {
@@ -35,10 +36,10 @@ Agent make_agent(int state_dim, Rng& rng, bool normalized_action) {
 
 enum class Which { kCritic, kActor };
 
-void check(Which which, bool normalized_action) {
+void check(Which which, bool normalized_action, double saturation_penalty = 0.0) {
   Rng rng(derive_seed(3, which == Which::kCritic ? "critic" : "actor"));
   const int state_dim = 6;
-  Agent agent = make_agent(state_dim, rng, normalized_action);
+  Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty);
   // rewards of order 1 after scaling keep the loss, and so its rounding, small
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
@@ -82,6 +83,8 @@ void check(Which which, bool normalized_action) {
 TEST(DdpgGradcheck, CriticGradientMatchesTdLoss) { check(Which::kCritic, true); }
 TEST(DdpgGradcheck, ActorGradientFollowsTheCriticsActionGradient) { check(Which::kActor, true); }
 TEST(DdpgGradcheck, ActorGradientWithTheActionInPaperUnits) { check(Which::kActor, false); }
+// lambda large enough that the log-cosh term is a sizeable share of the loss
+TEST(DdpgGradcheck, ActorGradientWithTheSaturationPenalty) { check(Which::kActor, true, 2.0); }
 
 }  // namespace
 }  // namespace rampmerge::agent

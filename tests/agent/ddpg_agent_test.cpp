@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -166,6 +167,57 @@ TEST(DdpgAgent, ActorLossIsMinusMeanQOfTheGreedyAction) {
     mean_q += agent.q_value(s, agent.act(s)) / 20.0;
   }
   EXPECT_NEAR(agent.actor_loss(batch), -mean_q, 1e-12);
+}
+
+// The failure the saturation penalty is for: an actor whose tanh output sits at a bound in float
+// gets exactly zero gradient from the critic and never moves again; with the penalty it comes
+// back inside the range, driven by the same batches.
+TEST(DdpgAgent, SaturationPenaltyBringsAPinnedActorBack) {
+  DdpgConfig plain;
+  DdpgConfig penalized;
+  penalized.actor_saturation_penalty = 1e-3;
+  DdpgAgent frozen(6, plain, 21);
+  DdpgAgent recovering(6, penalized, 21);
+  for (DdpgAgent* a : {&frozen, &recovering}) {
+    auto& actor = a->actor();
+    actor.bias(actor.num_layers() - 1)(0) = -12.0f;  // tanh(-12) == -1 in float: full braking
+  }
+  Rng rng(22);
+  const std::vector<float> s = random_state(rng, 6);
+  ASSERT_EQ(frozen.act(s), plain.a_min);
+  ASSERT_EQ(recovering.act(s), penalized.a_min);
+  const auto before = frozen.actor().flat();
+  for (int k = 0; k < 3000; ++k) {
+    const Batch batch = testing::random_batch(rng, plain.batch_size, 6);
+    frozen.update(batch);
+    recovering.update(batch);
+  }
+  EXPECT_TRUE(frozen.actor().flat() == before) << "the critic's gradient is zero at saturation";
+  EXPECT_EQ(frozen.act(s), plain.a_min);
+  EXPECT_GT(recovering.act(s), penalized.a_min + 0.1);
+  EXPECT_LT(recovering.act(s), penalized.a_max);
+}
+
+// With the penalty, the actor loss adds lambda * mean(log cosh z) to -mean Q.
+TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
+  using Agent = BasicDdpgAgent<double>;
+  DdpgConfig cfg;
+  Agent plain(5, cfg, 9);
+  cfg.actor_saturation_penalty = 0.25;
+  Agent penalized(5, cfg, 9);
+  Rng rng(10);
+  testing::randomize(plain.actor(), rng, 0.5);
+  testing::randomize(plain.critic(), rng, 0.5);
+  penalized.actor() = plain.actor();
+  penalized.critic() = plain.critic();
+  const Batch batch = testing::random_batch(rng, 20, 5);
+  double log_cosh = 0.0;
+  for (int j = 0; j < 20; ++j) {
+    const std::span<const float> st(batch.states.data() + j * 5, 5);
+    const double u = (plain.act(st) - (cfg.a_min + cfg.a_max) / 2) / ((cfg.a_max - cfg.a_min) / 2);
+    log_cosh += std::log(std::cosh(std::atanh(u))) / 20.0;
+  }
+  EXPECT_NEAR(penalized.actor_loss(batch), plain.actor_loss(batch) + 0.25 * log_cosh, 1e-9);
 }
 
 // update() is: one Adam step on the critic gradient, one Adam step on the actor gradient taken
@@ -378,6 +430,41 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
   expect_refused([&] { DdpgAgent::restore(t); }, path, {"section 'trainer'", "agent tag"});
   BinaryReader d = f.section("traffic_agent");
   expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
+}
+
+// Format 2 added the saturation penalty after the critic-input flag; a format-1 section (every
+// checkpoint written before it) still restores, with the penalty off.
+TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
+  DdpgConfig cfg;
+  cfg.actor_saturation_penalty = 0.5;
+  DdpgAgent with(6, cfg, 1);
+  BinaryWriter w;
+  with.save(w);
+  const std::string v2 = w.bytes();
+  BinaryReader r2(v2, "format 2");
+  EXPECT_EQ(DdpgAgent::restore(r2).config().actor_saturation_penalty, 0.5);
+
+  DdpgAgent without(6, DdpgConfig{}, 1);
+  BinaryWriter w0;
+  without.save(w0);
+  std::string v1 = w0.bytes();
+  uint64_t tag_len = 0;
+  std::memcpy(&tag_len, v1.data(), 8);
+  const size_t format_at = 8 + tag_len;
+  const uint32_t one = 1;
+  std::memcpy(v1.data() + format_at, &one, 4);
+  const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
+  uint32_t layers = 0;
+  std::memcpy(&layers, v1.data() + hidden_at, 4);
+  const size_t penalty_at = hidden_at + 4 + 4 * layers + 4 + 4 + 13 * 8 + 1;
+  double stored = -1.0;
+  std::memcpy(&stored, v1.data() + penalty_at, 8);
+  ASSERT_EQ(stored, 0.0) << "the penalty is not where format 2 puts it";
+  v1.erase(penalty_at, 8);
+  BinaryReader r1(v1, "format 1");
+  const DdpgAgent old = DdpgAgent::restore(r1);
+  EXPECT_EQ(old.config().actor_saturation_penalty, 0.0);
+  EXPECT_TRUE(old == without);
 }
 
 TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
