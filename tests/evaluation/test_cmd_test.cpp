@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "run_command.hpp"
+#include "scratch.hpp"
 
 namespace rampmerge {
 namespace {
@@ -18,8 +19,7 @@ using testing::run_rampmerge;
 using testing::slurp;
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("rampmerge_test_cmd_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(p);
+  const fs::path p = testing::scratch_path("rampmerge_test_cmd", name);
   fs::create_directories(p);
   return p;
 }

@@ -16,6 +16,7 @@
 #include "config/config.hpp"
 #include "core/error.hpp"
 #include "scenario/geometry.hpp"
+#include "scratch.hpp"
 
 namespace rampmerge::testing {
 
@@ -50,25 +51,10 @@ inline std::string net_body(const fs::path& p) {
   return end == std::string::npos ? s : s.substr(end + 3);
 }
 
-// Folders made by fresh_dir, removed when the test process exits normally.
-struct ScratchFolders {
-  std::vector<fs::path> paths;
-  ScratchFolders() = default;
-  ScratchFolders(const ScratchFolders&) = delete;
-  ScratchFolders& operator=(const ScratchFolders&) = delete;
-  ~ScratchFolders() {
-    std::error_code ec;
-    for (const auto& p : paths) fs::remove_all(p, ec);
-  }
-};
-
 // A fresh, empty temporary folder unique to this process, removed at its exit.
 inline fs::path fresh_dir(const std::string& tag) {
-  static ScratchFolders scratch;
-  const fs::path d = fs::temp_directory_path() / ("rampmerge_geo_" + tag + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
+  const fs::path d = scratch_path("rampmerge_geo", tag);
   fs::create_directories(d);
-  scratch.paths.push_back(d);
   return d;
 }
 

@@ -12,6 +12,7 @@
 
 #include "agent/checkpoint.hpp"
 #include "run_command.hpp"
+#include "scratch.hpp"
 #include "training/run_folder.hpp"
 
 namespace rampmerge {
@@ -21,11 +22,7 @@ namespace fs = std::filesystem;
 using testing::run_rampmerge;
 using testing::slurp;
 
-fs::path temp(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("rampmerge_train_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(p);
-  return p;
-}
+fs::path temp(const std::string& name) { return testing::scratch_path("rampmerge_train", name); }
 
 // A three-vehicle config without checkpoint scoring (unless `extra` sets it), so runs are quick;
 // `extra` goes into its [train] table, or opens other tables.
