@@ -1,0 +1,76 @@
+#!/usr/bin/python3
+"""Test of tools/compare_tests.py on the summaries in tests/report/data/compare_* (run by CTest).
+
+Usage: compare_tests_test.py TOOL DATA_DIR
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+
+def run(tool, *args):
+    return subprocess.run(["/usr/bin/python3", tool, *args], capture_output=True, text=True)
+
+
+def rows(text):
+    """The Markdown table rows of text, as lists of cells (header and rule rows included)."""
+    return [[c.strip() for c in line.strip().strip("|").split("|")] for line in text.splitlines() if line.startswith("|")]
+
+
+def main():
+    tool, data = sys.argv[1], sys.argv[2]
+    a, b = os.path.join(data, "compare_a"), os.path.join(data, "compare_b")
+    sa = json.load(open(os.path.join(a, "summary.json")))
+    r = run(tool, f"first={a}", f"second={b}")
+    assert r.returncode == 0, r.stderr
+    per_ego_text, per_gap_text = r.stdout.split("\n\n", 1)
+    table = {row[0]: row[1:] for row in rows(per_ego_text)}
+    gap_table = {row[0]: row[1:] for row in rows(per_gap_text)}
+
+    # the per-ego table: collisions, %, per policy (a skipped policy reads as a dash), stalls, excess
+    first = table["first"]
+    assert first[:2] == [str(sa["collisions"]), f"{100 * sa['totals']['collision_rate']:.1f}"], first
+    assert first[2:5] == [str(sa["per_policy"][p]["collisions"]) for p in ("constant", "random", "reactive")], first
+    assert first[5] == str(sa["stalls"]), first
+    assert first[6] == str(sa["ideal"]["cooperative"]["excess_cells"]), first
+    assert table["second"][4] == "—", table["second"]
+
+    # the per-gap table, in numeric gap order, and the first ego's excess per gap
+    assert gap_table["ego"] == ["gap 5 m", "gap 25 m"], gap_table["ego"]
+    assert gap_table["first"] == [f"{100 * sa['per_gap'][g]['collision_rate']:.1f}" for g in ("5", "25")]
+    coop = sa["ideal"]["cooperative"]["per_gap"]
+    assert gap_table["first: excess cells (collisions)"] == [f"{coop[g]['excess_cells']} ({coop[g]['excess']})"
+                                                             for g in ("5", "25")]
+    assert gap_table["cooperatively unavoidable cells"] == ["1", "0"]
+
+    # bad input: another grid, a folder without a summary, a summary of something else, no NAME=
+    tmp = tempfile.mkdtemp(prefix="rampmerge_compare_")
+    try:
+        other = os.path.join(tmp, "other")
+        os.makedirs(other)
+        s = dict(sa)
+        s["grid"] = dict(sa["grid"], gaps_m=[5.0, 50.0])
+        json.dump(s, open(os.path.join(other, "summary.json"), "w"))
+        r = run(tool, f"a={a}", f"o={other}")
+        assert r.returncode != 0 and "not on the same grid" in r.stderr, r.stderr
+        r = run(tool, f"x={tmp}")
+        assert r.returncode != 0 and "summary.json" in r.stderr, r.stderr
+        wrong = os.path.join(tmp, "wrong")
+        os.makedirs(wrong)
+        json.dump({"episodes": 3}, open(os.path.join(wrong, "summary.json"), "w"))
+        r = run(tool, f"w={wrong}")
+        assert r.returncode != 0 and "no 'collisions'" in r.stderr, r.stderr
+        r = run(tool, a)
+        assert r.returncode != 0 and "NAME=DIR" in r.stderr, r.stderr
+        r = run(tool, "--help")
+        assert r.returncode == 0 and "summary.json" in r.stdout, r.stdout
+    finally:
+        shutil.rmtree(tmp)
+    print("compare_tests: ok")
+
+
+if __name__ == "__main__":
+    main()
