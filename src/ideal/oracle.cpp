@@ -23,8 +23,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool avoids(Outcome o) { return o == Outcome::kSuccess || o == Outcome::kStall; }
-
 std::string num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -280,8 +278,9 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
 }
 
 Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
-                       const std::optional<Plan>& front, const std::string& traffic) {
+                       const std::optional<Plan>& front, const std::string& traffic, Fails fails) {
   const scenario::VehicleSpec& ego = sc.vehicles.front();
+  auto avoids = [fails](Outcome o) { return Oracle::avoids(o, fails); };
   // the constant plans by a, with what they hit
   std::vector<std::pair<double, Judgement>> grid;
   for (const Track& t : tracks) {
@@ -333,10 +332,11 @@ Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::
   return best;
 }
 
-Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_constant_rule) {
+Verdict Oracle::search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies,
+                       Fails fails, bool first_good, const Drivers& fallback) {
   const scenario::VehicleSpec& ego = sc.vehicles.front();
   const std::vector<Track>& tracks = tracks_for(sc.ramp_length_m, ego);
-  const bool coop = table == Table::kCooperative;
+  auto avoids = [fails](Outcome o) { return Oracle::avoids(o, fails); };
 
   // the front merge vehicle's plans (full scene, when it starts on the ramp)
   std::vector<std::optional<Plan>> fronts;
@@ -355,15 +355,6 @@ Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_cons
     fronts.emplace_back(std::nullopt);
   }
 
-  std::vector<TrafficStrategy> strategies;
-  if (coop) {
-    strategies = traffic_strategies(sc);
-    // (the caller already knows that the constant rule fails)
-    if (skip_constant_rule) strategies.erase(strategies.begin());
-  } else {
-    strategies.push_back(traffic_strategies(sc).front());  // the constant rule
-  }
-
   Verdict best;
   Drivers best_drivers;
   auto better = [&](const Judgement& j) {
@@ -376,7 +367,7 @@ Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_cons
   };
   auto done = [&] {
     if (best.unavoidable) return false;
-    return coop || (best.outcome == Outcome::kSuccess && best.margin_m >= options_.good_margin_m);
+    return !first_good || (best.outcome == Outcome::kSuccess && best.margin_m >= options_.good_margin_m);
   };
 
   for (const TrafficStrategy& ts : strategies) {
@@ -409,7 +400,7 @@ Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_cons
         Drivers drivers = ts.drivers;
         if (front) drivers.by_slot[1] = Driver::follow(*front);
         Background bg(config_, sc, drivers);
-        const Verdict v = refine(sc, bg, tracks, front, ts.name);
+        const Verdict v = refine(sc, bg, tracks, front, ts.name, fails);
         if (!v.unavoidable) {
           best = v;
           best_drivers = drivers;
@@ -421,8 +412,8 @@ Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_cons
   }
 
   if (best.unavoidable) {
-    // report what the gentlest plan comes to against the constant rule
-    Drivers drivers = traffic_strategies(sc).front().drivers;
+    // report what the gentlest plan comes to against the fallback traffic
+    Drivers drivers = fallback;
     if (fronts.front()) drivers.by_slot[1] = Driver::follow(*fronts.front());
     Background bg(config_, sc, drivers);
     const Judgement j = judge(bg, tracks.front(), ego);
@@ -431,7 +422,7 @@ Verdict Oracle::search(const scenario::Scenario& sc, Table table, bool skip_cons
     best.margin_m = j.margin_m;
     best.ego = tracks.front().plan;
     best.front_merge = fronts.front();
-    best.traffic = "constant rule";
+    best.traffic = strategies.empty() ? "" : strategies.front().name;
     best_drivers = drivers;
   }
   verify(sc, best, best_drivers);
@@ -459,15 +450,32 @@ CellSolution Oracle::solve(const scenario::GridCell& cell) {
   const scenario::Scenario sc = scenario::test_scenario(config_, cell, config::TrafficPolicy::kConstant);
   CellSolution s;
   s.cell = cell;
-  s.ego_vs_constant = search(sc, Table::kEgoVsConstant, false);
+  std::vector<TrafficStrategy> strategies = traffic_strategies(sc);
+  const Drivers constant_rule = strategies.front().drivers;
+  s.ego_vs_constant = search(sc, {strategies.front()}, Fails::kAnyCollision, true, constant_rule);
+  s.ego_only_vs_constant = s.ego_vs_constant.unavoidable
+                               ? search(sc, {strategies.front()}, Fails::kEgoCollision, true, constant_rule)
+                               : s.ego_vs_constant;
   // constant-rule traffic is one of the cooperative strategies, so what the ego avoids against
-  // it is avoidable cooperatively too
+  // it is avoidable cooperatively too (and the constant rule need not be searched again)
   if (!s.ego_vs_constant.unavoidable) {
     s.cooperative = s.ego_vs_constant;
   } else {
-    s.cooperative = search(sc, Table::kCooperative, true);
+    strategies.erase(strategies.begin());
+    s.cooperative = search(sc, strategies, Fails::kAnyCollision, false, constant_rule);
   }
   return s;
+}
+
+Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed) {
+  Drivers d;
+  d.by_slot.assign(sc.vehicles.size(), Driver::constant_rule());
+  for (size_t s = 0; s < sc.vehicles.size(); ++s) {
+    if (sc.vehicles[s].role == Role::kTraffic) d.by_slot[s] = Driver::random();
+  }
+  d.stream = Driver::random();
+  d.seed = seed;
+  return search(sc, {{"random seed " + std::to_string(seed), d}}, Fails::kEgoCollision, true, d);
 }
 
 std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options) {

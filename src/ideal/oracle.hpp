@@ -61,6 +61,11 @@ struct CellSolution {
   scenario::GridCell cell;
   Verdict ego_vs_constant;
   Verdict cooperative;
+  // Against constant traffic again, with only a collision involving the ego failing a plan: the
+  // fewest collisions a merge controller can have in the constant episode. The same verdict as
+  // ego_vs_constant unless another vehicle's collision (the full scene's front merge vehicle) is
+  // what cannot be avoided.
+  Verdict ego_only_vs_constant;
 
   const Verdict& table(Table t) const { return t == Table::kCooperative ? cooperative : ego_vs_constant; }
 };
@@ -85,6 +90,14 @@ class Oracle {
 
   // Solves one cell. Keeps per-ramp-length caches of ego trajectories (hence not const).
   CellSolution solve(const scenario::GridCell& cell);
+
+  // The best the merge vehicles can do against one episode of the test's random traffic, knowing
+  // its future: the traffic of `scenario` draws a ~ U[a_min, a_max] from the episode seed exactly
+  // as the SUMO episode does (see Drivers), and the ego's plans are searched against that one
+  // realization. Only a collision involving the ego fails a plan here (a traffic collision or a
+  // stall avoids), so `unavoidable` says that no merge controller, however good, keeps this
+  // episode out of the ego's collision count (its plans reach every crossing time; README).
+  Verdict solve_random_episode(const scenario::Scenario& scenario, uint64_t seed);
 
   // The traffic strategies of the cooperative table for a scenario (the constant rule first).
   std::vector<TrafficStrategy> traffic_strategies(const scenario::Scenario& scenario) const;
@@ -111,9 +124,18 @@ class Oracle {
   const std::vector<Track>& tracks_for(double ramp_length_m, const scenario::VehicleSpec& ego);
   Track make_track(const Plan& plan, const scenario::VehicleSpec& ego) const;
   Judgement judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego);
-  Verdict search(const scenario::Scenario& sc, Table table, bool skip_constant_rule);
+  // What fails a plan: any collision (the ideal tables), or only one of the ego's.
+  enum class Fails { kAnyCollision, kEgoCollision };
+  static bool avoids(Outcome o, Fails f) {
+    return f == Fails::kEgoCollision ? o != Outcome::kCollision : o == Outcome::kSuccess || o == Outcome::kStall;
+  }
+  // The ego's (and front merge vehicle's) best plan against each traffic strategy in turn.
+  // `first_good`: stop at the first success with a good margin (else at the first avoiding plan).
+  // `fallback`: the traffic that an unavoidable verdict reports its gentlest plan against.
+  Verdict search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies, Fails fails,
+                 bool first_good, const Drivers& fallback);
   Verdict refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
-                 const std::optional<Plan>& front, const std::string& traffic);
+                 const std::optional<Plan>& front, const std::string& traffic, Fails fails);
   void verify(const scenario::Scenario& sc, const Verdict& v, const Drivers& traffic) const;
 
   config::Config config_;

@@ -23,7 +23,7 @@ Rollout::Rollout(const config::Config& config, const scenario::Scenario& scenari
       drivers_(std::move(drivers.by_slot)),
       stream_driver_(drivers.stream),
       constant_rule_(config.scene.limits),
-      rng_(0) {
+      rng_(drivers.seed) {
   RM_ASSERT(drivers_.size() == specs_.size(), "one driver per scenario slot");
   // the start state, in slot order, as the bridge reads it after inserting every vehicle
   for (int slot = 0; slot < int(specs_.size()); ++slot) {
@@ -87,6 +87,8 @@ void Rollout::step() {
     const Driver& d = driver_of(v.slot);
     if (d.kind == Driver::Kind::kPlan) {
       accel_[i] = d.plan.accel(now_.step);
+    } else if (d.kind == Driver::Kind::kRandom) {
+      accel_[i] = uniform(rng_, lim.a_min_mps2, lim.a_max_mps2);  // policy::UniformRandom's draw
     } else if (batch) {
       accel_[i] = brakes_[i] ? lim.a_min_mps2 : 0.0;
     } else {

@@ -22,12 +22,14 @@ struct Driver {
   enum class Kind : uint8_t {
     kPlan,          // an open-loop plan
     kConstantRule,  // the test's traffic `constant` policy (policy::TivConstant itself)
+    kRandom,        // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
   };
   Kind kind = Kind::kConstantRule;
   Plan plan;
 
   static Driver follow(const Plan& p) { return {Kind::kPlan, p}; }
   static Driver constant_rule() { return {Kind::kConstantRule, {}}; }
+  static Driver random() { return {Kind::kRandom, {}}; }
   static Driver fixed(double a_mps2) { return follow(Plan::constant(a_mps2)); }
   bool operator==(const Driver&) const = default;
 };
@@ -41,9 +43,15 @@ void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenari
 
 // The drivers of one episode: one per scenario slot (the ego's entry is ignored when the ego is
 // left out), and the driver of every vehicle the full scene's stream inserts later.
+//
+// Random drivers draw from one RNG seeded with `seed`, one uniform per random vehicle and step in
+// snapshot order, as EpisodeRunner draws policy::UniformRandom from MergeEnv's RNG reset with the
+// episode seed. With a merge controller that draws nothing (a network without noise, a plan) the
+// SUMO episode and the rollout see the same traffic accelerations, whatever the ego does.
 struct Drivers {
   std::vector<Driver> by_slot;
   Driver stream = Driver::constant_rule();
+  uint64_t seed = 0;
 };
 
 // The oracle's world: the same discrete-time step as MergeEnv::step, with SUMO replaced by the
@@ -83,7 +91,7 @@ class Rollout {
   Driver stream_driver_;
   policy::TivConstant constant_rule_;
   observation::Observation no_obs_;  // TivConstant reads the snapshot, not the state vector
-  Rng rng_;                          // test scenarios draw nothing; kept for stream_vehicle
+  Rng rng_;                          // random drivers' draws (test scenarios' streams draw nothing)
   TrafficSnapshot before_;
   TrafficSnapshot now_;
   std::vector<double> accel_;

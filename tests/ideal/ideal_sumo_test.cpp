@@ -3,6 +3,7 @@
 // (outcome and step), so its collisions equal the ego_vs_constant table cell for cell.
 #include <gtest/gtest.h>
 
+#include "core/rng.hpp"
 #include "env/runner.hpp"
 #include "evaluation/plan_policy.hpp"
 #include "ideal/oracle.hpp"
@@ -12,23 +13,38 @@
 namespace rampmerge::ideal {
 namespace {
 
-void expect_sumo_reproduces_the_table(const std::string& scene) {
-  testing::SumoWorld world(testing::shipped_config(scene));
-  const config::Config& c = world.config;
-  Oracle oracle(c);
+// A SUMO world in which the `ideal` ego (a PlanPolicy) drives against one traffic policy.
+struct IdealEgoWorld {
+  testing::SumoWorld world;
+  Oracle oracle;
   evaluation::PlanPolicy plan;
-  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, c.scene.limits);
+  std::unique_ptr<policy::Policy> traffic;
   env::Controllers controllers;
-  controllers.merge = &plan;
-  controllers.traffic = {constant.get(), nullptr, nullptr};
   env::EpisodeRunner runner;
+
+  IdealEgoWorld(const std::string& scene, config::TrafficPolicy p)
+      : world(testing::shipped_config(scene)),
+        oracle(world.config),
+        traffic(policy::make_traffic_policy(p, world.config.scene.limits)) {
+    controllers.merge = &plan;
+    controllers.traffic = {p == config::TrafficPolicy::kConstant ? traffic.get() : nullptr,
+                           p == config::TrafficPolicy::kRandom ? traffic.get() : nullptr, nullptr};
+  }
+  env::EpisodeStats run(const scenario::Scenario& sc, uint64_t seed) {
+    return runner.run(*world.env, sc, seed, controllers);
+  }
+};
+
+void expect_sumo_reproduces_the_table(const std::string& scene) {
+  IdealEgoWorld w(scene, config::TrafficPolicy::kConstant);
+  const config::Config& c = w.world.config;
   int unavoidable = 0, cells = 0;
   for (const auto& cell : scenario::test_grid(c.test)) {
-    const CellSolution s = oracle.solve(cell);
+    const CellSolution s = w.oracle.solve(cell);
     const Verdict& v = s.ego_vs_constant;
-    plan.set(v.ego, v.front_merge);
+    w.plan.set(v.ego, v.front_merge);
     const auto sc = scenario::test_scenario(c, cell, config::TrafficPolicy::kConstant);
-    const env::EpisodeStats st = runner.run(*world.env, sc, 1, controllers);
+    const env::EpisodeStats st = w.run(sc, 1);
     const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
                               std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
                               ", plan " + v.ego.describe();
@@ -45,6 +61,37 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
   EXPECT_GT(unavoidable, 0);  // both kinds of cell were exercised
 }
 
+// The bound against random traffic: knowing an episode's draws, the oracle picks the ego's best
+// plan; played in SUMO against the same seed, the episode ends exactly as the oracle said. This
+// checks the oracle's random drivers against SUMO's (the same draws in the same order) and that
+// ego_vs_random's unavoidable episodes are collisions of a real controller, not of the search.
+void expect_sumo_reproduces_random_episodes(const std::string& scene, int episodes_per_cell) {
+  IdealEgoWorld w(scene, config::TrafficPolicy::kRandom);
+  const config::Config& c = w.world.config;
+  int unavoidable = 0, episodes = 0;
+  const auto grid = scenario::test_grid(c.test);
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const auto& cell = grid[i];
+    const auto sc = scenario::test_scenario(c, cell, config::TrafficPolicy::kRandom);
+    for (int e = 0; e < episodes_per_cell; ++e) {
+      const uint64_t seed = derive_seed(c.seed, "ideal_sumo_test", i * 100 + size_t(e));
+      const Verdict v = w.oracle.solve_random_episode(sc, seed);
+      w.plan.set(v.ego, v.front_merge);
+      const env::EpisodeStats st = w.run(sc, seed);
+      const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
+                                std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
+                                " seed " + std::to_string(seed) + ", plan " + v.ego.describe();
+      EXPECT_EQ(st.outcome == reward::Outcome::kCollision, v.unavoidable) << where;
+      EXPECT_EQ(reward::to_string(st.outcome), reward::to_string(v.outcome)) << where;
+      EXPECT_EQ(st.steps, v.steps) << where;
+      unavoidable += v.unavoidable;
+      ++episodes;
+    }
+  }
+  EXPECT_GT(unavoidable, 0);
+  EXPECT_LT(unavoidable, episodes / 4);
+}
+
 TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) { expect_sumo_reproduces_the_table("three_vehicle"); }
 
 TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) { expect_sumo_reproduces_the_table("two_vehicle"); }
@@ -52,6 +99,13 @@ TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) { expect_sumo_reproduces_the_
 // Both merge vehicles play the oracle's plans against a regenerating constant stream; this held
 // only once the TIV rule got its tolerance (the stream settles exactly on the threshold).
 TEST(IdealEgoInSumo, ReproducesTheFullSceneTable) { expect_sumo_reproduces_the_table("full_scene"); }
+
+TEST(IdealEgoInSumo, ReproducesThreeVehicleRandomEpisodes) { expect_sumo_reproduces_random_episodes("three_vehicle", 3); }
+
+TEST(IdealEgoInSumo, ReproducesTwoVehicleRandomEpisodes) { expect_sumo_reproduces_random_episodes("two_vehicle", 3); }
+
+// Random streams regenerate too: every new vehicle draws from the same episode RNG.
+TEST(IdealEgoInSumo, ReproducesFullSceneRandomEpisodes) { expect_sumo_reproduces_random_episodes("full_scene", 1); }
 
 }  // namespace
 }  // namespace rampmerge::ideal

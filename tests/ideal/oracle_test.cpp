@@ -139,6 +139,62 @@ TEST(OracleThreeVehicle, GapFiveByHand) {
   EXPECT_FALSE(s.cooperative.unavoidable);
 }
 
+// Cells in which every merge controller exceeds the cooperative table. At gaps >= 25 m R's TIV
+// is >= 1 s > 0.8 s, so constant traffic keeps 25 m/s. L = 30, d = 0: as in two_vehicle the
+// ego's offset to R at its crossing is rel in [-4.86, 2.43] (F, 30 m or more ahead of R, is out
+// of reach): the constant episode is a collision whatever the ego does. Cooperatively R
+// accelerates while the ego brakes (rel = -8.75): avoidable. Gap 15, L = 30, d = 20 is the
+// same against F (rel to F in [-4.86, 2.43]; F accelerating opens it). So the issue's "zero
+// cells of excess over the cooperative ideal at gaps >= 15 m" is out of reach by construction.
+TEST(OracleThreeVehicle, CellsNoControllerKeepsWithinTheCooperativeTable) {
+  const auto c = scene("three_vehicle");
+  for (const Cell& cell : {Cell{15, 30, 20}, Cell{25, 30, 0}, Cell{50, 30, 0}, Cell{100, 30, 0}}) {
+    const auto [g, L, d] = cell;
+    const auto s = solve(c, g, L, d);
+    EXPECT_TRUE(s.ego_vs_constant.unavoidable) << g << " " << L << " " << d;
+    EXPECT_TRUE(s.ego_only_vs_constant.unavoidable) << g << " " << L << " " << d;
+    EXPECT_FALSE(s.cooperative.unavoidable) << g << " " << L << " " << d;
+  }
+  // L = 40, d = 0 is not such a cell: braking crosses at 2 s with rel = -10
+  EXPECT_FALSE(solve(c, 25, 40, 0).ego_vs_constant.unavoidable);
+}
+
+// Against one random episode the ego's outcome depends only on its crossing time (the episode
+// ends there; the bodies at the crossing are what counts), and the crossing time moves
+// continuously with a constant a. So a fine sweep of constant plans, each a whole episode,
+// finds an avoiding plan exactly when the search does.
+TEST(Oracle, RandomEpisodeVerdictAgreesWithAFineSweepOfWholeEpisodes) {
+  const auto c = scene("three_vehicle");
+  Oracle o(c);
+  int unavoidable = 0, n = 0;
+  for (const Cell& cell : {Cell{15, 30, 0}, Cell{15, 40, 0}, Cell{15, 50, 15}, Cell{25, 30, 0}, Cell{5, 20, 5},
+                           Cell{10, 60, -10}}) {
+    const auto [g, L, d] = cell;
+    const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+      const Verdict v = o.solve_random_episode(sc, seed);
+      Drivers drivers;
+      drivers.by_slot = {Driver::fixed(0.0), Driver::random(), Driver::random()};
+      drivers.seed = seed;
+      bool any = false;
+      for (int k = -500; k <= 400 && !any; ++k) {
+        drivers.by_slot[0] = Driver::fixed(k * 0.01);
+        any = run_episode(c, sc, drivers).outcome != Outcome::kCollision;
+      }
+      EXPECT_EQ(v.unavoidable, !any) << g << " " << L << " " << d << " seed " << seed;
+      // the verdict's plan, as a whole episode, ends as the verdict says
+      drivers.by_slot[0] = Driver::follow(v.ego);
+      const auto r = run_episode(c, sc, drivers);
+      EXPECT_EQ(r.outcome, v.outcome);
+      EXPECT_EQ(r.steps, v.steps);
+      unavoidable += v.unavoidable;
+      ++n;
+    }
+  }
+  EXPECT_GT(unavoidable, 0);  // both kinds of episode were exercised
+  EXPECT_LT(unavoidable, n);
+}
+
 TEST(Oracle, CooperativeAvoidsWhateverTheEgoAvoidsAgainstConstantTraffic) {
   for (const char* name : {"two_vehicle", "three_vehicle"}) {
     const auto cells = solve_grid(scene(name));
