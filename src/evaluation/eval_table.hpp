@@ -39,6 +39,11 @@ struct CellIdeal {
   int64_t cell = 0;
   bool cooperative = false;      // unavoidable in the cooperative table
   bool ego_vs_constant = false;  // unavoidable in the ego_vs_constant table
+  bool ego_only_vs_constant = false;  // no merge controller keeps the ego collision-free against
+                                      // constant traffic (ideal::CellSolution)
+  int64_t ego_vs_random = 0;     // random-traffic episodes no merge controller keeps the ego
+                                 // collision-free in (ideal::Oracle::solve_random_episode); 0 if
+                                 // random traffic was not run
 
   bool operator==(const CellIdeal&) const = default;
 };

@@ -74,10 +74,10 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
   for (size_t c : cells) {
     const scenario::GridCell& cell = grid_.at(c);
 
-    // the ideal tables' verdicts, and the ideal ego's plans against constant traffic
+    // the ideal tables' verdicts; the ideal ego plays the ego_vs_constant plan
     const ideal::CellSolution sol = oracle_.solve(cell);
-    out.ideal.push_back({int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable});
-    plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
+    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable,
+                      sol.ego_only_vs_constant.unavoidable, 0};
 
     for (TrafficPolicy p : policies_) {
       CellStats s;
@@ -86,8 +86,16 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       const scenario::Scenario sc = scenario::test_scenario(config_, cell, p);
       const int n = episodes_per_cell(p);
       const std::string stream = "test/" + std::string(config::to_string(p));
+      plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
       for (int e = 0; e < n; ++e) {
         const uint64_t seed = derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
+        if (p == TrafficPolicy::kRandom) {
+          // the best any merge controller could do knowing this episode's traffic; the ideal
+          // ego plays exactly that
+          const ideal::Verdict v = oracle_.solve_random_episode(sc, seed);
+          verdict.ego_vs_random += v.unavoidable;
+          plan_.set(v.ego, v.front_merge);
+        }
         env::StepObserver* observer = hook ? hook(cell, p, e, seed) : nullptr;
         const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);
         ++s.episodes;
@@ -103,6 +111,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       }
       out.rows.push_back(s);
     }
+    out.ideal.push_back(verdict);
     if (on_cell) on_cell();
   }
   return out;

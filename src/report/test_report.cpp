@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -57,17 +58,21 @@ struct Excess {
   int64_t total = 0;
   int64_t cells = 0;         // cells with excess > 0
   int64_t below_ideal = 0;   // cells with excess < 0 (the controller beat the ideal search)
-  int64_t unavoidable = 0;   // cells the table marks unavoidable
+  int64_t unavoidable = 0;   // cells the table marks unavoidable (in at least one episode)
+  int64_t unavoidable_episodes = -1;  // episodes it marks unavoidable (tables counted per episode)
 
-  void add(int64_t e, bool u) {
+  void add(int64_t e, bool u, int64_t u_episodes = -1) {
     total += e;
     cells += e > 0;
     below_ideal += e < 0;
     unavoidable += u;
+    if (u_episodes >= 0) unavoidable_episodes = std::max<int64_t>(unavoidable_episodes, 0) + u_episodes;
   }
   json to_json() const {
-    return {{"excess", total}, {"excess_cells", cells}, {"below_ideal_cells", below_ideal},
-            {"unavoidable_cells", unavoidable}};
+    json j = {{"excess", total}, {"excess_cells", cells}, {"below_ideal_cells", below_ideal},
+              {"unavoidable_cells", unavoidable}};
+    if (unavoidable_episodes >= 0) j["unavoidable_episodes"] = unavoidable_episodes;
+    return j;
   }
 };
 
@@ -82,6 +87,57 @@ int policy_index(const EvalTable& t, config::TrafficPolicy p) {
     if (t.policies[i] == p) return int(i);
   }
   return -1;
+}
+
+// Every ideal table's excess, summed and per gap. Precondition: t.ideal is not empty.
+struct IdealExcess {
+  Excess coop, evc, evr, best;
+  std::map<double, Excess> coop_gap, evc_gap, evr_gap, best_gap;
+  bool has_constant = false, has_random = false;
+};
+
+IdealExcess ideal_excess(const EvalTable& t) {
+  IdealExcess x;
+  const int constant = policy_index(t, config::TrafficPolicy::kConstant);
+  const int random = policy_index(t, config::TrafficPolicy::kRandom);
+  x.has_constant = constant >= 0;
+  x.has_random = random >= 0;
+  const int reactive = policy_index(t, config::TrafficPolicy::kReactive);
+  for (size_t c = 0; c < t.grid.size(); ++c) {
+    const double gap = t.grid[c].gap_m;
+    const evaluation::CellIdeal& ideal = t.ideal[c];
+    int64_t col = 0, eps = 0;
+    for (size_t p = 0; p < t.policies.size(); ++p) {
+      col += t.at(c, p).collisions;
+      eps += t.at(c, p).episodes;
+    }
+    // a cooperatively unavoidable cell is a collision whatever the traffic does: every episode
+    const int64_t e_coop = col - (ideal.cooperative ? eps : 0);
+    x.coop.add(e_coop, ideal.cooperative);
+    x.coop_gap[gap].add(e_coop, ideal.cooperative);
+    int64_t bound = 0;  // the fewest collisions any merge controller can have in this cell
+    // ego_vs_constant describes the constant policy's one episode
+    if (constant >= 0) {
+      const CellStats& r = t.at(c, size_t(constant));
+      const int64_t u = ideal.ego_vs_constant ? r.episodes : 0;
+      x.evc.add(r.collisions - u, ideal.ego_vs_constant);
+      x.evc_gap[gap].add(r.collisions - u, ideal.ego_vs_constant);
+      bound += ideal.ego_only_vs_constant ? r.episodes : 0;
+    }
+    // ego_vs_random: the random episodes no ego plan survives, knowing the traffic's draws
+    if (random >= 0) {
+      const CellStats& r = t.at(c, size_t(random));
+      x.evr.add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
+      x.evr_gap[gap].add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
+      bound += ideal.ego_vs_random;
+    }
+    // reactive traffic is a learned controller that could cooperate: only the cooperative
+    // table binds it
+    if (reactive >= 0 && ideal.cooperative) bound += t.at(c, size_t(reactive)).episodes;
+    x.best.add(col - bound, bound > 0, bound);
+    x.best_gap[gap].add(col - bound, bound > 0, bound);
+  }
+  return x;
 }
 
 }  // namespace
@@ -148,46 +204,27 @@ std::string summary_json(const config::Config& config, const EvalTable& t) {
 
   // excess over the ideal tables (SPEC section 8): controller collisions minus the ideal's, per cell
   if (!t.ideal.empty()) {
-    const int constant = policy_index(t, config::TrafficPolicy::kConstant);
-    Excess coop, evc;
-    std::map<double, Excess> coop_gap, evc_gap;
-    for (size_t c = 0; c < t.grid.size(); ++c) {
-      int64_t col = 0, eps = 0;
-      for (size_t p = 0; p < t.policies.size(); ++p) {
-        col += t.at(c, p).collisions;
-        eps += t.at(c, p).episodes;
-      }
-      // a cooperatively unavoidable cell is a collision whatever the traffic does: every episode
-      const bool u_coop = t.ideal[c].cooperative;
-      const int64_t e_coop = col - (u_coop ? eps : 0);
-      coop.add(e_coop, u_coop);
-      coop_gap[t.grid[c].gap_m].add(e_coop, u_coop);
-      // ego_vs_constant describes the constant policy's one episode
-      if (constant >= 0) {
-        const bool u_evc = t.ideal[c].ego_vs_constant;
-        const CellStats& r = t.at(c, size_t(constant));
-        const int64_t e_evc = r.collisions - (u_evc ? r.episodes : 0);
-        evc.add(e_evc, u_evc);
-        evc_gap[t.grid[c].gap_m].add(e_evc, u_evc);
-      }
-    }
+    const IdealExcess x = ideal_excess(t);
+    auto table_json = [](const Excess& sum, const std::map<double, Excess>& by_gap, const char* against) {
+      json tj = sum.to_json();
+      json g = json::object();
+      for (const auto& [gap, e] : by_gap) g[number(gap)] = e.to_json();
+      tj["per_gap"] = g;
+      tj["compared_with"] = against;
+      return tj;
+    };
     json ideal;
-    json cj = coop.to_json();
-    json cg = json::object();
-    for (const auto& [gap, e] : coop_gap) cg[number(gap)] = e.to_json();
-    cj["per_gap"] = cg;
-    cj["compared_with"] = "collisions over every policy's episodes";
-    ideal["cooperative"] = cj;
-    if (constant >= 0) {
-      json ej = evc.to_json();
-      json eg = json::object();
-      for (const auto& [gap, e] : evc_gap) eg[number(gap)] = e.to_json();
-      ej["per_gap"] = eg;
-      ej["compared_with"] = "collisions of the constant policy's episode";
-      ideal["ego_vs_constant"] = ej;
-    } else {
-      ideal["ego_vs_constant"] = nullptr;
-    }
+    ideal["cooperative"] = table_json(x.coop, x.coop_gap, "collisions over every policy's episodes");
+    ideal["ego_vs_constant"] = x.has_constant ? table_json(x.evc, x.evc_gap, "collisions of the constant policy's episode")
+                                             : json(nullptr);
+    ideal["ego_vs_random"] =
+        x.has_random ? table_json(x.evr, x.evr_gap, "collisions of the random policy's episodes, against the episodes "
+                                               "that no ego plan survives knowing the traffic's draws")
+                    : json(nullptr);
+    ideal["best_achievable"] =
+        table_json(x.best, x.best_gap, "collisions over every policy's episodes, against the fewest any merge "
+                                   "controller can have: ego_vs_constant for constant traffic, ego_vs_random "
+                                   "for random traffic, cooperative for reactive traffic");
     j["ideal"] = ideal;
   } else {
     j["ideal"] = nullptr;
@@ -231,6 +268,32 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
                   std::to_string(all.traffic_collisions), fixed3(ja["mean_accel"].get<double>()),
                   fixed3(ja["mean_decel"].get<double>()), std::to_string(all.accel_steps - all.decel_steps)});
   os << "\n## Summary\n\n" << markdown_table(head, rows);
+
+  if (!t.ideal.empty()) {
+    // excess per gap over each table: cells with excess (collisions above the table's)
+    const IdealExcess x = ideal_excess(t);
+    auto entry = [](const std::map<double, Excess>& by_gap, double gap) {
+      const auto it = by_gap.find(gap);
+      if (it == by_gap.end()) return std::string("-");
+      return std::to_string(it->second.cells) + " (" + std::to_string(it->second.total) + ")";
+    };
+    std::vector<std::string> eh{"gap (m)", "cooperative", "ego_vs_constant", "ego_vs_random", "best achievable",
+                                "unavoidable episodes"};
+    std::vector<std::vector<std::string>> er;
+    for (double gap : test.gaps_m) {
+      const auto b = x.best_gap.find(gap);
+      er.push_back({number(gap), entry(x.coop_gap, gap), x.has_constant ? entry(x.evc_gap, gap) : "-",
+                    x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
+                    b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
+    }
+    os << "\n## Excess over the ideal tables\n\n"
+          "Cells where the ego collided more often than the table allows, and (in brackets) the collisions "
+          "above it. *best achievable* is the fewest collisions any merge controller can have: the "
+          "ego_vs_constant table for constant traffic, ego_vs_random (the ego knowing each random episode's "
+          "draws) for random traffic, the cooperative table for reactive traffic; its unavoidable episodes "
+          "are the collisions no controller avoids.\n\n"
+       << markdown_table(eh, er);
+  }
 
   // one table per gap over some of the policies
   auto index_of = [&](double v, const std::vector<double>& axis) {

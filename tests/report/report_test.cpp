@@ -71,9 +71,44 @@ TEST(Summary, ExcessOverEachIdealTable) {
   EXPECT_EQ(evc["excess"], 0);
   EXPECT_EQ(evc["excess_cells"], 0);
   EXPECT_EQ(evc["unavoidable_cells"], 2);
+  // ego_vs_random is not known here (0 unavoidable episodes): every random collision is excess
+  const auto& evr = j["ideal"]["ego_vs_random"];
+  EXPECT_EQ(evr["excess"], 3 + 1);
+  EXPECT_EQ(evr["excess_cells"], 2);
+  EXPECT_EQ(evr["unavoidable_episodes"], 0);
+  // ego_only_vs_constant is false in both cells (as a default): nothing is achievable-unavoidable
+  EXPECT_EQ(j["ideal"]["best_achievable"]["excess"], 6);
+  EXPECT_EQ(j["ideal"]["best_achievable"]["unavoidable_episodes"], 0);
   // without ideal verdicts there is no excess, and says so
   t.ideal.clear();
   EXPECT_TRUE(nlohmann::json::parse(summary_json(c, t))["ideal"].is_null());
+}
+
+TEST(Summary, BestAchievableCountsWhatNoControllerAvoids) {
+  const auto c = grid_config();
+  // cell 0: constant collision forced (ego_only), 2 of its 3 random collisions forced; cell 1:
+  // unavoidable against constant only because of another vehicle (not the ego), 1 random forced
+  EvalTable t = table(1, 3, 0, 1);
+  t.ideal = {{0, true, true, true, 2}, {1, false, true, false, 1}};
+  const auto j = nlohmann::json::parse(summary_json(c, t));
+  const auto& evr = j["ideal"]["ego_vs_random"];
+  EXPECT_EQ(evr["excess"], (3 - 2) + (1 - 1));
+  EXPECT_EQ(evr["excess_cells"], 1);
+  EXPECT_EQ(evr["unavoidable_cells"], 2);
+  EXPECT_EQ(evr["unavoidable_episodes"], 3);
+  const auto& best = j["ideal"]["best_achievable"];
+  EXPECT_EQ(best["unavoidable_episodes"], (1 + 2) + (0 + 1));
+  EXPECT_EQ(best["excess"], (4 - 3) + (1 - 1));
+  EXPECT_EQ(best["excess_cells"], 1);
+  EXPECT_EQ(best["per_gap"]["5"]["excess"], 1);
+  EXPECT_EQ(best["per_gap"]["25"]["excess"], 0);
+  // cooperative: cell 0 doomed in all 5 episodes (4 collisions), cell 1 has 1 collision too many
+  EXPECT_EQ(j["ideal"]["cooperative"]["excess"], (4 - 5) + 1);
+  // tables.md has the same numbers per gap: cells with excess (collisions above)
+  const std::string md = tables_markdown(c, t);
+  EXPECT_NE(md.find("## Excess over the ideal tables"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 5 | 0 (-1) | 0 (0) | 1 (1) | 1 (1) | 3 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 25 | 1 (1) | 0 (-1) | 0 (0) | 0 (0) | 1 |"), std::string::npos) << md;
 }
 
 TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
