@@ -3,10 +3,11 @@
 
 Reads DIR/summary.json (written by `rampmerge test`) for each NAME=DIR argument and prints:
   1. per ego: collisions, their share of the episodes, collisions under each traffic policy,
-     stalls, and the cells with excess over each ideal table (SPEC section 8);
+     stalls, and the cells with excess over each ideal table (SPEC section 8) and over the best
+     achievable (the fewest collisions any controller can have; "—" in older summaries);
   2. per gap: the collision frequency (%, policies mixed) of every ego, the cooperatively
-     unavoidable cells, and the first ego's excess over the cooperative ideal, as
-     "cells (collisions)".
+     unavoidable cells, the collisions no controller avoids, and the first ego's excess over the
+     cooperative ideal and over the best achievable, as "cells (collisions)".
 All results must come from the same grid. README "Results" was made this way, e.g.
 
   tools/compare_tests.py trained=runs/3v/test constant=runs/fixed/constant brake=runs/fixed/brake
@@ -60,14 +61,16 @@ def main():
     policies = first.get("policies") or sorted(first["per_policy"])
 
     print("| ego | collisions | % | " + " | ".join(f"vs {p}" for p in policies) +
-          " | stalls | excess cells (cooperative) | excess cells (ego vs constant) |")
-    print("|---|---:|---:|" + "---:|" * len(policies) + "---:|---:|---:|")
+          " | stalls | excess cells (cooperative) | excess cells (ego vs constant) | excess cells (best achievable) |")
+    print("|---|---:|---:|" + "---:|" * len(policies) + "---:|---:|---:|---:|")
     for name, _, s in runs:
         per_policy = [str(s["per_policy"][p]["collisions"]) if p in s["per_policy"] else "—" for p in policies]
         ideal = s["ideal"]
+        best = ideal.get("best_achievable")
         print(f"| {name} | {s['collisions']} | {100 * s['totals']['collision_rate']:.1f} | " +
               " | ".join(per_policy) +
-              f" | {s['stalls']} | {ideal['cooperative']['excess_cells']} | {ideal['ego_vs_constant']['excess_cells']} |")
+              f" | {s['stalls']} | {ideal['cooperative']['excess_cells']} | {ideal['ego_vs_constant']['excess_cells']}"
+              f" | {best['excess_cells'] if best else '—'} |")
     print()
 
     print("| ego | " + " | ".join(f"gap {gap_label(g)} m" for g in gaps) + " |")
@@ -78,6 +81,12 @@ def main():
     print("| cooperatively unavoidable cells | " + " | ".join(str(coop[g]["unavoidable_cells"]) for g in gaps) + " |")
     print(f"| {first_name}: excess cells (collisions) | " +
           " | ".join(f"{coop[g]['excess_cells']} ({coop[g]['excess']})" for g in gaps) + " |")
+    best = first["ideal"].get("best_achievable")
+    if best:
+        b = best["per_gap"]
+        print("| collisions no controller avoids | " + " | ".join(str(b[g]["unavoidable_episodes"]) for g in gaps) + " |")
+        print(f"| {first_name}: excess cells over the best achievable (collisions) | " +
+              " | ".join(f"{b[g]['excess_cells']} ({b[g]['excess']})" for g in gaps) + " |")
 
 
 if __name__ == "__main__":

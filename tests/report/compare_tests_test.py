@@ -36,7 +36,9 @@ def main():
     assert first[2:5] == [str(sa["per_policy"][p]["collisions"]) for p in ("constant", "random", "reactive")], first
     assert first[5] == str(sa["stalls"]), first
     assert first[6] == str(sa["ideal"]["cooperative"]["excess_cells"]), first
+    assert first[8] == str(sa["ideal"]["best_achievable"]["excess_cells"]), first
     assert table["second"][4] == "—", table["second"]
+    assert table["second"][8] == "—", table["second"]  # a summary from before best_achievable
 
     # the per-gap table, in numeric gap order, and the first ego's excess per gap
     assert gap_table["ego"] == ["gap 5 m", "gap 25 m"], gap_table["ego"]
@@ -45,6 +47,9 @@ def main():
     assert gap_table["first: excess cells (collisions)"] == [f"{coop[g]['excess_cells']} ({coop[g]['excess']})"
                                                              for g in ("5", "25")]
     assert gap_table["cooperatively unavoidable cells"] == ["1", "0"]
+    best = sa["ideal"]["best_achievable"]["per_gap"]
+    assert gap_table["collisions no controller avoids"] == [str(best[g]["unavoidable_episodes"]) for g in ("5", "25")]
+    assert gap_table["first: excess cells over the best achievable (collisions)"] == ["1 (5)", "0 (0)"]
 
     # bad input: another grid, a folder without a summary, a summary of something else, no NAME=
     tmp = tempfile.mkdtemp(prefix="rampmerge_compare_")
