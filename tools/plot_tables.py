@@ -8,6 +8,11 @@ frequencies in %. Cells the ideal tables mark unavoidable (DIR/ideal.csv, or --i
 written by `rampmerge ideal`) are hatched (cooperative ideal) or boxed (only against constant
 traffic, ego_vs_constant). A folder holding only ideal.csv gets plots of the ideal tables.
 
+Excess plot (from DIR/bounds.csv, written by `rampmerge test` beside collisions.csv): one panel
+per gap of the controller's collisions above the best achievable (the fewest any merge
+controller can have in the cell), the cells where some collisions are unavoidable for everyone
+dotted.
+
 Checkpoint plot (from DIR/selection.csv, or --selection FILE; columns at least
 checkpoint,episode,collisions,mean_accel,mean_decel,accel_steps,decel_steps): bars of the mean
 acceleration and deceleration per checkpoint, the line of the acceleration-minus-deceleration
@@ -28,6 +33,7 @@ COLLISION_COLUMNS = ["gap", "ramp_length", "differential", "policy", "episodes",
                      "mean_accel", "mean_decel", "accel_steps", "decel_steps"]
 IDEAL_COLUMNS = ["table", "gap", "ramp_length", "differential", "unavoidable"]
 MARK_COLOUR = "tab:blue"  # ideal-unavoidable marks, visible on white and on dark red
+BOUNDS_COLUMNS = ["gap", "ramp_length", "differential", "episodes", "best_achievable", "collisions", "excess"]
 SELECTION_COLUMNS = ["checkpoint", "episode", "collisions", "mean_accel", "mean_decel", "accel_steps",
                      "decel_steps"]
 
@@ -194,6 +200,56 @@ def plot_collisions(path, out_dir, ideal, plt):
     return written
 
 
+def plot_excess(path, out_dir, plt):
+    """Per gap: collisions above the best achievable, cells with unavoidable collisions dotted."""
+    import numpy as np
+    cells = {}
+    for r in read_csv(path, BOUNDS_COLUMNS):
+        key = (num(r["gap"], path, "gap"), num(r["ramp_length"], path, "ramp_length"),
+               num(r["differential"], path, "differential"))
+        cells[key] = (int(num(r["excess"], path, "excess")), int(num(r["best_achievable"], path, "best_achievable")),
+                      int(num(r["episodes"], path, "episodes")))
+    if not cells:
+        fail(f"{path}: no cells")
+    gaps = sorted({k[0] for k in cells})
+    lengths = sorted({k[1] for k in cells})
+    diffs = sorted({k[2] for k in cells})
+    top = max(1, max(max(v[0], 0) for v in cells.values()))
+    cols = min(3, len(gaps))
+    rows = (len(gaps) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + 1.0, 4.0 * rows), squeeze=False,
+                             constrained_layout=True)
+    for k, gap in enumerate(gaps):
+        ax = axes[k // cols][k % cols]
+        data = np.array([[cells[(gap, L, d)][0] if (gap, L, d) in cells else np.nan for d in diffs]
+                         for L in lengths], dtype=float)
+        im = ax.imshow(data, cmap="Purples", vmin=0, vmax=top, origin="upper", aspect="auto")
+        total = int(np.nansum(np.clip(data, 0, None)))
+        ax.set_title(f"gap {label(gap)} m: {total} collisions above the best achievable", fontsize=8)
+        ax.set_xticks(range(len(diffs)), [label(d) for d in diffs], fontsize=7)
+        ax.set_yticks(range(len(lengths)), [label(L) for L in lengths], fontsize=7)
+        ax.set_xlabel("start differential d (m)", fontsize=8)
+        ax.set_ylabel("ramp length L (m)", fontsize=8)
+        for i, L in enumerate(lengths):
+            for j, d in enumerate(diffs):
+                c = cells.get((gap, L, d))
+                if c is None:
+                    continue
+                if c[0] != 0:
+                    ax.text(j, i, str(c[0]), ha="center", va="center", fontsize=6,
+                            color="white" if c[0] > 0.6 * top else "black")
+                if c[1] > 0:
+                    ax.plot(j + 0.32, i - 0.3, marker="o", markersize=2.5, color=MARK_COLOUR)
+    for k in range(len(gaps), rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    fig.colorbar(im, ax=axes.ravel().tolist(), label="collisions above the best achievable", shrink=0.8)
+    fig.suptitle("dot: collisions there that no merge controller avoids (best achievable > 0)", fontsize=8)
+    target = os.path.join(out_dir, "excess_all_gaps.png")
+    fig.savefig(target, dpi=120)
+    plt.close(fig)
+    return [target]
+
+
 def plot_ideal(ideal, out_dir, plt):
     written = []
     for table, flags in ideal.items():
@@ -285,6 +341,9 @@ def main():
     collisions = os.path.join(args.dir, "collisions.csv")
     if os.path.isfile(collisions):
         written += plot_collisions(collisions, out_dir, ideal, plt)
+        bounds = os.path.join(args.dir, "bounds.csv")
+        if os.path.isfile(bounds):
+            written += plot_excess(bounds, out_dir, plt)
     elif ideal:
         written += plot_ideal(ideal, out_dir, plt)
     for sub in sorted(os.listdir(args.dir)):
@@ -295,6 +354,9 @@ def main():
             sub_out = os.path.join(out_dir, sub)
             os.makedirs(sub_out, exist_ok=True)
             written += plot_collisions(sub_csv, sub_out, sub_ideal, plt)
+            sub_bounds = os.path.join(args.dir, sub, "bounds.csv")
+            if os.path.isfile(sub_bounds):
+                written += plot_excess(sub_bounds, sub_out, plt)
     if os.path.isfile(selection):
         written += plot_selection(selection, out_dir, plt)
     if not written:

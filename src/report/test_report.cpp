@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/assert.hpp"
 #include "core/atomic_file.hpp"
 #include "report/format.hpp"
 #include "rampmerge/version.hpp"
@@ -96,46 +97,62 @@ struct IdealExcess {
   bool has_constant = false, has_random = false;
 };
 
+// What one cell's ideal verdicts allow: the fewest collisions any merge controller can have over
+// the cell's episodes of every policy run (ego_only_vs_constant for the constant episode,
+// ego_vs_random for the random ones, cooperative for the reactive one).
+struct CellBound {
+  int64_t collisions = 0;  // the controller's, every policy
+  int64_t episodes = 0;
+  int64_t bound = 0;
+};
+
+CellBound cell_bound(const EvalTable& t, size_t c) {
+  CellBound b;
+  const evaluation::CellIdeal& ideal = t.ideal[c];
+  for (size_t p = 0; p < t.policies.size(); ++p) {
+    const CellStats& r = t.at(c, p);
+    b.collisions += r.collisions;
+    b.episodes += r.episodes;
+    switch (r.policy) {
+      case config::TrafficPolicy::kConstant: b.bound += ideal.ego_only_vs_constant ? r.episodes : 0; break;
+      case config::TrafficPolicy::kRandom: b.bound += ideal.ego_vs_random; break;
+      // reactive traffic is a learned controller that could make room: only the cooperative
+      // table binds it
+      case config::TrafficPolicy::kReactive: b.bound += ideal.cooperative ? r.episodes : 0; break;
+    }
+  }
+  return b;
+}
+
 IdealExcess ideal_excess(const EvalTable& t) {
   IdealExcess x;
   const int constant = policy_index(t, config::TrafficPolicy::kConstant);
   const int random = policy_index(t, config::TrafficPolicy::kRandom);
   x.has_constant = constant >= 0;
   x.has_random = random >= 0;
-  const int reactive = policy_index(t, config::TrafficPolicy::kReactive);
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const double gap = t.grid[c].gap_m;
     const evaluation::CellIdeal& ideal = t.ideal[c];
-    int64_t col = 0, eps = 0;
-    for (size_t p = 0; p < t.policies.size(); ++p) {
-      col += t.at(c, p).collisions;
-      eps += t.at(c, p).episodes;
-    }
+    const CellBound b = cell_bound(t, c);
     // a cooperatively unavoidable cell is a collision whatever the traffic does: every episode
-    const int64_t e_coop = col - (ideal.cooperative ? eps : 0);
+    const int64_t e_coop = b.collisions - (ideal.cooperative ? b.episodes : 0);
     x.coop.add(e_coop, ideal.cooperative);
     x.coop_gap[gap].add(e_coop, ideal.cooperative);
-    int64_t bound = 0;  // the fewest collisions any merge controller can have in this cell
     // ego_vs_constant describes the constant policy's one episode
     if (constant >= 0) {
       const CellStats& r = t.at(c, size_t(constant));
       const int64_t u = ideal.ego_vs_constant ? r.episodes : 0;
       x.evc.add(r.collisions - u, ideal.ego_vs_constant);
       x.evc_gap[gap].add(r.collisions - u, ideal.ego_vs_constant);
-      bound += ideal.ego_only_vs_constant ? r.episodes : 0;
     }
     // ego_vs_random: the random episodes no ego plan survives, knowing the traffic's draws
     if (random >= 0) {
       const CellStats& r = t.at(c, size_t(random));
       x.evr.add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
       x.evr_gap[gap].add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
-      bound += ideal.ego_vs_random;
     }
-    // reactive traffic is a learned controller that could cooperate: only the cooperative
-    // table binds it
-    if (reactive >= 0 && ideal.cooperative) bound += t.at(c, size_t(reactive)).episodes;
-    x.best.add(col - bound, bound > 0, bound);
-    x.best_gap[gap].add(col - bound, bound > 0, bound);
+    x.best.add(b.collisions - b.bound, b.bound > 0, b.bound);
+    x.best_gap[gap].add(b.collisions - b.bound, b.bound > 0, b.bound);
   }
   return x;
 }
@@ -155,6 +172,23 @@ std::string collisions_csv(const EvalTable& t) {
            number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) +
            "\n";
     }
+  }
+  return s;
+}
+
+std::string bounds_csv(const EvalTable& t) {
+  RM_ASSERT(t.ideal.size() == t.grid.size(), "bounds_csv needs the ideal verdicts");
+  std::string s = "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_only_vs_constant,ego_vs_random,"
+                  "episodes,best_achievable,collisions,excess\n";
+  for (size_t c = 0; c < t.grid.size(); ++c) {
+    const auto& cell = t.grid[c];
+    const evaluation::CellIdeal& i = t.ideal[c];
+    const CellBound b = cell_bound(t, c);
+    s += number(cell.gap_m) + "," + number(cell.ramp_length_m) + "," + number(cell.differential_m) + "," +
+         std::to_string(int(i.cooperative)) + "," + std::to_string(int(i.ego_vs_constant)) + "," +
+         std::to_string(int(i.ego_only_vs_constant)) + "," + std::to_string(i.ego_vs_random) + "," +
+         std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," + std::to_string(b.collisions) + "," +
+         std::to_string(b.collisions - b.bound) + "\n";
   }
   return s;
 }
@@ -353,6 +387,7 @@ void write_test_report(const std::filesystem::path& dir, const config::Config& c
   write_file_atomic(dir / "collisions.csv", collisions_csv(table));
   write_file_atomic(dir / "summary.json", summary_json(config, table));
   write_file_atomic(dir / "tables.md", tables_markdown(config, table));
+  if (!table.ideal.empty()) write_file_atomic(dir / "bounds.csv", bounds_csv(table));
 }
 
 }  // namespace rampmerge::report

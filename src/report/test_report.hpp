@@ -20,11 +20,18 @@ std::string collisions_csv(const evaluation::EvalTable& table);
 // ideal table (see README "Standard test"). Deterministic: no times, no host names.
 std::string summary_json(const config::Config& config, const evaluation::EvalTable& table);
 
+// bounds.csv: per cell, the ideal verdicts (cooperative, ego_vs_constant, ego_only_vs_constant:
+// 0/1; ego_vs_random: unavoidable random episodes), the cell's episodes over every policy, the
+// fewest collisions any merge controller can have in them (best_achievable), the controller's
+// collisions and their excess over that. Precondition: table.ideal is not empty.
+std::string bounds_csv(const evaluation::EvalTable& table);
+
 // tables.md: the paper-style collision-frequency tables per gap, the policies mixed, then per
 // policy; cells unavoidable in an ideal table are marked.
 std::string tables_markdown(const config::Config& config, const evaluation::EvalTable& table);
 
-// Writes collisions.csv, summary.json and tables.md into `dir`, each atomically. Throws: IoError.
+// Writes collisions.csv, summary.json, tables.md and (with ideal verdicts) bounds.csv into `dir`,
+// each atomically. Throws: IoError.
 void write_test_report(const std::filesystem::path& dir, const config::Config& config,
                        const evaluation::EvalTable& table);
 

@@ -58,7 +58,7 @@ TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
     const auto r2 =
         run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + two.string() + " --jobs 2");
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
-    for (const char* f : {"collisions.csv", "summary.json", "tables.md"}) {
+    for (const char* f : {"collisions.csv", "summary.json", "tables.md", "bounds.csv"}) {
       const std::string a = slurp(one / f);
       EXPECT_FALSE(a.empty()) << f;
       EXPECT_EQ(a, slurp(two / f)) << ego << ": " << f << " differs between --jobs 1 and --jobs 2";
@@ -111,7 +111,7 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   EXPECT_EQ(j["skipped_policies"][0]["policy"], "reactive");
   EXPECT_TRUE(j["stalls"].is_number_integer());
   EXPECT_TRUE(j["traffic_collisions"].is_number_integer());
-  for (const char* t : {"cooperative", "ego_vs_constant"}) {
+  for (const char* t : {"cooperative", "ego_vs_constant", "ego_vs_random", "best_achievable"}) {
     ASSERT_TRUE(j["ideal"][t].is_object()) << t;
     for (const char* k : {"excess", "excess_cells", "below_ideal_cells", "unavoidable_cells", "per_gap"}) {
       EXPECT_TRUE(j["ideal"][t].contains(k)) << t << " " << k;
@@ -121,6 +121,29 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   }
   // the constant ego under constant traffic: the ideal cells it collides in are no excess
   EXPECT_GE(j["ideal"]["ego_vs_constant"]["excess"].get<int64_t>(), 0);
+  // no controller beats the best achievable
+  EXPECT_EQ(j["ideal"]["best_achievable"]["below_ideal_cells"], 0);
+  EXPECT_EQ(j["ideal"]["ego_vs_random"]["below_ideal_cells"], 0);
+
+  // bounds.csv: one row per cell; the bound never exceeds the cell's episodes, and the excess
+  // column adds up to summary.json's
+  const auto bounds = read_csv(out / "bounds.csv");
+  ASSERT_EQ(bounds.size(), 1u + 18u);
+  EXPECT_EQ(bounds[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "cooperative", "ego_vs_constant",
+                                                 "ego_only_vs_constant", "ego_vs_random", "episodes", "best_achievable",
+                                                 "collisions", "excess"}));
+  int64_t excess = 0, bound_collisions = 0;
+  for (size_t i = 1; i < bounds.size(); ++i) {
+    ASSERT_EQ(bounds[i].size(), 11u) << i;
+    EXPECT_EQ(bounds[i][7], "4") << i;  // 1 constant + 3 random episodes
+    EXPECT_LE(std::stoi(bounds[i][8]), 4) << i;
+    EXPECT_LE(std::stoi(bounds[i][6]), 3) << i;
+    EXPECT_EQ(std::stoi(bounds[i][10]), std::stoi(bounds[i][9]) - std::stoi(bounds[i][8])) << i;
+    excess += std::stoi(bounds[i][10]);
+    bound_collisions += std::stoi(bounds[i][9]);
+  }
+  EXPECT_EQ(excess, j["ideal"]["best_achievable"]["excess"].get<int64_t>());
+  EXPECT_EQ(bound_collisions, collisions);
 
   // tables.md: a mixed table and one per policy, for every gap
   const std::string md = slurp(out / "tables.md");

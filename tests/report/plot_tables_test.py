@@ -33,12 +33,18 @@ def main():
         # a test folder with collisions.csv and ideal.csv beside it, and a run's selection.csv
         test_dir = os.path.join(tmp, "test")
         os.makedirs(test_dir)
-        for f in ("collisions.csv", "ideal.csv", "selection.csv"):
+        for f in ("collisions.csv", "ideal.csv", "selection.csv", "bounds.csv"):
             shutil.copy(os.path.join(data, f), test_dir)
         r = run(tool, test_dir, "--out", os.path.join(tmp, "plots"))
         assert r.returncode == 0, r.stderr
         check_pngs(r.stdout.split(), ["collisions_gap_5.png", "collisions_gap_25.png", "collisions_all_gaps.png",
-                                      "checkpoints.png"])
+                                      "excess_all_gaps.png", "checkpoints.png"])
+
+        # a bounds.csv without its excess column is refused, naming the file
+        with open(os.path.join(test_dir, "bounds.csv"), "w") as f:
+            f.write("gap,ramp_length,differential,episodes,best_achievable,collisions\n5,10,0,5,5,5\n")
+        r = run(tool, test_dir, "--out", os.path.join(tmp, "plots2"))
+        assert r.returncode != 0 and "bounds.csv" in r.stderr and "lacks the columns" in r.stderr, r.stderr
 
         # an ideal folder alone, and the selection given explicitly
         ideal_dir = os.path.join(tmp, "ideal")

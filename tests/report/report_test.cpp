@@ -104,6 +104,12 @@ TEST(Summary, BestAchievableCountsWhatNoControllerAvoids) {
   EXPECT_EQ(best["per_gap"]["25"]["excess"], 0);
   // cooperative: cell 0 doomed in all 5 episodes (4 collisions), cell 1 has 1 collision too many
   EXPECT_EQ(j["ideal"]["cooperative"]["excess"], (4 - 5) + 1);
+  // bounds.csv: the same per cell
+  EXPECT_EQ(bounds_csv(t),
+            "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_only_vs_constant,ego_vs_random,"
+            "episodes,best_achievable,collisions,excess\n"
+            "5,10,0,1,1,1,2,5,3,4,1\n"
+            "25,10,0,0,1,0,1,5,1,1,0\n");
   // tables.md has the same numbers per gap: cells with excess (collisions above)
   const std::string md = tables_markdown(c, t);
   EXPECT_NE(md.find("## Excess over the ideal tables"), std::string::npos) << md;
