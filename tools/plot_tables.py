@@ -163,6 +163,17 @@ def legend_note(fig, ideal):
                      "traffic (ego_vs_constant)", fontsize=8)
 
 
+def gap_grid(plt, n, extra_width=1.0):
+    """A figure with one panel per gap, three to a row; panels past n are blanked."""
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + extra_width, 4.0 * rows), squeeze=False,
+                             constrained_layout=True)
+    for k in range(n, rows * cols):
+        axes[k // cols][k % cols].axis("off")
+    return fig, [axes[k // cols][k % cols] for k in range(n)], axes.ravel().tolist()
+
+
 def plot_collisions(path, out_dir, ideal, plt):
     cells, gaps, lengths, diffs, policies = read_collisions(path)
     written = []
@@ -181,17 +192,11 @@ def plot_collisions(path, out_dir, ideal, plt):
         plt.close(fig)
         written.append(target)
     # the mixed tables of every gap on one page, as the paper shows them
-    cols = min(3, len(gaps))
-    rows = (len(gaps) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + 1.0, 4.0 * rows), squeeze=False,
-                             constrained_layout=True)
-    for k, gap in enumerate(gaps):
-        ax = axes[k // cols][k % cols]
+    fig, panels, every = gap_grid(plt, len(gaps))
+    for ax, gap in zip(panels, gaps):
         im = heatmap(ax, plt, percent_table(cells, gap, lengths, diffs, policies), lengths, diffs,
                      f"gap {label(gap)} m", marks_for(ideal, gap, lengths, diffs))
-    for k in range(len(gaps), rows * cols):
-        axes[k // cols][k % cols].axis("off")
-    fig.colorbar(im, ax=axes.ravel().tolist(), label="collisions (%), policies mixed", shrink=0.8)
+    fig.colorbar(im, ax=every, label="collisions (%), policies mixed", shrink=0.8)
     legend_note(fig, ideal)
     target = os.path.join(out_dir, "collisions_all_gaps.png")
     fig.savefig(target, dpi=120)
@@ -215,12 +220,8 @@ def plot_excess(path, out_dir, plt):
     lengths = sorted({k[1] for k in cells})
     diffs = sorted({k[2] for k in cells})
     top = max(1, max(max(v[0], 0) for v in cells.values()))
-    cols = min(3, len(gaps))
-    rows = (len(gaps) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + 1.0, 4.0 * rows), squeeze=False,
-                             constrained_layout=True)
-    for k, gap in enumerate(gaps):
-        ax = axes[k // cols][k % cols]
+    fig, panels, every = gap_grid(plt, len(gaps))
+    for ax, gap in zip(panels, gaps):
         data = np.array([[cells[(gap, L, d)][0] if (gap, L, d) in cells else np.nan for d in diffs]
                          for L in lengths], dtype=float)
         im = ax.imshow(data, cmap="Purples", vmin=0, vmax=top, origin="upper", aspect="auto")
@@ -240,9 +241,7 @@ def plot_excess(path, out_dir, plt):
                             color="white" if c[0] > 0.6 * top else "black")
                 if c[1] > 0:
                     ax.plot(j + 0.32, i - 0.3, marker="o", markersize=2.5, color=MARK_COLOUR)
-    for k in range(len(gaps), rows * cols):
-        axes[k // cols][k % cols].axis("off")
-    fig.colorbar(im, ax=axes.ravel().tolist(), label="collisions above the best achievable", shrink=0.8)
+    fig.colorbar(im, ax=every, label="collisions above the best achievable", shrink=0.8)
     fig.suptitle("dot: collisions there that no merge controller avoids (best achievable > 0)", fontsize=8)
     target = os.path.join(out_dir, "excess_all_gaps.png")
     fig.savefig(target, dpi=120)
@@ -258,16 +257,10 @@ def plot_ideal(ideal, out_dir, plt):
         gaps = sorted({k[0] for k in flags})
         lengths = sorted({k[1] for k in flags})
         diffs = sorted({k[2] for k in flags})
-        cols = min(3, len(gaps))
-        rows = (len(gaps) + cols - 1) // cols
-        fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 4.0 * rows), squeeze=False,
-                                 constrained_layout=True)
-        for k, gap in enumerate(gaps):
+        fig, panels, _ = gap_grid(plt, len(gaps), extra_width=0.0)
+        for ax, gap in zip(panels, gaps):
             values = [[100.0 if flags.get((gap, L, d)) else 0.0 for d in diffs] for L in lengths]
-            heatmap(axes[k // cols][k % cols], plt, values, lengths, diffs,
-                    f"{table}: gap {label(gap)} m (100 = unavoidable)")
-        for k in range(len(gaps), rows * cols):
-            axes[k // cols][k % cols].axis("off")
+            heatmap(ax, plt, values, lengths, diffs, f"{table}: gap {label(gap)} m (100 = unavoidable)")
         target = os.path.join(out_dir, f"ideal_{table}.png")
         fig.savefig(target, dpi=120)
         plt.close(fig)
