@@ -36,8 +36,11 @@ cat <<MSG
 Done. In $run:
   metrics.csv, training.png        training curves (moving mean and cumulative average of returns)
   selection.csv, best.ckpt         every checkpoint's score and the best controller
-  test/tables.md, test/summary.json the standard test of best.ckpt (collision frequency per gap)
+  test/tables.md, test/summary.json the standard test of best.ckpt (collision frequency per gap,
+                                   excess over the ideal tables and over the best achievable)
+  test/bounds.csv                  per cell: the fewest collisions any controller can have, and
+                                   how many more best.ckpt had
   test/ideal.md                    the ideal tables of the same grid
-  plots/*.png                      the tables as heatmaps (ideal-unavoidable cells marked),
-                                   and the per-checkpoint plot
+  plots/*.png                      the tables as heatmaps (ideal-unavoidable cells marked), the
+                                   excess over the best achievable, and the per-checkpoint plot
 MSG
