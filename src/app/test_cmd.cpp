@@ -187,12 +187,13 @@ void add_test(CLI::App& app, std::function<int()>& run) {
   CLI::App* cmd = app.add_subcommand(
       "test",
       "Run the standard test (SPEC section 8): every grid cell under each traffic policy in SUMO; writes "
-      "DIR/collisions.csv, DIR/summary.json, DIR/tables.md (and DIR/run.json)");
+      "DIR/collisions.csv, DIR/summary.json, DIR/tables.md, DIR/bounds.csv (and DIR/run.json)");
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--ego", a->ego,
-                  "Merge controller: constant | accel | brake | random | ideal | checkpoint:PATH")
+                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, or ideal (the oracle's plans: "
+                  "the best possible, knowing each random episode's draws)")
       ->required();
   cmd->add_option("--out", a->out, "Output folder (created if missing)")->required();
   cmd->add_option("--jobs", a->jobs, "Worker processes, one SUMO each; results do not depend on it")
