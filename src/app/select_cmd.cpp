@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "app/commands.hpp"
 #include "app/common.hpp"
@@ -20,7 +21,16 @@ namespace fs = std::filesystem;
 struct SelectArgs {
   std::string run_dir;
   std::optional<double> fraction;
+  int finalists = 0;
 };
+
+void print_best(const evaluation::SelectionRow& best, const char* how) {
+  std::printf("best%s: %s (episode %lld): %lld collisions, %lld stalls in %lld episodes on %lld cells, excess %lld\n",
+              how, best.checkpoint.c_str(), static_cast<long long>(best.episode),
+              static_cast<long long>(best.collisions), static_cast<long long>(best.stalls),
+              static_cast<long long>(best.episodes), static_cast<long long>(best.cells),
+              static_cast<long long>(best.excess));
+}
 
 int run_select(const SelectArgs& a) {
   const fs::path dir = a.run_dir;
@@ -55,22 +65,58 @@ int run_select(const SelectArgs& a) {
   }
   spdlog::info("select: {} checkpoints in '{}', {} to test on {} cells", checkpoints.size(), dir.string(), todo.size(),
                cells.size());
+  std::optional<World> world;
   if (!todo.empty()) {
-    World world = make_world(cfg);
+    world.emplace(make_world(cfg));
     Progress progress("select", int64_t(todo.size()), cfg.train.progress_interval_s);
     int64_t n = 0;
     for (const auto& c : todo) {
-      rows.push_back(evaluation::score_checkpoint(cfg, *world.env, c, evaluation::checkpoint_episode(c), cells));
+      rows.push_back(evaluation::score_checkpoint(cfg, *world->env, c, evaluation::checkpoint_episode(c), cells));
       progress.update(++n, c.filename().string());
     }
     progress.finish();
   }
   const auto best = evaluation::publish_selection(dir, rows);
-  std::printf("best: %s (episode %lld): %lld collisions, %lld stalls in %lld episodes on %lld cells, excess %lld\n",
-              best.checkpoint.c_str(), static_cast<long long>(best.episode), static_cast<long long>(best.collisions),
-              static_cast<long long>(best.stalls), static_cast<long long>(best.episodes),
-              static_cast<long long>(best.cells), static_cast<long long>(best.excess));
+  print_best(best, "");
   std::printf("wrote %s and %s\n", (dir / "selection.csv").c_str(), (dir / "best.ckpt").c_str());
+  if (a.finalists <= 0) return 0;
+
+  // the finalists: the best rows, each re-tested on the full standard test (every cell,
+  // test.random_episodes random episodes), which decides instead of the cheaper score
+  config::Config full = cfg;
+  full.train.eval_random_episodes = cfg.test.random_episodes;
+  std::vector<size_t> every(scenario::test_grid(cfg.test).size());
+  for (size_t i = 0; i < every.size(); ++i) every[i] = i;
+  std::vector<evaluation::SelectionRow> finalists;
+  std::vector<fs::path> to_test;
+  const auto kept = evaluation::read_finalists(dir);
+  for (size_t i : evaluation::best_rows(rows, size_t(a.finalists))) {
+    const fs::path c = dir / "checkpoints" / rows[i].checkpoint;
+    const auto done = std::find_if(kept.begin(), kept.end(), [&](const auto& r) {
+      return r.checkpoint == rows[i].checkpoint && r.cells == int64_t(every.size());
+    });
+    if (done != kept.end()) {
+      finalists.push_back(*done);
+    } else {
+      to_test.push_back(c);
+    }
+  }
+  spdlog::info("select: {} finalists, {} to test on the full standard test ({} cells, {} random episodes each)",
+               finalists.size() + to_test.size(), to_test.size(), every.size(), cfg.test.random_episodes);
+  if (!to_test.empty()) {
+    if (!world) world.emplace(make_world(cfg));
+    Progress progress("finalists", int64_t(to_test.size()), cfg.train.progress_interval_s);
+    int64_t n = 0;
+    for (const auto& c : to_test) {
+      finalists.push_back(
+          evaluation::score_checkpoint(full, *world->env, c, evaluation::checkpoint_episode(c), every));
+      progress.update(++n, c.filename().string());
+    }
+    progress.finish();
+  }
+  const auto final_best = evaluation::publish_selection(dir, finalists, "finalists.csv");
+  print_best(final_best, " of the finalists");
+  std::printf("wrote %s and %s\n", (dir / "finalists.csv").c_str(), (dir / "best.ckpt").c_str());
   return 0;
 }
 
@@ -87,6 +133,10 @@ void add_select(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--fraction", a->fraction,
                   "Share of the standard grid to test on (default: the run's train.eval_grid_fraction, or 1)")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--finalists", a->finalists,
+                  "Then re-test the K best on the full standard test (test.random_episodes per cell) and "
+                  "pick among them instead; writes RUN_DIR/finalists.csv (default 0: off)")
+      ->check(CLI::Range(0, 1000000));
   cmd->callback([&run, a] { run = [a] { return run_select(*a); }; });
 }
 

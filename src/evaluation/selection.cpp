@@ -73,15 +73,25 @@ SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
   return row;
 }
 
+namespace {
+auto pick_key(const SelectionRow& r) { return std::make_tuple(r.collisions, r.excess, r.excess_cells, r.episode); }
+}  // namespace
+
 size_t pick_best(const std::vector<SelectionRow>& rows) {
   size_t best = 0;
-  auto key = [](const SelectionRow& r) {
-    return std::make_tuple(r.collisions, r.excess, r.excess_cells, r.episode);
-  };
   for (size_t i = 1; i < rows.size(); ++i) {
-    if (key(rows[i]) < key(rows[best])) best = i;
+    if (pick_key(rows[i]) < pick_key(rows[best])) best = i;
   }
   return best;
+}
+
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k) {
+  std::vector<size_t> order(rows.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return pick_key(rows[a]) < pick_key(rows[b]); });
+  order.resize(std::min(k, order.size()));
+  return order;
 }
 
 namespace {
@@ -145,18 +155,28 @@ std::vector<SelectionRow> parse_selection(const std::string& text, const std::st
   return rows;
 }
 
-std::vector<SelectionRow> read_selection(const std::filesystem::path& run_dir) {
-  const auto p = run_dir / "selection.csv";
+namespace {
+std::vector<SelectionRow> read_rows(const std::filesystem::path& p) {
   std::error_code ec;
   if (!std::filesystem::exists(p, ec)) return {};
   return parse_selection(read_file(p), p.string());
 }
+}  // namespace
 
-SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows) {
+std::vector<SelectionRow> read_selection(const std::filesystem::path& run_dir) {
+  return read_rows(run_dir / "selection.csv");
+}
+
+std::vector<SelectionRow> read_finalists(const std::filesystem::path& run_dir) {
+  return read_rows(run_dir / "finalists.csv");
+}
+
+SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows,
+                               const std::string& file) {
   std::sort(rows.begin(), rows.end(), [](const SelectionRow& a, const SelectionRow& b) {
     return a.episode != b.episode ? a.episode < b.episode : a.checkpoint < b.checkpoint;
   });
-  write_file_atomic(run_dir / "selection.csv", selection_csv(rows));
+  write_file_atomic(run_dir / file, selection_csv(rows));
   const SelectionRow best = rows[pick_best(rows)];
   write_file_atomic(run_dir / "best.ckpt", read_file(run_dir / "checkpoints" / best.checkpoint));
   return best;

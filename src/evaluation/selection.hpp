@@ -54,6 +54,9 @@ SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
 // cells with excess, then the earliest checkpoint. Precondition: rows is not empty.
 size_t pick_best(const std::vector<SelectionRow>& rows);
 
+// The indices of the (at most) k best rows, best first, in pick_best's order.
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k);
+
 // selection.csv as text, and back. Throws: IoError naming the file and line when malformed.
 std::string selection_csv(const std::vector<SelectionRow>& rows);
 std::vector<SelectionRow> parse_selection(const std::string& text, const std::string& source);
@@ -61,10 +64,15 @@ std::vector<SelectionRow> parse_selection(const std::string& text, const std::st
 // Reads RUN_DIR/selection.csv (empty if there is none). Throws: IoError if it is malformed.
 std::vector<SelectionRow> read_selection(const std::filesystem::path& run_dir);
 
-// Writes RUN_DIR/selection.csv (rows sorted by episode) and copies the best row's checkpoint from
-// RUN_DIR/checkpoints to RUN_DIR/best.ckpt, both atomically. Returns the best row.
+// Writes RUN_DIR/<file> (rows sorted by episode; selection.csv, or finalists.csv for the
+// finalists' full standard tests) and copies the best row's checkpoint from RUN_DIR/checkpoints
+// to RUN_DIR/best.ckpt, both atomically. Returns the best row.
 // Throws: IoError. Precondition: rows is not empty.
-SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows);
+SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows,
+                               const std::string& file = "selection.csv");
+
+// Reads RUN_DIR/finalists.csv (empty if there is none). Throws: IoError if it is malformed.
+std::vector<SelectionRow> read_finalists(const std::filesystem::path& run_dir);
 
 // The episode count in a checkpoint file name (ckpt_0000025000.ckpt -> 25000), or -1.
 int64_t checkpoint_episode(const std::filesystem::path& file);

@@ -28,6 +28,14 @@ TEST(Selection, PicksFewestCollisionsThenLowestExcessThenEarliest) {
   EXPECT_EQ(pick_best({row(75, 12, 7, 4), row(25, 12, 7, 4), row(50, 12, 7, 4)}), 1u);
 }
 
+TEST(Selection, BestRowsAreTheFinalistsInPickOrder) {
+  const std::vector<SelectionRow> rows{row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 12, 7, 4), row(100, 30, 0, 0)};
+  EXPECT_EQ(best_rows(rows, 3), (std::vector<size_t>{2, 1, 3}));
+  EXPECT_EQ(best_rows(rows, 10), (std::vector<size_t>{2, 1, 3, 0}));
+  EXPECT_TRUE(best_rows(rows, 0).empty());
+  EXPECT_EQ(best_rows(rows, 1).front(), pick_best(rows));
+}
+
 TEST(Selection, ScoreSumsRowsAndTakesExcessOverTheCooperativeIdeal) {
   ShardResults r;
   CellStats a;  // cell 0: avoidable, 2 collisions of 3 episodes

@@ -195,6 +195,22 @@ TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   EXPECT_NE(s.err.find("2 to test"), std::string::npos) << s.err;
   EXPECT_EQ(count_lines(slurp(out / "selection.csv")), 3);
   EXPECT_TRUE(fs::exists(out / "best.ckpt"));
+  // finalists: the best one re-tested on the full standard test decides; a second call re-uses it
+  const auto f = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  EXPECT_NE(f.err.find("1 to test on the full standard test"), std::string::npos) << f.err;
+  const std::string fin = slurp(out / "finalists.csv");
+  ASSERT_EQ(count_lines(fin), 2) << fin;
+  const std::string row = fin.substr(fin.find('\n') + 1);
+  const std::string name = row.substr(0, row.find(','));
+  EXPECT_EQ(slurp(out / "checkpoints" / name), slurp(out / "best.ckpt"));
+  // every cell (648), 1 constant + 20 random + 1 reactive episodes each
+  EXPECT_NE(row.find(",648,14256,"), std::string::npos) << row;
+  const auto again = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.err.find("0 to test on the full standard test"), std::string::npos) << again.err;
+  EXPECT_EQ(slurp(out / "finalists.csv"), fin);
+  EXPECT_NE(run_rampmerge("select " + out.string() + " --finalists -1").exit_code, 0);
   // bad input
   const auto n = run_rampmerge("select " + temp("not_a_run").string());
   EXPECT_NE(n.exit_code, 0);
