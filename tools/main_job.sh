@@ -23,7 +23,7 @@ else
   "$bin" train --config "$config" --out "$run"
 fi
 echo "== best-controller selection"
-"$bin" select "$run"
+"$bin" select "$run" --finalists 3
 echo "== ideal tables"
 "$bin" ideal --config "$run/config.toml" --out "$run/test"
 echo "== standard test of the best controller"
@@ -36,6 +36,7 @@ cat <<MSG
 Done. In $run:
   metrics.csv, training.png        training curves (moving mean and cumulative average of returns)
   selection.csv, best.ckpt         every checkpoint's score and the best controller
+  finalists.csv                    the 3 best re-tested on the full standard test (they decide)
   test/tables.md, test/summary.json the standard test of best.ckpt (collision frequency per gap,
                                    excess over the ideal tables and over the best achievable)
   test/bounds.csv                  per cell: the fewest collisions any controller can have, and
