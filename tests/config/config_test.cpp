@@ -34,6 +34,26 @@ TEST(Config, ShippedConfigsLoadWithTheirScenes) {
   EXPECT_EQ(load_config(kConfigs / "two_vehicle.toml").scene.kind, SceneKind::kTwoVehicle);
   EXPECT_EQ(load_config(kConfigs / "three_vehicle.toml").scene.kind, SceneKind::kThreeVehicle);
   EXPECT_EQ(load_config(kConfigs / "full_scene.toml").scene.kind, SceneKind::kFullScene);
+  // and every other file there loads too (a shipped config with a stale key fails here)
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(kConfigs)) {
+    if (e.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(load_config(e.path())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 7);
+}
+
+TEST(Config, TunedThreeVehicleDepartsFromTheDefaultsInItsThreeKeysOnly) {
+  Config tuned = load_config(kConfigs / "three_vehicle_tuned.toml");
+  const Config base = load_config(kConfigs / "three_vehicle.toml");
+  EXPECT_EQ(tuned.learner.replay_capacity, 200000);
+  EXPECT_DOUBLE_EQ(tuned.learner.actor_saturation_penalty, 1e-3);
+  EXPECT_EQ(tuned.train.checkpoint_every, 5000);
+  tuned.learner.replay_capacity = base.learner.replay_capacity;
+  tuned.learner.actor_saturation_penalty = base.learner.actor_saturation_penalty;
+  tuned.train.checkpoint_every = base.train.checkpoint_every;
+  EXPECT_EQ(config_hash(tuned), config_hash(base));
 }
 
 TEST(Config, DefaultsAreTheSpecValues) {
