@@ -28,9 +28,11 @@ void Progress::update(int64_t done, const std::string& status) {
   const double t = elapsed_s();
   const double rate = t > 0 ? double(done) / t : 0.0;
   const double eta = rate > 0 ? double(total_ - done) / rate : 0.0;
-  std::fprintf(stderr, "%s%s %lld/%lld (%.1f%%) %.0f/s ETA %.0fs %s%s", tty_ ? "\r\033[K" : "",
+  char per_s[32];  // slow items (a standard test each) would read 0/s without decimals
+  std::snprintf(per_s, sizeof per_s, rate >= 10.0 ? "%.0f" : "%.2f", rate);
+  std::fprintf(stderr, "%s%s %lld/%lld (%.1f%%) %s/s ETA %.0fs %s%s", tty_ ? "\r\033[K" : "",
                what_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
-               total_ > 0 ? 100.0 * double(done) / double(total_) : 0.0, rate, eta, status.c_str(),
+               total_ > 0 ? 100.0 * double(done) / double(total_) : 0.0, per_s, eta, status.c_str(),
                tty_ ? "" : "\n");
   std::fflush(stderr);
   printed_ = true;
