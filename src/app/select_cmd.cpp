@@ -85,8 +85,7 @@ int run_select(const SelectArgs& a) {
   // test.random_episodes random episodes), which decides instead of the cheaper score
   config::Config full = cfg;
   full.train.eval_random_episodes = cfg.test.random_episodes;
-  std::vector<size_t> every(scenario::test_grid(cfg.test).size());
-  for (size_t i = 0; i < every.size(); ++i) every[i] = i;
+  const auto every = evaluation::evaluation_cells(scenario::test_grid(cfg.test).size(), 1.0);
   std::vector<evaluation::SelectionRow> finalists;
   std::vector<fs::path> to_test;
   const auto kept = evaluation::read_finalists(dir);
