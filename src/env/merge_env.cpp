@@ -38,6 +38,7 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   scenario_ = scenario;
   specs_ = scenario.vehicles;
   rng_.seed(seed);
+  merge_rng_.seed(derive_seed(seed, "merge"));
   seed_ = seed;
   outcome_ = Outcome::kRunning;
   front_merged_ = false;
@@ -73,7 +74,7 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   now_.step = before_.step + 1;
 
   reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
-  outcome_ = reward::step_outcome(events_, kEgoSlot, now_.step, config_.scene.max_steps);
+  outcome_ = reward::step_outcome(events_, now_, now_.step, config_.scene.max_steps);
   for (const auto& m : events_.merges) {
     if (specs_[m.slot].role == Role::kFrontMerge) front_merged_ = true;
   }

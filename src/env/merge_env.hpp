@@ -63,8 +63,13 @@ class MergeEnv {
   int steps() const { return now_.step; }
   static constexpr int kEgoSlot = 0;
 
-  // The episode RNG, for the policies that draw, and the seed reset() gave it.
+  // The episode RNG of the traffic: random traffic policies and stream regeneration draw from it.
   Rng& rng() { return rng_; }
+  // The merge controllers' own RNG (a random ego), seeded apart from the traffic's, so that what
+  // the random traffic does never depends on the merge controller (the per-episode bound of the
+  // standard test replays the traffic's draws).
+  Rng& merge_rng() { return merge_rng_; }
+  // The seed reset() gave the episode.
   uint64_t seed() const { return seed_; }
 
   const config::Config& config() const { return config_; }
@@ -86,6 +91,7 @@ class MergeEnv {
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
   Rng rng_;
+  Rng merge_rng_;
   uint64_t seed_ = 0;
   bool front_merged_ = false;
 };

@@ -30,7 +30,8 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
                           "' has no controller");
       }
       const auto obs = env.observe(v);
-      accel_[size_t(v.slot)] = p->act({obs, env.snapshot(), v, spec, env.steps()}, env.rng());
+      Rng& rng = scenario::is_merge(v.role) ? env.merge_rng() : env.rng();
+      accel_[size_t(v.slot)] = p->act({obs, env.snapshot(), v, spec, env.steps()}, rng);
     }
     env.step(accel_);
     if (observer) observer->on_step(env, accel_);
@@ -57,6 +58,7 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
   st.outcome = env.outcome();
   st.steps = env.steps();
   st.front_merged = env.front_merged();
+  st.front_collision = st.outcome == Outcome::kCollision && !env.events().collided(MergeEnv::kEgoSlot);
   return st;
 }
 

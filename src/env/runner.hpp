@@ -29,6 +29,7 @@ struct EpisodeStats {
   double ego_accel_sum = 0.0;   // sum of a over accel steps (m/s^2)
   double ego_decel_sum = 0.0;   // sum of a over decel steps (m/s^2, negative)
   bool front_merged = false;    // full scene: the front merge vehicle merged
+  bool front_collision = false; // full scene: a merge collision of the front merge vehicle, without the ego
 
   bool operator==(const EpisodeStats&) const = default;
 };

@@ -21,14 +21,14 @@ std::string hex(double v) {
 
 std::string serialize(const ShardResults& shard) {
   std::ostringstream os;
-  os << "rampmerge-shard 2\n";
+  os << "rampmerge-shard 3\n";
   for (const CellIdeal& c : shard.ideal) {
     os << "ideal " << c.cell << " " << int(c.cooperative) << " " << int(c.ego_vs_constant) << " "
-       << int(c.ego_only_vs_constant) << " " << c.ego_vs_random << "\n";
+       << c.ego_vs_random << "\n";
   }
   for (const CellStats& r : shard.rows) {
     os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.episodes << " " << r.collisions << " "
-       << r.stalls << " " << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
+       << r.front_collisions << " " << r.stalls << " " << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
        << " " << r.decel_steps << " " << hex(r.accel_sum) << " " << hex(r.decel_sum) << "\n";
   }
   os << "end\n";
@@ -52,7 +52,7 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
     if (lineno == 1) {
       int version = 0;
       ls >> version;
-      if (tag != "rampmerge-shard" || version != 2) fail("not a shard results file of this build");
+      if (tag != "rampmerge-shard" || version != 3) fail("not a shard results file of this build");
       continue;
     }
     if (tag == "end") {
@@ -61,18 +61,17 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
     }
     if (tag == "ideal") {
       CellIdeal c;
-      int coop = -1, evc = -1, ego = -1;
-      ls >> c.cell >> coop >> evc >> ego >> c.ego_vs_random;
+      int coop = -1, evc = -1;
+      ls >> c.cell >> coop >> evc >> c.ego_vs_random;
       auto flag = [](int v) { return v == 0 || v == 1; };
-      if (!ls || !flag(coop) || !flag(evc) || !flag(ego) || c.ego_vs_random < 0) fail("malformed ideal line");
+      if (!ls || !flag(coop) || !flag(evc) || c.ego_vs_random < 0) fail("malformed ideal line");
       c.cooperative = coop == 1;
       c.ego_vs_constant = evc == 1;
-      c.ego_only_vs_constant = ego == 1;
       out.ideal.push_back(c);
     } else if (tag == "row") {
       CellStats r;
       std::string policy, a, d;
-      ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.stalls >> r.traffic_collisions >> r.successes >>
+      ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >> r.traffic_collisions >> r.successes >>
           r.steps >> r.accel_steps >> r.decel_steps >> a >> d;
       if (!ls) fail("malformed row line");
       if (policy == "constant") {

@@ -16,9 +16,11 @@ struct CellStats {
   int64_t cell = 0;  // index into the grid (scenario::test_grid order)
   TrafficPolicy policy = TrafficPolicy::kConstant;
   int64_t episodes = 0;
-  int64_t collisions = 0;          // episodes that ended in a collision involving the ego
+  int64_t collisions = 0;          // episodes that ended in a merge collision (SPEC section 6):
+                                   // the ego's, or the full scene's front merge vehicle's
+  int64_t front_collisions = 0;    // of those, the front merge vehicle's alone (ego not in it)
   int64_t stalls = 0;              // episodes in which the ego did not reach the goal in time
-  int64_t traffic_collisions = 0;  // episodes ended by a collision the ego was not part of
+  int64_t traffic_collisions = 0;  // episodes ended by a collision among traffic vehicles alone
   int64_t successes = 0;
   int64_t steps = 0;
   int64_t accel_steps = 0;  // ego steps with a > 0
@@ -39,10 +41,8 @@ struct CellIdeal {
   int64_t cell = 0;
   bool cooperative = false;      // unavoidable in the cooperative table
   bool ego_vs_constant = false;  // unavoidable in the ego_vs_constant table
-  bool ego_only_vs_constant = false;  // no merge controller keeps the ego collision-free against
-                                      // constant traffic (ideal::CellSolution)
-  int64_t ego_vs_random = 0;     // random-traffic episodes no merge controller keeps the ego
-                                 // collision-free in (ideal::Oracle::solve_random_episode); 0 if
+  int64_t ego_vs_random = 0;     // random-traffic episodes no merge controller keeps free of a
+                                 // merge collision (ideal::Oracle::solve_random_episode); 0 if
                                  // random traffic was not run
 
   bool operator==(const CellIdeal&) const = default;

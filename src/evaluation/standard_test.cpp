@@ -76,8 +76,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
 
     // the ideal tables' verdicts; the ideal ego plays the ego_vs_constant plan
     const ideal::CellSolution sol = oracle_.solve(cell);
-    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable,
-                      sol.ego_only_vs_constant.unavoidable, 0};
+    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0};
 
     for (TrafficPolicy p : policies_) {
       CellStats s;
@@ -101,6 +100,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
         ++s.episodes;
         s.steps += st.steps;
         s.collisions += st.outcome == reward::Outcome::kCollision;
+        s.front_collisions += st.front_collision;
         s.stalls += st.outcome == reward::Outcome::kStall;
         s.traffic_collisions += st.outcome == reward::Outcome::kTrafficCollision;
         s.successes += st.outcome == reward::Outcome::kSuccess;

@@ -195,10 +195,11 @@ Oracle::Judgement Oracle::judge(Background& bg, const Track& track, const scenar
   }
   reward::detect_events(before_, after_, dt, tol, events_);
   Judgement j;
-  j.outcome = reward::step_outcome(events_, 0, n_end, max_steps);
-  if (local && n_end == bg.end_step && bg.rollout.outcome() == Outcome::kTrafficCollision &&
-      !events_.collided(0)) {
-    j.outcome = Outcome::kTrafficCollision;  // (the background's collision may lie outside the window)
+  j.outcome = reward::step_outcome(events_, after_, n_end, max_steps);
+  if (local && n_end == bg.end_step && !events_.collided(0)) {
+    // the background's own collision (traffic, or the front merge vehicle's) may lie outside the
+    // window; without the ego in it, the episode ends as the background does
+    j.outcome = bg.rollout.outcome();
   }
   RM_ASSERT(j.outcome != Outcome::kRunning, "the oracle's end step did not end the episode");
   j.steps = n_end;
@@ -278,9 +279,8 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
 }
 
 Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
-                       const std::optional<Plan>& front, const std::string& traffic, Fails fails) {
+                       const std::optional<Plan>& front, const std::string& traffic) {
   const scenario::VehicleSpec& ego = sc.vehicles.front();
-  auto avoids = [fails](Outcome o) { return Oracle::avoids(o, fails); };
   // the constant plans by a, with what they hit
   std::vector<std::pair<double, Judgement>> grid;
   for (const Track& t : tracks) {
@@ -333,10 +333,9 @@ Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::
 }
 
 Verdict Oracle::search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies,
-                       Fails fails, bool first_good, const Drivers& fallback) {
+                       bool first_good, const Drivers& fallback) {
   const scenario::VehicleSpec& ego = sc.vehicles.front();
   const std::vector<Track>& tracks = tracks_for(sc.ramp_length_m, ego);
-  auto avoids = [fails](Outcome o) { return Oracle::avoids(o, fails); };
 
   // the front merge vehicle's plans (full scene, when it starts on the ramp)
   std::vector<std::optional<Plan>> fronts;
@@ -400,7 +399,7 @@ Verdict Oracle::search(const scenario::Scenario& sc, const std::vector<TrafficSt
         Drivers drivers = ts.drivers;
         if (front) drivers.by_slot[1] = Driver::follow(*front);
         Background bg(config_, sc, drivers);
-        const Verdict v = refine(sc, bg, tracks, front, ts.name, fails);
+        const Verdict v = refine(sc, bg, tracks, front, ts.name);
         if (!v.unavoidable) {
           best = v;
           best_drivers = drivers;
@@ -452,17 +451,14 @@ CellSolution Oracle::solve(const scenario::GridCell& cell) {
   s.cell = cell;
   std::vector<TrafficStrategy> strategies = traffic_strategies(sc);
   const Drivers constant_rule = strategies.front().drivers;
-  s.ego_vs_constant = search(sc, {strategies.front()}, Fails::kAnyCollision, true, constant_rule);
-  s.ego_only_vs_constant = s.ego_vs_constant.unavoidable
-                               ? search(sc, {strategies.front()}, Fails::kEgoCollision, true, constant_rule)
-                               : s.ego_vs_constant;
+  s.ego_vs_constant = search(sc, {strategies.front()}, true, constant_rule);
   // constant-rule traffic is one of the cooperative strategies, so what the ego avoids against
   // it is avoidable cooperatively too (and the constant rule need not be searched again)
   if (!s.ego_vs_constant.unavoidable) {
     s.cooperative = s.ego_vs_constant;
   } else {
     strategies.erase(strategies.begin());
-    s.cooperative = search(sc, strategies, Fails::kAnyCollision, false, constant_rule);
+    s.cooperative = search(sc, strategies, false, constant_rule);
   }
   return s;
 }
@@ -475,7 +471,7 @@ Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed
   }
   d.stream = Driver::random();
   d.seed = seed;
-  return search(sc, {{"random seed " + std::to_string(seed), d}}, Fails::kEgoCollision, true, d);
+  return search(sc, {{"random seed " + std::to_string(seed), d}}, true, d);
 }
 
 std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options) {

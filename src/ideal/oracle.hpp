@@ -45,7 +45,7 @@ struct TrafficStrategy {
 
 // The best the merge vehicles found for one table of one cell.
 struct Verdict {
-  bool unavoidable = true;             // no strategy of the search ends without a collision
+  bool unavoidable = true;             // no strategy of the search ends without a merge collision
   Outcome outcome = Outcome::kCollision;  // of the chosen strategy
   int steps = 0;                       // episode length under the chosen strategy
   double margin_m = 0.0;               // smallest clearance of the ego under it (m)
@@ -61,11 +61,6 @@ struct CellSolution {
   scenario::GridCell cell;
   Verdict ego_vs_constant;
   Verdict cooperative;
-  // Against constant traffic again, with only a collision involving the ego failing a plan: the
-  // fewest collisions a merge controller can have in the constant episode. The same verdict as
-  // ego_vs_constant unless another vehicle's collision (the full scene's front merge vehicle) is
-  // what cannot be avoided.
-  Verdict ego_only_vs_constant;
 
   const Verdict& table(Table t) const { return t == Table::kCooperative ? cooperative : ego_vs_constant; }
 };
@@ -77,7 +72,9 @@ struct CellSolution {
 // Traffic plays the constant rule (ego_vs_constant), or for the cooperative table also: every
 // traffic vehicle at a_min, 0 or a_max (each vehicle on its own in two_vehicle/three_vehicle;
 // the whole stream, and the split family "ahead of slot j a_max, the rest a_min" in full_scene).
-// An outcome of success or stall avoids; a collision of any vehicle does not. Among avoiding
+// A plan fails when a merge vehicle collides (the ego, or the front merge vehicle), exactly the
+// collisions the standard test counts; success, a stall or a collision among traffic alone
+// (which ends the episode before the ego merges) avoid. Among avoiding
 // ego plans the oracle prefers success over stall, then the larger clearance, then the earlier
 // (gentler) plan; the plan it returns is re-run through Rollout as a whole episode.
 //
@@ -94,9 +91,9 @@ class Oracle {
   // The best the merge vehicles can do against one episode of the test's random traffic, knowing
   // its future: the traffic of `scenario` draws a ~ U[a_min, a_max] from the episode seed exactly
   // as the SUMO episode does (see Drivers), and the ego's plans are searched against that one
-  // realization. Only a collision involving the ego fails a plan here (a traffic collision or a
-  // stall avoids), so `unavoidable` says that no merge controller, however good, keeps this
-  // episode out of the ego's collision count (its plans reach every crossing time; README).
+  // realization. As in every table, a merge collision fails a plan (a traffic-only collision or
+  // a stall avoids), so `unavoidable` says that no merge controller, however good, keeps this
+  // episode out of the test's collision count (its plans reach every crossing time; docs).
   Verdict solve_random_episode(const scenario::Scenario& scenario, uint64_t seed);
 
   // The traffic strategies of the cooperative table for a scenario (the constant rule first).
@@ -124,18 +121,17 @@ class Oracle {
   const std::vector<Track>& tracks_for(double ramp_length_m, const scenario::VehicleSpec& ego);
   Track make_track(const Plan& plan, const scenario::VehicleSpec& ego) const;
   Judgement judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego);
-  // What fails a plan: any collision (the ideal tables), or only one of the ego's.
-  enum class Fails { kAnyCollision, kEgoCollision };
-  static bool avoids(Outcome o, Fails f) {
-    return f == Fails::kEgoCollision ? o != Outcome::kCollision : o == Outcome::kSuccess || o == Outcome::kStall;
-  }
+  // What fails a plan: a merge collision (the ego's, or the front merge vehicle's), exactly what
+  // the standard test counts (SPEC section 6). A collision among traffic alone ends the episode
+  // without one, as a stall does.
+  static bool avoids(Outcome o) { return o != Outcome::kCollision; }
   // The ego's (and front merge vehicle's) best plan against each traffic strategy in turn.
   // `first_good`: stop at the first success with a good margin (else at the first avoiding plan).
   // `fallback`: the traffic that an unavoidable verdict reports its gentlest plan against.
-  Verdict search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies, Fails fails,
-                 bool first_good, const Drivers& fallback);
+  Verdict search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies, bool first_good,
+                 const Drivers& fallback);
   Verdict refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
-                 const std::optional<Plan>& front, const std::string& traffic, Fails fails);
+                 const std::optional<Plan>& front, const std::string& traffic);
   void verify(const scenario::Scenario& sc, const Verdict& v, const Drivers& traffic) const;
 
   config::Config config_;

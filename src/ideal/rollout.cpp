@@ -111,7 +111,7 @@ void Rollout::step() {
   }
 
   reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
-  outcome_ = reward::step_outcome(events_, 0, now_.step, config_.scene.max_steps);
+  outcome_ = reward::step_outcome(events_, now_, now_.step, config_.scene.max_steps);
   if (!done() && scenario_.stream.regenerate) regenerate_stream();
 }
 

@@ -169,7 +169,7 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
     bridge.step(now);
     now.step = k;
     reward::detect_events(before, now, lim.dt_s, c.collision_tolerance_m, events);
-    report.outcome = reward::step_outcome(events, 0, k, c.max_steps);
+    report.outcome = reward::step_outcome(events, now, k, c.max_steps);
     for (const auto& m : events.merges) {
       const auto* spec = c.spec(m.slot);
       if (spec && spec->role == Role::kFrontMerge) report.front_merged = true;

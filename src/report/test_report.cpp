@@ -22,13 +22,15 @@ namespace {
 
 // Sums of CellStats over some rows.
 struct Totals {
-  int64_t episodes = 0, collisions = 0, stalls = 0, traffic_collisions = 0, successes = 0, steps = 0;
+  int64_t episodes = 0, collisions = 0, front_collisions = 0, stalls = 0, traffic_collisions = 0, successes = 0,
+          steps = 0;
   int64_t accel_steps = 0, decel_steps = 0;
   double accel_sum = 0.0, decel_sum = 0.0;
 
   void add(const CellStats& r) {
     episodes += r.episodes;
     collisions += r.collisions;
+    front_collisions += r.front_collisions;
     stalls += r.stalls;
     traffic_collisions += r.traffic_collisions;
     successes += r.successes;
@@ -38,9 +40,16 @@ struct Totals {
     accel_sum += r.accel_sum;
     decel_sum += r.decel_sum;
   }
+  // The merge-collision rate over the episodes not ended by a collision among traffic alone
+  // (SPEC section 6: those end before the ego has acted, and would flatter a waiting ego).
+  double uncensored_rate() const {
+    const int64_t n = episodes - traffic_collisions;
+    return n > 0 ? double(collisions) / double(n) : 0.0;
+  }
   json to_json() const {
     return {{"episodes", episodes},
             {"collisions", collisions},
+            {"front_collisions", front_collisions},
             {"stalls", stalls},
             {"traffic_collisions", traffic_collisions},
             {"successes", successes},
@@ -50,7 +59,9 @@ struct Totals {
             {"occurrence_difference", accel_steps - decel_steps},
             {"mean_accel", accel_steps ? accel_sum / double(accel_steps) : 0.0},
             {"mean_decel", decel_steps ? decel_sum / double(decel_steps) : 0.0},
-            {"collision_rate", episodes ? double(collisions) / double(episodes) : 0.0}};
+            {"collision_rate", episodes ? double(collisions) / double(episodes) : 0.0},
+            {"uncensored_episodes", episodes - traffic_collisions},
+            {"uncensored_collision_rate", uncensored_rate()}};
   }
 };
 
@@ -98,7 +109,7 @@ struct IdealExcess {
 };
 
 // What one cell's ideal verdicts allow: the fewest collisions any merge controller can have over
-// the cell's episodes of every policy run (ego_only_vs_constant for the constant episode,
+// the cell's episodes of every policy run (ego_vs_constant for the constant episode,
 // ego_vs_random for the random ones, cooperative for the reactive one).
 struct CellBound {
   int64_t collisions = 0;  // the controller's, every policy
@@ -114,7 +125,7 @@ CellBound cell_bound(const EvalTable& t, size_t c) {
     b.collisions += r.collisions;
     b.episodes += r.episodes;
     switch (r.policy) {
-      case config::TrafficPolicy::kConstant: b.bound += ideal.ego_only_vs_constant ? r.episodes : 0; break;
+      case config::TrafficPolicy::kConstant: b.bound += ideal.ego_vs_constant ? r.episodes : 0; break;
       case config::TrafficPolicy::kRandom: b.bound += ideal.ego_vs_random; break;
       // reactive traffic is a learned controller that could make room: only the cooperative
       // table binds it
@@ -160,15 +171,16 @@ IdealExcess ideal_excess(const EvalTable& t) {
 }  // namespace
 
 std::string collisions_csv(const EvalTable& t) {
-  std::string s = "gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,"
-                  "accel_steps,decel_steps\n";
+  std::string s = "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
+                  "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
       const CellStats& r = t.at(c, p);
       s += number(cell.gap_m) + "," + number(cell.ramp_length_m) + "," + number(cell.differential_m) + "," +
            std::string(config::to_string(r.policy)) + "," + std::to_string(r.episodes) + "," +
-           std::to_string(r.collisions) + "," + std::to_string(r.stalls) + "," + number(r.mean_accel()) + "," +
+           std::to_string(r.collisions) + "," + std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) +
+           "," + std::to_string(r.traffic_collisions) + "," + number(r.mean_accel()) + "," +
            number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) +
            "\n";
     }
@@ -178,7 +190,7 @@ std::string collisions_csv(const EvalTable& t) {
 
 std::string bounds_csv(const EvalTable& t) {
   RM_ASSERT(t.ideal.size() == t.grid.size(), "bounds_csv needs the ideal verdicts");
-  std::string s = "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_only_vs_constant,ego_vs_random,"
+  std::string s = "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
                   "episodes,best_achievable,collisions,excess\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
@@ -186,7 +198,7 @@ std::string bounds_csv(const EvalTable& t) {
     const CellBound b = cell_bound(t, c);
     s += number(cell.gap_m) + "," + number(cell.ramp_length_m) + "," + number(cell.differential_m) + "," +
          std::to_string(int(i.cooperative)) + "," + std::to_string(int(i.ego_vs_constant)) + "," +
-         std::to_string(int(i.ego_only_vs_constant)) + "," + std::to_string(i.ego_vs_random) + "," +
+         std::to_string(i.ego_vs_random) + "," +
          std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," + std::to_string(b.collisions) + "," +
          std::to_string(b.collisions - b.bound) + "\n";
   }
@@ -229,6 +241,8 @@ std::string summary_json(const config::Config& config, const EvalTable& t) {
   j["collisions"] = all.collisions;
   j["stalls"] = all.stalls;
   j["traffic_collisions"] = all.traffic_collisions;
+  j["front_collisions"] = all.front_collisions;
+  j["uncensored_collision_rate"] = all.uncensored_rate();
   json pp = json::object();
   for (const auto& [name, tot] : per_policy) pp[name] = tot.to_json();
   j["per_policy"] = pp;
@@ -283,25 +297,32 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
   }
 
   // the summary per policy
-  std::vector<std::string> head{"policy", "episodes", "collisions", "stalls", "traffic collisions",
-                                "mean accel (m/s^2)", "mean decel (m/s^2)", "accel - decel steps"};
+  std::vector<std::string> head{"policy", "episodes", "collisions", "of them front merge", "stalls",
+                                "traffic collisions", "collisions % (uncensored)", "mean accel (m/s^2)",
+                                "mean decel (m/s^2)", "accel - decel steps"};
   std::vector<std::vector<std::string>> rows;
+  auto summary_row = [&](const std::string& name, const Totals& tot) {
+    const json j = tot.to_json();
+    rows.push_back({name, std::to_string(tot.episodes), std::to_string(tot.collisions),
+                    std::to_string(tot.front_collisions), std::to_string(tot.stalls),
+                    std::to_string(tot.traffic_collisions),
+                    percent(tot.collisions, tot.episodes - tot.traffic_collisions),
+                    fixed3(j["mean_accel"].get<double>()), fixed3(j["mean_decel"].get<double>()),
+                    std::to_string(tot.accel_steps - tot.decel_steps)});
+  };
   Totals all;
   for (size_t p = 0; p < t.policies.size(); ++p) {
     Totals tot;
     for (size_t c = 0; c < t.grid.size(); ++c) tot.add(t.at(c, p));
     for (size_t c = 0; c < t.grid.size(); ++c) all.add(t.at(c, p));
-    const json j = tot.to_json();
-    rows.push_back({std::string(config::to_string(t.policies[p])), std::to_string(tot.episodes),
-                    std::to_string(tot.collisions), std::to_string(tot.stalls), std::to_string(tot.traffic_collisions),
-                    fixed3(j["mean_accel"].get<double>()), fixed3(j["mean_decel"].get<double>()),
-                    std::to_string(tot.accel_steps - tot.decel_steps)});
+    summary_row(std::string(config::to_string(t.policies[p])), tot);
   }
-  const json ja = all.to_json();
-  rows.push_back({"all", std::to_string(all.episodes), std::to_string(all.collisions), std::to_string(all.stalls),
-                  std::to_string(all.traffic_collisions), fixed3(ja["mean_accel"].get<double>()),
-                  fixed3(ja["mean_decel"].get<double>()), std::to_string(all.accel_steps - all.decel_steps)});
-  os << "\n## Summary\n\n" << markdown_table(head, rows);
+  summary_row("all", all);
+  os << "\n## Summary\n\n"
+        "Collisions are merge collisions: the ego's, or in the full scene the front merge vehicle's (same "
+        "network), whose share has its own column. A collision among traffic alone ends the episode before "
+        "the ego may have acted; the uncensored rate leaves those episodes out.\n\n"
+     << markdown_table(head, rows);
 
   if (!t.ideal.empty()) {
     // excess per gap over each table: cells with excess (collisions above the table's)

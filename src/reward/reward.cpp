@@ -15,11 +15,24 @@ std::string_view to_string(Outcome o) {
   return "?";
 }
 
-Outcome step_outcome(const StepEvents& events, int ego_slot, int steps_done, int max_steps) {
-  if (!events.collisions.empty()) {
-    return events.collided(ego_slot) ? Outcome::kCollision : Outcome::kTrafficCollision;
+bool merge_collided(const StepEvents& events, const TrafficSnapshot& after) {
+  for (const Collision& c : events.collisions) {
+    for (int slot : {c.first_slot, c.second_slot}) {
+      const VehicleState* v = after.find(slot);
+      if (v != nullptr && scenario::is_merge(v->role)) return true;
+    }
   }
-  if (events.merged(ego_slot)) return Outcome::kSuccess;
+  return false;
+}
+
+Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done, int max_steps) {
+  if (!events.collisions.empty()) {
+    return merge_collided(events, after) ? Outcome::kCollision : Outcome::kTrafficCollision;
+  }
+  for (const Merge& m : events.merges) {
+    const VehicleState* v = after.find(m.slot);
+    if (v != nullptr && v->role == scenario::Role::kEgo) return Outcome::kSuccess;
+  }
   if (steps_done >= max_steps) return Outcome::kStall;
   return Outcome::kRunning;
 }

@@ -11,16 +11,21 @@ namespace rampmerge::reward {
 enum class Outcome {
   kRunning,
   kSuccess,           // the ego crossed the goal line without a collision
-  kCollision,         // a collision involving the ego
-  kTrafficCollision,  // a collision that does not involve the ego (it ends the episode too)
+  kCollision,         // a collision involving a merge vehicle: the ego, or in the full scene the
+                      // front merge vehicle, which the same merge network drives (SPEC section 6)
+  kTrafficCollision,  // a collision among traffic vehicles alone (it ends the episode too)
   kStall,             // max_steps without reaching the goal
 };
 
 std::string_view to_string(Outcome o);
 
-// The episode-end rule after a step: any collision ends it; the ego's merge ends it; so does
-// the step limit.
-Outcome step_outcome(const StepEvents& events, int ego_slot, int steps_done, int max_steps);
+// The episode-end rule after a step: any collision ends it (a merge collision if a merge vehicle
+// of `after` is in it); the ego's merge ends it; so does the step limit. `after` is the snapshot
+// the events were detected on: it gives each vehicle's role.
+Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done, int max_steps);
+
+// True if one of the step's collisions involves a merge vehicle of `after`.
+bool merge_collided(const StepEvents& events, const TrafficSnapshot& after);
 
 // One vehicle's reward for one step, as named terms in paper units.
 struct RewardTerms {

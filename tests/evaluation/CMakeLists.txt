@@ -15,3 +15,9 @@ rampmerge_add_test(selection_test
   SOURCES selection_test.cpp
   LIBS rampmerge_evaluation
   LABELS unit)
+# No ego beats the best achievable, on the full grid of every scene (one process per scene and ego).
+rampmerge_add_test(bound_test
+  SOURCES bound_test.cpp
+  LIBS rampmerge_evaluation rampmerge_report rampmerge_training nlohmann_json::nlohmann_json
+  LABELS sumo
+  TIMEOUT 300)

@@ -15,10 +15,11 @@ CellStats row(int64_t cell, TrafficPolicy p, double accel_sum) {
   r.cell = cell;
   r.policy = p;
   r.episodes = 3;
-  r.collisions = 1;
+  r.collisions = 2;
+  r.front_collisions = 1;
   r.stalls = 1;
   r.traffic_collisions = 0;
-  r.successes = 1;
+  r.successes = 0;
   r.steps = 77;
   r.accel_steps = 7;
   r.decel_steps = 9;
@@ -31,7 +32,7 @@ TEST(ShardResults, RoundTripIsBitExact) {
   ShardResults s;
   s.rows = {row(0, TrafficPolicy::kConstant, 1.0 / 3.0), row(4, TrafficPolicy::kRandom, std::nextafter(2.5, 3.0)),
             row(4, TrafficPolicy::kReactive, 0.0)};
-  s.ideal = {{0, true, false, false, 0}, {4, false, true, true, 17}};
+  s.ideal = {{0, true, false, 0}, {4, false, true, 17}};
   const ShardResults back = parse_shard(serialize(s), "test");
   EXPECT_EQ(back, s);
 }
@@ -43,14 +44,14 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   EXPECT_THROW(parse_shard(text.substr(0, text.size() - 4), "shard.txt"), IoError);
   EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
   try {
-    parse_shard("rampmerge-shard 2\nrow 0 sometimes 1 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n", "shard.txt");
+    parse_shard("rampmerge-shard 3\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n", "shard.txt");
     FAIL();
   } catch (const IoError& e) {
     EXPECT_NE(std::string(e.what()).find("shard.txt:2"), std::string::npos) << e.what();
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
-  for (const char* bad : {"rampmerge-shard 1\nend\n", "rampmerge-shard 2\nideal 0 1 1 2 0\nend\n",
-                          "rampmerge-shard 2\nideal 0 1 1 1 -3\nend\n", "rampmerge-shard 2\nideal 0 1 1\nend\n"}) {
+  for (const char* bad : {"rampmerge-shard 2\nend\n", "rampmerge-shard 3\nideal 0 1 2 0\nend\n",
+                          "rampmerge-shard 3\nideal 0 1 1 -3\nend\n", "rampmerge-shard 3\nideal 0 1\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;
   }
 }

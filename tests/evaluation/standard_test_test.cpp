@@ -76,7 +76,6 @@ TEST(StandardTest, RunsEveryCellUnderEachPolicyWithTheIdealVerdicts) {
     if (s.policy == TrafficPolicy::kConstant) {
       // the ideal ego collides against constant traffic exactly where the table says it must
       EXPECT_EQ(s.collisions == 1, r.ideal[size_t(s.cell)].ego_vs_constant) << "cell " << s.cell;
-      EXPECT_EQ(r.ideal[size_t(s.cell)].ego_only_vs_constant, r.ideal[size_t(s.cell)].ego_vs_constant);
     } else {
       // and against random traffic in exactly the episodes no plan survives
       EXPECT_EQ(s.collisions, r.ideal[size_t(s.cell)].ego_vs_random) << "cell " << s.cell;

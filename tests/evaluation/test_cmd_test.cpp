@@ -82,12 +82,15 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   const auto rows = read_csv(out / "collisions.csv");
   ASSERT_EQ(rows.size(), 1u + 18u * 2u);
   EXPECT_EQ(rows[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "policy", "episodes", "collisions",
-                                               "stalls", "mean_accel", "mean_decel", "accel_steps", "decel_steps"}));
-  EXPECT_EQ(rows[1],
-            (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", "0", "0", "0"}));
-  int64_t collisions = 0, episodes = 0;
+                                               "front_collisions", "stalls", "traffic_collisions", "mean_accel",
+                                               "mean_decel", "accel_steps", "decel_steps"}));
+  EXPECT_EQ(rows[1], (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", rows[1][8], "0",
+                                               "0", "0", "0"}));
+  int64_t collisions = 0, episodes = 0, traffic_collisions = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
-    ASSERT_EQ(rows[i].size(), 11u) << i;
+    ASSERT_EQ(rows[i].size(), 13u) << i;
+    EXPECT_EQ(rows[i][6], "0") << i;  // no front merge vehicle in three_vehicle
+    traffic_collisions += std::stoi(rows[i][8]);
     EXPECT_EQ(rows[i][3], i % 2 ? "constant" : "random");
     EXPECT_EQ(rows[i][4], i % 2 ? "1" : "3");
     const int c = std::stoi(rows[i][5]);
@@ -109,6 +112,10 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
                 j["per_policy"]["random"]["collisions"].get<int64_t>(),
             collisions);
   EXPECT_EQ(j["skipped_policies"][0]["policy"], "reactive");
+  EXPECT_EQ(j["traffic_collisions"], traffic_collisions);
+  EXPECT_EQ(j["front_collisions"], 0);
+  EXPECT_DOUBLE_EQ(j["uncensored_collision_rate"].get<double>(),
+                   double(collisions) / double(episodes - traffic_collisions));
   EXPECT_TRUE(j["stalls"].is_number_integer());
   EXPECT_TRUE(j["traffic_collisions"].is_number_integer());
   for (const char* t : {"cooperative", "ego_vs_constant", "ego_vs_random", "best_achievable"}) {
@@ -130,17 +137,17 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   const auto bounds = read_csv(out / "bounds.csv");
   ASSERT_EQ(bounds.size(), 1u + 18u);
   EXPECT_EQ(bounds[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "cooperative", "ego_vs_constant",
-                                                 "ego_only_vs_constant", "ego_vs_random", "episodes", "best_achievable",
-                                                 "collisions", "excess"}));
+                                                 "ego_vs_random", "episodes", "best_achievable", "collisions",
+                                                 "excess"}));
   int64_t excess = 0, bound_collisions = 0;
   for (size_t i = 1; i < bounds.size(); ++i) {
-    ASSERT_EQ(bounds[i].size(), 11u) << i;
-    EXPECT_EQ(bounds[i][7], "4") << i;  // 1 constant + 3 random episodes
-    EXPECT_LE(std::stoi(bounds[i][8]), 4) << i;
-    EXPECT_LE(std::stoi(bounds[i][6]), 3) << i;
-    EXPECT_EQ(std::stoi(bounds[i][10]), std::stoi(bounds[i][9]) - std::stoi(bounds[i][8])) << i;
-    excess += std::stoi(bounds[i][10]);
-    bound_collisions += std::stoi(bounds[i][9]);
+    ASSERT_EQ(bounds[i].size(), 10u) << i;
+    EXPECT_EQ(bounds[i][6], "4") << i;  // 1 constant + 3 random episodes
+    EXPECT_LE(std::stoi(bounds[i][7]), 4) << i;
+    EXPECT_LE(std::stoi(bounds[i][5]), 3) << i;
+    EXPECT_EQ(std::stoi(bounds[i][9]), std::stoi(bounds[i][8]) - std::stoi(bounds[i][7])) << i;
+    excess += std::stoi(bounds[i][9]);
+    bound_collisions += std::stoi(bounds[i][8]);
   }
   EXPECT_EQ(excess, j["ideal"]["best_achievable"]["excess"].get<int64_t>());
   EXPECT_EQ(bound_collisions, collisions);

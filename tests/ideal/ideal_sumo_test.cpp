@@ -48,10 +48,8 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
     const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
                               std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
                               ", plan " + v.ego.describe();
-    // in the full scene a collision of the front merge vehicle also fails the cell
-    const bool failed = st.outcome == reward::Outcome::kCollision ||
-                        (scene == "full_scene" && st.outcome == reward::Outcome::kTrafficCollision);
-    EXPECT_EQ(failed, v.unavoidable) << where;
+    // a merge collision (in the full scene the front merge vehicle's too) is what fails a cell
+    EXPECT_EQ(st.outcome == reward::Outcome::kCollision, v.unavoidable) << where;
     EXPECT_EQ(reward::to_string(st.outcome), reward::to_string(v.outcome)) << where;
     EXPECT_EQ(st.steps, v.steps) << where;
     unavoidable += v.unavoidable;

@@ -152,7 +152,6 @@ TEST(OracleThreeVehicle, CellsNoControllerKeepsWithinTheCooperativeTable) {
     const auto [g, L, d] = cell;
     const auto s = solve(c, g, L, d);
     EXPECT_TRUE(s.ego_vs_constant.unavoidable) << g << " " << L << " " << d;
-    EXPECT_TRUE(s.ego_only_vs_constant.unavoidable) << g << " " << L << " " << d;
     EXPECT_FALSE(s.cooperative.unavoidable) << g << " " << L << " " << d;
   }
   // L = 40, d = 0 is not such a cell: braking crosses at 2 s with rel = -10

@@ -76,9 +76,9 @@ TEST(Summary, ExcessOverEachIdealTable) {
   EXPECT_EQ(evr["excess"], 3 + 1);
   EXPECT_EQ(evr["excess_cells"], 2);
   EXPECT_EQ(evr["unavoidable_episodes"], 0);
-  // ego_only_vs_constant is false in both cells (as a default): nothing is achievable-unavoidable
-  EXPECT_EQ(j["ideal"]["best_achievable"]["excess"], 6);
-  EXPECT_EQ(j["ideal"]["best_achievable"]["unavoidable_episodes"], 0);
+  // best achievable: both constant episodes are forced (ego_vs_constant), no random one is known
+  EXPECT_EQ(j["ideal"]["best_achievable"]["excess"], 6 - 2);
+  EXPECT_EQ(j["ideal"]["best_achievable"]["unavoidable_episodes"], 2);
   // without ideal verdicts there is no excess, and says so
   t.ideal.clear();
   EXPECT_TRUE(nlohmann::json::parse(summary_json(c, t))["ideal"].is_null());
@@ -86,10 +86,10 @@ TEST(Summary, ExcessOverEachIdealTable) {
 
 TEST(Summary, BestAchievableCountsWhatNoControllerAvoids) {
   const auto c = grid_config();
-  // cell 0: constant collision forced (ego_only), 2 of its 3 random collisions forced; cell 1:
-  // unavoidable against constant only because of another vehicle (not the ego), 1 random forced
+  // cell 0: constant collision forced, 2 of its 3 random collisions forced; cell 1: the constant
+  // episode avoidable, 1 random forced
   EvalTable t = table(1, 3, 0, 1);
-  t.ideal = {{0, true, true, true, 2}, {1, false, true, false, 1}};
+  t.ideal = {{0, true, true, 2}, {1, false, false, 1}};
   const auto j = nlohmann::json::parse(summary_json(c, t));
   const auto& evr = j["ideal"]["ego_vs_random"];
   EXPECT_EQ(evr["excess"], (3 - 2) + (1 - 1));
@@ -106,15 +106,15 @@ TEST(Summary, BestAchievableCountsWhatNoControllerAvoids) {
   EXPECT_EQ(j["ideal"]["cooperative"]["excess"], (4 - 5) + 1);
   // bounds.csv: the same per cell
   EXPECT_EQ(bounds_csv(t),
-            "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_only_vs_constant,ego_vs_random,"
+            "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
             "episodes,best_achievable,collisions,excess\n"
-            "5,10,0,1,1,1,2,5,3,4,1\n"
-            "25,10,0,0,1,0,1,5,1,1,0\n");
+            "5,10,0,1,1,2,5,3,4,1\n"
+            "25,10,0,0,0,1,5,1,1,0\n");
   // tables.md has the same numbers per gap: cells with excess (collisions above)
   const std::string md = tables_markdown(c, t);
   EXPECT_NE(md.find("## Excess over the ideal tables"), std::string::npos) << md;
   EXPECT_NE(md.find("| 5 | 0 (-1) | 0 (0) | 1 (1) | 1 (1) | 3 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 25 | 1 (1) | 0 (-1) | 0 (0) | 0 (0) | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 25 | 1 (1) | 0 (0) | 0 (0) | 0 (0) | 1 |"), std::string::npos) << md;
 }
 
 TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
@@ -124,9 +124,9 @@ TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
   EXPECT_EQ(summary_json(c, t), summary_json(c, t));
   const std::string csv = collisions_csv(t);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "gap,ramp_length,differential,policy,episodes,collisions,stalls,mean_accel,mean_decel,"
-            "accel_steps,decel_steps");
-  EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
+            "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
+            "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps");
+  EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,0,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
   EXPECT_EQ(number(0.1), "0.1");
   EXPECT_EQ(number(-0.0), "0");
   EXPECT_EQ(number(1.0 / 3.0), "0.3333333333333333");

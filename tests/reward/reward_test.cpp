@@ -13,19 +13,44 @@ StepEvents with_collision(int a, int b, int at_fault) {
   return ev;
 }
 
+// The full scene's roles: the ego (slot 0), the front merge vehicle (1), traffic (2, 3).
+TrafficSnapshot full_scene_snapshot() {
+  TrafficSnapshot s;
+  s.vehicles = {{0, scenario::Role::kEgo, scenario::LaneGroup::kRamp, -20.0, 25.0, 5.0},
+                {1, scenario::Role::kFrontMerge, scenario::LaneGroup::kRamp, -5.0, 25.0, 5.0},
+                {2, scenario::Role::kTraffic, scenario::LaneGroup::kTraffic, -30.0, 25.0, 5.0},
+                {3, scenario::Role::kTraffic, scenario::LaneGroup::kTraffic, -10.0, 25.0, 5.0}};
+  return s;
+}
+
 TEST(Outcome, EpisodeEndRules) {
+  const TrafficSnapshot snap = full_scene_snapshot();
   StepEvents none;
-  EXPECT_EQ(step_outcome(none, 0, 10, 300), Outcome::kRunning);
-  EXPECT_EQ(step_outcome(none, 0, 300, 300), Outcome::kStall);
+  EXPECT_EQ(step_outcome(none, snap, 10, 300), Outcome::kRunning);
+  EXPECT_EQ(step_outcome(none, snap, 300, 300), Outcome::kStall);
   StepEvents merged;
   merged.merges.push_back({0, 0.05});
-  EXPECT_EQ(step_outcome(merged, 0, 300, 300), Outcome::kSuccess);
-  EXPECT_EQ(step_outcome(with_collision(0, 1, 1), 0, 5, 300), Outcome::kCollision);
-  EXPECT_EQ(step_outcome(with_collision(1, 2, 2), 0, 5, 300), Outcome::kTrafficCollision);
+  EXPECT_EQ(step_outcome(merged, snap, 300, 300), Outcome::kSuccess);
+  EXPECT_EQ(step_outcome(with_collision(0, 2, 2), snap, 5, 300), Outcome::kCollision);
+  EXPECT_EQ(step_outcome(with_collision(2, 3, 2), snap, 5, 300), Outcome::kTrafficCollision);
   // the front merge vehicle's own merge does not end the episode
   StepEvents front;
   front.merges.push_back({1, 0.02});
-  EXPECT_EQ(step_outcome(front, 0, 5, 300), Outcome::kRunning);
+  EXPECT_EQ(step_outcome(front, snap, 5, 300), Outcome::kRunning);
+}
+
+// SPEC section 6: the merge network drives both merge vehicles, so the front merge vehicle's
+// collision with traffic (or with the ego) is a merge collision, not a traffic collision.
+TEST(Outcome, FrontMergeCollisionIsAMergeCollision) {
+  const TrafficSnapshot snap = full_scene_snapshot();
+  EXPECT_EQ(step_outcome(with_collision(1, 3, 3), snap, 4, 300), Outcome::kCollision);
+  EXPECT_EQ(step_outcome(with_collision(0, 1, 0), snap, 4, 300), Outcome::kCollision);
+  EXPECT_TRUE(merge_collided(with_collision(1, 3, 3), snap));
+  EXPECT_FALSE(merge_collided(with_collision(2, 3, 2), snap));
+  // a collision wins over the ego's merge in the same step
+  StepEvents both = with_collision(1, 3, 3);
+  both.merges.push_back({0, 0.05});
+  EXPECT_EQ(step_outcome(both, snap, 7, 300), Outcome::kCollision);
 }
 
 TEST(Reward, SuccessAndActionCostInPaperUnits) {
