@@ -226,7 +226,8 @@ void Mlp<S>::forward(Workspace& ws) const {
       detail::gemm<S, true>(rows, L.in, L.out, x, ld, w, L.ldw,
                             detail::BiasEpilogue<S, false>{y, ld, b});
       if (shape_.output == OutputActivation::kTanh) {
-        auto out = ws.act_[l].topRows(rows).array();
+        // (the output block only: its extra column is the unused bias column of ones)
+        auto out = ws.act_[l].topLeftCorner(rows, L.out).array();
         out = out.tanh();
       }
     }
@@ -250,7 +251,7 @@ void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count, S
   int cur = 0;
   if (shape_.output == OutputActivation::kTanh) {
     const int out = shape_.outputs;
-    auto y = ws.act_.back().topRows(rows).array();
+    auto y = ws.act_.back().topLeftCorner(rows, out).array();
     auto g = ws.output_grad_.topRows(rows).array();
     if (output_pull == S(0)) {
       ws.delta_[cur].block(0, 0, rows, out).array() = g * (S(1) - y.square());
