@@ -13,7 +13,10 @@ namespace rampmerge::agent {
 namespace {
 
 constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
-constexpr uint32_t kAgentFormat = 2;  // 2 adds actor_saturation_penalty; 1 is still read (as 0)
+// 2 adds actor_saturation_penalty (1 reads it as 0); 3 adds the algorithm and TD3's keys, the
+// noise floor, TD3's second critic and engine, and the replay's step counts (1 and 2: DDPG,
+// every transition one step)
+constexpr uint32_t kAgentFormat = 3;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("DDPG config: " + field + " " + why);
@@ -40,6 +43,8 @@ AdamConfig with_lr(AdamConfig a, double lr) {
 }
 
 }  // namespace
+
+std::string_view to_string(Algorithm a) { return a == Algorithm::kTd3 ? "td3" : "ddpg"; }
 
 void validate(const DdpgConfig& cfg) {
   if (cfg.hidden.empty()) bad("hidden", "must list at least one width");
@@ -75,6 +80,13 @@ void validate(const DdpgConfig& cfg) {
   if (!(cfg.adam.beta1 >= 0.0 && cfg.adam.beta1 < 1.0)) bad("adam.beta1", "must be in [0, 1)");
   if (!(cfg.adam.beta2 >= 0.0 && cfg.adam.beta2 < 1.0)) bad("adam.beta2", "must be in [0, 1)");
   if (!(cfg.adam.eps > 0.0)) bad("adam.eps", "must be > 0");
+  if (!(cfg.target_noise >= 0.0) || !std::isfinite(cfg.target_noise))
+    bad("target_noise", "must be >= 0, got " + std::to_string(cfg.target_noise));
+  if (!(cfg.target_noise_clip >= 0.0) || !std::isfinite(cfg.target_noise_clip))
+    bad("target_noise_clip", "must be >= 0, got " + std::to_string(cfg.target_noise_clip));
+  if (cfg.policy_delay < 1) bad("policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
+  if (!(cfg.sigma_min >= 0.0) || !std::isfinite(cfg.sigma_min))
+    bad("sigma_min", "must be >= 0, got " + std::to_string(cfg.sigma_min));
 }
 
 template <class S>
@@ -87,26 +99,41 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       in_add_(static_cast<S>(cfg.critic_normalized_action ? 0.0 : a_mid_)),
       init_rng_(derive_seed(seed, "init")),
       replay_rng_(derive_seed(seed, "replay")),
-      noise_(cfg.sigma0, cfg.sigma_decay, derive_seed(seed, "noise")),
+      noise_(cfg.sigma0, cfg.sigma_decay, derive_seed(seed, "noise"), cfg.sigma_min),
+      target_noise_rng_(derive_seed(seed, "target_noise")),
+      init2_rng_(derive_seed(seed, "init2")),
       actor_(actor_shape(state_dim, cfg), init_rng_),
       critic_(critic_shape(state_dim, cfg), init_rng_),
       actor_target_(actor_),  // theta' <- theta (Lillicrap et al. 2016, Alg. 1)
       critic_target_(critic_),
+      critic2_(critic_shape(state_dim, cfg), init2_rng_),
+      critic2_target_(critic2_),
       actor_adam_(static_cast<int>(actor_.flat().size()), with_lr(cfg.adam, cfg.actor_lr)),
       critic_adam_(static_cast<int>(critic_.flat().size()), with_lr(cfg.adam, cfg.critic_lr)),
+      critic2_adam_(static_cast<int>(critic2_.flat().size()), with_lr(cfg.adam, cfg.critic_lr)),
       replay_(cfg.replay_capacity, state_dim),
       ws_actor_(actor_.make_workspace(cfg.batch_size)),
       ws_actor_target_(actor_.make_workspace(cfg.batch_size)),
       ws_critic_(critic_.make_workspace(cfg.batch_size)),
       ws_critic_target_(critic_.make_workspace(cfg.batch_size)),
       ws_critic_pi_(critic_.make_workspace(cfg.batch_size)),
+      ws_critic2_(critic_.make_workspace(cfg.algorithm == Algorithm::kTd3 ? cfg.batch_size : 1)),
+      ws_critic2_target_(critic_.make_workspace(cfg.algorithm == Algorithm::kTd3 ? cfg.batch_size : 1)),
       scaled_reward_(Vector::Zero(cfg.batch_size)),
       discount_(Vector::Zero(cfg.batch_size)),
+      target_(Vector::Zero(cfg.batch_size)),
+      target_noise_(Vector::Zero(cfg.batch_size)),
       grad_actor_(actor_.zero_like()),
-      grad_critic_(critic_.zero_like()),
+      grad_critic_{critic_.zero_like(), critic_.zero_like()},
       one_in_(Vector::Zero(state_dim + 1)),
       one_out_(Vector::Zero(1)) {
   RM_ASSERT(state_dim >= 1, "DDPG: state_dim must be >= 1");
+  // gamma^k of an n-step transition; k = 1 is gamma itself, as in the 1-step target
+  gamma_pow_.resize(kMaxSteps + 1);
+  gamma_pow_[0] = S(1);
+  for (int k = 1; k <= kMaxSteps; ++k) {
+    gamma_pow_[size_t(k)] = k == 1 ? static_cast<S>(cfg.gamma) : gamma_pow_[size_t(k - 1)] * static_cast<S>(cfg.gamma);
+  }
   slots_.resize(static_cast<size_t>(cfg.batch_size));
   int widest = 1;
   for (int w : cfg.hidden) widest = std::max(widest, w);
@@ -144,8 +171,8 @@ double BasicDdpgAgent<S>::q_value(std::span<const float> state, double action) c
 
 template <class S>
 void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r,
-                                 std::span<const float> s_next, bool done) {
-  replay_.add(s, a, r, s_next, done);
+                                 std::span<const float> s_next, bool done, int steps) {
+  replay_.add(s, a, r, s_next, done, steps);
 }
 
 template <class S>
@@ -163,9 +190,10 @@ std::optional<UpdateStats> BasicDdpgAgent<S>::learn() {
     double action(int j) const { return rb.action(slots[static_cast<size_t>(j)]); }
     double reward(int j) const { return rb.reward(slots[static_cast<size_t>(j)]); }
     bool done(int j) const { return rb.done(slots[static_cast<size_t>(j)]); }
+    int steps(int j) const { return rb.steps(slots[static_cast<size_t>(j)]); }
   };
   load_transitions(cfg_.batch_size, FromReplay{replay_, slots_});
-  return update_loaded();
+  return update_loaded(true);
 }
 
 template <class S>
@@ -175,7 +203,8 @@ void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
   RM_ASSERT(static_cast<int>(batch.states.size()) == n * state_dim_ &&
                 static_cast<int>(batch.next_states.size()) == n * state_dim_ &&
                 batch.size() == static_cast<int>(batch.rewards.size()) &&
-                batch.size() == static_cast<int>(batch.dones.size()),
+                batch.size() == static_cast<int>(batch.dones.size()) &&
+                (batch.steps.empty() || batch.size() == static_cast<int>(batch.steps.size())),
             "update: inconsistent batch");
   struct FromBatch {
     const Batch& b;
@@ -187,6 +216,7 @@ void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
     double action(int j) const { return b.actions[static_cast<size_t>(j)]; }
     double reward(int j) const { return b.rewards[static_cast<size_t>(j)]; }
     bool done(int j) const { return b.dones[static_cast<size_t>(j)] != 0; }
+    int steps(int j) const { return b.steps.empty() ? 1 : b.steps[static_cast<size_t>(j)]; }
   };
   load_transitions(n, FromBatch{batch, static_cast<size_t>(state_dim_)});
 }
@@ -198,6 +228,10 @@ void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
   for (auto* ws :
        {&ws_actor_, &ws_actor_target_, &ws_critic_, &ws_critic_target_, &ws_critic_pi_}) {
     ws->set_batch(n);
+  }
+  if (td3()) {
+    ws_critic2_.set_batch(n);
+    ws_critic2_target_.set_batch(n);
   }
   // batch-major inputs: column c holds feature c of every sample
   const size_t ld = static_cast<size_t>(ws_actor_.ld());
@@ -217,44 +251,76 @@ void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
     xc[d * ld + row] =
         static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
     scaled_reward_(j) = static_cast<S>(src.reward(j) * cfg_.reward_scale);
-    discount_(j) = static_cast<S>(src.done(j) ? 0.0 : cfg_.gamma);
+    const int k = src.steps(j);
+    RM_ASSERT(k >= 1 && k <= kMaxSteps, "update: transition steps outside [1, 255]");
+    discount_(j) = src.done(j) ? S(0) : gamma_pow_[size_t(k)];
   }
   // the state columns form one contiguous block: copy it to the other inputs that need it
   std::copy(xc, xc + d * ld, ws_actor_.input_data());
   std::copy(xc, xc + d * ld, ws_critic_pi_.input_data());
   std::copy(xct, xct + d * ld, ws_actor_target_.input_data());
+  if (td3()) {
+    std::copy(xc, xc + (d + 1) * ld, ws_critic2_.input_data());
+    std::copy(xct, xct + d * ld, ws_critic2_target_.input_data());
+  }
 }
 
 template <class S>
-double BasicDdpgAgent<S>::critic_pass(bool with_grad) {
+void BasicDdpgAgent<S>::compute_targets() {
   const int n = ws_critic_.batch();
   const int ld = ws_critic_.ld();
   const int d = state_dim_;
 
-  // target action mu'(s') into the target critic's action column
+  // the target action mu'(s'); TD3 smooths it with clipped noise (Fujimoto et al. 2018, eq. 14)
   actor_target_.forward(ws_actor_target_);
   {
     const S* u = ws_actor_target_.output_data();
     S* col = ws_critic_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
-    for (int j = 0; j < n; ++j) col[j] = in_mul_ * u[j] + in_add_;
+    S* col2 = ws_critic2_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
+    const double clip = cfg_.target_noise_clip;
+    for (int j = 0; j < n; ++j) {
+      S uj = u[j];
+      if (td3()) {
+        const double eps = std::clamp(static_cast<double>(target_noise_(j)), -clip, clip);
+        uj = static_cast<S>(std::clamp(static_cast<double>(uj) + eps / a_half_, -1.0, 1.0));
+      }
+      col[j] = in_mul_ * uj + in_add_;
+      if (td3()) col2[j] = col[j];
+    }
   }
   critic_target_.forward(ws_critic_target_);
-
-  // critic target y = r * reward_scale + gamma (1 - done) Q'(s', mu'(s')) (Lillicrap et al. 2016)
-  critic_.forward(ws_critic_);
   const S* q_next = ws_critic_target_.output_data();
-  const S* q = ws_critic_.output_data();
-  S* g = ws_critic_.output_grad_data();
+  const S* q2_next = nullptr;
+  if (td3()) {
+    critic2_target_.forward(ws_critic2_target_);
+    q2_next = ws_critic2_target_.output_data();
+  }
+  // y = r * reward_scale + gamma^k (1 - done) Q'(s', a') (Lillicrap et al. 2016); TD3 takes the
+  // smaller of the twin targets (clipped double Q)
+  for (int j = 0; j < n; ++j) {
+    const S qn = q2_next ? std::min(q_next[j], q2_next[j]) : q_next[j];
+    target_(j) = scaled_reward_(j) + discount_(j) * qn;
+  }
+}
+
+template <class S>
+double BasicDdpgAgent<S>::critic_pass(int i, bool with_grad) {
+  RM_ASSERT(i == 0 || (i == 1 && td3()), "critic_pass: the second critic is TD3's");
+  Net& net = i == 0 ? critic_ : critic2_;
+  auto& ws = i == 0 ? ws_critic_ : ws_critic2_;
+  const int n = ws.batch();
+  net.forward(ws);
+  const S* q = ws.output_data();
+  S* g = ws.output_grad_data();
   const S two_over_n = static_cast<S>(2.0 / n);
   double loss = 0.0;
   for (int j = 0; j < n; ++j) {
-    const S y = scaled_reward_(j) + discount_(j) * q_next[j];
-    const S err = q[j] - y;
+    const S err = q[j] - target_(j);
     loss += static_cast<double>(err) * static_cast<double>(err);
     g[j] = two_over_n * err;  // d mean(err^2) / dq
   }
   loss /= n;
-  if (with_grad) critic_.backward(ws_critic_, &grad_critic_);
+  if (with_grad) net.backward(ws, &grad_critic_[i]);
   return loss;
 }
 
@@ -308,23 +374,50 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
 template <class S>
 UpdateStats BasicDdpgAgent<S>::update(const Batch& batch) {
   load_batch(batch);
-  return update_loaded();
+  return update_loaded(true);
 }
 
 template <class S>
-UpdateStats BasicDdpgAgent<S>::update_loaded() {
+std::vector<double> BasicDdpgAgent<S>::targets(const Batch& batch, std::span<const double> noise_mps2) {
+  load_batch(batch);
+  RM_ASSERT(!td3() || static_cast<int>(noise_mps2.size()) == batch.size(), "targets: one noise value per sample");
+  for (int j = 0; j < batch.size(); ++j) target_noise_(j) = td3() ? static_cast<S>(noise_mps2[size_t(j)]) : S(0);
+  compute_targets();
+  std::vector<double> y(static_cast<size_t>(batch.size()));
+  for (int j = 0; j < batch.size(); ++j) y[size_t(j)] = static_cast<double>(target_(j));
+  return y;
+}
+
+template <class S>
+UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   UpdateStats stats;
-  // critic step, then the actor step through the updated critic (Lillicrap et al. 2016, Alg. 1)
-  stats.critic_loss = critic_pass(true);
-  critic_adam_.step(
-      std::span<S>(critic_.flat().data(), static_cast<size_t>(critic_.flat().size())),
-      std::span<const S>(grad_critic_.data(), static_cast<size_t>(grad_critic_.size())));
-  stats.actor_loss = actor_pass(true);
-  actor_adam_.step(std::span<S>(actor_.flat().data(), static_cast<size_t>(actor_.flat().size())),
-                   std::span<const S>(grad_actor_.data(), static_cast<size_t>(grad_actor_.size())));
-  // soft target updates
-  soft_update(critic_target_, critic_, cfg_.tau);
-  soft_update(actor_target_, actor_, cfg_.tau);
+  auto step = [](Adam<S>& adam, Net& net, const Vector& grad) {
+    adam.step(std::span<S>(net.flat().data(), static_cast<size_t>(net.flat().size())),
+              std::span<const S>(grad.data(), static_cast<size_t>(grad.size())));
+  };
+  // the critics regress on y, then the actor steps through the updated critic (Lillicrap et al.
+  // 2016, Alg. 1); TD3 steps the actor and every target only each policy_delay-th update
+  const int n = ws_critic_.batch();
+  for (int j = 0; j < n; ++j) {
+    target_noise_(j) = td3() && with_target_noise ? static_cast<S>(cfg_.target_noise * standard_normal(target_noise_rng_))
+                                                  : S(0);
+  }
+  compute_targets();
+  stats.critic_loss = critic_pass(0, true);
+  step(critic_adam_, critic_, grad_critic_[0]);
+  if (td3()) {
+    stats.critic_loss = 0.5 * (stats.critic_loss + critic_pass(1, true));
+    step(critic2_adam_, critic2_, grad_critic_[1]);
+  }
+  stats.actor_updated = !td3() || (updates_ + 1) % static_cast<uint64_t>(cfg_.policy_delay) == 0;
+  if (stats.actor_updated) {
+    stats.actor_loss = actor_pass(true);
+    step(actor_adam_, actor_, grad_actor_);
+    // soft target updates
+    soft_update(critic_target_, critic_, cfg_.tau);
+    if (td3()) soft_update(critic2_target_, critic2_, cfg_.tau);
+    soft_update(actor_target_, actor_, cfg_.tau);
+  }
   ++updates_;
   RM_ASSERT(std::isfinite(stats.critic_loss) && std::isfinite(stats.actor_loss),
             "DDPG: non-finite loss");
@@ -332,9 +425,11 @@ UpdateStats BasicDdpgAgent<S>::update_loaded() {
 }
 
 template <class S>
-double BasicDdpgAgent<S>::critic_loss(const Batch& batch) {
+double BasicDdpgAgent<S>::critic_loss(const Batch& batch, int critic) {
   load_batch(batch);
-  return critic_pass(false);
+  target_noise_.setZero();
+  compute_targets();
+  return critic_pass(critic, false);
 }
 
 template <class S>
@@ -344,10 +439,12 @@ double BasicDdpgAgent<S>::actor_loss(const Batch& batch) {
 }
 
 template <class S>
-void BasicDdpgAgent<S>::critic_gradient(const Batch& batch, Vector& grad) {
+void BasicDdpgAgent<S>::critic_gradient(const Batch& batch, Vector& grad, int critic) {
   load_batch(batch);
-  critic_pass(true);
-  grad = grad_critic_;
+  target_noise_.setZero();
+  compute_targets();
+  critic_pass(critic, true);
+  grad = grad_critic_[critic];
 }
 
 template <class S>
@@ -403,34 +500,49 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   }
   w.write_bool(cfg_.critic_normalized_action);
   w.write_f64(cfg_.actor_saturation_penalty);
+  w.write_u32(static_cast<uint32_t>(cfg_.algorithm));
+  w.write_f64(cfg_.target_noise);
+  w.write_f64(cfg_.target_noise_clip);
+  w.write_i32(cfg_.policy_delay);
+  w.write_f64(cfg_.sigma_min);
 
-  // networks, then optimizers (step count and both moments)
+  // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
   write_net_values(w, critic_, critic_.flat());
   write_net_values(w, actor_target_, actor_target_.flat());
   write_net_values(w, critic_target_, critic_target_.flat());
-  for (const auto& [net, adam] :
-       {std::pair{&actor_, &actor_adam_}, std::pair{&critic_, &critic_adam_}}) {
-    w.write_u64(adam->steps());
-    write_net_values(w, *net, adam->first_moment());
-    write_net_values(w, *net, adam->second_moment());
+  if (td3()) {
+    write_net_values(w, critic2_, critic2_.flat());
+    write_net_values(w, critic2_target_, critic2_target_.flat());
   }
+  auto write_adam = [&](const Net& net, const Adam<S>& adam) {
+    w.write_u64(adam.steps());
+    write_net_values(w, net, adam.first_moment());
+    write_net_values(w, net, adam.second_moment());
+  };
+  write_adam(actor_, actor_adam_);
+  write_adam(critic_, critic_adam_);
+  if (td3()) write_adam(critic2_, critic2_adam_);
 
   // replay, engines, noise schedule, counters
   replay_.save(w);
   w.write_rng(init_rng_);
   w.write_rng(replay_rng_);
   noise_.save(w);
+  if (td3()) {
+    w.write_rng(target_noise_rng_);
+    w.write_rng(init2_rng_);
+  }
   w.write_u64(updates_);
 }
 
 template <class S>
-typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& r) {
+typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& r, uint32_t* format_out) {
   // what the section is
   const std::string tag = r.read_string("agent tag");
   if (tag != kAgentTag) r.fail("not a DDPG agent section (tag '" + tag.substr(0, 40) + "')");
   const uint32_t format = r.read_u32("agent format");
-  if (format != kAgentFormat && format != 1) {
+  if (format < 1 || format > kAgentFormat) {
     r.fail("unsupported agent format " + std::to_string(format) + " (this build reads " +
            std::to_string(kAgentFormat) + ")");
   }
@@ -451,12 +563,23 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   }
   h.cfg.critic_normalized_action = r.read_bool("critic action input");
   h.cfg.actor_saturation_penalty = format >= 2 ? r.read_f64("actor saturation penalty") : 0.0;
+  if (format >= 3) {
+    const uint32_t algorithm = r.read_u32("algorithm");
+    if (algorithm > 1) r.fail("unknown algorithm " + std::to_string(algorithm));
+    h.cfg.algorithm = static_cast<Algorithm>(algorithm);
+    h.cfg.target_noise = r.read_f64("target noise");
+    h.cfg.target_noise_clip = r.read_f64("target noise clip");
+    h.cfg.policy_delay = r.read_i32("policy delay");
+    h.cfg.sigma_min = r.read_f64("noise floor");
+  }
+  if (format_out) *format_out = format;
   return h;
 }
 
 template <class S>
 void BasicDdpgAgent<S>::load(BinaryReader& r) {
-  const Header h = read_header(r);
+  uint32_t format = 0;
+  const Header h = read_header(r, &format);
   if (h.scalar_bytes != sizeof(S)) {
     r.fail("wrong shape: networks of " + std::to_string(h.scalar_bytes) +
            "-byte scalars in the file, " + std::to_string(sizeof(S)) + "-byte here");
@@ -480,7 +603,11 @@ void BasicDdpgAgent<S>::load(BinaryReader& r) {
            (h.cfg.critic_normalized_action ? "normalized" : "paper units") + ") in the file, [" +
            std::to_string(cfg_.a_min) + ", " + std::to_string(cfg_.a_max) + "] here");
   }
-  load_body(r);
+  if (h.cfg.algorithm != cfg_.algorithm) {
+    r.fail(std::string("wrong algorithm: ") + std::string(to_string(h.cfg.algorithm)) + " in the file, " +
+           std::string(to_string(cfg_.algorithm)) + " here");
+  }
+  load_body(r, format);
 }
 
 template <class S>
@@ -509,24 +636,34 @@ BasicDdpgAgent<S> BasicDdpgAgent<S>::restore(BinaryReader& r) {
 }
 
 template <class S>
-void BasicDdpgAgent<S>::load_body(BinaryReader& r) {
+void BasicDdpgAgent<S>::load_body(BinaryReader& r, uint32_t format) {
   // read everything into a copy, so that a failure leaves this agent unchanged
   BasicDdpgAgent next(*this);
   next.actor_.flat() = read_net_values(r, actor_, "actor parameters");
   next.critic_.flat() = read_net_values(r, critic_, "critic parameters");
   next.actor_target_.flat() = read_net_values(r, actor_, "target actor parameters");
   next.critic_target_.flat() = read_net_values(r, critic_, "target critic parameters");
-  for (const auto& [net, adam] :
-       {std::pair{&actor_, &next.actor_adam_}, std::pair{&critic_, &next.critic_adam_}}) {
-    const uint64_t steps = r.read_u64("Adam step count");
-    const Vector m = read_net_values(r, *net, "Adam first moment");
-    const Vector v = read_net_values(r, *net, "Adam second moment");
-    adam->set_state(steps, m, v);
+  if (td3()) {
+    next.critic2_.flat() = read_net_values(r, critic2_, "second critic parameters");
+    next.critic2_target_.flat() = read_net_values(r, critic2_, "second target critic parameters");
   }
-  next.replay_.load(r);
+  auto read_adam = [&](const Net& net, Adam<S>& adam) {
+    const uint64_t steps = r.read_u64("Adam step count");
+    const Vector m = read_net_values(r, net, "Adam first moment");
+    const Vector v = read_net_values(r, net, "Adam second moment");
+    adam.set_state(steps, m, v);
+  };
+  read_adam(actor_, next.actor_adam_);
+  read_adam(critic_, next.critic_adam_);
+  if (td3()) read_adam(critic2_, next.critic2_adam_);
+  next.replay_.load(r, format >= 3);
   next.init_rng_ = r.read_rng("init engine");
   next.replay_rng_ = r.read_rng("replay engine");
   next.noise_.load(r);
+  if (td3()) {
+    next.target_noise_rng_ = r.read_rng("target noise engine");
+    next.init2_rng_ = r.read_rng("second critic init engine");
+  }
   next.updates_ = r.read_u64("update count");
   r.expect_end();
   *this = std::move(next);
@@ -534,11 +671,14 @@ void BasicDdpgAgent<S>::load_body(BinaryReader& r) {
 
 template <class S>
 bool BasicDdpgAgent<S>::operator==(const BasicDdpgAgent& o) const {
+  const bool twin = !td3() || (critic2_ == o.critic2_ && critic2_target_ == o.critic2_target_ &&
+                               critic2_adam_ == o.critic2_adam_ && target_noise_rng_ == o.target_noise_rng_ &&
+                               init2_rng_ == o.init2_rng_);
   return state_dim_ == o.state_dim_ && cfg_ == o.cfg_ && init_rng_ == o.init_rng_ &&
          replay_rng_ == o.replay_rng_ && noise_ == o.noise_ && actor_ == o.actor_ &&
          critic_ == o.critic_ && actor_target_ == o.actor_target_ &&
          critic_target_ == o.critic_target_ && actor_adam_ == o.actor_adam_ &&
-         critic_adam_ == o.critic_adam_ && replay_ == o.replay_ && updates_ == o.updates_;
+         critic_adam_ == o.critic_adam_ && replay_ == o.replay_ && updates_ == o.updates_ && twin;
 }
 
 template class BasicDdpgAgent<float>;

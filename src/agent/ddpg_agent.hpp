@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include "agent/adam.hpp"
@@ -15,8 +16,16 @@
 
 namespace rampmerge::agent {
 
+// The learning algorithm: DDPG (Lillicrap et al. 2016), the paper's, or TD3 (Fujimoto et al.
+// 2018): twin critics with the clipped double-Q target, target-policy smoothing and delayed
+// actor and target updates.
+enum class Algorithm { kDdpg, kTd3 };
+
+std::string_view to_string(Algorithm a);
+
 // Every DDPG hyperparameter, with the SPEC 7 defaults.
 struct DdpgConfig {
+  Algorithm algorithm = Algorithm::kDdpg;  // [paper: DDPG]
   std::vector<int> hidden{30, 30};  // hidden widths of actor and critic [paper]
   double actor_lr = 1e-3;           // Adam step size of the actor [paper]
   double critic_lr = 1e-3;          // Adam step size of the critic [paper]
@@ -36,6 +45,15 @@ struct DdpgConfig {
   // lambda * tanh(z), stays finite where tanh saturates and the critic's gradient vanishes, so an
   // actor pinned at an action bound can come back. 0: off, the paper's actor [default].
   double actor_saturation_penalty = 0.0;
+  // TD3 only: the target action is mu'(s') + clip(N(0, target_noise^2), -clip, clip), in m/s^2,
+  // then clipped to [a_min, a_max]; the actor and every target network are updated once per
+  // policy_delay critic updates (Fujimoto et al. 2018: 0.2 and 0.5 of the action range's half
+  // width, d = 2).
+  double target_noise = 0.9;
+  double target_noise_clip = 2.25;
+  int policy_delay = 2;
+  // The exploration std never decays below this (m/s^2; 0: the paper's pure decay).
+  double sigma_min = 0.0;
 
   bool operator==(const DdpgConfig&) const = default;
 };
@@ -46,20 +64,24 @@ void validate(const DdpgConfig& cfg);
 // Losses of one update: the critic's mean squared TD error (on scaled rewards) and the actor's
 // loss, -mean Q(s, mu(s)), evaluated with the just-updated critic.
 struct UpdateStats {
-  double critic_loss = 0.0;
-  double actor_loss = 0.0;
+  double critic_loss = 0.0;   // TD3: the mean of the twin critics' losses
+  double actor_loss = 0.0;    // 0 in a TD3 update that did not update the actor
+  bool actor_updated = true;  // false in TD3's delayed steps
 
   bool operator==(const UpdateStats&) const = default;
 };
 
-// DDPG (Lillicrap et al. 2016) for one scalar action: actor mu(s) -> [a_min, a_max] through
-// tanh and an affine map, critic Q(s, a) with the action concatenated at its input, target
-// networks with soft updates, Adam, a replay ring buffer and decaying Gaussian exploration.
+// DDPG (Lillicrap et al. 2016) or TD3 (Fujimoto et al. 2018) for one scalar action: actor
+// mu(s) -> [a_min, a_max] through tanh and an affine map, critic Q(s, a) (TD3: twin critics)
+// with the action concatenated at its input, target networks with soft updates, Adam, a replay
+// ring buffer and decaying Gaussian exploration.
 //
 // Everything is allocated in the constructor: act(), explore(), remember(), learn() and update()
 // do not allocate. The agent is a value (copyable, comparable). Not thread-safe: act() uses
-// internal scratch. Randomness: the constructor's seed gives three engines through derive_seed:
-// "init" (weights), "replay" (minibatch sampling in learn()) and "noise" (explore()).
+// internal scratch. Randomness: the constructor's seed gives engines through derive_seed:
+// "init" (weights), "replay" (minibatch sampling in learn()), "noise" (explore()), and for TD3
+// "init2" (the second critic) and "target_noise" (target-policy smoothing). DDPG draws from
+// neither of the last two, so its runs are those of a build without TD3.
 //
 // S is the network scalar; DdpgAgent below is the one training uses (float; see README).
 template <class S>
@@ -86,27 +108,40 @@ class BasicDdpgAgent {
   // Q(state, action) of the online critic, in scaled reward units (for metrics).
   double q_value(std::span<const float> state, double action) const;
 
-  // Stores a transition in the replay buffer. The reward is in paper units.
+  // Stores a transition in the replay buffer. The reward is in paper units; for an n-step
+  // transition it is the discounted sum of `steps` rewards, and s_next the state `steps` later,
+  // so its target bootstraps with gamma^steps. Precondition: 1 <= steps <= kMaxSteps.
   void remember(std::span<const float> s, double a, double r, std::span<const float> s_next,
-                bool done);
+                bool done, int steps = 1);
+  static constexpr int kMaxSteps = 255;
   // Samples a minibatch of batch_size from the replay buffer (uniform with replacement, with the
   // agent's "replay" engine) and updates. Returns nothing, and changes nothing, while the buffer
   // holds fewer than batch_size transitions.
   std::optional<UpdateStats> learn();
-  // One DDPG update from the given batch (1 <= size <= batch_size):
-  //   y = r * reward_scale + gamma * (1 - done) * Q'(s', mu'(s'))     (target networks)
-  //   critic: one Adam step on mean (Q(s, a) - y)^2
-  //   actor:  one Adam step on -mean Q(s, mu(s)) through the updated critic
-  //   targets: theta' <- tau theta + (1 - tau) theta'.
+  // One update from the given batch (1 <= size <= batch_size), k = the transition's steps:
+  //   DDPG: y = r * reward_scale + gamma^k * (1 - done) * Q'(s', mu'(s'))     (target networks)
+  //         critic: one Adam step on mean (Q(s, a) - y)^2
+  //         actor:  one Adam step on -mean Q(s, mu(s)) through the updated critic
+  //         targets: theta' <- tau theta + (1 - tau) theta'.
+  //   TD3:  y = r * reward_scale + gamma^k (1 - done) min(Q1'(s', a~), Q2'(s', a~)),
+  //         a~ = clip(mu'(s') + clip(eps, -c, c), a_min, a_max), eps ~ N(0, target_noise^2)
+  //         drawn from the agent's "target_noise" engine; both critics one Adam step on their
+  //         own mean (Q_i(s, a) - y)^2; every policy_delay-th update also the actor (through Q1)
+  //         and then every target network.
   UpdateStats update(const Batch& batch);
+  // The critic targets y of a batch (scaled reward units), with the given target-policy noise
+  // per sample (m/s^2, before clipping; TD3 only, ignored by DDPG). For tests: what update()
+  // regresses on. Does not change the agent.
+  std::vector<double> targets(const Batch& batch, std::span<const double> noise_mps2);
   // The number of update() calls so far (including those from learn()).
   uint64_t updates() const { return updates_; }
 
-  // Diagnostics on a batch without changing the agent (they use its scratch): the two losses
-  // and their gradients in the networks' flat() layout. update() uses exactly these.
-  double critic_loss(const Batch& batch);
+  // Diagnostics on a batch without changing the agent (they use its scratch): the losses and
+  // their gradients in the networks' flat() layout, with no target-policy noise. update() uses
+  // exactly these. `critic` picks the twin (0 or 1; 1 only under TD3).
+  double critic_loss(const Batch& batch, int critic = 0);
   double actor_loss(const Batch& batch);
-  void critic_gradient(const Batch& batch, Vector& grad);
+  void critic_gradient(const Batch& batch, Vector& grad, int critic = 0);
   void actor_gradient(const Batch& batch, Vector& grad);
 
   // The parts, for tests, tools and checkpoints. Changing the networks is the caller's business.
@@ -114,8 +149,16 @@ class BasicDdpgAgent {
   const Net& critic() const { return critic_; }
   const Net& actor_target() const { return actor_target_; }
   const Net& critic_target() const { return critic_target_; }
+  // TD3's second critic and its target (built but unused under DDPG).
+  const Net& critic2() const { return critic2_; }
+  const Net& critic2_target() const { return critic2_target_; }
   Net& actor() { return actor_; }
   Net& critic() { return critic_; }
+  Net& critic2() { return critic2_; }
+  Net& actor_target() { return actor_target_; }
+  Net& critic_target() { return critic_target_; }
+  Net& critic2_target() { return critic2_target_; }
+  bool td3() const { return cfg_.algorithm == Algorithm::kTd3; }
   const Adam<S>& actor_optimizer() const { return actor_adam_; }
   const Adam<S>& critic_optimizer() const { return critic_adam_; }
   const ReplayBuffer& replay() const { return replay_; }
@@ -123,14 +166,15 @@ class BasicDdpgAgent {
   Rng replay_engine() const { return replay_rng_; }
   const GaussianNoise& noise() const { return noise_; }
 
-  // Writes the full state: shape and config, the four networks, both Adam states, the replay
-  // buffer with its cursor, the three engines, sigma and the counters. Loading it into an agent
+  // Writes the full state: shape and config, the four networks (six under TD3), the Adam
+  // states, the replay buffer with its cursor, the engines, sigma and the counters. Loading it into an agent
   // built with the same state_dim and config continues bit-exactly.
   void save(BinaryWriter& w) const;
   // Reads what save() wrote. Throws: CheckpointError (naming the reader's source) if it is not an
   // agent section, or its shape differs from this agent's: state_dim, hidden widths, scalar type,
-  // replay capacity, action range or critic action input. Other hyperparameters come from this
-  // agent's config. On error the agent is unchanged.
+  // replay capacity, action range, critic action input or algorithm. Other hyperparameters come
+  // from this agent's config. Files of formats 1 and 2 (DDPG, 1-step replay) still read. On error
+  // the agent is unchanged.
   void load(BinaryReader& r);
   // An agent rebuilt from a section that save() wrote, with the state_dim and config stored in it
   // (for tools that load a checkpoint without the training config). Throws: CheckpointError.
@@ -145,8 +189,11 @@ class BasicDdpgAgent {
   // reward(j), done(j).
   template <class Source>
   void load_transitions(int n, const Source& src);
-  UpdateStats update_loaded();
-  double critic_pass(bool with_grad);  // on the loaded batch
+  UpdateStats update_loaded(bool with_target_noise);
+  // The targets y of the loaded batch into target_, with the target noise in target_noise_.
+  void compute_targets();
+  // Critic i's loss on the loaded batch against target_, and its gradient into grad_critic_[i].
+  double critic_pass(int i, bool with_grad);
   double actor_pass(bool with_grad);
   static Vector read_net_values(BinaryReader& r, const Net& net, const char* what);
   struct Header {
@@ -154,8 +201,8 @@ class BasicDdpgAgent {
     int state_dim = 0;
     DdpgConfig cfg;
   };
-  static Header read_header(BinaryReader& r);
-  void load_body(BinaryReader& r);
+  static Header read_header(BinaryReader& r, uint32_t* format = nullptr);
+  void load_body(BinaryReader& r, uint32_t format);
 
   int state_dim_;
   DdpgConfig cfg_;
@@ -168,15 +215,21 @@ class BasicDdpgAgent {
   Rng init_rng_;
   Rng replay_rng_;
   GaussianNoise noise_;
+  Rng target_noise_rng_;  // TD3's target-policy smoothing
+  Rng init2_rng_;         // TD3's second critic (apart, so that DDPG's engines are untouched)
 
   Net actor_;
   Net critic_;
   Net actor_target_;
   Net critic_target_;
+  Net critic2_;
+  Net critic2_target_;
   Adam<S> actor_adam_;
   Adam<S> critic_adam_;
+  Adam<S> critic2_adam_;
   ReplayBuffer replay_;
   uint64_t updates_ = 0;
+  std::vector<S> gamma_pow_;  // gamma^k for k = 0 .. kMaxSteps
 
   // preallocated scratch of the batched passes
   typename Net::Workspace ws_actor_;          // input s
@@ -184,10 +237,14 @@ class BasicDdpgAgent {
   typename Net::Workspace ws_critic_;         // input [s, a]
   typename Net::Workspace ws_critic_target_;  // input [s', mu'(s')]
   typename Net::Workspace ws_critic_pi_;      // input [s, mu(s)]
+  typename Net::Workspace ws_critic2_;         // input [s, a]          (TD3)
+  typename Net::Workspace ws_critic2_target_;  // input [s', a~]        (TD3)
   Vector scaled_reward_;
-  Vector discount_;  // gamma * (1 - done)
+  Vector discount_;      // gamma^k * (1 - done)
+  Vector target_;        // y
+  Vector target_noise_;  // TD3: per sample, m/s^2 before clipping
   Vector grad_actor_;
-  Vector grad_critic_;
+  Vector grad_critic_[2];
   std::vector<int> slots_;  // replay slots of learn()'s minibatch
   // scratch of the single-sample passes
   mutable Vector one_in_;
@@ -198,11 +255,12 @@ class BasicDdpgAgent {
 // The agent the training stage uses.
 using DdpgAgent = BasicDdpgAgent<float>;
 
-// True if the four networks of a and b are bitwise equal.
+// True if the networks of a and b (four, six under TD3) are bitwise equal.
 template <class S>
 bool weights_equal(const BasicDdpgAgent<S>& a, const BasicDdpgAgent<S>& b) {
   return a.actor() == b.actor() && a.critic() == b.critic() &&
-         a.actor_target() == b.actor_target() && a.critic_target() == b.critic_target();
+         a.actor_target() == b.actor_target() && a.critic_target() == b.critic_target() &&
+         (!a.td3() || (a.critic2() == b.critic2() && a.critic2_target() == b.critic2_target()));
 }
 
 extern template class BasicDdpgAgent<float>;

@@ -1,20 +1,22 @@
 #include "agent/gaussian_noise.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/assert.hpp"
 
 namespace rampmerge::agent {
 
-GaussianNoise::GaussianNoise(double sigma0, double decay, uint64_t seed)
-    : decay_(decay), sigma_(sigma0), rng_(seed) {
-  RM_ASSERT(sigma0 >= 0.0 && decay > 0.0 && decay <= 1.0, "noise: sigma0 >= 0, decay in (0, 1]");
+GaussianNoise::GaussianNoise(double sigma0, double decay, uint64_t seed, double sigma_min)
+    : decay_(decay), sigma_min_(sigma_min), sigma_(sigma0), rng_(seed) {
+  RM_ASSERT(sigma0 >= 0.0 && decay > 0.0 && decay <= 1.0 && sigma_min >= 0.0,
+            "noise: sigma0 >= 0, decay in (0, 1], sigma_min >= 0");
 }
 
 double GaussianNoise::sample() { return sigma_ * standard_normal(rng_); }
 
 void GaussianNoise::decay() {
-  sigma_ *= decay_;
+  sigma_ = std::max(sigma_ * decay_, sigma_min_);
   ++decays_;
 }
 

@@ -7,16 +7,17 @@
 
 namespace rampmerge::agent {
 
-// Gaussian exploration noise N(0, sigma^2) whose sigma decays geometrically: sigma <- sigma *
-// decay per decay() call (SPEC 7: sigma0 = 2.25 m/s^2, decay 0.999995 per vehicle-step).
+// Gaussian exploration noise N(0, sigma^2) whose sigma decays geometrically: sigma <- max(sigma *
+// decay, sigma_min) per decay() call (SPEC 7: sigma0 = 2.25 m/s^2, decay 0.999995 per
+// vehicle-step; the floor sigma_min is 0 in the paper).
 class GaussianNoise {
  public:
-  // Precondition: sigma0 >= 0, decay in (0, 1].
-  GaussianNoise(double sigma0, double decay, uint64_t seed);
+  // Precondition: sigma0 >= 0, decay in (0, 1], sigma_min >= 0.
+  GaussianNoise(double sigma0, double decay, uint64_t seed, double sigma_min = 0.0);
 
   // One draw sigma * z, z ~ N(0, 1) (one standard_normal per call). Does not decay sigma.
   double sample();
-  // sigma <- sigma * decay.
+  // sigma <- max(sigma * decay, sigma_min).
   void decay();
 
   double sigma() const { return sigma_; }
@@ -33,6 +34,7 @@ class GaussianNoise {
 
  private:
   double decay_;
+  double sigma_min_;
   double sigma_;
   uint64_t decays_ = 0;
   Rng rng_;

@@ -15,6 +15,7 @@ void Batch::resize(int n, int dim) {
   actions.resize(un);
   rewards.resize(un);
   dones.resize(un);
+  steps.resize(un, 1);
 }
 
 ReplayBuffer::ReplayBuffer(int capacity, int state_dim)
@@ -24,12 +25,14 @@ ReplayBuffer::ReplayBuffer(int capacity, int state_dim)
       actions_(static_cast<size_t>(capacity)),
       rewards_(static_cast<size_t>(capacity)),
       next_states_(static_cast<size_t>(capacity) * static_cast<size_t>(state_dim)),
-      dones_(static_cast<size_t>(capacity)) {
+      dones_(static_cast<size_t>(capacity)),
+      steps_(static_cast<size_t>(capacity), 1) {
   RM_ASSERT(capacity >= 1 && state_dim >= 1, "replay buffer needs capacity and state_dim >= 1");
 }
 
 void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<const float> s_next,
-                       bool done) {
+                       bool done, int steps) {
+  RM_ASSERT(steps >= 1 && steps <= 255, "replay: steps outside [1, 255]");
   RM_ASSERT(
       static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_,
       "replay: state of the wrong size");
@@ -39,6 +42,7 @@ void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<c
   actions_[cursor_] = a;
   rewards_[cursor_] = r;
   dones_[cursor_] = done ? 1 : 0;
+  steps_[cursor_] = static_cast<uint8_t>(steps);
   // ring: overwrite the oldest once full
   cursor_ = (cursor_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
@@ -74,6 +78,7 @@ void ReplayBuffer::sample(Rng& rng, int n, Batch& out) const {
     out.actions[j] = actions_[slot];
     out.rewards[j] = rewards_[slot];
     out.dones[j] = dones_[slot];
+    out.steps[j] = steps_[slot];
   }
 }
 
@@ -88,6 +93,7 @@ void ReplayBuffer::gather(std::span<const int> slots, Batch& out) const {
     out.actions[j] = actions_[slot];
     out.rewards[j] = rewards_[slot];
     out.dones[j] = dones_[slot];
+    out.steps[j] = steps_[slot];
   }
 }
 
@@ -103,9 +109,10 @@ void ReplayBuffer::save(BinaryWriter& w) const {
   w.write_array(std::span<const double>(rewards_.data(), n));
   w.write_array(std::span<const float>(next_states_.data(), nd));
   w.write_array(std::span<const uint8_t>(dones_.data(), n));
+  w.write_array(std::span<const uint8_t>(steps_.data(), n));
 }
 
-void ReplayBuffer::load(BinaryReader& r) {
+void ReplayBuffer::load(BinaryReader& r, bool with_steps) {
   r.expect_i32(capacity_, "replay capacity");
   r.expect_i32(state_dim_, "replay state_dim");
   const int32_t size = r.read_i32("replay size");
@@ -128,6 +135,12 @@ void ReplayBuffer::load(BinaryReader& r) {
   for (size_t i = 0; i < n; ++i) {
     if (next.dones_[i] > 1) r.fail("bad replay done flag " + std::to_string(next.dones_[i]));
   }
+  if (with_steps) {
+    r.read_array(std::span<uint8_t>(next.steps_.data(), n), "replay step counts");
+    for (size_t i = 0; i < n; ++i) {
+      if (next.steps_[i] < 1) r.fail("bad replay step count " + std::to_string(next.steps_[i]));
+    }
+  }
   next.size_ = size;
   next.cursor_ = cursor;
   *this = std::move(next);
@@ -144,7 +157,8 @@ bool ReplayBuffer::operator==(const ReplayBuffer& o) const {
          std::memcmp(next_states_.data(), o.next_states_.data(), nd * sizeof(float)) == 0 &&
          std::memcmp(actions_.data(), o.actions_.data(), n * sizeof(double)) == 0 &&
          std::memcmp(rewards_.data(), o.rewards_.data(), n * sizeof(double)) == 0 &&
-         std::memcmp(dones_.data(), o.dones_.data(), n) == 0;
+         std::memcmp(dones_.data(), o.dones_.data(), n) == 0 &&
+         std::memcmp(steps_.data(), o.steps_.data(), n) == 0;
 }
 
 }  // namespace rampmerge::agent

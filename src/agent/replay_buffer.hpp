@@ -9,8 +9,10 @@
 
 namespace rampmerge::agent {
 
-// A minibatch of transitions (s, a, r, s', done), sample-major: sample j's state is
-// states[j * state_dim, (j + 1) * state_dim). Actions and rewards are in paper units.
+// A minibatch of transitions (s, a, r, s', done, k), sample-major: sample j's state is
+// states[j * state_dim, (j + 1) * state_dim). Actions and rewards are in paper units; k is the
+// number of env steps between s and s' (1, or n for an n-step return). An empty `steps` reads as
+// every k = 1.
 struct Batch {
   int state_dim = 0;
   std::vector<float> states;
@@ -18,6 +20,7 @@ struct Batch {
   std::vector<double> rewards;
   std::vector<float> next_states;
   std::vector<uint8_t> dones;
+  std::vector<uint8_t> steps;
 
   int size() const { return static_cast<int>(actions.size()); }
   // Sets the size; keeps the capacity, so a reused batch stops allocating.
@@ -33,8 +36,9 @@ class ReplayBuffer {
   ReplayBuffer(int capacity, int state_dim);
 
   // Stores one transition in the slot at cursor() and advances the cursor (wrapping).
-  // Precondition: s and s_next have state_dim() values.
-  void add(std::span<const float> s, double a, double r, std::span<const float> s_next, bool done);
+  // Precondition: s and s_next have state_dim() values; 1 <= steps <= 255.
+  void add(std::span<const float> s, double a, double r, std::span<const float> s_next, bool done,
+           int steps = 1);
 
   // Draws n transitions uniformly with replacement from the size() stored, into out (resized to
   // n). Each draw is one uniform_index(rng, size()). Precondition: size() >= 1.
@@ -57,12 +61,14 @@ class ReplayBuffer {
   double action(int slot) const { return actions_[slot]; }
   double reward(int slot) const { return rewards_[slot]; }
   bool done(int slot) const { return dones_[slot] != 0; }
+  int steps(int slot) const { return steps_[slot]; }
 
   // Writes capacity, state_dim, size, cursor and the stored transitions.
   void save(BinaryWriter& w) const;
-  // Reads what save() wrote. Throws: CheckpointError if the capacity or state_dim differ from
-  // this buffer's, or the data is inconsistent. On error the buffer is unchanged.
-  void load(BinaryReader& r);
+  // Reads what save() wrote; `with_steps = false` reads the older layout without the step
+  // counts (every k = 1). Throws: CheckpointError if the capacity or state_dim differ from this
+  // buffer's, or the data is inconsistent. On error the buffer is unchanged.
+  void load(BinaryReader& r, bool with_steps = true);
 
   // Equality of shape, cursor and the stored transitions.
   bool operator==(const ReplayBuffer& other) const;
@@ -77,6 +83,7 @@ class ReplayBuffer {
   std::vector<double> rewards_;
   std::vector<float> next_states_;
   std::vector<uint8_t> dones_;
+  std::vector<uint8_t> steps_;
 };
 
 }  // namespace rampmerge::agent

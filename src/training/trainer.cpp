@@ -31,6 +31,11 @@ agent::DdpgConfig ddpg_config(const config::LearnerConfig& l, const Limits& lim)
   c.sigma_decay = l.sigma_decay;
   c.reward_scale = l.reward_scale;
   c.actor_saturation_penalty = l.actor_saturation_penalty;
+  c.algorithm = l.algorithm == config::Algorithm::kTd3 ? agent::Algorithm::kTd3 : agent::Algorithm::kDdpg;
+  c.target_noise = l.target_noise_mps2;
+  c.target_noise_clip = l.target_noise_clip_mps2;
+  c.policy_delay = l.policy_delay;
+  c.sigma_min = l.sigma_min_mps2;
   c.a_min = lim.a_min_mps2;
   c.a_max = lim.a_max_mps2;
   return c;
@@ -71,7 +76,10 @@ void Trainer::begin_episode() {
   record_.differential_m = sc.differential_m;
   record_.gap_m = sc.gap_m;
   merge_critic_sum_ = merge_actor_sum_ = traffic_critic_sum_ = traffic_actor_sum_ = 0.0;
+  merge_actor_updates_ = traffic_actor_updates_ = 0;
   traffic_return_sum_ = 0.0;
+
+  for (auto& r : returns_) r.clear();
 
   // the observations of the start state
   obs_.resize(size_t(env_.num_slots()));
@@ -129,21 +137,30 @@ bool Trainer::step() {
     has_obs_[size_t(v.slot)] = 1;
   }
 
-  // one transition and one update per controlled vehicle-step (SPEC section 7)
+  // one transition (n-step: once its window is complete) and one update per controlled
+  // vehicle-step (SPEC section 7)
   for (const Pending& p : pending_) {
     const double r = env_.reward(p.slot).total();
     const bool gone = !has_obs_[size_t(p.slot)];  // drove off the network: terminal for it
     const auto& next = gone ? p.obs : obs_[size_t(p.slot)];
-    p.agent->remember(p.obs.values(), p.action, r, next.values(), done || gone);
+    // (a slot's network may differ between episodes: the full scene's slot 1 is traffic on ramps
+    // too short for the front merge vehicle)
+    const size_t s = size_t(p.slot);
+    if (s >= returns_.size() || returns_[s].state_dim() != p.agent->state_dim()) {
+      const agent::NStepReturns fresh(config_.learner.n_step, config_.learner.gamma, p.agent->state_dim());
+      if (s >= returns_.size()) returns_.resize(s + 1, fresh);
+      returns_[s] = fresh;
+    }
+    returns_[s].add(p.obs.values(), p.action, r, next.values(), done || gone,
+                                 [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
+                                     bool terminal, int k) { p.agent->remember(s0, a0, ret, s1, terminal, k); });
     if (const auto st = p.agent->learn()) {
-      if (p.agent == merge_.get()) {
-        ++record_.merge_updates;
-        merge_critic_sum_ += st->critic_loss;
-        merge_actor_sum_ += st->actor_loss;
-      } else {
-        ++record_.traffic_updates;
-        traffic_critic_sum_ += st->critic_loss;
-        traffic_actor_sum_ += st->actor_loss;
+      const bool merge = p.agent == merge_.get();
+      ++(merge ? record_.merge_updates : record_.traffic_updates);
+      (merge ? merge_critic_sum_ : traffic_critic_sum_) += st->critic_loss;
+      if (st->actor_updated) {
+        ++(merge ? merge_actor_updates_ : traffic_actor_updates_);
+        (merge ? merge_actor_sum_ : traffic_actor_sum_) += st->actor_loss;
       }
     }
   }
@@ -179,14 +196,10 @@ void Trainer::end_episode() {
   record_.traffic_return = traffic > 0 ? traffic_return_sum_ / traffic : 0.0;
   record_.sigma = merge_->sigma();
   record_.traffic_sigma = traffic_->sigma();
-  if (record_.merge_updates > 0) {
-    record_.critic_loss = merge_critic_sum_ / record_.merge_updates;
-    record_.actor_loss = merge_actor_sum_ / record_.merge_updates;
-  }
-  if (record_.traffic_updates > 0) {
-    record_.traffic_critic_loss = traffic_critic_sum_ / record_.traffic_updates;
-    record_.traffic_actor_loss = traffic_actor_sum_ / record_.traffic_updates;
-  }
+  if (record_.merge_updates > 0) record_.critic_loss = merge_critic_sum_ / record_.merge_updates;
+  if (merge_actor_updates_ > 0) record_.actor_loss = merge_actor_sum_ / merge_actor_updates_;
+  if (record_.traffic_updates > 0) record_.traffic_critic_loss = traffic_critic_sum_ / record_.traffic_updates;
+  if (traffic_actor_updates_ > 0) record_.traffic_actor_loss = traffic_actor_sum_ / traffic_actor_updates_;
 }
 
 void Trainer::save(agent::CheckpointFile& file) const {

@@ -7,6 +7,7 @@
 
 #include "agent/checkpoint.hpp"
 #include "agent/ddpg_agent.hpp"
+#include "agent/n_step.hpp"
 #include "config/config.hpp"
 #include "env/merge_env.hpp"
 #include "env/runner.hpp"
@@ -121,12 +122,14 @@ class Trainer {
   EpisodeRecord record_;
   double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0, traffic_actor_sum_ = 0;
   double traffic_return_sum_ = 0;
+  int merge_actor_updates_ = 0, traffic_actor_updates_ = 0;  // TD3 delays some
 
   // per-step buffers, kept to avoid allocation
   std::vector<double> accel_;
   std::vector<Pending> pending_;
   std::vector<observation::Observation> obs_;  // by slot, for the current snapshot
   std::vector<uint8_t> has_obs_;
+  std::vector<agent::NStepReturns> returns_;  // by slot: the vehicle's pending n-step window
 };
 
 }  // namespace rampmerge::training

@@ -20,37 +20,42 @@ constexpr double kTolerance = 1e-5;
 
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
-Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty) {
+Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty, Algorithm algorithm) {
   DdpgConfig cfg;
+  cfg.algorithm = algorithm;
   cfg.critic_normalized_action = normalized_action;
   cfg.actor_saturation_penalty = saturation_penalty;
   cfg.tau = 0.3;
+  cfg.policy_delay = 1;  // every update moves every network, so that all of them differ
   Agent agent(state_dim, cfg, 5);
   for (int i = 0; i < 3; ++i) {
     testing::randomize(agent.actor(), rng, 0.4);
     testing::randomize(agent.critic(), rng, 0.4);
+    if (agent.td3()) testing::randomize(agent.critic2(), rng, 0.4);
     agent.update(testing::random_batch(rng, cfg.batch_size, state_dim));
   }
   return agent;
 }
 
-enum class Which { kCritic, kActor };
+enum class Which { kCritic, kCritic2, kActor };
 
-void check(Which which, bool normalized_action, double saturation_penalty = 0.0) {
-  Rng rng(derive_seed(3, which == Which::kCritic ? "critic" : "actor"));
+void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
+           Algorithm algorithm = Algorithm::kDdpg) {
+  Rng rng(derive_seed(3, which == Which::kActor ? "actor" : "critic"));
   const int state_dim = 6;
-  Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty);
+  Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm);
+  const int critic = which == Which::kCritic2 ? 1 : 0;
   // rewards of order 1 after scaling keep the loss, and so its rounding, small
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
 
-  Agent::Net& net = which == Which::kCritic ? agent.critic() : agent.actor();
+  Agent::Net& net = which == Which::kActor ? agent.actor() : (critic == 1 ? agent.critic2() : agent.critic());
   auto loss = [&] {
-    return which == Which::kCritic ? agent.critic_loss(batch) : agent.actor_loss(batch);
+    return which == Which::kActor ? agent.actor_loss(batch) : agent.critic_loss(batch, critic);
   };
   Agent::Vector grad;
-  if (which == Which::kCritic) {
-    agent.critic_gradient(batch, grad);
+  if (which != Which::kActor) {
+    agent.critic_gradient(batch, grad, critic);
   } else {
     agent.actor_gradient(batch, grad);
   }
@@ -85,6 +90,11 @@ TEST(DdpgGradcheck, ActorGradientFollowsTheCriticsActionGradient) { check(Which:
 TEST(DdpgGradcheck, ActorGradientWithTheActionInPaperUnits) { check(Which::kActor, false); }
 // lambda large enough that the log-cosh term is a sizeable share of the loss
 TEST(DdpgGradcheck, ActorGradientWithTheSaturationPenalty) { check(Which::kActor, true, 2.0); }
+// TD3: each twin regresses on the clipped double-Q target; the actor follows the first critic
+TEST(Td3Gradcheck, FirstCriticGradientMatchesItsTdLoss) { check(Which::kCritic, true, 0.0, Algorithm::kTd3); }
+TEST(Td3Gradcheck, SecondCriticGradientMatchesItsTdLoss) { check(Which::kCritic2, true, 0.0, Algorithm::kTd3); }
+TEST(Td3Gradcheck, ActorGradientFollowsTheFirstCritic) { check(Which::kActor, true, 0.0, Algorithm::kTd3); }
+TEST(Td3Gradcheck, ActorGradientWithThePenaltyInPaperUnits) { check(Which::kActor, false, 2.0, Algorithm::kTd3); }
 
 }  // namespace
 }  // namespace rampmerge::agent

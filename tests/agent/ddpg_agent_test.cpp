@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -433,24 +434,30 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
 }
 
 // Format 2 added the saturation penalty after the critic-input flag; a format-1 section (every
-// checkpoint written before it) still restores, with the penalty off.
+// checkpoint written before it) still restores, with the penalty off. The format-1 bytes are
+// the format-2 fixture (tests/agent/data, written by the build before TD3) without the penalty.
 TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
   DdpgConfig cfg;
   cfg.actor_saturation_penalty = 0.5;
   DdpgAgent with(6, cfg, 1);
   BinaryWriter w;
   with.save(w);
-  const std::string v2 = w.bytes();
-  BinaryReader r2(v2, "format 2");
-  EXPECT_EQ(DdpgAgent::restore(r2).config().actor_saturation_penalty, 0.5);
+  const std::string v3 = w.bytes();
+  BinaryReader r3(v3, "format 3");
+  EXPECT_EQ(DdpgAgent::restore(r3).config().actor_saturation_penalty, 0.5);
 
-  DdpgAgent without(6, DdpgConfig{}, 1);
-  BinaryWriter w0;
-  without.save(w0);
-  std::string v1 = w0.bytes();
+  std::ifstream in(std::string(RAMPMERGE_SOURCE_DIR) + "/tests/agent/data/ddpg_format2.agent", std::ios::binary);
+  const std::string v2((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  BinaryReader r2(v2, "format 2");
+  const DdpgAgent two = DdpgAgent::restore(r2);
+  ASSERT_EQ(two.config().actor_saturation_penalty, 0.25);
+  std::string v1 = v2;
   uint64_t tag_len = 0;
   std::memcpy(&tag_len, v1.data(), 8);
   const size_t format_at = 8 + tag_len;
+  uint32_t format = 0;
+  std::memcpy(&format, v1.data() + format_at, 4);
+  ASSERT_EQ(format, 2u);
   const uint32_t one = 1;
   std::memcpy(v1.data() + format_at, &one, 4);
   const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
@@ -459,12 +466,14 @@ TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
   const size_t penalty_at = hidden_at + 4 + 4 * layers + 4 + 4 + 13 * 8 + 1;
   double stored = -1.0;
   std::memcpy(&stored, v1.data() + penalty_at, 8);
-  ASSERT_EQ(stored, 0.0) << "the penalty is not where format 2 puts it";
+  ASSERT_EQ(stored, 0.25) << "the penalty is not where format 2 puts it";
   v1.erase(penalty_at, 8);
   BinaryReader r1(v1, "format 1");
   const DdpgAgent old = DdpgAgent::restore(r1);
   EXPECT_EQ(old.config().actor_saturation_penalty, 0.0);
-  EXPECT_TRUE(old == without);
+  EXPECT_TRUE(weights_equal(old, two));
+  EXPECT_TRUE(old.replay() == two.replay());
+  EXPECT_EQ(old.updates(), two.updates());
 }
 
 TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {

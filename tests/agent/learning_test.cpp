@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "agent/ddpg_agent.hpp"
@@ -74,7 +75,8 @@ Evaluation evaluate(Policy&& policy) {
   return e;
 }
 
-TEST(DdpgLearning, StopsAPointMassAtTheLine) {
+// Trains until the greedy policy holds the mass at rest, or the budget runs out.
+void learn_to_stop(Algorithm algorithm) {
   DdpgConfig cfg;    // SPEC 7 defaults (30-30 nets, Adam 1e-3, batch 32, replay 10,000) except:
   cfg.a_min = -1.0;  // the task's action range
   cfg.a_max = 1.0;
@@ -83,6 +85,9 @@ TEST(DdpgLearning, StopsAPointMassAtTheLine) {
   cfg.tau = 0.005;         // targets follow faster than 1e-3 in this short run
   cfg.sigma0 = 0.5;
   cfg.sigma_decay = 0.9999;
+  cfg.algorithm = algorithm;
+  cfg.target_noise = 0.2;
+  cfg.target_noise_clip = 0.5;
   DdpgAgent agent(2, cfg, 2024);
 
   const Evaluation untrained = evaluate([&](const std::vector<float>& s) { return agent.act(s); });
@@ -111,15 +116,20 @@ TEST(DdpgLearning, StopsAPointMassAtTheLine) {
     }
   }
   std::printf(
-      "[ info ] after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return %.1f "
+      "[ info ] %s: after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return %.1f "
       "(untrained: %.3f m, %.3f m/s, return %.1f)\n",
-      episodes, static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps,
+      std::string(to_string(algorithm)).c_str(), episodes, static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps,
       trained.ret, untrained.x_m, untrained.v_mps, untrained.ret);
   EXPECT_TRUE(reached) << "not at rest within " << kThreshold << " m and m/s after "
                        << agent.updates() << " updates";
   EXPECT_LE(agent.updates(), 60000u);
   EXPECT_GT(trained.ret, untrained.ret);
 }
+
+TEST(DdpgLearning, StopsAPointMassAtTheLine) { learn_to_stop(Algorithm::kDdpg); }
+
+// TD3 with its defaults for the action range of [-1, 1] (Fujimoto et al.: smoothing 0.2, clip 0.5).
+TEST(Td3Learning, StopsAPointMassAtTheLine) { learn_to_stop(Algorithm::kTd3); }
 
 }  // namespace
 }  // namespace rampmerge::agent

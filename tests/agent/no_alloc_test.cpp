@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "agent/ddpg_agent.hpp"
+#include "agent/n_step.hpp"
 #include "agent_test_util.hpp"
 
 #if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
@@ -87,12 +88,14 @@ TEST(NoAlloc, TheCounterSeesAllocations) {
 }
 
 template <class Agent>
-void check_hot_path(int state_dim) {
+void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n_step = 1) {
 #ifndef RAMPMERGE_COUNT_MALLOC
   GTEST_SKIP() << "needs glibc without sanitizers";
 #else
   DdpgConfig cfg;
+  cfg.algorithm = algorithm;
   Agent agent(state_dim, cfg, 1);
+  NStepReturns returns(n_step, cfg.gamma, state_dim);
   Rng rng(2);
   std::vector<std::vector<float>> states;
   for (int i = 0; i < 64; ++i) {
@@ -112,7 +115,10 @@ void check_hot_path(int state_dim) {
       const auto& s = states[i % 64];
       const double a = agent.explore(s);
       sink += agent.act(s) + agent.q_value(s, a);
-      agent.remember(s, a, -std::abs(a), states[(i + 7) % 64], i % 50 == 49);
+      returns.add(s, a, -std::abs(a), states[(i + 7) % 64], i % 50 == 49,
+                  [&](std::span<const float> s0, double a0, double r, std::span<const float> s1, bool done, int k) {
+                    agent.remember(s0, a0, r, s1, done, k);
+                  });
       const auto stats = agent.learn();
       if (stats) sink += stats->critic_loss;
       agent.decay_noise();
@@ -126,6 +132,7 @@ void check_hot_path(int state_dim) {
 
 TEST(NoAlloc, FloatAgentHotPathDoesNotAllocate) { check_hot_path<DdpgAgent>(6); }
 TEST(NoAlloc, DoubleAgentHotPathDoesNotAllocate) { check_hot_path<BasicDdpgAgent<double>>(5); }
+TEST(NoAlloc, Td3WithNStepReturnsDoesNotAllocate) { check_hot_path<DdpgAgent>(6, Algorithm::kTd3, 3); }
 
 }  // namespace
 }  // namespace rampmerge::agent
