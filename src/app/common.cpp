@@ -7,6 +7,11 @@
 
 namespace rampmerge::app {
 
+int host_cores() {
+  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? int(n) : 1;
+}
+
 config::Config load(const std::string& file, std::optional<uint64_t> seed) {
   config::Config c = config::load_config(file);
   if (seed) c.seed = *seed;

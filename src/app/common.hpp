@@ -13,6 +13,9 @@ namespace rampmerge::app {
 using env::make_world;
 using env::World;
 
+// The number of cores of this machine (at least 1), for worker-process counts.
+int host_cores();
+
 // Loads a config and applies a --seed override.
 config::Config load(const std::string& file, std::optional<uint64_t> seed);
 

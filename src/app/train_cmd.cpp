@@ -9,8 +9,8 @@
 
 #include "app/commands.hpp"
 #include "app/common.hpp"
-#include "app/checkpoint_eval.hpp"
 #include "core/error.hpp"
+#include "evaluation/workers.hpp"
 #include "replay/capture_observer.hpp"
 #include "training/run_folder.hpp"
 #include "training/trainer.hpp"
@@ -90,10 +90,19 @@ int run_train(const TrainArgs& a) {
   // refuse bad hyperparameters before SUMO starts
   agent::validate(training::ddpg_config(cfg.learner, cfg.scene.limits));
 
-  World world = make_world(cfg);
-  training::Trainer trainer(cfg, *world.env);
   training::RunFolder run = a.resume ? training::RunFolder::open(out)
                                      : training::RunFolder::create(out, cfg, sumo::SumoSession::version());
+  // the checkpoint scorer works beside training, on the other core, in a process of its own with
+  // its own SUMO (`rampmerge select --follow`): it scores each periodic checkpoint as its name
+  // arrives, keeps selection.csv and best.ckpt, and at the end runs the finalists
+  std::unique_ptr<evaluation::BackgroundWorker> scorer;
+  if (cfg.train.eval_grid_fraction > 0.0) {
+    scorer = std::make_unique<evaluation::BackgroundWorker>(
+        std::vector<std::string>{"select", out.string(), "--follow", "--jobs", std::to_string(host_cores())},
+        "checkpoint scorer");
+  }
+  World world = make_world(cfg);
+  training::Trainer trainer(cfg, *world.env);
   if (a.resume) {
     std::string warn;
     const auto ckpt = run.latest_checkpoint(&warn);
@@ -112,7 +121,6 @@ int run_train(const TrainArgs& a) {
   spdlog::info("train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'", cfg.train.episodes,
                config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed, cfg.train.checkpoint_every,
                out.string());
-  CheckpointEvaluator evaluator(cfg, *world.env, run.dir());
 
   // one captured episode every train.capture_every
   std::unique_ptr<replay::CaptureObserver> capture;
@@ -145,7 +153,7 @@ int run_train(const TrainArgs& a) {
     const bool periodic = done % cfg.train.checkpoint_every == 0 || done == cfg.train.episodes;
     if (periodic) {
       run.write_checkpoint(trainer, true);
-      evaluator.evaluate(trainer, run.checkpoint_file(done));
+      if (scorer) scorer->send(run.checkpoint_file(done).filename().string());
     }
     if (g_stop_signal != 0) {
       progress.finish();
@@ -165,8 +173,15 @@ int run_train(const TrainArgs& a) {
   }
   spdlog::info("trained {} episodes ({} env steps) in {:.3f} s; run folder '{}'", trainer.episodes_done() - start,
                trainer.global_steps(), wall, out.string());
-  if (evaluator.enabled()) {
-    spdlog::info("best checkpoint so far: '{}' (see selection.csv)", (out / "best.ckpt").string());
+  if (scorer) {
+    spdlog::info("train: waiting for the checkpoint scorer{}", cfg.train.finalists > 0 ? " and the finalists" : "");
+    // both cores for the finalists: this process's SUMO closes first (env, bridge, session)
+    world.env.reset();
+    world.bridge.reset();
+    world.session.reset();
+    scorer->finish();
+    spdlog::info("best controller: '{}' (see selection.csv{})", (out / "best.ckpt").string(),
+                 cfg.train.finalists > 0 ? ", finalists.csv" : "");
   }
   return 0;
 }

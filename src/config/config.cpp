@@ -75,6 +75,12 @@ std::string fmt_range(const Range& r) { return "[" + fmt_num(r.lo) + ", " + fmt_
 
 std::string fmt_bounds(double lo, double hi) { return "[" + fmt_num(lo) + ", " + fmt_num(hi) + "]"; }
 
+const std::vector<std::pair<std::string, Algorithm>>& algorithm_names() {
+  static const std::vector<std::pair<std::string, Algorithm>> names = {{"ddpg", Algorithm::kDdpg},
+                                                                       {"td3", Algorithm::kTd3}};
+  return names;
+}
+
 const std::vector<std::pair<std::string, SceneKind>>& scene_names() {
   static const std::vector<std::pair<std::string, SceneKind>> names = {
       {"two_vehicle", SceneKind::kTwoVehicle},
@@ -153,6 +159,9 @@ void visit_schema(Config& c, V& v) {
            "every step costs action_weight * |a|");
 
   v.table("learner");
+  v.choice("algorithm", c.learner.algorithm, algorithm_names(), P,
+           "ddpg: the paper's; td3: twin critics, clipped double-Q target, target-policy smoothing, "
+           "delayed actor updates (Fujimoto et al. 2018)");
   v.ints("hidden", c.learner.hidden, 1, 4096, "units", P, "hidden layer widths (actor and critic)");
   v.number("actor_lr", c.learner.actor_lr, 1e-8, 1.0, "", P, "actor Adam learning rate");
   v.number("critic_lr", c.learner.critic_lr, 1e-8, 1.0, "", P, "critic Adam learning rate");
@@ -169,6 +178,16 @@ void visit_schema(Config& c, V& v) {
            "critic trains on reward * reward_scale");
   v.number("actor_saturation_penalty", c.learner.actor_saturation_penalty, 0.0, 1e3, "", D,
            "actor loss adds this * mean log cosh of its tanh pre-activation (0: off)");
+  v.number("sigma_min_mps2", c.learner.sigma_min_mps2, 0.0, 100.0, "m/s^2", D,
+           "exploration noise std never decays below this (0: pure decay)");
+  v.integer("n_step", c.learner.n_step, 1, 255, "steps", D,
+            "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");
+  v.number("target_noise_mps2", c.learner.target_noise_mps2, 0.0, 100.0, "m/s^2", D,
+           "td3: std of the noise on the target action (Fujimoto et al.: 0.2 of the half range)");
+  v.number("target_noise_clip_mps2", c.learner.target_noise_clip_mps2, 0.0, 100.0, "m/s^2", D,
+           "td3: that noise is clipped to +- this (Fujimoto et al.: 0.5 of the half range)");
+  v.integer("policy_delay", c.learner.policy_delay, 1, 1000, "updates", D,
+            "td3: critic updates per actor and target-network update");
 
   v.table("train");
   v.integer64("episodes", c.train.episodes, 1, int64_t{1} << 40, "episodes", D,
@@ -183,6 +202,16 @@ void visit_schema(Config& c, V& v) {
               "capture one training episode every N (0: none)");
   v.number("progress_interval_s", c.train.progress_interval_s, 0.0, 3600.0, "s", D,
            "period of the progress line");
+  v.integer("finalists", c.train.finalists, 0, 100000, "checkpoints", D,
+            "at the end, re-test the K best scored checkpoints on the full standard test; they decide "
+            "best.ckpt (0: off)");
+  v.integer("keep_checkpoints", c.train.keep_checkpoints, 0, 100000, "checkpoints", D,
+            "keep only the K best scored periodic checkpoints and the newest (0: keep all)");
+
+  v.table("select");
+  v.number("max_stall_fraction", c.select.max_stall_fraction, 0.0, 1.0, "", D,
+           "only checkpoints that stall in at most this share of the test's episodes compete on "
+           "collisions; if none does, the fewest collisions + stalls wins");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -81,8 +81,12 @@ struct RewardConfig {
   bool operator==(const RewardConfig&) const = default;
 };
 
+// The learning algorithm (SPEC section 7: the paper's DDPG; TD3 is ours).
+enum class Algorithm { kDdpg, kTd3 };
+
 // DDPG hyperparameters (SPEC section 7), one set shared by the merge and traffic networks.
 struct LearnerConfig {
+  Algorithm algorithm = Algorithm::kDdpg;
   std::vector<int> hidden{30, 30};
   double actor_lr = 1e-3;
   double critic_lr = 1e-3;
@@ -94,6 +98,11 @@ struct LearnerConfig {
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
   double actor_saturation_penalty = 0.0;
+  double target_noise_mps2 = 0.9;       // TD3 target-policy smoothing std
+  double target_noise_clip_mps2 = 2.25;  // and its clip
+  int policy_delay = 2;                 // TD3: critic updates per actor and target update
+  int n_step = 1;                       // transitions carry n-step returns
+  double sigma_min_mps2 = 0.0;          // exploration std floor
 
   bool operator==(const LearnerConfig&) const = default;
 };
@@ -106,8 +115,17 @@ struct TrainConfig {
   double eval_grid_fraction = 1.0;   // share of the standard grid used to score checkpoints
   int64_t capture_every = 0;         // capture one training episode every N (0: none)
   double progress_interval_s = 2.0;  // progress line period
+  int finalists = 0;                 // at the end, re-test the K best on the full standard test
+  int keep_checkpoints = 0;          // keep only the K best scored checkpoints and the newest (0: all)
 
   bool operator==(const TrainConfig&) const = default;
+};
+
+// Best-controller selection (SPEC section 7).
+struct SelectConfig {
+  double max_stall_fraction = 0.01;  // only checkpoints stalling at most this share compete
+
+  bool operator==(const SelectConfig&) const = default;
 };
 
 // A whole resolved config file.
@@ -120,10 +138,11 @@ struct Config {
   RewardConfig reward;
   LearnerConfig learner;
   TrainConfig train;
+  SelectConfig select;
 
   bool operator==(const Config& o) const {
     return seed == o.seed && scene == o.scene && sampling == o.sampling && test == o.test &&
-           reward == o.reward && learner == o.learner && train == o.train;
+           reward == o.reward && learner == o.learner && train == o.train && select == o.select;
   }
 };
 

@@ -19,6 +19,15 @@ std::string hex(double v) {
 
 }  // namespace
 
+int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
+  switch (p) {
+    case TrafficPolicy::kConstant: return ideal.ego_vs_constant ? episodes : 0;
+    case TrafficPolicy::kRandom: return ideal.ego_vs_random;
+    case TrafficPolicy::kReactive: return ideal.cooperative ? episodes : 0;
+  }
+  return 0;
+}
+
 std::string serialize(const ShardResults& shard) {
   std::ostringstream os;
   os << "rampmerge-shard 3\n";

@@ -48,6 +48,12 @@ struct CellIdeal {
   bool operator==(const CellIdeal&) const = default;
 };
 
+// The fewest merge collisions any merge controller can have in `episodes` episodes of one cell
+// under traffic policy `p` (SPEC section 8, best achievable): ego_vs_constant against constant
+// traffic, ego_vs_random (the unavoidable episodes, knowing their draws) against random traffic,
+// the cooperative table against reactive traffic (a learned controller that could make room).
+int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
+
 // A traffic policy of the test config that was not run, and why.
 struct SkippedPolicy {
   TrafficPolicy policy = TrafficPolicy::kReactive;

@@ -31,7 +31,7 @@ std::vector<size_t> evaluation_cells(size_t grid_size, double fraction) {
 SelectionRow score(const ShardResults& results) {
   SelectionRow s;
   double accel_sum = 0.0, decel_sum = 0.0;
-  std::map<int64_t, std::pair<int64_t, int64_t>> per_cell;  // cell -> (collisions, episodes)
+  std::map<int64_t, std::pair<int64_t, int64_t>> per_cell;  // cell -> (collisions, bound)
   for (const CellStats& r : results.rows) {
     s.episodes += r.episodes;
     s.collisions += r.collisions;
@@ -42,15 +42,20 @@ SelectionRow score(const ShardResults& results) {
     accel_sum += r.accel_sum;
     decel_sum += r.decel_sum;
     per_cell[r.cell].first += r.collisions;
-    per_cell[r.cell].second += r.episodes;
+  }
+  // the fewest collisions any merge controller can have in each cell's episodes
+  std::map<int64_t, const CellIdeal*> ideal;
+  for (const CellIdeal& i : results.ideal) ideal[i.cell] = &i;
+  for (const CellStats& r : results.rows) {
+    const auto it = ideal.find(r.cell);
+    if (it != ideal.end()) per_cell[r.cell].second += best_achievable(*it->second, r.policy, r.episodes);
   }
   s.mean_accel = s.accel_steps ? accel_sum / double(s.accel_steps) : 0.0;
   s.mean_decel = s.decel_steps ? decel_sum / double(s.decel_steps) : 0.0;
   s.cells = int64_t(per_cell.size());
-  for (const CellIdeal& i : results.ideal) {
-    const auto it = per_cell.find(i.cell);
-    if (it == per_cell.end()) continue;
-    const int64_t e = it->second.first - (i.cooperative ? it->second.second : 0);
+  for (const auto& [cell, cb] : per_cell) {
+    if (!ideal.count(cell)) continue;
+    const int64_t e = cb.first - cb.second;
     s.excess += e;
     s.excess_cells += e > 0;
   }
@@ -59,9 +64,9 @@ SelectionRow score(const ShardResults& results) {
 
 SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
                               const std::filesystem::path& checkpoint, int64_t episode,
-                              const std::vector<size_t>& cells) {
+                              const std::vector<size_t>& cells, int random_episodes) {
   config::Config c = config;
-  c.test.random_episodes = config.train.eval_random_episodes;
+  c.test.random_episodes = random_episodes;
   EgoSpec ego;
   ego.kind = EgoSpec::Kind::kCheckpoint;
   ego.name = "checkpoint";
@@ -73,23 +78,31 @@ SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
   return row;
 }
 
+bool qualifies(const SelectionRow& r, const SelectionRule& rule) {
+  return double(r.stalls) <= rule.max_stall_fraction * double(r.episodes);
+}
+
 namespace {
-auto pick_key(const SelectionRow& r) { return std::make_tuple(r.collisions, r.excess, r.excess_cells, r.episode); }
+// rows that qualify first, by collisions; the others by collisions + stalls
+auto pick_key(const SelectionRow& r, const SelectionRule& rule) {
+  const bool q = qualifies(r, rule);
+  return std::make_tuple(!q, q ? r.collisions : r.collisions + r.stalls, r.excess, r.excess_cells, r.episode);
+}
 }  // namespace
 
-size_t pick_best(const std::vector<SelectionRow>& rows) {
+size_t pick_best(const std::vector<SelectionRow>& rows, const SelectionRule& rule) {
   size_t best = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
-    if (pick_key(rows[i]) < pick_key(rows[best])) best = i;
+    if (pick_key(rows[i], rule) < pick_key(rows[best], rule)) best = i;
   }
   return best;
 }
 
-std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k) {
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k, const SelectionRule& rule) {
   std::vector<size_t> order(rows.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return pick_key(rows[a]) < pick_key(rows[b]); });
+                   [&](size_t a, size_t b) { return pick_key(rows[a], rule) < pick_key(rows[b], rule); });
   order.resize(std::min(k, order.size()));
   return order;
 }
@@ -172,12 +185,12 @@ std::vector<SelectionRow> read_finalists(const std::filesystem::path& run_dir) {
 }
 
 SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows,
-                               const std::string& file) {
+                               const SelectionRule& rule, const std::string& file) {
   std::sort(rows.begin(), rows.end(), [](const SelectionRow& a, const SelectionRow& b) {
     return a.episode != b.episode ? a.episode < b.episode : a.checkpoint < b.checkpoint;
   });
   write_file_atomic(run_dir / file, selection_csv(rows));
-  const SelectionRow best = rows[pick_best(rows)];
+  const SelectionRow best = rows[pick_best(rows, rule)];
   write_file_atomic(run_dir / "best.ckpt", read_file(run_dir / "checkpoints" / best.checkpoint));
   return best;
 }

@@ -24,7 +24,7 @@ struct SelectionRow {
   double mean_decel = 0.0;     // m/s^2 (magnitude) over its steps with a < 0
   int64_t accel_steps = 0;
   int64_t decel_steps = 0;
-  int64_t excess = 0;          // collisions above the cooperative ideal's, summed over cells
+  int64_t excess = 0;          // collisions above the best achievable, summed over cells
   int64_t excess_cells = 0;    // cells with excess > 0
 
   bool operator==(const SelectionRow&) const = default;
@@ -39,23 +39,35 @@ inline constexpr const char* kSelectionHeader =
 // (cell i is used when floor(i * f) changes), at least one cell. Empty at fraction 0.
 std::vector<size_t> evaluation_cells(size_t grid_size, double fraction);
 
-// Sums a standard test's rows into a score; excess is over the cooperative ideal (a cooperatively
-// unavoidable cell collides in every episode, so only collisions beyond that count).
+// Sums a standard test's rows into a score; excess is over the best achievable (eval_table.hpp:
+// only collisions beyond what no merge controller avoids count).
 SelectionRow score(const ShardResults& results);
 
 // Tests `checkpoint` (its merge network as the ego, its traffic network as reactive traffic) on
-// `cells` of the config's grid, with train.eval_random_episodes random-traffic episodes per cell.
+// `cells` of the config's grid, with `random_episodes` random-traffic episodes per cell.
 // Throws: CheckpointError, SumoError.
 SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
                               const std::filesystem::path& checkpoint, int64_t episode,
-                              const std::vector<size_t>& cells);
+                              const std::vector<size_t>& cells, int random_episodes);
 
-// The best row: fewest collisions, then lowest excess over the cooperative ideal, then fewest
-// cells with excess, then the earliest checkpoint. Precondition: rows is not empty.
-size_t pick_best(const std::vector<SelectionRow>& rows);
+// How the best controller is chosen (SPEC section 7).
+struct SelectionRule {
+  double max_stall_fraction = 0.01;  // select.max_stall_fraction
+
+  bool operator==(const SelectionRule&) const = default;
+};
+
+// True if the row stalls in at most max_stall_fraction of its episodes: only such rows compete
+// on collisions (a controller that waits on the ramp has not merged).
+bool qualifies(const SelectionRow& row, const SelectionRule& rule);
+
+// The best row: among the rows that qualify, the fewest collisions; if none qualifies, the fewest
+// collisions + stalls. Ties go to the lower excess over the best achievable, then fewer cells with
+// excess, then the earliest checkpoint. Precondition: rows is not empty.
+size_t pick_best(const std::vector<SelectionRow>& rows, const SelectionRule& rule);
 
 // The indices of the (at most) k best rows, best first, in pick_best's order.
-std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k);
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k, const SelectionRule& rule);
 
 // selection.csv as text, and back. Throws: IoError naming the file and line when malformed.
 std::string selection_csv(const std::vector<SelectionRow>& rows);
@@ -69,7 +81,7 @@ std::vector<SelectionRow> read_selection(const std::filesystem::path& run_dir);
 // to RUN_DIR/best.ckpt, both atomically. Returns the best row.
 // Throws: IoError. Precondition: rows is not empty.
 SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows,
-                               const std::string& file = "selection.csv");
+                               const SelectionRule& rule, const std::string& file = "selection.csv");
 
 // Reads RUN_DIR/finalists.csv (empty if there is none). Throws: IoError if it is malformed.
 std::vector<SelectionRow> read_finalists(const std::filesystem::path& run_dir);

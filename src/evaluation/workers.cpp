@@ -11,6 +11,9 @@
 #include <cstdio>
 #include <cstring>
 
+#include <sys/socket.h>
+
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 
 namespace rampmerge::evaluation {
@@ -126,6 +129,112 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
       }
     }
   }
+}
+
+BackgroundWorker::BackgroundWorker(const std::vector<std::string>& args, std::string what)
+    : what_(std::move(what)) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  // a socket pair, so that a write to a child that has gone fails with EPIPE (MSG_NOSIGNAL)
+  // instead of killing this process with SIGPIPE
+  int fds[2];
+  if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
+    throw Error("cannot create a socket for the " + what_ + ": " + std::strerror(errno));
+  }
+  char self[] = "/proc/self/exe";
+  std::vector<char*> argv;
+  argv.push_back(self);
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw Error("cannot start the " + what_ + ": " + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // child: stdin is its end of the socket; die with the parent
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(126);
+    ::dup2(fds[1], 0);
+    ::execv(self, argv.data());
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  pid_ = pid;
+  fd_ = fds[0];
+}
+
+BackgroundWorker::~BackgroundWorker() {
+  if (fd_ >= 0) ::close(fd_);
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+  }
+}
+
+void BackgroundWorker::failed(int status) {
+  pid_ = -1;
+  throw Error("the " + what_ + " " + describe(status) + " (its error is printed above)");
+}
+
+void BackgroundWorker::send(const std::string& line) {
+  int status = 0;
+  if (pid_ > 0 && ::waitpid(pid_, &status, WNOHANG) == pid_) failed(status);
+  const std::string text = line + "\n";
+  size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::send(fd_, text.data() + off, text.size() - off, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      ::waitpid(pid_, &status, 0);
+      failed(status);
+    }
+    off += size_t(n);
+  }
+}
+
+void BackgroundWorker::finish() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  int status = 0;
+  while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) failed(status);
+  pid_ = -1;
+}
+
+std::vector<ShardResults> run_test_workers(const WorkerTest& t, int jobs,
+                                           const std::function<void(int64_t)>& on_progress) {
+  std::filesystem::create_directories(t.scratch_dir);
+  std::vector<std::vector<std::string>> argv;
+  std::vector<std::filesystem::path> files;
+  for (int i = 0; i < jobs; ++i) {
+    files.push_back(t.scratch_dir / (".shard-" + std::to_string(::getpid()) + "-" + std::to_string(i) + "-of-" +
+                                     std::to_string(jobs) + ".txt"));
+    std::vector<std::string> w{"test",    "--config", t.config_file.string(), "--ego", t.ego, "--out",
+                               t.scratch_dir.string(), "--shard", std::to_string(i) + "/" + std::to_string(jobs),
+                               "--shard-file", files.back().string()};
+    if (t.traffic_checkpoint) w.insert(w.end(), {"--traffic-checkpoint", t.traffic_checkpoint->string()});
+    w.insert(w.end(), t.extra_args.begin(), t.extra_args.end());
+    argv.push_back(w);
+  }
+  auto remove_files = [&] {
+    std::error_code ec;
+    for (const auto& f : files) std::filesystem::remove(f, ec);
+  };
+  std::vector<ShardResults> shards;
+  try {
+    run_workers(argv, on_progress);
+    for (const auto& f : files) shards.push_back(parse_shard(read_file(f), f.string()));
+  } catch (...) {
+    remove_files();
+    throw;
+  }
+  remove_files();
+  return shards;
 }
 
 }  // namespace rampmerge::evaluation

@@ -1,9 +1,13 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "evaluation/eval_table.hpp"
 
 namespace rampmerge::evaluation {
 
@@ -15,5 +19,45 @@ namespace rampmerge::evaluation {
 // Throws: Error naming the worker and how it ended if one fails (the others are then stopped).
 void run_workers(const std::vector<std::vector<std::string>>& args,
                  const std::function<void(int64_t)>& on_progress);
+
+// One child process (the running binary with `args`) that works beside this one and reads
+// lines from its stdin: the training run's checkpoint scorer. It inherits stdout and stderr and
+// dies with this process. Not copyable.
+class BackgroundWorker {
+ public:
+  // Starts the child. Throws: Error if it cannot.
+  explicit BackgroundWorker(const std::vector<std::string>& args, std::string what);
+  BackgroundWorker(const BackgroundWorker&) = delete;
+  BackgroundWorker& operator=(const BackgroundWorker&) = delete;
+  // Stops the child (SIGTERM) unless finish() returned.
+  ~BackgroundWorker();
+
+  // Sends one line. Throws: Error naming the worker and how it ended if it has stopped.
+  void send(const std::string& line);
+  // Closes the child's stdin and waits for it to exit. Throws: Error unless it exited with 0.
+  void finish();
+
+ private:
+  [[noreturn]] void failed(int status);
+
+  std::string what_;
+  int pid_ = -1;
+  int fd_ = -1;  // our end of its stdin
+};
+
+// A standard test run in worker processes: `rampmerge test --config FILE --ego EGO [...]` in its
+// hidden --shard mode, one SUMO per worker; the shard files go to `scratch_dir` and are removed.
+struct WorkerTest {
+  std::filesystem::path config_file;
+  std::string ego;                                         // an EgoSpec text
+  std::optional<std::filesystem::path> traffic_checkpoint;
+  std::vector<std::string> extra_args;                     // e.g. --capture DIR
+  std::filesystem::path scratch_dir;
+};
+
+// Runs `test` split over `jobs` workers and returns their results, one per worker. Progress: the
+// cells finished so far. Call before this process starts SUMO. Throws: Error, IoError.
+std::vector<ShardResults> run_test_workers(const WorkerTest& test, int jobs,
+                                           const std::function<void(int64_t)>& on_progress);
 
 }  // namespace rampmerge::evaluation

@@ -124,13 +124,7 @@ CellBound cell_bound(const EvalTable& t, size_t c) {
     const CellStats& r = t.at(c, p);
     b.collisions += r.collisions;
     b.episodes += r.episodes;
-    switch (r.policy) {
-      case config::TrafficPolicy::kConstant: b.bound += ideal.ego_vs_constant ? r.episodes : 0; break;
-      case config::TrafficPolicy::kRandom: b.bound += ideal.ego_vs_random; break;
-      // reactive traffic is a learned controller that could make room: only the cooperative
-      // table binds it
-      case config::TrafficPolicy::kReactive: b.bound += ideal.cooperative ? r.episodes : 0; break;
-    }
+    b.bound += evaluation::best_achievable(ideal, r.policy, r.episodes);
   }
   return b;
 }

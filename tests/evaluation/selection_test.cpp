@@ -7,56 +7,88 @@
 namespace rampmerge::evaluation {
 namespace {
 
-SelectionRow row(int64_t episode, int64_t collisions, int64_t excess, int64_t excess_cells) {
+SelectionRow row(int64_t episode, int64_t collisions, int64_t excess, int64_t excess_cells, int64_t stalls = 0) {
   SelectionRow r;
   r.checkpoint = "ckpt_" + std::to_string(episode) + ".ckpt";
   r.episode = episode;
+  r.episodes = 1000;
   r.collisions = collisions;
+  r.stalls = stalls;
   r.excess = excess;
   r.excess_cells = excess_cells;
   return r;
 }
 
+const SelectionRule kRule;  // at most 1 % stalls
+
 TEST(Selection, PicksFewestCollisionsThenLowestExcessThenEarliest) {
   // fewest collisions wins outright
-  EXPECT_EQ(pick_best({row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 30, 0, 0)}), 1u);
-  // a tie on collisions goes to the lower excess over the cooperative ideal
-  EXPECT_EQ(pick_best({row(25, 12, 9, 5), row(50, 12, 7, 6), row(75, 40, 0, 0)}), 1u);
+  EXPECT_EQ(pick_best({row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 30, 0, 0)}, kRule), 1u);
+  // a tie on collisions goes to the lower excess over the best achievable
+  EXPECT_EQ(pick_best({row(25, 12, 9, 5), row(50, 12, 7, 6), row(75, 40, 0, 0)}, kRule), 1u);
   // then to fewer cells with excess
-  EXPECT_EQ(pick_best({row(25, 12, 7, 6), row(50, 12, 7, 4)}), 1u);
+  EXPECT_EQ(pick_best({row(25, 12, 7, 6), row(50, 12, 7, 4)}, kRule), 1u);
   // then to the earliest
-  EXPECT_EQ(pick_best({row(75, 12, 7, 4), row(25, 12, 7, 4), row(50, 12, 7, 4)}), 1u);
+  EXPECT_EQ(pick_best({row(75, 12, 7, 4), row(25, 12, 7, 4), row(50, 12, 7, 4)}, kRule), 1u);
+}
+
+// SPEC 7: a controller that waits on the ramp has not merged. Of 1,000 episodes, 10 stalls are
+// within the 1 % cap and 11 are not.
+TEST(Selection, StallsAboveTheCapDoNotCompeteOnCollisions) {
+  EXPECT_TRUE(qualifies(row(25, 12, 0, 0, 10), kRule));
+  EXPECT_FALSE(qualifies(row(25, 12, 0, 0, 11), kRule));
+  // the fewest collisions stalls too often: the next one wins
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 12, 0, 0, 10), row(75, 30, 0, 0, 0)}, kRule), 1u);
+  // a looser cap lets it compete again
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 12, 0, 0, 10)}, SelectionRule{0.5}), 0u);
+  // at cap 0 only a stall-free row qualifies
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 1), row(50, 12, 0, 0, 0)}, SelectionRule{0.0}), 1u);
+}
+
+TEST(Selection, WhenNoneQualifiesTheFewestCollisionsPlusStallsWins) {
+  // 5 + 400 = 405, 30 + 60 = 90, 80 + 20 = 100
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 80, 0, 0, 20)}, kRule), 1u);
+  // and a qualifying row beats them all, whatever its collisions
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 900, 0, 0, 0)}, kRule), 2u);
 }
 
 TEST(Selection, BestRowsAreTheFinalistsInPickOrder) {
-  const std::vector<SelectionRow> rows{row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 12, 7, 4), row(100, 30, 0, 0)};
-  EXPECT_EQ(best_rows(rows, 3), (std::vector<size_t>{2, 1, 3}));
-  EXPECT_EQ(best_rows(rows, 10), (std::vector<size_t>{2, 1, 3, 0}));
-  EXPECT_TRUE(best_rows(rows, 0).empty());
-  EXPECT_EQ(best_rows(rows, 1).front(), pick_best(rows));
+  const std::vector<SelectionRow> rows{row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 12, 7, 4), row(100, 30, 0, 0),
+                                       row(125, 1, 0, 0, 500)};
+  EXPECT_EQ(best_rows(rows, 3, kRule), (std::vector<size_t>{2, 1, 3}));
+  EXPECT_EQ(best_rows(rows, 10, kRule), (std::vector<size_t>{2, 1, 3, 0, 4}));
+  EXPECT_TRUE(best_rows(rows, 0, kRule).empty());
+  EXPECT_EQ(best_rows(rows, 1, kRule).front(), pick_best(rows, kRule));
 }
 
-TEST(Selection, ScoreSumsRowsAndTakesExcessOverTheCooperativeIdeal) {
+TEST(Selection, ScoreSumsRowsAndTakesExcessOverTheBestAchievable) {
   ShardResults r;
-  CellStats a;  // cell 0: avoidable, 2 collisions of 3 episodes
+  CellStats a;  // cell 0: avoidable, 2 collisions of 3 random episodes, 1 of them unavoidable
   a.cell = 0;
+  a.policy = TrafficPolicy::kRandom;
   a.episodes = 3;
   a.collisions = 2;
   a.accel_steps = 10;
   a.accel_sum = 20.0;
-  CellStats b = a;  // cell 1: unavoidable cooperatively, 3 of 3: no excess
+  CellStats b = a;  // cell 1: the constant episode is unavoidable and collides: no excess
   b.cell = 1;
-  b.collisions = 3;
+  b.policy = TrafficPolicy::kConstant;
+  b.episodes = 1;
+  b.collisions = 1;
   b.decel_steps = 4;
   b.decel_sum = 10.0;
-  r.rows = {a, b};
-  r.ideal = {{0, false, false}, {1, true, true}};
+  CellStats c = b;  // cell 1 again: reactive, cooperatively avoidable, collides: excess 1
+  c.policy = TrafficPolicy::kReactive;
+  c.decel_steps = 0;
+  c.decel_sum = 0.0;
+  r.rows = {a, b, c};
+  r.ideal = {{0, false, false, 1}, {1, false, true, 0}};
   const SelectionRow s = score(r);
   EXPECT_EQ(s.cells, 2);
-  EXPECT_EQ(s.episodes, 6);
-  EXPECT_EQ(s.collisions, 5);
-  EXPECT_EQ(s.excess, 2);
-  EXPECT_EQ(s.excess_cells, 1);
+  EXPECT_EQ(s.episodes, 5);
+  EXPECT_EQ(s.collisions, 4);
+  EXPECT_EQ(s.excess, (2 - 1) + (2 - 1));
+  EXPECT_EQ(s.excess_cells, 2);
   EXPECT_DOUBLE_EQ(s.mean_accel, 2.0);
   EXPECT_DOUBLE_EQ(s.mean_decel, 2.5);
 }

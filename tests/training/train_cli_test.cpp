@@ -198,7 +198,7 @@ TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   // finalists: the best one re-tested on the full standard test decides; a second call re-uses it
   const auto f = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
   ASSERT_EQ(f.exit_code, 0) << f.err;
-  EXPECT_NE(f.err.find("1 to test on the full standard test"), std::string::npos) << f.err;
+  EXPECT_NE(f.err.find("1 to re-test on the full standard test"), std::string::npos) << f.err;
   const std::string fin = slurp(out / "finalists.csv");
   ASSERT_EQ(count_lines(fin), 2) << fin;
   const std::string row = fin.substr(fin.find('\n') + 1);
@@ -208,13 +208,45 @@ TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   EXPECT_NE(row.find(",648,14256,"), std::string::npos) << row;
   const auto again = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_NE(again.err.find("0 to test on the full standard test"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("0 to re-test on the full standard test"), std::string::npos) << again.err;
   EXPECT_EQ(slurp(out / "finalists.csv"), fin);
   EXPECT_NE(run_rampmerge("select " + out.string() + " --finalists -1").exit_code, 0);
   // bad input
   const auto n = run_rampmerge("select " + temp("not_a_run").string());
   EXPECT_NE(n.exit_code, 0);
   EXPECT_NE(n.err.find("not a training run"), std::string::npos) << n.err;
+}
+
+// The checkpoint scorer works beside training in a process of its own, and the finalists run
+// at the end of train: best.ckpt of the run is already the finalists' winner. Nothing of it
+// depends on timing: the same seed gives the same files.
+TEST(TrainCli, FinalistsRunInsideTrainAndTheTwoProcessRunReproducesItself) {
+  const std::string extra = "eval_grid_fraction = 0.03\nfinalists = 2\nkeep_checkpoints = 2\n";
+  std::vector<fs::path> runs{temp("twocore_a"), temp("twocore_b")};
+  for (const auto& out : runs) {
+    const auto r = run_rampmerge("train --config " + quick_config(extra).string() + " --out " + out.string() +
+                                 " --episodes 400 --checkpoint-every 100");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("finalists: 2 of the best, 2 to re-test"), std::string::npos) << r.err;
+  }
+  for (const char* f : {"metrics.csv", "selection.csv", "finalists.csv", "best.ckpt", "resume.ckpt"}) {
+    ASSERT_TRUE(fs::exists(runs[0] / f)) << f;
+    EXPECT_EQ(slurp(runs[0] / f), slurp(runs[1] / f)) << f;
+  }
+  // every checkpoint was scored; only the 2 best and the newest are kept
+  EXPECT_EQ(count_lines(slurp(runs[0] / "selection.csv")), 5);
+  const std::string fin = slurp(runs[0] / "finalists.csv");
+  ASSERT_EQ(count_lines(fin), 3) << fin;
+  int kept = 0;
+  for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints")) kept += e.path().extension() == ".ckpt";
+  EXPECT_LE(kept, 3);
+  EXPECT_TRUE(fs::exists(runs[0] / "checkpoints" / "ckpt_0000000400.ckpt"));
+  // the winner is the finalist the finalists.csv rule picks, and best.ckpt is its file
+  bool found = false;
+  for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints")) {
+    found |= slurp(e.path()) == slurp(runs[0] / "best.ckpt") && fin.find(e.path().filename().string()) != std::string::npos;
+  }
+  EXPECT_TRUE(found);
 }
 
 TEST(TrainCli, CapturesEveryNthEpisode) {
