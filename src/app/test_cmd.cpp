@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -33,6 +34,7 @@ struct TestArgs {
   std::string capture;     // capture colliding episodes (every one with capture_all) here
   bool capture_all = false;
   bool no_fcd = false;
+  std::vector<std::string> baselines;  // fixed egos tested beside, for the standing table
 };
 
 // The capture observer of a process that runs episodes, if --capture was given.
@@ -73,32 +75,14 @@ std::pair<int, int> parse_shard(const std::string& s) {
   return {i, n};
 }
 
-int run_test(const TestArgs& a) {
-  const config::Config cfg = load(a.config, std::nullopt);
-  const evaluation::EgoSpec ego = evaluation::EgoSpec::parse(a.ego);
+// One standard test of `ego`: in this process (with captures, if asked for) or in `jobs` worker
+// processes, each with its own libsumo. Sets sumo_version when this process ran SUMO.
+evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a, const evaluation::EgoSpec& ego,
+                                const std::string& traffic, bool capture, std::string& sumo_version) {
   std::optional<std::filesystem::path> traffic_ckpt;
-  if (!a.traffic_checkpoint.empty()) traffic_ckpt = a.traffic_checkpoint;
+  if (!traffic.empty()) traffic_ckpt = traffic;
   evaluation::StandardTest test(cfg, ego, traffic_ckpt);
   const size_t n_cells = test.grid().size();
-
-  // a worker: its share of the cells in its own SUMO, results to the shard file
-  if (!a.shard.empty()) {
-    if (a.shard_file.empty()) throw ConfigError("--shard needs --shard-file");
-    const auto [index, count] = parse_shard(a.shard);
-    World world = make_world(cfg);
-    auto capture = make_capture(a, *world.env);
-    const auto results = test.run(
-        *world.env, evaluation::shard_cells(n_cells, index, count),
-        [] {
-          const char dot = '.';
-          if (::write(1, &dot, 1) < 0) {}  // progress for the parent; it may have gone away
-        },
-        capture_hook(capture.get()));
-    finish_capture(capture.get(), a.capture);
-    write_file_atomic(a.shard_file, evaluation::serialize(results));
-    return 0;
-  }
-
   for (const auto& s : test.skipped()) {
     spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
   }
@@ -112,70 +96,98 @@ int run_test(const TestArgs& a) {
 
   evaluation::EvalTable table = test.empty_table();
   Progress progress("test", int64_t(n_cells), cfg.train.progress_interval_s);
-  std::string sumo_version;
   if (jobs == 1) {
     World world = make_world(cfg);
     sumo_version = sumo::SumoSession::version();
-    auto capture = make_capture(a, *world.env);
+    auto cap = capture ? make_capture(a, *world.env) : nullptr;
     int64_t done = 0;
     const auto results = test.run(*world.env, evaluation::shard_cells(n_cells, 0, 1),
-                                  [&] { progress.update(++done, ""); }, capture_hook(capture.get()));
-    finish_capture(capture.get(), a.capture);
+                                  [&] { progress.update(++done, ""); }, capture_hook(cap.get()));
+    finish_capture(cap.get(), a.capture);
     evaluation::assemble(table, {results});
   } else {
-    // one worker process per job, each with its own libsumo; this process starts no SUMO, but
-    // checks the network folder first so that a bad one is reported once
+    // one worker process per job; this process starts no SUMO, but checks the network folder
+    // first so that a bad one is reported once
     scenario::load_geometry(cfg.scene.network_dir);
-    std::filesystem::create_directories(a.out);
-    std::vector<std::vector<std::string>> argv;
-    std::vector<std::filesystem::path> files;
-    for (int i = 0; i < jobs; ++i) {
-      files.push_back(std::filesystem::path(a.out) /
-                      (".shard-" + std::to_string(i) + "-of-" + std::to_string(jobs) + ".txt"));
-      std::vector<std::string> w{"test", "--config", a.config, "--ego", a.ego, "--out", a.out,
-                                 "--shard", std::to_string(i) + "/" + std::to_string(jobs),
-                                 "--shard-file", files.back().string()};
-      if (!a.traffic_checkpoint.empty()) {
-        w.push_back("--traffic-checkpoint");
-        w.push_back(a.traffic_checkpoint);
-      }
-      if (!a.capture.empty()) w.insert(w.end(), {"--capture", a.capture});
-      if (a.capture_all) w.push_back("--capture-all");
-      if (a.no_fcd) w.push_back("--no-fcd");
-      argv.push_back(w);
-    }
-    std::vector<evaluation::ShardResults> shards;
+    std::vector<std::string> extra;
+    if (capture && !a.capture.empty()) extra.insert(extra.end(), {"--capture", a.capture});
+    if (capture && a.capture_all) extra.push_back("--capture-all");
+    if (capture && a.no_fcd) extra.push_back("--no-fcd");
+    const evaluation::WorkerTest w{a.config, ego.text(), traffic_ckpt, extra, a.out};
     try {
-      evaluation::run_workers(argv, [&](int64_t done) { progress.update(done, ""); });
-      for (const auto& f : files) shards.push_back(evaluation::parse_shard(read_file(f), f.string()));
+      evaluation::assemble(table, evaluation::run_test_workers(w, jobs, [&](int64_t d) { progress.update(d, ""); }));
     } catch (...) {
       progress.finish();
-      for (const auto& f : files) std::filesystem::remove(f);
       throw;
     }
-    for (const auto& f : files) std::filesystem::remove(f);
-    evaluation::assemble(table, shards);
   }
   progress.finish();
-  const double wall = progress.elapsed_s();
+  return table;
+}
 
-  report::write_test_report(a.out, cfg, table);
+// Runs as worker i of N: its share of the cells in its own SUMO, results to the shard file.
+int run_shard(const config::Config& cfg, const TestArgs& a) {
+  if (a.shard_file.empty()) throw ConfigError("--shard needs --shard-file");
+  const auto [index, count] = parse_shard(a.shard);
+  std::optional<std::filesystem::path> traffic_ckpt;
+  if (!a.traffic_checkpoint.empty()) traffic_ckpt = a.traffic_checkpoint;
+  evaluation::StandardTest test(cfg, evaluation::EgoSpec::parse(a.ego), traffic_ckpt);
+  World world = make_world(cfg);
+  auto capture = make_capture(a, *world.env);
+  const auto results = test.run(
+      *world.env, evaluation::shard_cells(test.grid().size(), index, count),
+      [] {
+        const char dot = '.';
+        if (::write(1, &dot, 1) < 0) {}  // progress for the parent; it may have gone away
+      },
+      capture_hook(capture.get()));
+  finish_capture(capture.get(), a.capture);
+  write_file_atomic(a.shard_file, evaluation::serialize(results));
+  return 0;
+}
+
+int run_test(const TestArgs& a) {
+  const config::Config cfg = load(a.config, std::nullopt);
+  if (!a.shard.empty()) return run_shard(cfg, a);
+  const evaluation::EgoSpec ego = evaluation::EgoSpec::parse(a.ego);
+  // reactive traffic for the baselines: the given traffic network, else the ego's own
+  const std::string traffic =
+      !a.traffic_checkpoint.empty() ? a.traffic_checkpoint
+      : ego.kind == evaluation::EgoSpec::Kind::kCheckpoint ? ego.checkpoint.string() : "";
+  std::vector<evaluation::EgoSpec> baselines;
+  for (const auto& b : a.baselines) {
+    baselines.push_back(evaluation::EgoSpec::parse(b));
+    if (baselines.back().kind == evaluation::EgoSpec::Kind::kCheckpoint) {
+      throw ConfigError("--baselines '" + b + "': a baseline is a fixed ego (constant, accel, brake, random) or ideal");
+    }
+  }
+
+  std::string sumo_version;
+  const auto start = std::chrono::steady_clock::now();
+  const evaluation::EvalTable table = run_table(cfg, a, ego, a.traffic_checkpoint, true, sumo_version);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  // the same test for each baseline ego, in DIR/baselines/<name>/, against the same traffic
+  std::vector<report::Standing> standing;
+  for (const auto& b : baselines) {
+    const evaluation::EvalTable bt = run_table(cfg, a, b, traffic, false, sumo_version);
+    const auto dir = std::filesystem::path(a.out) / "baselines" / b.name;
+    std::filesystem::create_directories(dir);
+    report::write_test_report(dir, cfg, bt);
+    standing.push_back(report::standing_of(bt));
+  }
+  report::write_test_report(a.out, cfg, table, standing);
   // run facts that differ between runs of the same test stay out of the results files
-  const nlohmann::json run = {{"command", "test"}, {"ego", ego.text()}, {"jobs", jobs}, {"wall_s", wall},
+  const nlohmann::json run = {{"command", "test"}, {"ego", ego.text()}, {"jobs", a.jobs}, {"wall_s", wall},
                               {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
                               {"sumo", sumo_version.empty() ? nlohmann::json(nullptr) : nlohmann::json(sumo_version)}};
   write_file_atomic(std::filesystem::path(a.out) / "run.json", run.dump(2) + "\n");
 
-  int64_t episodes = 0, collisions = 0, stalls = 0, traffic = 0;
-  for (const auto& r : table.rows) {
-    episodes += r.episodes;
-    collisions += r.collisions;
-    stalls += r.stalls;
-    traffic += r.traffic_collisions;
-  }
+  const report::Standing mine = report::standing_of(table);
   std::printf("%zu cells, %lld episodes in %.2f s: %lld collisions, %lld stalls, %lld traffic collisions\n",
-              n_cells, static_cast<long long>(episodes), wall, static_cast<long long>(collisions),
-              static_cast<long long>(stalls), static_cast<long long>(traffic));
+              table.grid.size(), static_cast<long long>(mine.episodes), wall, static_cast<long long>(mine.collisions),
+              static_cast<long long>(mine.stalls), static_cast<long long>(mine.traffic_collisions));
+  if (!standing.empty()) std::printf("\n%s\n", report::standing_markdown(mine, standing).c_str());
   std::printf("wrote %s\n", (std::filesystem::path(a.out) / "summary.json").c_str());
   return 0;
 }
@@ -205,6 +217,11 @@ void add_test(CLI::App& app, std::function<int()>& run) {
                   "Capture the episodes that end in a collision into this folder (see rampmerge replay)");
   cmd->add_flag("--capture-all", a->capture_all, "With --capture: capture every episode");
   cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
+  cmd->add_option("--baselines", a->baselines,
+                  "Fixed egos to test beside against the same traffic (e.g. brake,constant): their reports go "
+                  "to DIR/baselines/<name>/, and a table of where the ego stands (collisions and stalls next to "
+                  "the best achievable and each baseline) to tables.md, summary.json and stdout")
+      ->delimiter(',');
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");
   cmd->add_option("--shard-file", a->shard_file, "internal: the worker's results file")->group("");
   cmd->callback([&run, a] { run = [a] { return run_test(*a); }; });

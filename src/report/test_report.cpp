@@ -164,6 +164,35 @@ IdealExcess ideal_excess(const EvalTable& t) {
 
 }  // namespace
 
+Standing standing_of(const EvalTable& t) {
+  Standing s;
+  s.ego = t.ego;
+  for (const CellStats& r : t.rows) {
+    s.episodes += r.episodes;
+    s.collisions += r.collisions;
+    s.stalls += r.stalls;
+    s.traffic_collisions += r.traffic_collisions;
+  }
+  if (!t.ideal.empty()) {
+    s.bound = 0;
+    for (size_t c = 0; c < t.grid.size(); ++c) s.bound += cell_bound(t, c).bound;
+  }
+  return s;
+}
+
+std::string standing_markdown(const Standing& mine, const std::vector<Standing>& others) {
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](const std::string& name, const Standing& s) {
+    const std::string excess = s.bound >= 0 && mine.bound >= 0 ? std::to_string(s.collisions - mine.bound) : "-";
+    rows.push_back({name, std::to_string(s.collisions), std::to_string(s.stalls) + " (" + percent(s.stalls, s.episodes) + " %)",
+                    excess});
+  };
+  row("**" + mine.ego + "**", mine);
+  if (mine.bound >= 0) rows.push_back({"best achievable", std::to_string(mine.bound), "0", "0"});
+  for (const Standing& o : others) row("`" + o.ego + "`", o);
+  return markdown_table({"controller", "collisions", "stalls", "collisions above the best achievable"}, rows);
+}
+
 std::string collisions_csv(const EvalTable& t) {
   std::string s = "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
                   "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
@@ -199,7 +228,7 @@ std::string bounds_csv(const EvalTable& t) {
   return s;
 }
 
-std::string summary_json(const config::Config& config, const EvalTable& t) {
+std::string summary_json(const config::Config& config, const EvalTable& t, const std::vector<Standing>& standing) {
   Totals all;
   std::map<std::string, Totals> per_policy;
   std::map<double, Totals> per_gap;
@@ -271,10 +300,18 @@ std::string summary_json(const config::Config& config, const EvalTable& t) {
   } else {
     j["ideal"] = nullptr;
   }
+  if (!standing.empty()) {
+    json st = json::array();
+    for (const Standing& s : standing) {
+      st.push_back({{"ego", s.ego}, {"episodes", s.episodes}, {"collisions", s.collisions}, {"stalls", s.stalls},
+                    {"traffic_collisions", s.traffic_collisions}});
+    }
+    j["standing"] = {{"best_achievable", standing_of(t).bound}, {"baselines", st}};
+  }
   return j.dump(2) + "\n";
 }
 
-std::string tables_markdown(const config::Config& config, const EvalTable& t) {
+std::string tables_markdown(const config::Config& config, const EvalTable& t, const std::vector<Standing>& standing) {
   const auto& test = config.test;
   std::ostringstream os;
   os << "# Standard test: ego `" << t.ego << "`\n\n"
@@ -288,6 +325,12 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
   if (!t.ideal.empty()) {
     os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable only against "
           "constant traffic (ego_vs_constant).\n";
+  }
+
+  if (!standing.empty()) {
+    os << "\n## Where it stands\n\nThe same test for fixed egos against the same traffic, and the fewest collisions any "
+          "merge controller can have (a controller that waits on the ramp buys few collisions with stalls).\n\n"
+       << standing_markdown(standing_of(t), standing);
   }
 
   // the summary per policy
@@ -398,10 +441,11 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t) {
   return os.str();
 }
 
-void write_test_report(const std::filesystem::path& dir, const config::Config& config, const EvalTable& table) {
+void write_test_report(const std::filesystem::path& dir, const config::Config& config, const EvalTable& table,
+                       const std::vector<Standing>& standing) {
   write_file_atomic(dir / "collisions.csv", collisions_csv(table));
-  write_file_atomic(dir / "summary.json", summary_json(config, table));
-  write_file_atomic(dir / "tables.md", tables_markdown(config, table));
+  write_file_atomic(dir / "summary.json", summary_json(config, table, standing));
+  write_file_atomic(dir / "tables.md", tables_markdown(config, table, standing));
   if (!table.ideal.empty()) write_file_atomic(dir / "bounds.csv", bounds_csv(table));
 }
 

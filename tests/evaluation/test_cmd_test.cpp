@@ -164,6 +164,37 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   EXPECT_TRUE(run["wall_s"].is_number());
 }
 
+// --baselines: the same test for fixed egos, each a report of its own, and the standing table in
+// the ego's tables.md, summary.json and on stdout.
+TEST(TestCommand, BaselinesStandBesideTheEgo) {
+  const fs::path dir = temp_dir("baselines");
+  const fs::path cfg = small_config(dir);
+  const fs::path out = dir / "out";
+  const auto r = run_rampmerge("test --config " + cfg.string() + " --ego accel --baselines brake,constant --out " +
+                               out.string() + " --jobs 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto brake = nlohmann::json::parse(slurp(out / "baselines" / "brake" / "summary.json"));
+  const auto constant = nlohmann::json::parse(slurp(out / "baselines" / "constant" / "summary.json"));
+  EXPECT_EQ(brake["ego"], "brake");
+  EXPECT_EQ(constant["ego"], "constant");
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["standing"]["baselines"][0]["collisions"], brake["collisions"]);
+  EXPECT_EQ(j["standing"]["baselines"][1]["stalls"], constant["stalls"]);
+  // the bound is the same episodes' whoever drives
+  const int64_t bound = j["standing"]["best_achievable"];
+  EXPECT_EQ(bound, j["collisions"].get<int64_t>() - j["ideal"]["best_achievable"]["excess"].get<int64_t>());
+  EXPECT_EQ(bound, brake["collisions"].get<int64_t>() - brake["ideal"]["best_achievable"]["excess"].get<int64_t>());
+  const std::string md = slurp(out / "tables.md");
+  EXPECT_NE(md.find("## Where it stands"), std::string::npos);
+  EXPECT_NE(md.find("| `brake` | " + std::to_string(brake["collisions"].get<int64_t>()) + " |"), std::string::npos) << md;
+  EXPECT_NE(r.out.find("| best achievable | " + std::to_string(bound) + " |"), std::string::npos) << r.out;
+  // a checkpoint is not a baseline
+  const auto bad = run_rampmerge("test --config " + cfg.string() + " --ego accel --baselines checkpoint:x.ckpt --out " +
+                                 (dir / "bad").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--baselines 'checkpoint:x.ckpt'"), std::string::npos) << bad.err;
+}
+
 TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   const fs::path dir = temp_dir("ideal");
   const fs::path cfg = small_config(dir);

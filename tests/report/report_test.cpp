@@ -147,6 +147,35 @@ TEST(Tables, MixedAndPerPolicyWithIdealMarks) {
   EXPECT_NE(md.find("| 10 | **100.0** |"), std::string::npos) << md;
 }
 
+TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
+  const auto c = grid_config();
+  EvalTable t = table(1, 3, 0, 1);
+  t.ideal = {{0, true, true, 2}, {1, false, false, 1}};
+  t.rows[1].stalls = 1;
+  t.rows[1].collisions = 2;
+  const Standing mine = standing_of(t);
+  EXPECT_EQ(mine.ego, "constant");
+  EXPECT_EQ(mine.episodes, 10);
+  EXPECT_EQ(mine.collisions, 1 + 2 + 0 + 1);
+  EXPECT_EQ(mine.stalls, 1);
+  EXPECT_EQ(mine.bound, (1 + 2) + (0 + 1));
+  const Standing brake{"brake", 10, 6, 5, 0, 4};
+  const std::string md = standing_markdown(mine, {brake});
+  EXPECT_NE(md.find("| **constant** | 4 | 1 (10.0 %) | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| best achievable | 4 | 0 | 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `brake` | 6 | 5 (50.0 %) | 2 |"), std::string::npos) << md;
+  // tables.md opens with it; summary.json carries the baselines and the bound
+  const std::string tables = tables_markdown(c, t, {brake});
+  EXPECT_LT(tables.find("## Where it stands"), tables.find("## Summary")) << tables;
+  const auto j = nlohmann::json::parse(summary_json(c, t, {brake}));
+  EXPECT_EQ(j["standing"]["best_achievable"], 4);
+  EXPECT_EQ(j["standing"]["baselines"][0]["ego"], "brake");
+  EXPECT_EQ(j["standing"]["baselines"][0]["stalls"], 5);
+  // without baselines neither has the section
+  EXPECT_EQ(tables_markdown(c, t).find("## Where it stands"), std::string::npos);
+  EXPECT_FALSE(nlohmann::json::parse(summary_json(c, t)).contains("standing"));
+}
+
 TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
   const auto dir = std::filesystem::temp_directory_path() / ("rampmerge_report_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
