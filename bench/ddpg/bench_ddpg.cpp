@@ -1,10 +1,12 @@
-// Benchmark: DDPG updates per second of rampmerge_agent against libtorch C++ doing the identical
-// update (same networks, batch, Adam, soft updates), in the same run, for the merge network
-// (state 6) and the traffic network (state 5). Also times our double build and a plain Eigen
-// update in both layouts, and checks that all implementations compute the same update.
+// Benchmark: DDPG and TD3 updates per second of rampmerge_agent against libtorch C++ doing the
+// identical update (same networks, batch, Adam, soft updates; TD3's twin critics, smoothing and
+// delay), in the same run, for the merge network (state 6) and the traffic network (state 5). Also
+// times our double build and a plain Eigen DDPG update in both layouts, and checks that all
+// implementations compute the same update.
 //
-// Each figure is the median of interleaved repeats. The last line of the output is
+// Each figure is the median of interleaved repeats. The output ends with
 //   RESULT name=ddpg_update ratio=<ours/libtorch> ours_per_s=<v> libtorch_per_s=<v>
+//   RESULT name=td3_update ratio=<ours/libtorch> ours_per_s=<v> libtorch_per_s=<v>
 // where a "per second" counts updates alternating between the merge and traffic networks, as in
 // training, and libtorch is credited with its faster thread setting.
 //
@@ -110,6 +112,36 @@ struct ArchResult {
   std::string arch;
   std::vector<Contender> contenders;
 };
+
+// Calibrates each contender to about ms_per_repeat per repeat, then times interleaved repeats.
+void time_contenders(ArchResult& res, int repeats, double ms_per_repeat) {
+  // --- calibrate: enough updates per repeat for ms_per_repeat
+  for (Contender& c : res.contenders) {
+    if (c.before) c.before();
+    for (int i = 0; i < 20; ++i) c.update(i);  // warm-up
+    int n = 10;
+    for (;;) {
+      const auto t0 = Clock::now();
+      for (int i = 0; i < n; ++i) c.update(i);
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      if (ms > 5.0 || n > (1 << 22)) {
+        c.per_repeat = std::max(10, static_cast<int>(n * ms_per_repeat / ms));
+        break;
+      }
+      n *= 4;
+    }
+  }
+  // --- interleaved repeats
+  for (int r = 0; r < repeats; ++r) {
+    for (Contender& c : res.contenders) {
+      if (c.before) c.before();
+      const auto t0 = Clock::now();
+      for (int i = 0; i < c.per_repeat; ++i) c.update(i);
+      const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      c.us.push_back(us / c.per_repeat);
+    }
+  }
+}
 
 ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
   const agent::DdpgConfig cfg;  // SPEC 7: 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
@@ -236,33 +268,130 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
   }
 #endif
 
-  // --- calibrate: enough updates per repeat for ms_per_repeat
-  for (Contender& c : res.contenders) {
-    if (c.before) c.before();
-    for (int i = 0; i < 20; ++i) c.update(i);  // warm-up
-    int n = 10;
-    for (;;) {
-      const auto t0 = Clock::now();
-      for (int i = 0; i < n; ++i) c.update(i);
-      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-      if (ms > 5.0 || n > (1 << 22)) {
-        c.per_repeat = std::max(10, static_cast<int>(n * ms_per_repeat / ms));
-        break;
-      }
-      n *= 4;
-    }
-  }
-  // --- interleaved repeats
-  for (int r = 0; r < repeats; ++r) {
-    for (Contender& c : res.contenders) {
-      if (c.before) c.before();
-      const auto t0 = Clock::now();
-      for (int i = 0; i < c.per_repeat; ++i) c.update(i);
-      const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-      c.us.push_back(us / c.per_repeat);
-    }
-  }
+  time_contenders(res, repeats, ms_per_repeat);
   return res;
+}
+
+// The same for TD3 (Fujimoto et al. 2018: twin critics, clipped double-Q, smoothing, delay 2):
+// ours and libtorch. The check runs without target noise, so both compute the same numbers; the
+// timed updates draw it (each from its own generator).
+ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
+  agent::DdpgConfig cfg;
+  cfg.algorithm = agent::Algorithm::kTd3;
+  const uint64_t seed = derive_seed(8, arch);
+  const std::vector<agent::Batch> batches =
+      make_batches(state_dim, 64, cfg.batch_size, derive_seed(seed, "batches"));
+  const int nb = static_cast<int>(batches.size());
+  auto f32 = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
+  auto torch_spec = [&](const agent::DdpgAgent& a, double noise) {
+#ifdef RAMPMERGE_HAVE_LIBTORCH
+    TorchDdpgSpec spec;
+    spec.state_dim = state_dim;
+    spec.actor = f32(logical(a.actor()));
+    spec.critic = f32(logical(a.critic()));
+    spec.actor_target = f32(logical(a.actor_target()));
+    spec.critic_target = f32(logical(a.critic_target()));
+    spec.td3 = true;
+    spec.critic2 = f32(logical(a.critic2()));
+    spec.critic2_target = f32(logical(a.critic2_target()));
+    spec.target_noise = noise;
+    spec.target_noise_clip = cfg.target_noise_clip;
+    spec.policy_delay = cfg.policy_delay;
+    return spec;
+#else
+    (void)a;
+    (void)noise;
+    return 0;
+#endif
+  };
+
+  // --- the same update: 20 noise-free updates against a double reference
+  {
+    agent::DdpgConfig quiet = cfg;
+    quiet.target_noise = 0.0;
+    const agent::DdpgAgent fresh(state_dim, quiet, seed);
+    agent::BasicDdpgAgent<double> ref(state_dim, quiet, seed);
+    for (auto [to, from] : {std::pair{&ref.actor(), &fresh.actor()}, std::pair{&ref.critic(), &fresh.critic()},
+                            std::pair{&ref.critic2(), &fresh.critic2()}}) {
+      to->unpack(logical(*from), to->flat());
+    }
+    ref.actor_target() = ref.actor();
+    ref.critic_target() = ref.critic();
+    ref.critic2_target() = ref.critic2();
+    agent::DdpgAgent ours = fresh;
+    for (int i = 0; i < 20; ++i) {
+      ref.update(batches[static_cast<size_t>(i)]);
+      ours.update(batches[static_cast<size_t>(i)]);
+    }
+    const auto ra = logical(ref.actor()), rc = logical(ref.critic()), rc2 = logical(ref.critic2());
+    std::printf("  check (td3, %s): max |parameter - double reference| after 20 updates, actor / critic 1 / 2:\n",
+                arch.c_str());
+    std::printf("    ours float           %.2e / %.2e / %.2e\n", max_abs_diff(logical(ours.actor()), ra),
+                max_abs_diff(logical(ours.critic()), rc), max_abs_diff(logical(ours.critic2()), rc2));
+#ifdef RAMPMERGE_HAVE_LIBTORCH
+    TorchDdpg torch(torch_spec(fresh, 0.0));
+    for (int i = 0; i < 20; ++i) {
+      const auto& b = batches[static_cast<size_t>(i)];
+      torch.update(torch.add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones}));
+    }
+    std::printf("    libtorch             %.2e / %.2e / %.2e\n", max_abs_diff(torch.actor_parameters(), ra),
+                max_abs_diff(torch.critic_parameters(), rc), max_abs_diff(torch.critic2_parameters(), rc2));
+    std::printf("    (the actor itself moved by %.2e)\n", max_abs_diff(logical(fresh.actor()), ra));
+#endif
+  }
+
+  const agent::DdpgAgent fresh(state_dim, cfg, seed);
+  ArchResult res{arch, {}};
+  auto ours = std::make_shared<agent::DdpgAgent>(fresh);
+  res.contenders.push_back(
+      {"ours (float)", [ours, &batches, nb](int i) { ours->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {},
+       false});
+  auto ours_d = std::make_shared<agent::BasicDdpgAgent<double>>(state_dim, cfg, seed);
+  res.contenders.push_back(
+      {"ours (double)", [ours_d, &batches, nb](int i) { ours_d->update(batches[static_cast<size_t>(i % nb)]); }, {},
+       0, {}, false});
+#ifdef RAMPMERGE_HAVE_LIBTORCH
+  for (int threads : {1, 0}) {
+    auto torch = std::make_shared<TorchDdpg>(torch_spec(fresh, cfg.target_noise));
+    for (const auto& b : batches) torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
+    const int n = threads > 0 ? threads : cpu_count();
+    res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) + " thread" +
+                                  (n > 1 ? "s" : "") + ")",
+                              [torch, nb](int i) { torch->update(i % nb); }, [n] { TorchDdpg::set_threads(n); }, 0,
+                              {}, true});
+  }
+#endif
+  time_contenders(res, repeats, ms_per_repeat);
+  return res;
+}
+
+// Prints the table of one algorithm's contenders and returns (ours/s, libtorch/s, merge and
+// traffic speed-ups) for its RESULT line.
+struct Summary {
+  double ours_per_s, torch_per_s, merge_x, traffic_x;
+};
+Summary print_table(const char* title, const std::vector<ArchResult>& results) {
+  std::printf("\n%s\n%-40s %12s %12s %14s\n", title, "implementation", "merge us", "traffic us", "updates/s");
+  double ours_us = std::numeric_limits<double>::quiet_NaN();
+  double torch_us = std::numeric_limits<double>::quiet_NaN();
+  double ours_m = 0, ours_t = 0, torch_m = 0, torch_t = 0;
+  for (size_t k = 0; k < results[0].contenders.size(); ++k) {
+    const double m = median(results[0].contenders[k].us);
+    const double t = median(results[1].contenders[k].us);
+    const double per_s = 2e6 / (m + t);
+    std::printf("%-40s %12.2f %12.2f %14.0f\n", results[0].contenders[k].name.c_str(), m, t, per_s);
+    if (k == 0) {
+      ours_us = m + t;
+      ours_m = m;
+      ours_t = t;
+    }
+    if (results[0].contenders[k].baseline && !(torch_us <= m + t)) {
+      torch_us = m + t;
+      torch_m = m;
+      torch_t = t;
+    }
+  }
+  return {2e6 / ours_us, 2e6 / torch_us, torch_m / ours_m, torch_t / ours_t};
 }
 
 }  // namespace
@@ -321,38 +450,23 @@ int main(int argc, char** argv) {
   std::vector<ArchResult> results;
   results.push_back(run_arch("merge", 6, repeats, ms));
   results.push_back(run_arch("traffic", 5, repeats, ms));
+  std::vector<ArchResult> td3;
+  td3.push_back(run_td3("merge", 6, repeats, ms));
+  td3.push_back(run_td3("traffic", 5, repeats, ms));
 
-  std::printf("\n%-40s %12s %12s %14s\n", "implementation", "merge us", "traffic us", "updates/s");
-  double ours_us = std::numeric_limits<double>::quiet_NaN();
-  double torch_us = std::numeric_limits<double>::quiet_NaN();
-  double ours_m = 0, ours_t = 0, torch_m = 0, torch_t = 0;
-  for (size_t k = 0; k < results[0].contenders.size(); ++k) {
-    const double m = median(results[0].contenders[k].us);
-    const double t = median(results[1].contenders[k].us);
-    const double per_s = 2e6 / (m + t);
-    std::printf("%-40s %12.2f %12.2f %14.0f\n", results[0].contenders[k].name.c_str(), m, t, per_s);
-    if (k == 0) {
-      ours_us = m + t;
-      ours_m = m;
-      ours_t = t;
-    }
-    if (results[0].contenders[k].baseline && !(torch_us <= m + t)) {
-      torch_us = m + t;
-      torch_m = m;
-      torch_t = t;
-    }
-  }
-  const double ours_per_s = 2e6 / ours_us;
-  const double torch_per_s = 2e6 / torch_us;
-  if (std::isnan(torch_us)) {
+  const Summary d = print_table("DDPG", results);
+  const Summary t = print_table("TD3 (policy delay 2)", td3);
+  if (std::isnan(d.torch_per_s)) {
     std::printf("\nlibtorch baseline missing (not found when the benchmark was configured)\n");
   } else {
-    std::printf(
-        "\nours (float) vs libtorch (its faster thread setting): %.1fx (merge %.1fx, traffic "
-        "%.1fx)\n",
-        ours_per_s / torch_per_s, torch_m / ours_m, torch_t / ours_t);
+    std::printf("\nours (float) vs libtorch (its faster thread setting): DDPG %.1fx (merge %.1fx, traffic %.1fx); "
+                "TD3 %.1fx (merge %.1fx, traffic %.1fx)\n",
+                d.ours_per_s / d.torch_per_s, d.merge_x, d.traffic_x, t.ours_per_s / t.torch_per_s, t.merge_x,
+                t.traffic_x);
   }
-  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n",
-              ours_per_s / torch_per_s, ours_per_s, torch_per_s);
+  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n", d.ours_per_s / d.torch_per_s,
+              d.ours_per_s, d.torch_per_s);
+  std::printf("RESULT name=td3_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n", t.ours_per_s / t.torch_per_s,
+              t.ours_per_s, t.torch_per_s);
   return 0;
 }

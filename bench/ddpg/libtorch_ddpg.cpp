@@ -70,34 +70,59 @@ struct TorchDdpg::Impl {
         critic(sp.state_dim + 1, sp.hidden, false),
         actor_t(sp.state_dim, sp.hidden, true),
         critic_t(sp.state_dim + 1, sp.hidden, false),
+        critic2(sp.state_dim + 1, sp.hidden, false),
+        critic2_t(sp.state_dim + 1, sp.hidden, false),
         actor_opt(actor->parameters(),
                   torch::optim::AdamOptions(sp.actor_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)),
-        critic_opt(
-            critic->parameters(),
-            torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
+        critic_opt(critic_parameters(sp),
+                   torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
     actor->load(sp.actor);
     critic->load(sp.critic);
     actor_t->load(sp.actor_target);
     critic_t->load(sp.critic_target);
+    if (sp.td3) {
+      critic2->load(sp.critic2);
+      critic2_t->load(sp.critic2_target);
+    }
     a_mid = 0.5 * (sp.a_max + sp.a_min);
     a_half = 0.5 * (sp.a_max - sp.a_min);
     in_mul = sp.critic_normalized_action ? 1.0 : a_half;
     in_add = sp.critic_normalized_action ? 0.0 : a_mid;
   }
 
+  // Both critics' parameters under TD3 (one Adam over both is two Adams: it is per parameter).
+  std::vector<torch::Tensor> critic_parameters(const TorchDdpgSpec& sp) {
+    auto p = critic->parameters();
+    if (sp.td3) {
+      for (auto& t : critic2->parameters()) p.push_back(t);
+    }
+    return p;
+  }
+
   void update(const Tensors& b) {
-    // critic target y = r * scale + gamma (1 - done) Q'(s', mu'(s'))
+    // critic target y = r * scale + gamma (1 - done) Q'(s', mu'(s')); TD3: the smaller twin at a
+    // smoothed target action
     torch::Tensor y;
     {
       torch::NoGradGuard no_grad;
-      const torch::Tensor u2 = actor_t->forward(b.s2);
-      y = b.r + b.gd * critic_t->forward(torch::cat({b.s2, u2 * in_mul + in_add}, 1));
+      torch::Tensor u2 = actor_t->forward(b.s2);
+      if (spec.td3 && spec.target_noise > 0.0) {
+        const torch::Tensor eps =
+            (torch::randn_like(u2) * spec.target_noise).clamp(-spec.target_noise_clip, spec.target_noise_clip);
+        u2 = (u2 + eps / a_half).clamp(-1.0, 1.0);
+      }
+      const torch::Tensor x2 = torch::cat({b.s2, u2 * in_mul + in_add}, 1);
+      torch::Tensor q2 = critic_t->forward(x2);
+      if (spec.td3) q2 = torch::min(q2, critic2_t->forward(x2));
+      y = b.r + b.gd * q2;
     }
-    const torch::Tensor q = critic->forward(torch::cat({b.s, b.a_in}, 1));
-    const torch::Tensor critic_loss = torch::mse_loss(q, y);
+    const torch::Tensor x = torch::cat({b.s, b.a_in}, 1);
+    torch::Tensor critic_loss = torch::mse_loss(critic->forward(x), y);
+    if (spec.td3) critic_loss = critic_loss + torch::mse_loss(critic2->forward(x), y);
     critic_opt.zero_grad();
     critic_loss.backward();
     critic_opt.step();
+    if (spec.td3 && ++critic_updates % spec.policy_delay != 0) return;
 
     // actor through the updated critic
     const torch::Tensor u = actor->forward(b.s);
@@ -109,8 +134,10 @@ struct TorchDdpg::Impl {
 
     // soft target updates: theta' <- tau theta + (1 - tau) theta'
     torch::NoGradGuard no_grad;
-    for (auto [target, online] :
-         {std::pair{actor_t.ptr(), actor.ptr()}, std::pair{critic_t.ptr(), critic.ptr()}}) {
+    std::vector<std::pair<MlpImpl*, MlpImpl*>> pairs{{actor_t.ptr().get(), actor.ptr().get()},
+                                                     {critic_t.ptr().get(), critic.ptr().get()}};
+    if (spec.td3) pairs.push_back({critic2_t.ptr().get(), critic2.ptr().get()});
+    for (auto [target, online] : pairs) {
       auto tp = target->parameters();
       auto op = online->parameters();
       for (size_t i = 0; i < tp.size(); ++i) tp[i].mul_(1.0 - spec.tau).add_(op[i], spec.tau);
@@ -118,7 +145,8 @@ struct TorchDdpg::Impl {
   }
 
   TorchDdpgSpec spec;
-  Mlp actor, critic, actor_t, critic_t;
+  Mlp actor, critic, actor_t, critic_t, critic2, critic2_t;
+  int64_t critic_updates = 0;
   torch::optim::Adam actor_opt, critic_opt;
   double a_mid = 0.0, a_half = 1.0, in_mul = 1.0, in_add = 0.0;
   std::vector<Tensors> batches;
@@ -156,6 +184,7 @@ void TorchDdpg::update(int batch_index) {
 
 std::vector<double> TorchDdpg::actor_parameters() const { return impl_->actor->dump(); }
 std::vector<double> TorchDdpg::critic_parameters() const { return impl_->critic->dump(); }
+std::vector<double> TorchDdpg::critic2_parameters() const { return impl_->critic2->dump(); }
 
 void TorchDdpg::set_threads(int n) { torch::set_num_threads(n); }
 int TorchDdpg::threads() { return torch::get_num_threads(); }

@@ -1,7 +1,7 @@
 #pragma once
 
-// The libtorch baseline: the same DDPG update written the usual PyTorch way (nn::Linear modules,
-// autograd, torch::optim::Adam, soft updates with mul_/add_). This header is plain C++ so that
+// The libtorch baseline: the same DDPG or TD3 update written the usual PyTorch way (nn::Linear
+// modules, autograd, torch::optim::Adam, soft updates with mul_/add_). This header is plain C++ so that
 // only libtorch_ddpg.cpp includes torch/torch.h (that one file takes ~30 s to compile).
 
 #include <memory>
@@ -20,6 +20,12 @@ struct TorchDdpgSpec {
   double beta1 = 0.9, beta2 = 0.999, eps = 1e-8;
   // Initial parameters in agent::Mlp::pack() order (per layer: W column by column, then b).
   std::vector<float> actor, critic, actor_target, critic_target;
+  // TD3 (Fujimoto et al. 2018): twin critics, clipped double-Q target, target-policy smoothing
+  // (std and clip in m/s^2; std 0 draws nothing), actor and targets every policy_delay updates.
+  bool td3 = false;
+  std::vector<float> critic2, critic2_target;
+  double target_noise = 0.9, target_noise_clip = 2.25;
+  int policy_delay = 2;
 };
 
 // One minibatch, sample-major, paper units (as agent::Batch).
@@ -38,11 +44,12 @@ class TorchDdpg {
 
   // Converts a batch to tensors once, outside the timed loop; returns its index.
   int add_batch(const TorchBatch& batch);
-  // One DDPG update from a stored batch.
+  // One DDPG (or TD3) update from a stored batch.
   void update(int batch_index);
   // The actor's and critic's parameters in pack() order.
   std::vector<double> actor_parameters() const;
   std::vector<double> critic_parameters() const;
+  std::vector<double> critic2_parameters() const;
 
   // Intra-op threads of libtorch (process-wide).
   static void set_threads(int n);
