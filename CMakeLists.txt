@@ -20,6 +20,7 @@ set(RAMPMERGE_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undef
 find_package(SUMO REQUIRED CONFIG PATHS /usr/share/sumo/cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates README's config-key table from the code (`rampmerge config --keys`).
+# Regenerates the config-key table of docs/config.md from the code (`rampmerge config --keys`).
 # Usage: tools/readme_keys.sh [path/to/rampmerge]   (default: build/rampmerge)
 set -euo pipefail
 case "${1:-}" in  # --help prints the comment block above
@@ -8,7 +8,7 @@ esac
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bin=${1:-$here/build/rampmerge}
 keys=$("$bin" config --keys)
-/usr/bin/python3 - "$here/README.md" "$keys" <<'PY'
+/usr/bin/python3 - "$here/docs/config.md" "$keys" <<'PY'
 import sys
 path, keys = sys.argv[1], sys.argv[2]
 text = open(path).read()

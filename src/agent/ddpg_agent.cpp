@@ -7,6 +7,7 @@
 
 #include "core/assert.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace rampmerge::agent {
 
@@ -19,13 +20,7 @@ constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
 constexpr uint32_t kAgentFormat = 3;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
-  throw ConfigError("DDPG config: " + field + " " + why);
-}
-
-std::string join(const std::vector<int>& v) {
-  std::ostringstream os;
-  for (size_t i = 0; i < v.size(); ++i) os << (i ? "," : "") << v[i];
-  return os.str();
+  throw ConfigError("learner config: " + field + " " + why);
 }
 
 MlpShape actor_shape(int state_dim, const DdpgConfig& cfg) {
@@ -44,49 +39,43 @@ AdamConfig with_lr(AdamConfig a, double lr) {
 
 }  // namespace
 
-std::string_view to_string(Algorithm a) { return a == Algorithm::kTd3 ? "td3" : "ddpg"; }
-
 void validate(const DdpgConfig& cfg) {
-  if (cfg.hidden.empty()) bad("hidden", "must list at least one width");
+  const auto num = [](double v) { return format::brief(v); };
+  if (cfg.hidden.empty()) bad("learner.hidden", "must list at least one width");
   for (int w : cfg.hidden) {
-    if (w < 1) bad("hidden", "widths must be >= 1, got " + join(cfg.hidden));
+    if (w < 1) bad("learner.hidden", "widths must be >= 1, got [" + format::join(cfg.hidden, ", ") + "]");
   }
-  auto positive = [](const char* name, double v) {
-    if (!(v > 0.0) || !std::isfinite(v)) bad(name, "must be > 0, got " + std::to_string(v));
+  auto positive = [&](const char* name, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) bad(name, "must be > 0, got " + num(v));
   };
-  positive("actor_lr", cfg.actor_lr);
-  positive("critic_lr", cfg.critic_lr);
-  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0))
-    bad("gamma", "must be in [0, 1], got " + std::to_string(cfg.gamma));
-  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0))
-    bad("tau", "must be in (0, 1], got " + std::to_string(cfg.tau));
-  if (cfg.batch_size < 1) bad("batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
+  auto nonnegative = [&](const char* name, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v)) bad(name, "must be >= 0, got " + num(v));
+  };
+  positive("learner.actor_lr", cfg.actor_lr);
+  positive("learner.critic_lr", cfg.critic_lr);
+  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0)) bad("learner.gamma", "must be in [0, 1], got " + num(cfg.gamma));
+  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0)) bad("learner.tau", "must be in (0, 1], got " + num(cfg.tau));
+  if (cfg.batch_size < 1) bad("learner.batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
   if (cfg.replay_capacity < cfg.batch_size) {
-    bad("replay_capacity", "must be >= batch_size, got " + std::to_string(cfg.replay_capacity));
+    bad("learner.replay_capacity", "must be >= learner.batch_size, got " + std::to_string(cfg.replay_capacity));
   }
-  if (!(cfg.sigma0 >= 0.0) || !std::isfinite(cfg.sigma0))
-    bad("sigma0", "must be >= 0, got " + std::to_string(cfg.sigma0));
+  nonnegative("learner.sigma0_mps2", cfg.sigma0_mps2);
   if (!(cfg.sigma_decay > 0.0 && cfg.sigma_decay <= 1.0)) {
-    bad("sigma_decay", "must be in (0, 1], got " + std::to_string(cfg.sigma_decay));
+    bad("learner.sigma_decay", "must be in (0, 1], got " + num(cfg.sigma_decay));
   }
-  positive("reward_scale", cfg.reward_scale);
-  if (!(cfg.actor_saturation_penalty >= 0.0) || !std::isfinite(cfg.actor_saturation_penalty)) {
-    bad("actor_saturation_penalty", "must be >= 0, got " + std::to_string(cfg.actor_saturation_penalty));
-  }
+  positive("learner.reward_scale", cfg.reward_scale);
+  nonnegative("learner.actor_saturation_penalty", cfg.actor_saturation_penalty);
+  nonnegative("learner.target_noise_mps2", cfg.target_noise_mps2);
+  nonnegative("learner.target_noise_clip_mps2", cfg.target_noise_clip_mps2);
+  if (cfg.policy_delay < 1) bad("learner.policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
+  nonnegative("learner.sigma_min_mps2", cfg.sigma_min_mps2);
+  if (cfg.n_step < 1 || cfg.n_step > 255) bad("learner.n_step", "must be in [1, 255], got " + std::to_string(cfg.n_step));
   if (!(cfg.a_min < cfg.a_max) || !std::isfinite(cfg.a_min) || !std::isfinite(cfg.a_max)) {
-    bad("a_min/a_max", "must satisfy a_min < a_max, got " + std::to_string(cfg.a_min) + ", " +
-                           std::to_string(cfg.a_max));
+    bad("scene.a_min_mps2/a_max_mps2", "must satisfy a_min < a_max, got " + num(cfg.a_min) + ", " + num(cfg.a_max));
   }
   if (!(cfg.adam.beta1 >= 0.0 && cfg.adam.beta1 < 1.0)) bad("adam.beta1", "must be in [0, 1)");
   if (!(cfg.adam.beta2 >= 0.0 && cfg.adam.beta2 < 1.0)) bad("adam.beta2", "must be in [0, 1)");
   if (!(cfg.adam.eps > 0.0)) bad("adam.eps", "must be > 0");
-  if (!(cfg.target_noise >= 0.0) || !std::isfinite(cfg.target_noise))
-    bad("target_noise", "must be >= 0, got " + std::to_string(cfg.target_noise));
-  if (!(cfg.target_noise_clip >= 0.0) || !std::isfinite(cfg.target_noise_clip))
-    bad("target_noise_clip", "must be >= 0, got " + std::to_string(cfg.target_noise_clip));
-  if (cfg.policy_delay < 1) bad("policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
-  if (!(cfg.sigma_min >= 0.0) || !std::isfinite(cfg.sigma_min))
-    bad("sigma_min", "must be >= 0, got " + std::to_string(cfg.sigma_min));
 }
 
 template <class S>
@@ -99,7 +88,7 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       in_add_(static_cast<S>(cfg.critic_normalized_action ? 0.0 : a_mid_)),
       init_rng_(derive_seed(seed, "init")),
       replay_rng_(derive_seed(seed, "replay")),
-      noise_(cfg.sigma0, cfg.sigma_decay, derive_seed(seed, "noise"), cfg.sigma_min),
+      noise_(cfg.sigma0_mps2, cfg.sigma_decay, derive_seed(seed, "noise"), cfg.sigma_min_mps2),
       target_noise_rng_(derive_seed(seed, "target_noise")),
       init2_rng_(derive_seed(seed, "init2")),
       actor_(actor_shape(state_dim, cfg), init_rng_),
@@ -277,7 +266,7 @@ void BasicDdpgAgent<S>::compute_targets() {
     const S* u = ws_actor_target_.output_data();
     S* col = ws_critic_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
     S* col2 = ws_critic2_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
-    const double clip = cfg_.target_noise_clip;
+    const double clip = cfg_.target_noise_clip_mps2;
     for (int j = 0; j < n; ++j) {
       S uj = u[j];
       if (td3()) {
@@ -399,7 +388,7 @@ UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   // 2016, Alg. 1); TD3 steps the actor and every target only each policy_delay-th update
   const int n = ws_critic_.batch();
   for (int j = 0; j < n; ++j) {
-    target_noise_(j) = td3() && with_target_noise ? static_cast<S>(cfg_.target_noise * standard_normal(target_noise_rng_))
+    target_noise_(j) = td3() && with_target_noise ? static_cast<S>(cfg_.target_noise_mps2 * standard_normal(target_noise_rng_))
                                                   : S(0);
   }
   compute_targets();
@@ -493,7 +482,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   for (int h : cfg_.hidden) w.write_i32(h);
   w.write_i32(cfg_.replay_capacity);
   w.write_i32(cfg_.batch_size);
-  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.gamma, cfg_.tau, cfg_.sigma0,
+  for (double v : {cfg_.actor_lr, cfg_.critic_lr, cfg_.gamma, cfg_.tau, cfg_.sigma0_mps2,
                    cfg_.sigma_decay, cfg_.reward_scale, cfg_.a_min, cfg_.a_max, cfg_.adam.beta1,
                    cfg_.adam.beta2, cfg_.adam.eps, cfg_.adam.lr}) {
     w.write_f64(v);
@@ -501,10 +490,10 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   w.write_bool(cfg_.critic_normalized_action);
   w.write_f64(cfg_.actor_saturation_penalty);
   w.write_u32(static_cast<uint32_t>(cfg_.algorithm));
-  w.write_f64(cfg_.target_noise);
-  w.write_f64(cfg_.target_noise_clip);
+  w.write_f64(cfg_.target_noise_mps2);
+  w.write_f64(cfg_.target_noise_clip_mps2);
   w.write_i32(cfg_.policy_delay);
-  w.write_f64(cfg_.sigma_min);
+  w.write_f64(cfg_.sigma_min_mps2);
 
   // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
@@ -556,7 +545,7 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   for (uint32_t i = 0; i < layers; ++i) h.cfg.hidden.push_back(r.read_i32("hidden width"));
   h.cfg.replay_capacity = r.read_i32("replay capacity");
   h.cfg.batch_size = r.read_i32("batch size");
-  for (double* v : {&h.cfg.actor_lr, &h.cfg.critic_lr, &h.cfg.gamma, &h.cfg.tau, &h.cfg.sigma0,
+  for (double* v : {&h.cfg.actor_lr, &h.cfg.critic_lr, &h.cfg.gamma, &h.cfg.tau, &h.cfg.sigma0_mps2,
                     &h.cfg.sigma_decay, &h.cfg.reward_scale, &h.cfg.a_min, &h.cfg.a_max,
                     &h.cfg.adam.beta1, &h.cfg.adam.beta2, &h.cfg.adam.eps, &h.cfg.adam.lr}) {
     *v = r.read_f64("config value");
@@ -567,10 +556,10 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
     const uint32_t algorithm = r.read_u32("algorithm");
     if (algorithm > 1) r.fail("unknown algorithm " + std::to_string(algorithm));
     h.cfg.algorithm = static_cast<Algorithm>(algorithm);
-    h.cfg.target_noise = r.read_f64("target noise");
-    h.cfg.target_noise_clip = r.read_f64("target noise clip");
+    h.cfg.target_noise_mps2 = r.read_f64("target noise");
+    h.cfg.target_noise_clip_mps2 = r.read_f64("target noise clip");
     h.cfg.policy_delay = r.read_i32("policy delay");
-    h.cfg.sigma_min = r.read_f64("noise floor");
+    h.cfg.sigma_min_mps2 = r.read_f64("noise floor");
   }
   if (format_out) *format_out = format;
   return h;
@@ -589,8 +578,8 @@ void BasicDdpgAgent<S>::load(BinaryReader& r) {
            std::to_string(state_dim_) + " here");
   }
   if (h.cfg.hidden != cfg_.hidden) {
-    r.fail("wrong shape: hidden widths " + join(h.cfg.hidden) + " in the file, " +
-           join(cfg_.hidden) + " here");
+    r.fail("wrong shape: hidden widths " + format::join(h.cfg.hidden, ",") + " in the file, " +
+           format::join(cfg_.hidden, ",") + " here");
   }
   if (h.cfg.replay_capacity != cfg_.replay_capacity) {
     r.fail("wrong shape: replay capacity is " + std::to_string(h.cfg.replay_capacity) +

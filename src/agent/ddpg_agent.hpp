@@ -12,48 +12,21 @@
 #include "agent/gaussian_noise.hpp"
 #include "agent/mlp.hpp"
 #include "agent/replay_buffer.hpp"
+#include "config/config.hpp"
 #include "core/rng.hpp"
 
 namespace rampmerge::agent {
 
-// The learning algorithm: DDPG (Lillicrap et al. 2016), the paper's, or TD3 (Fujimoto et al.
-// 2018): twin critics with the clipped double-Q target, target-policy smoothing and delayed
-// actor and target updates.
-enum class Algorithm { kDdpg, kTd3 };
+using config::Algorithm;
 
-std::string_view to_string(Algorithm a);
-
-// Every DDPG hyperparameter, with the SPEC 7 defaults.
-struct DdpgConfig {
-  Algorithm algorithm = Algorithm::kDdpg;  // [paper: DDPG]
-  std::vector<int> hidden{30, 30};  // hidden widths of actor and critic [paper]
-  double actor_lr = 1e-3;           // Adam step size of the actor [paper]
-  double critic_lr = 1e-3;          // Adam step size of the critic [paper]
-  double gamma = 0.9;               // discount [paper]
-  double tau = 1e-3;                // soft target update rate [default]
-  int replay_capacity = 10000;      // transitions [paper]
-  int batch_size = 32;              // transitions per update [paper]
-  double sigma0 = 2.25;             // initial exploration noise, m/s^2 [default]
-  double sigma_decay = 0.999995;    // sigma factor per decay_noise() call [default]
-  double reward_scale = 1e-3;       // the critic trains on reward * reward_scale [default]
-  double a_min = -5.0;              // action range, m/s^2 [paper]
+// Every DDPG/TD3 hyperparameter: the config file's [learner] table (config::LearnerConfig, whose
+// defaults are SPEC 7's), and what the trainer adds for one network.
+struct DdpgConfig : config::LearnerConfig {
+  double a_min = -5.0;  // action range, m/s^2 [paper]
   double a_max = 4.0;
   // The critic sees the action mapped onto [-1, 1] like the state (true), or in paper units.
   bool critic_normalized_action = true;  // [default]
   AdamConfig adam{};                     // betas and eps; lr is taken from actor_lr / critic_lr
-  // The actor's loss adds lambda * mean(log cosh z) of its tanh pre-activation z. Its gradient,
-  // lambda * tanh(z), stays finite where tanh saturates and the critic's gradient vanishes, so an
-  // actor pinned at an action bound can come back. 0: off, the paper's actor [default].
-  double actor_saturation_penalty = 0.0;
-  // TD3 only: the target action is mu'(s') + clip(N(0, target_noise^2), -clip, clip), in m/s^2,
-  // then clipped to [a_min, a_max]; the actor and every target network are updated once per
-  // policy_delay critic updates (Fujimoto et al. 2018: 0.2 and 0.5 of the action range's half
-  // width, d = 2).
-  double target_noise = 0.9;
-  double target_noise_clip = 2.25;
-  int policy_delay = 2;
-  // The exploration std never decays below this (m/s^2; 0: the paper's pure decay).
-  double sigma_min = 0.0;
 
   bool operator==(const DdpgConfig&) const = default;
 };

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "replay/capture.hpp"
@@ -123,16 +124,10 @@ std::string outcome_words(const replay::Capture& c) {
   std::string s(reward::to_string(c.outcome));
   for (const auto& k : c.final_collisions()) {
     const int other = k.at_fault_slot == k.first_slot ? k.second_slot : k.first_slot;
-    s += "; " + std::string(replay::to_string(k.kind)) + " collision: slot " + std::to_string(k.at_fault_slot) + " (" +
+    s += "; " + std::string(reward::to_string(k.kind)) + " collision: slot " + std::to_string(k.at_fault_slot) + " (" +
          role_word(c, k.at_fault_slot) + ") at fault, with slot " + std::to_string(other) + " (" + role_word(c, other) + ")";
   }
   return s;
-}
-
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
 }
 
 // The sumo-gui view: vehicles as true-size boxes, their SUMO ids (e<episode>.<slot>) beside them.
@@ -177,7 +172,7 @@ int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, co
   const bool ok = r.matches();
   if (!ok) {
     spdlog::warn("{}: the replay deviates from the capture (largest position deviation {} m, {} other differences)",
-                 file, fmt(r.max_position_error_m), r.mismatch_count);
+                 file, format::brief(r.max_position_error_m), r.mismatch_count);
   }
   if (a.json) {
     nlohmann::json j = {
@@ -209,8 +204,8 @@ int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, co
     if (r.worst_step >= 0 && r.max_position_error_m > 0.0) {
       where = " at step " + std::to_string(r.worst_step) + ", slot " + std::to_string(r.worst_slot);
     }
-    std::printf("  largest position deviation %s m%s (tolerance %s m): %s\n", fmt(r.max_position_error_m).c_str(),
-                where.c_str(), fmt(replay::kReplayTolerance_m).c_str(),
+    std::printf("  largest position deviation %s m%s (tolerance %s m): %s\n", format::brief(r.max_position_error_m).c_str(),
+                where.c_str(), format::brief(replay::kReplayTolerance_m).c_str(),
                 ok ? "the replay matches the capture" : "THE REPLAY DEVIATES FROM THE CAPTURE");
     for (const auto& m : r.mismatches) std::printf("  %s\n", m.c_str());
     if (r.mismatch_count > int(r.mismatches.size())) {

@@ -12,82 +12,29 @@
 
 #include "config/schema.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "core/rng.hpp"
 
 namespace rampmerge::config {
 
-std::string_view to_string(SceneKind kind) {
-  switch (kind) {
-    case SceneKind::kTwoVehicle: return "two_vehicle";
-    case SceneKind::kThreeVehicle: return "three_vehicle";
-    case SceneKind::kFullScene: return "full_scene";
-  }
-  return "?";
-}
-
-std::string_view to_string(TrafficPolicy policy) {
-  switch (policy) {
-    case TrafficPolicy::kConstant: return "constant";
-    case TrafficPolicy::kRandom: return "random";
-    case TrafficPolicy::kReactive: return "reactive";
-  }
-  return "?";
-}
-
 namespace {
 
-// Formats a number the shortest way that reads back exactly.
-std::string fmt_num(double v) {
-  char buf[64];
-  if (v == std::floor(v) && std::abs(v) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.1f", v);
-    return buf;
-  }
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  std::string s = buf;
-  // keep TOML floats recognisable as floats
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
+using format::toml_number;
+
+std::string toml_list(const std::vector<double>& v) {
+  std::vector<std::string> t;
+  for (double x : v) t.push_back(toml_number(x));
+  return "[" + format::join(t, ", ") + "]";
 }
 
-std::string fmt_list(const std::vector<double>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt_num(v[i]);
-  return s + "]";
+std::string toml_policies(const std::vector<TrafficPolicy>& v) {
+  std::vector<std::string> t;
+  for (auto p : v) t.push_back("\"" + std::string(to_string(p)) + "\"");
+  return "[" + format::join(t, ", ") + "]";
 }
 
-std::string fmt_ints(const std::vector<int>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + std::to_string(v[i]);
-  return s + "]";
-}
-
-std::string fmt_policies(const std::vector<TrafficPolicy>& v) {
-  std::string s = "[";
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? ", \"" : "\"") + std::string(to_string(v[i])) + "\"";
-  return s + "]";
-}
-
-std::string fmt_range(const Range& r) { return "[" + fmt_num(r.lo) + ", " + fmt_num(r.hi) + "]"; }
-
-std::string fmt_bounds(double lo, double hi) { return "[" + fmt_num(lo) + ", " + fmt_num(hi) + "]"; }
-
-const std::vector<std::pair<std::string, Algorithm>>& algorithm_names() {
-  static const std::vector<std::pair<std::string, Algorithm>> names = {{"ddpg", Algorithm::kDdpg},
-                                                                       {"td3", Algorithm::kTd3}};
-  return names;
-}
-
-const std::vector<std::pair<std::string, SceneKind>>& scene_names() {
-  static const std::vector<std::pair<std::string, SceneKind>> names = {
-      {"two_vehicle", SceneKind::kTwoVehicle},
-      {"three_vehicle", SceneKind::kThreeVehicle},
-      {"full_scene", SceneKind::kFullScene}};
-  return names;
-}
+std::string toml_range(double lo, double hi) { return "[" + toml_number(lo) + ", " + toml_number(hi) + "]"; }
+std::string toml_range(const Range& r) { return toml_range(r.lo, r.hi); }
 
 // ---------------------------------------------------------------------------------------------
 // The schema, written once as a visit over the Config. Three visitors read it: the parser, the
@@ -102,7 +49,7 @@ void visit_schema(Config& c, V& v) {
   v.integer_u64("seed", c.seed, "", D, "the one seed every random draw derives from");
 
   v.table("scene");
-  v.choice("kind", c.scene.kind, scene_names(), D,
+  v.choice("kind", c.scene.kind, kSceneKindNames, D,
            "two_vehicle: ego + 1 traffic; three_vehicle: ego + rear and front traffic; "
            "full_scene: 2 merge vehicles + a regenerating traffic stream");
   v.path("network", c.scene.network_dir, D,
@@ -159,7 +106,7 @@ void visit_schema(Config& c, V& v) {
            "every step costs action_weight * |a|");
 
   v.table("learner");
-  v.choice("algorithm", c.learner.algorithm, algorithm_names(), P,
+  v.choice("algorithm", c.learner.algorithm, kAlgorithmNames, P,
            "ddpg: the paper's; td3: twin critics, clipped double-Q target, target-policy smoothing, "
            "delayed actor updates (Fujimoto et al. 2018)");
   v.ints("hidden", c.learner.hidden, 1, 4096, "units", P, "hidden layer widths (actor and critic)");
@@ -271,21 +218,14 @@ class Parser {
     out = static_cast<uint64_t>(*v);
   }
 
-  template <class E>
-  void choice(const char* key, E& out, const std::vector<std::pair<std::string, E>>& names, Origin,
-              const char*) {
+  template <class E, size_t N>
+  void choice(const char* key, E& out, const NameTable<E, N>& names, Origin, const char*) {
     const toml::node* n = get(key);
     if (!n) return;
     const auto s = n->value_exact<std::string>();
-    std::string allowed;
-    for (const auto& [name, value] : names) {
-      allowed += (allowed.empty() ? "" : ", ") + name;
-      if (s && *s == name) {
-        out = value;
-        return;
-      }
-    }
-    fail(key, *n, "must be one of " + allowed);
+    const auto v = s ? names.parse(*s) : std::nullopt;
+    if (!v) fail(key, *n, "must be one of " + names.words());
+    out = *v;
   }
 
   void path(const char* key, std::filesystem::path& out, Origin, const char*) {
@@ -351,15 +291,10 @@ class Parser {
     std::vector<TrafficPolicy> v;
     for (const toml::node& e : *a) {
       const auto s = e.value_exact<std::string>();
-      bool ok = false;
-      for (auto p : {TrafficPolicy::kConstant, TrafficPolicy::kRandom, TrafficPolicy::kReactive}) {
-        if (s && *s == to_string(p)) {
-          if (std::find(v.begin(), v.end(), p) != v.end()) fail(key, e, "lists a policy twice");
-          v.push_back(p);
-          ok = true;
-        }
-      }
-      if (!ok) fail(key, e, "must hold constant, random or reactive");
+      const auto p = s ? kTrafficPolicyNames.parse(*s) : std::nullopt;
+      if (!p) fail(key, e, "must hold " + kTrafficPolicyNames.words());
+      if (std::find(v.begin(), v.end(), *p) != v.end()) fail(key, e, "lists a policy twice");
+      v.push_back(*p);
     }
     out = std::move(v);
   }
@@ -398,7 +333,7 @@ class Parser {
   }
 
   void check_bounds(const char* key, const toml::node& n, double x, double lo, double hi) const {
-    if (x < lo || x > hi) fail(key, n, "must be in " + fmt_bounds(lo, hi));
+    if (x < lo || x > hi) fail(key, n, "must be in " + toml_range(lo, hi));
   }
 
   std::string where(const toml::node& n) const {
@@ -420,7 +355,7 @@ class Parser {
 
   [[noreturn]] void fail_unknown(const std::string& key, const toml::node& n) const {
     throw ConfigError(where(n) + ": unknown key '" + key + "' = " + show(n) +
-                      " (see README, 'Config keys', or run `rampmerge config --keys`)");
+                      " (see docs/config.md, or run `rampmerge config --keys`)");
   }
 
   const toml::table& root_;
@@ -441,7 +376,7 @@ class Writer {
     if (!name.empty()) out_ << "\n[" << name << "]\n";
   }
   void number(const char* key, double& v, double, double, const char* unit, Origin, const char*) {
-    line(key, fmt_num(v), unit);
+    line(key, toml_number(v), unit);
   }
   void integer(const char* key, int& v, int, int, const char* unit, Origin, const char*) {
     line(key, std::to_string(v), unit);
@@ -453,28 +388,25 @@ class Writer {
   void integer_u64(const char* key, uint64_t& v, const char*, Origin, const char*) {
     line(key, std::to_string(v), "");
   }
-  template <class E>
-  void choice(const char* key, E& v, const std::vector<std::pair<std::string, E>>& names, Origin,
-              const char*) {
-    for (const auto& [name, value] : names) {
-      if (value == v) line(key, "\"" + name + "\"", "");
-    }
+  template <class E, size_t N>
+  void choice(const char* key, E& v, const NameTable<E, N>& names, Origin, const char*) {
+    line(key, "\"" + std::string(names.name(v)) + "\"", "");
   }
   void path(const char* key, std::filesystem::path& v, Origin, const char*) {
     line(key, toml_string(v.string()), "");
   }
   void range(const char* key, Range& v, double, double, const char* unit, Origin, const char*) {
-    line(key, fmt_range(v), unit);
+    line(key, toml_range(v), unit);
   }
   void list(const char* key, std::vector<double>& v, double, double, const char* unit, Origin,
             const char*) {
-    line(key, fmt_list(v), unit);
+    line(key, toml_list(v), unit);
   }
   void ints(const char* key, std::vector<int>& v, int, int, const char* unit, Origin, const char*) {
-    line(key, fmt_ints(v), unit);
+    line(key, "[" + format::join(v, ", ") + "]", unit);
   }
   void policies(const char* key, std::vector<TrafficPolicy>& v, Origin, const char*) {
-    line(key, fmt_policies(v), "");
+    line(key, toml_policies(v), "");
   }
   std::string str() const { return out_.str(); }
 
@@ -503,7 +435,7 @@ class Documenter {
   void table(const std::string& name) { name_ = name; }
   void number(const char* key, double& v, double lo, double hi, const char* unit, Origin o,
               const char* doc) {
-    add(key, "number", fmt_num(v), unit, fmt_bounds(lo, hi), o, doc);
+    add(key, "number", toml_number(v), unit, toml_range(lo, hi), o, doc);
   }
   void integer(const char* key, int& v, int lo, int hi, const char* unit, Origin o, const char* doc) {
     add(key, "integer", std::to_string(v), unit,
@@ -517,34 +449,28 @@ class Documenter {
   void integer_u64(const char* key, uint64_t& v, const char* unit, Origin o, const char* doc) {
     add(key, "integer", std::to_string(v), unit, ">= 0", o, doc);
   }
-  template <class E>
-  void choice(const char* key, E& v, const std::vector<std::pair<std::string, E>>& names, Origin o,
-              const char* doc) {
-    std::string def, allowed;
-    for (const auto& [name, value] : names) {
-      if (value == v) def = name;
-      allowed += (allowed.empty() ? "" : ", ") + name;
-    }
-    add(key, "string", def, "", allowed, o, doc);
+  template <class E, size_t N>
+  void choice(const char* key, E& v, const NameTable<E, N>& names, Origin o, const char* doc) {
+    add(key, "string", std::string(names.name(v)), "", names.words(), o, doc);
   }
   void path(const char* key, std::filesystem::path&, Origin o, const char* doc) {
     add(key, "string", "(required)", "", "existing folder", o, doc);
   }
   void range(const char* key, Range& v, double lo, double hi, const char* unit, Origin o,
              const char* doc) {
-    add(key, "[lo, hi]", fmt_range(v), unit, "within " + fmt_bounds(lo, hi), o, doc);
+    add(key, "[lo, hi]", toml_range(v), unit, "within " + toml_range(lo, hi), o, doc);
   }
   void list(const char* key, std::vector<double>& v, double lo, double hi, const char* unit,
             Origin o, const char* doc) {
-    add(key, "list of numbers", fmt_list(v), unit, "each in " + fmt_bounds(lo, hi), o, doc);
+    add(key, "list of numbers", toml_list(v), unit, "each in " + toml_range(lo, hi), o, doc);
   }
   void ints(const char* key, std::vector<int>& v, int lo, int hi, const char* unit, Origin o,
             const char* doc) {
-    add(key, "list of integers", fmt_ints(v), unit,
+    add(key, "list of integers", "[" + format::join(v, ", ") + "]", unit,
         "each in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", o, doc);
   }
   void policies(const char* key, std::vector<TrafficPolicy>& v, Origin o, const char* doc) {
-    add(key, "list of strings", fmt_policies(v), "", "constant, random, reactive", o, doc);
+    add(key, "list of strings", toml_policies(v), "", kTrafficPolicyNames.words(), o, doc);
   }
   std::vector<KeyDoc> docs;
 
@@ -568,16 +494,16 @@ void validate(const Config& c, const std::string& file) {
     bad("keys 'scene.a_min_mps2' and 'scene.a_max_mps2' must satisfy a_min < a_max");
   }
   for (double g : c.test.gaps_m) {
-    if (g < 0) bad("key 'test.gaps_m' holds a negative gap " + fmt_num(g));
+    if (g < 0) bad("key 'test.gaps_m' holds a negative gap " + toml_number(g));
   }
   const double vmax = c.scene.limits.v_max_mps;
   if (c.sampling.speed_mps.hi > vmax) {
-    bad("key 'sampling.speed_mps' = " + fmt_range(c.sampling.speed_mps) +
-        ": exceeds scene.v_max_mps = " + fmt_num(vmax));
+    bad("key 'sampling.speed_mps' = " + toml_range(c.sampling.speed_mps) +
+        ": exceeds scene.v_max_mps = " + toml_number(vmax));
   }
   if (c.test.speed_mps > vmax) {
-    bad("key 'test.speed_mps' = " + fmt_num(c.test.speed_mps) + ": exceeds scene.v_max_mps = " +
-        fmt_num(vmax));
+    bad("key 'test.speed_mps' = " + toml_number(c.test.speed_mps) + ": exceeds scene.v_max_mps = " +
+        toml_number(vmax));
   }
 }
 

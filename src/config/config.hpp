@@ -7,17 +7,23 @@
 #include <vector>
 
 #include "core/kinematics.hpp"
+#include "core/names.hpp"
 
 namespace rampmerge::config {
 
 // The three scenes of SPEC section 3.
 enum class SceneKind { kTwoVehicle, kThreeVehicle, kFullScene };
+inline constexpr NameTable<SceneKind, 3> kSceneKindNames{{{{SceneKind::kTwoVehicle, "two_vehicle"},
+                                                           {SceneKind::kThreeVehicle, "three_vehicle"},
+                                                           {SceneKind::kFullScene, "full_scene"}}}};
+constexpr std::string_view to_string(SceneKind kind) { return kSceneKindNames.name(kind); }
 
 // A traffic vehicle's policy, picked at episode start and kept (SPEC section 4).
 enum class TrafficPolicy { kConstant, kRandom, kReactive };
-
-std::string_view to_string(SceneKind kind);
-std::string_view to_string(TrafficPolicy policy);
+inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{{{{TrafficPolicy::kConstant, "constant"},
+                                                                   {TrafficPolicy::kRandom, "random"},
+                                                                   {TrafficPolicy::kReactive, "reactive"}}}};
+constexpr std::string_view to_string(TrafficPolicy policy) { return kTrafficPolicyNames.name(policy); }
 
 // A closed interval [lo, hi] to sample from uniformly; lo == hi is a fixed value.
 struct Range {
@@ -81,8 +87,10 @@ struct RewardConfig {
   bool operator==(const RewardConfig&) const = default;
 };
 
-// The learning algorithm (SPEC section 7: the paper's DDPG; TD3 is ours).
+// The learning algorithm (SPEC section 7: the paper's DDPG; TD3 (Fujimoto et al. 2018) is ours).
 enum class Algorithm { kDdpg, kTd3 };
+inline constexpr NameTable<Algorithm, 2> kAlgorithmNames{{{{Algorithm::kDdpg, "ddpg"}, {Algorithm::kTd3, "td3"}}}};
+constexpr std::string_view to_string(Algorithm a) { return kAlgorithmNames.name(a); }
 
 // DDPG hyperparameters (SPEC section 7), one set shared by the merge and traffic networks.
 struct LearnerConfig {

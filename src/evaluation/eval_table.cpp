@@ -5,19 +5,10 @@
 #include <sstream>
 
 #include "core/assert.hpp"
+#include "core/format.hpp"
 #include "core/error.hpp"
 
 namespace rampmerge::evaluation {
-
-namespace {
-
-std::string hex(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%a", v);
-  return buf;
-}
-
-}  // namespace
 
 int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
   switch (p) {
@@ -38,7 +29,7 @@ std::string serialize(const ShardResults& shard) {
   for (const CellStats& r : shard.rows) {
     os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.episodes << " " << r.collisions << " "
        << r.front_collisions << " " << r.stalls << " " << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
-       << " " << r.decel_steps << " " << hex(r.accel_sum) << " " << hex(r.decel_sum) << "\n";
+       << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum) << "\n";
   }
   os << "end\n";
   return os.str();

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "evaluation/ego_spec.hpp"
@@ -107,22 +108,12 @@ std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k, c
   return order;
 }
 
-namespace {
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
 std::string selection_csv(const std::vector<SelectionRow>& rows) {
   std::string s = std::string(kSelectionHeader) + "\n";
   for (const auto& r : rows) {
     s += r.checkpoint + "," + std::to_string(r.episode) + "," + std::to_string(r.cells) + "," +
          std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," + std::to_string(r.stalls) + "," +
-         std::to_string(r.traffic_collisions) + "," + num(r.mean_accel) + "," + num(r.mean_decel) + "," +
+         std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel) + "," + format::number(r.mean_decel) + "," +
          std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) + "," + std::to_string(r.excess) + "," +
          std::to_string(r.excess_cells) + "\n";
   }

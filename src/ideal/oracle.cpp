@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/format.hpp"
 #include "core/assert.hpp"
 #include "core/kinematics.hpp"
 
@@ -22,12 +23,6 @@ std::string_view to_string(Table t) {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 // The ego's smallest clearance in the step from `before` to `after` (the ego is slot 0, first):
 // at the merge instant against every traffic-lane body (as detect_events places them), and at the
@@ -243,7 +238,7 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
         const double a = values[code % 3];
         d.by_slot[size_t(traffic[i])] = Driver::fixed(a);
         const char* who = traffic.size() == 1 ? "T" : (i == 0 ? "R" : (i == 1 ? "F" : "V"));
-        name += (name.empty() ? "" : " ") + std::string(who) + "=" + num(a);
+        name += (name.empty() ? "" : " ") + std::string(who) + "=" + format::brief(a);
       }
       out.push_back({name, d});
     }
@@ -255,7 +250,7 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
     Drivers d = base();
     for (int s : traffic) d.by_slot[size_t(s)] = Driver::fixed(a);
     d.stream = Driver::fixed(a);
-    out.push_back({"stream " + num(a), d});
+    out.push_back({"stream " + format::brief(a), d});
   }
   // the split family: traffic ahead of split j accelerates, the rest (and new vehicles) brakes,
   // which opens the widest gap at j; splits nearest the ego first
@@ -273,7 +268,7 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
     Drivers d = base();
     for (size_t i = 0; i < traffic.size(); ++i) d.by_slot[size_t(traffic[i])] = Driver::fixed(i >= j ? hi : lo);
     d.stream = Driver::fixed(lo);
-    out.push_back({"split " + std::to_string(j) + " (ahead " + num(hi) + ", behind " + num(lo) + ")", d});
+    out.push_back({"split " + std::to_string(j) + " (ahead " + format::brief(hi) + ", behind " + format::brief(lo) + ")", d});
   }
   return out;
 }

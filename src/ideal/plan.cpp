@@ -4,23 +4,18 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/format.hpp"
 #include "core/assert.hpp"
 
 namespace rampmerge::ideal {
 
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 }  // namespace
 
 std::string Plan::describe() const {
-  if (is_constant()) return "const " + num(a1_mps2);
-  return "bang " + num(a1_mps2) + " x" + std::to_string(switch_step) + " then " + num(a2_mps2);
+  if (is_constant()) return "const " + format::number(a1_mps2);
+  return "bang " + format::number(a1_mps2) + " x" + std::to_string(switch_step) + " then " + format::number(a2_mps2);
 }
 
 std::vector<Plan> merge_strategies(const Limits& lim, int max_steps, const StrategyOptions& opt) {

@@ -71,24 +71,7 @@ NetworkInfo network_info(const scenario::Geometry& g) {
   return n;
 }
 
-std::string_view to_string(reward::CollisionKind kind) {
-  return kind == reward::CollisionKind::kMergePoint ? "merge_point" : "in_lane";
-}
-
 namespace {
-
-// ---- enums as words -------------------------------------------------------------------------
-
-std::string_view role_name(Role r) {
-  switch (r) {
-    case Role::kEgo: return "ego";
-    case Role::kFrontMerge: return "front_merge";
-    case Role::kTraffic: return "traffic";
-  }
-  return "?";
-}
-
-std::string_view lane_name(LaneGroup l) { return l == LaneGroup::kRamp ? "ramp" : "traffic"; }
 
 // Reading goes through a context that knows the file and line for messages.
 class Reader {
@@ -149,39 +132,16 @@ class Reader {
   }
 
   template <class E, size_t N>
-  E word(const json& j, const std::pair<std::string_view, E> (&names)[N], const char* what) const {
+  E word(const json& j, const NameTable<E, N>& names, const char* what) const {
     const std::string s = str(j);
-    for (const auto& [name, value] : names) {
-      if (s == name) return value;
-    }
-    fail("unknown " + std::string(what) + " '" + s + "'");
+    if (const auto v = names.parse(s)) return *v;
+    fail("unknown " + std::string(what) + " '" + s + "' (one of " + names.words() + ")");
   }
 
  private:
   const std::string& file_;
   int line_;
 };
-
-constexpr std::pair<std::string_view, Role> kRoles[] = {
-    {"ego", Role::kEgo}, {"front_merge", Role::kFrontMerge}, {"traffic", Role::kTraffic}};
-constexpr std::pair<std::string_view, LaneGroup> kLanes[] = {{"ramp", LaneGroup::kRamp},
-                                                             {"traffic", LaneGroup::kTraffic}};
-constexpr std::pair<std::string_view, config::TrafficPolicy> kPolicies[] = {
-    {"constant", config::TrafficPolicy::kConstant},
-    {"random", config::TrafficPolicy::kRandom},
-    {"reactive", config::TrafficPolicy::kReactive}};
-constexpr std::pair<std::string_view, config::SceneKind> kScenes[] = {
-    {"two_vehicle", config::SceneKind::kTwoVehicle},
-    {"three_vehicle", config::SceneKind::kThreeVehicle},
-    {"full_scene", config::SceneKind::kFullScene}};
-constexpr std::pair<std::string_view, reward::CollisionKind> kKinds[] = {
-    {"merge_point", reward::CollisionKind::kMergePoint}, {"in_lane", reward::CollisionKind::kInLane}};
-constexpr std::pair<std::string_view, reward::Outcome> kOutcomes[] = {
-    {"running", reward::Outcome::kRunning},
-    {"success", reward::Outcome::kSuccess},
-    {"collision", reward::Outcome::kCollision},
-    {"traffic_collision", reward::Outcome::kTrafficCollision},
-    {"stall", reward::Outcome::kStall}};
 
 // ---- writing --------------------------------------------------------------------------------
 
@@ -191,8 +151,8 @@ ojson number(double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); }
 ojson range_json(const config::Range& r) { return ojson::array({number(r.lo), number(r.hi)}); }
 
 ojson spec_json(const scenario::VehicleSpec& s) {
-  return {{"role", role_name(s.role)},
-          {"lane", lane_name(s.lane)},
+  return {{"role", scenario::to_string(s.role)},
+          {"lane", scenario::to_string(s.lane)},
           {"x_m", number(s.x_m)},
           {"speed_mps", number(s.speed_mps)},
           {"length_m", number(s.length_m)},
@@ -272,7 +232,7 @@ ojson step_json(const StepRecord& s) {
   }
   ojson vehicles = ojson::array();
   for (const auto& v : s.vehicles) {
-    vehicles.push_back(ojson::array({v.slot, number(v.x_m), lane_name(v.lane), number(v.speed_mps), v.sumo_lane,
+    vehicles.push_back(ojson::array({v.slot, number(v.x_m), scenario::to_string(v.lane), number(v.speed_mps), v.sumo_lane,
                                     number(v.lane_pos_m)}));
   }
   j["vehicles"] = std::move(vehicles);
@@ -302,7 +262,7 @@ ojson outcome_json(const Capture& c) {
   // the fault in words, for a reader of the file; the data is the last step's collisions
   auto role_of = [&](int slot) -> std::string {
     const auto* s = c.spec(slot);
-    return s ? std::string(role_name(s->role)) : "?";
+    return s ? std::string(scenario::to_string(s->role)) : "?";
   };
   ojson collisions = ojson::array();
   for (const auto& k : c.final_collisions()) {
@@ -328,12 +288,12 @@ config::Range read_range(const Reader& r, const json& j) {
 
 scenario::VehicleSpec read_spec(const Reader& r, const json& j) {
   scenario::VehicleSpec s;
-  s.role = r.word(r.at(j, "role"), kRoles, "role");
-  s.lane = r.word(r.at(j, "lane"), kLanes, "lane");
+  s.role = r.word(r.at(j, "role"), scenario::kRoleNames, "role");
+  s.lane = r.word(r.at(j, "lane"), scenario::kLaneGroupNames, "lane");
   s.x_m = r.num(j, "x_m");
   s.speed_mps = r.num(j, "speed_mps");
   s.length_m = r.num(j, "length_m");
-  s.policy = r.word(r.at(j, "policy"), kPolicies, "policy");
+  s.policy = r.word(r.at(j, "policy"), config::kTrafficPolicyNames, "policy");
   s.tiv_threshold_s = r.num(j, "tiv_threshold_s");
   return s;
 }
@@ -372,7 +332,7 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.collision_tolerance_m = r.num(h, "collision_tolerance_m");
   c.max_steps = static_cast<int>(r.integer(h, "max_steps"));
   const json& s = r.at(h, "scenario");
-  c.scenario.kind = r.word(r.at(s, "kind"), kScenes, "scene kind");
+  c.scenario.kind = r.word(r.at(s, "kind"), config::kSceneKindNames, "scene kind");
   c.scenario.ramp_length_m = r.num(s, "ramp_length_m");
   c.scenario.differential_m = r.num(s, "differential_m");
   c.scenario.gap_m = r.num(s, "gap_m");
@@ -384,7 +344,7 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.scenario.stream.length_m = read_range(r, r.at(st, "length_m"));
   c.scenario.stream.tiv_threshold_s = read_range(r, r.at(st, "tiv_threshold_s"));
   c.scenario.stream.policies.clear();
-  for (const json& p : r.array(r.at(st, "policies"))) c.scenario.stream.policies.push_back(r.word(p, kPolicies, "policy"));
+  for (const json& p : r.array(r.at(st, "policies"))) c.scenario.stream.policies.push_back(r.word(p, config::kTrafficPolicyNames, "policy"));
 }
 
 StepRecord read_step(const Reader& r, const json& j) {
@@ -401,7 +361,7 @@ StepRecord read_step(const Reader& r, const json& j) {
   }
   for (const json& v : r.array(r.at(j, "vehicles"))) {
     const json& row = r.array(v, 6);
-    s.vehicles.push_back({slot(row[0]), r.num(row[1]), r.word(row[2], kLanes, "lane"), r.num(row[3]), r.str(row[4]),
+    s.vehicles.push_back({slot(row[0]), r.num(row[1]), r.word(row[2], scenario::kLaneGroupNames, "lane"), r.num(row[3]), r.str(row[4]),
                           r.num(row[5])});
   }
   for (const json& i : r.list(j, "inserted")) s.inserted.push_back({slot(r.at(i, "slot")), read_spec(r, i)});
@@ -415,7 +375,7 @@ StepRecord read_step(const Reader& r, const json& j) {
     c.first_slot = slot(row[0]);
     c.second_slot = slot(row[1]);
     c.at_fault_slot = slot(row[2]);
-    c.kind = r.word(row[3], kKinds, "collision kind");
+    c.kind = r.word(row[3], reward::kCollisionKindNames, "collision kind");
     c.overlap_m = r.num(row[4]);
     s.collisions.push_back(c);
   }
@@ -530,7 +490,7 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   }
   const Reader r(file, int(rest.size()) + 1);
   const json& o = rest.back();
-  c.outcome = r.word(r.at(o, "outcome"), kOutcomes, "outcome");
+  c.outcome = r.word(r.at(o, "outcome"), reward::kOutcomeNames, "outcome");
   c.front_merged = r.boolean(o, "front_merged");
   if (r.integer(o, "steps") != c.num_steps()) r.fail("the outcome line counts a different number of steps");
   return c;

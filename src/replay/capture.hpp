@@ -138,7 +138,4 @@ std::string network_file_hash(const std::filesystem::path& net_file);
 // The NetworkInfo of a loaded geometry (reads and hashes its .net.xml). Throws: IoError.
 NetworkInfo network_info(const scenario::Geometry& geometry);
 
-// Names for enums as captures write them.
-std::string_view to_string(reward::CollisionKind kind);
-
 }  // namespace rampmerge::replay

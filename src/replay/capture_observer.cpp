@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "config/config.hpp"
+#include "core/format.hpp"
 #include "core/error.hpp"
 #include "rampmerge/version.hpp"
 #include "replay/fcd_writer.hpp"
@@ -144,25 +145,13 @@ int CaptureObserver::finish() {
 
 namespace {
 
-// A grid value as a file name shows it: 5, 12.5, -10 (never "-0").
-std::string grid_number(double v) {
-  if (v == 0.0) return "0";
-  char buf[32];
-  if (v == std::round(v) && std::abs(v) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.0f", v);
-  } else {
-    std::snprintf(buf, sizeof buf, "%g", v);
-  }
-  return buf;
-}
-
 }  // namespace
 
 std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy, int episode) {
   char index[16];
   std::snprintf(index, sizeof index, "%02d", episode);
-  return "gap" + grid_number(cell.gap_m) + "_L" + grid_number(cell.ramp_length_m) + "_d" +
-         grid_number(cell.differential_m) + "_" + std::string(config::to_string(policy)) + "_" + index;
+  return "gap" + format::number(cell.gap_m) + "_L" + format::number(cell.ramp_length_m) + "_d" +
+         format::number(cell.differential_m) + "_" + std::string(config::to_string(policy)) + "_" + index;
 }
 
 std::string run_capture_name(std::string_view command, int64_t episode) {

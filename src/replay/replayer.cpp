@@ -11,6 +11,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "core/format.hpp"
 #include "core/error.hpp"
 #include "rampmerge/version.hpp"
 #include "reward/reward.hpp"
@@ -26,12 +27,6 @@ using scenario::VehicleState;
 namespace {
 
 constexpr size_t kKeptMismatches = 12;
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 std::string describe(const std::vector<reward::Collision>& cs) {
   if (cs.empty()) return "none";
@@ -147,9 +142,9 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
       } else {
         a = it->second->applied_mps2;
         if (clip_accel(it->second->requested_mps2, lim) != a) {
-          cmp.mismatch(at + "slot " + std::to_string(v.slot) + " asked for " + num(it->second->requested_mps2) +
-                       " m/s^2, which clips to " + num(clip_accel(it->second->requested_mps2, lim)) +
-                       ", but the capture applied " + num(a));
+          cmp.mismatch(at + "slot " + std::to_string(v.slot) + " asked for " + format::brief(it->second->requested_mps2) +
+                       " m/s^2, which clips to " + format::brief(clip_accel(it->second->requested_mps2, lim)) +
+                       ", but the capture applied " + format::brief(a));
         }
       }
       const double v1 = next_speed(v.speed_mps, a, lim);
@@ -235,7 +230,7 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file, co
       if (g.merge_lanes != n.merge_lanes) differs("merge_lanes", join(n.merge_lanes), join(g.merge_lanes));
       if (g.traffic_lanes != n.traffic_lanes) differs("traffic_lanes", join(n.traffic_lanes), join(g.traffic_lanes));
       if (g.goal_lane != n.goal_lane) differs("goal_lane", n.goal_lane, g.goal_lane);
-      if (g.goal_pos_m != n.goal_pos_m) differs("goal_pos_m", num(n.goal_pos_m), num(g.goal_pos_m));
+      if (g.goal_pos_m != n.goal_pos_m) differs("goal_pos_m", format::brief(n.goal_pos_m), format::brief(g.goal_pos_m));
       if (g.merge_target_lane != n.merge_target_lane) differs("merge_target_lane", n.merge_target_lane, g.merge_target_lane);
       // background traffic never reaches the bridge's lanes, so other route files change only the view
       const NetworkInfo now = network_info(g);

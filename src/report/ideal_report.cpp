@@ -5,6 +5,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "report/format.hpp"
 
 namespace rampmerge::report {
@@ -16,7 +17,7 @@ namespace {
 constexpr Table kTables[2] = {Table::kCooperative, Table::kEgoVsConstant};
 
 std::string cell_cols(const scenario::GridCell& c) {
-  return number(c.gap_m) + "," + number(c.ramp_length_m) + "," + number(c.differential_m);
+  return format::number(c.gap_m) + "," + format::number(c.ramp_length_m) + "," + format::number(c.differential_m);
 }
 
 // CSV field: quoted when it holds a comma or a quote.
@@ -48,7 +49,7 @@ std::string ideal_plans_csv(const std::vector<ideal::CellSolution>& cells) {
       const ideal::Verdict& v = c.table(t);
       s += std::string(ideal::to_string(t)) + "," + cell_cols(c.cell) + "," + (v.unavoidable ? "1" : "0") +
            "," + std::string(reward::to_string(v.outcome)) + "," + std::to_string(v.steps) + "," +
-           number(v.margin_m) + "," + field(v.ego.describe()) + "," +
+           format::number(v.margin_m) + "," + field(v.ego.describe()) + "," +
            field(v.front_merge ? v.front_merge->describe() : "") + "," + field(v.traffic) + "\n";
     }
   }
@@ -59,8 +60,8 @@ std::string ideal_markdown(const config::Config& config, const std::vector<ideal
   const auto& t = config.test;
   std::ostringstream os;
   os << "# Ideal tables\n\n"
-     << "Scene `" << config::to_string(config.scene.kind) << "`, test speed " << number(t.speed_mps)
-     << " m/s, length " << number(t.length_m) << " m, TIV threshold " << number(t.tiv_threshold_s)
+     << "Scene `" << config::to_string(config.scene.kind) << "`, test speed " << format::number(t.speed_mps)
+     << " m/s, length " << format::number(t.length_m) << " m, TIV threshold " << format::number(t.tiv_threshold_s)
      << " s. `X`: unavoidable (no strategy of the search ends without a collision); `.`: avoidable.\n"
      << "Rows: ramp length L (m); columns: start differential d = x_ego - x_ref (m).\n";
   const auto flags = flags_of(cells);
@@ -71,11 +72,11 @@ std::string ideal_markdown(const config::Config& config, const std::vector<ideal
     os << "\n## " << ideal::to_string(table) << "\n\n" << total << " of " << f.size() << " cells unavoidable.\n";
     for (double gap : t.gaps_m) {
       std::vector<std::string> header{"L \\ d"};
-      for (double d : t.differentials_m) header.push_back(number(d));
+      for (double d : t.differentials_m) header.push_back(format::number(d));
       std::vector<std::vector<std::string>> rows;
       int n = 0;
       for (double L : t.ramp_lengths_m) {
-        std::vector<std::string> row{number(L)};
+        std::vector<std::string> row{format::number(L)};
         for (double d : t.differentials_m) {
           const auto it = f.find({gap, L, d});
           const bool u = it != f.end() && it->second;
@@ -84,7 +85,7 @@ std::string ideal_markdown(const config::Config& config, const std::vector<ideal
         }
         rows.push_back(row);
       }
-      os << "\n### gap " << number(gap) << " m (" << n << " unavoidable)\n\n" << markdown_table(header, rows);
+      os << "\n### gap " << format::number(gap) << " m (" << n << " unavoidable)\n\n" << markdown_table(header, rows);
     }
   }
   return os.str();

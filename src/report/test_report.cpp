@@ -9,6 +9,7 @@
 
 #include "core/assert.hpp"
 #include "core/atomic_file.hpp"
+#include "core/format.hpp"
 #include "report/format.hpp"
 #include "rampmerge/version.hpp"
 
@@ -87,12 +88,6 @@ struct Excess {
     return j;
   }
 };
-
-std::string fixed3(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
-}
 
 int policy_index(const EvalTable& t, config::TrafficPolicy p) {
   for (size_t i = 0; i < t.policies.size(); ++i) {
@@ -184,7 +179,7 @@ std::string standing_markdown(const Standing& mine, const std::vector<Standing>&
   std::vector<std::vector<std::string>> rows;
   auto row = [&](const std::string& name, const Standing& s) {
     const std::string excess = s.bound >= 0 && mine.bound >= 0 ? std::to_string(s.collisions - mine.bound) : "-";
-    rows.push_back({name, std::to_string(s.collisions), std::to_string(s.stalls) + " (" + percent(s.stalls, s.episodes) + " %)",
+    rows.push_back({name, std::to_string(s.collisions), std::to_string(s.stalls) + " (" + format::percent(s.stalls, s.episodes) + " %)",
                     excess});
   };
   row("**" + mine.ego + "**", mine);
@@ -200,11 +195,11 @@ std::string collisions_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += number(cell.gap_m) + "," + number(cell.ramp_length_m) + "," + number(cell.differential_m) + "," +
+      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," + format::number(cell.differential_m) + "," +
            std::string(config::to_string(r.policy)) + "," + std::to_string(r.episodes) + "," +
            std::to_string(r.collisions) + "," + std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) +
-           "," + std::to_string(r.traffic_collisions) + "," + number(r.mean_accel()) + "," +
-           number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) +
+           "," + std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
+           format::number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) +
            "\n";
     }
   }
@@ -219,7 +214,7 @@ std::string bounds_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     const evaluation::CellIdeal& i = t.ideal[c];
     const CellBound b = cell_bound(t, c);
-    s += number(cell.gap_m) + "," + number(cell.ramp_length_m) + "," + number(cell.differential_m) + "," +
+    s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," + format::number(cell.differential_m) + "," +
          std::to_string(int(i.cooperative)) + "," + std::to_string(int(i.ego_vs_constant)) + "," +
          std::to_string(i.ego_vs_random) + "," +
          std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," + std::to_string(b.collisions) + "," +
@@ -270,7 +265,7 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
   for (const auto& [name, tot] : per_policy) pp[name] = tot.to_json();
   j["per_policy"] = pp;
   json pg = json::object();
-  for (const auto& [gap, tot] : per_gap) pg[number(gap)] = tot.to_json();
+  for (const auto& [gap, tot] : per_gap) pg[format::number(gap)] = tot.to_json();
   j["per_gap"] = pg;
 
   // excess over the ideal tables (SPEC section 8): controller collisions minus the ideal's, per cell
@@ -279,7 +274,7 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
     auto table_json = [](const Excess& sum, const std::map<double, Excess>& by_gap, const char* against) {
       json tj = sum.to_json();
       json g = json::object();
-      for (const auto& [gap, e] : by_gap) g[number(gap)] = e.to_json();
+      for (const auto& [gap, e] : by_gap) g[format::number(gap)] = e.to_json();
       tj["per_gap"] = g;
       tj["compared_with"] = against;
       return tj;
@@ -343,8 +338,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
     rows.push_back({name, std::to_string(tot.episodes), std::to_string(tot.collisions),
                     std::to_string(tot.front_collisions), std::to_string(tot.stalls),
                     std::to_string(tot.traffic_collisions),
-                    percent(tot.collisions, tot.episodes - tot.traffic_collisions),
-                    fixed3(j["mean_accel"].get<double>()), fixed3(j["mean_decel"].get<double>()),
+                    format::percent(tot.collisions, tot.episodes - tot.traffic_collisions),
+                    format::fixed3(j["mean_accel"].get<double>()), format::fixed3(j["mean_decel"].get<double>()),
                     std::to_string(tot.accel_steps - tot.decel_steps)});
   };
   Totals all;
@@ -374,7 +369,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
     std::vector<std::vector<std::string>> er;
     for (double gap : test.gaps_m) {
       const auto b = x.best_gap.find(gap);
-      er.push_back({number(gap), entry(x.coop_gap, gap), x.has_constant ? entry(x.evc_gap, gap) : "-",
+      er.push_back({format::number(gap), entry(x.coop_gap, gap), x.has_constant ? entry(x.evc_gap, gap) : "-",
                     x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
                     b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
     }
@@ -398,9 +393,9 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
   auto gap_tables = [&](const std::vector<size_t>& pols) {
     for (double gap : test.gaps_m) {
       std::vector<std::string> header{"L \\ d"};
-      for (double d : test.differentials_m) header.push_back(number(d));
+      for (double d : test.differentials_m) header.push_back(format::number(d));
       std::vector<std::vector<std::string>> cells(nL, std::vector<std::string>(nd + 1, "-"));
-      for (size_t i = 0; i < nL; ++i) cells[i][0] = number(test.ramp_lengths_m[i]);
+      for (size_t i = 0; i < nL; ++i) cells[i][0] = format::number(test.ramp_lengths_m[i]);
       int64_t col = 0, eps = 0;
       for (size_t c = 0; c < t.grid.size(); ++c) {
         const auto& g = t.grid[c];
@@ -415,7 +410,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
         }
         col += cc;
         eps += ce;
-        std::string v = percent(cc, ce);
+        std::string v = format::percent(cc, ce);
         if (!t.ideal.empty()) {
           if (t.ideal[c].cooperative) {
             v = "**" + v + "**";
@@ -425,8 +420,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
         }
         cells[i][k + 1] = v;
       }
-      os << "\n### gap " << number(gap) << " m: " << col << " collisions in " << eps << " episodes ("
-         << percent(col, eps) << " %)\n\n"
+      os << "\n### gap " << format::number(gap) << " m: " << col << " collisions in " << eps << " episodes ("
+         << format::percent(col, eps) << " %)\n\n"
          << markdown_table(header, cells);
     }
   };

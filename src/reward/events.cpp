@@ -81,7 +81,7 @@ void detect_events(const TrafficSnapshot& before, const TrafficSnapshot& after, 
 }
 
 std::ostream& operator<<(std::ostream& os, const Collision& c) {
-  return os << (c.kind == CollisionKind::kMergePoint ? "merge-point" : "in-lane") << " collision of slots "
+  return os << to_string(c.kind) << " collision of slots "
             << c.first_slot << " and " << c.second_slot << " (at fault: " << c.at_fault_slot
             << ", overlap " << c.overlap_m << " m)";
 }

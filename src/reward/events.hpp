@@ -3,6 +3,7 @@
 #include <ostream>
 #include <vector>
 
+#include "core/names.hpp"
 #include "scenario/snapshot.hpp"
 
 namespace rampmerge::reward {
@@ -16,6 +17,9 @@ enum class CollisionKind {
                 // traffic-lane vehicle's body (checked at the interpolated crossing instant)
   kInLane,      // rear-end overlap of consecutive vehicles in one lane, at the end of a step
 };
+inline constexpr NameTable<CollisionKind, 2> kCollisionKindNames{
+    {{{CollisionKind::kMergePoint, "merge_point"}, {CollisionKind::kInLane, "in_lane"}}}};
+constexpr std::string_view to_string(CollisionKind k) { return kCollisionKindNames.name(k); }
 
 // One collision between two vehicles.
 struct Collision {

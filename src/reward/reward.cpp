@@ -4,17 +4,6 @@
 
 namespace rampmerge::reward {
 
-std::string_view to_string(Outcome o) {
-  switch (o) {
-    case Outcome::kRunning: return "running";
-    case Outcome::kSuccess: return "success";
-    case Outcome::kCollision: return "collision";
-    case Outcome::kTrafficCollision: return "traffic_collision";
-    case Outcome::kStall: return "stall";
-  }
-  return "?";
-}
-
 bool merge_collided(const StepEvents& events, const TrafficSnapshot& after) {
   for (const Collision& c : events.collisions) {
     for (int slot : {c.first_slot, c.second_slot}) {

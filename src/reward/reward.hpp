@@ -16,8 +16,12 @@ enum class Outcome {
   kTrafficCollision,  // a collision among traffic vehicles alone (it ends the episode too)
   kStall,             // max_steps without reaching the goal
 };
-
-std::string_view to_string(Outcome o);
+inline constexpr NameTable<Outcome, 5> kOutcomeNames{{{{Outcome::kRunning, "running"},
+                                                       {Outcome::kSuccess, "success"},
+                                                       {Outcome::kCollision, "collision"},
+                                                       {Outcome::kTrafficCollision, "traffic_collision"},
+                                                       {Outcome::kStall, "stall"}}}};
+constexpr std::string_view to_string(Outcome o) { return kOutcomeNames.name(o); }
 
 // The episode-end rule after a step: any collision ends it (a merge collision if a merge vehicle
 // of `after` is in it); the ego's merge ends it; so does the step limit. `after` is the snapshot

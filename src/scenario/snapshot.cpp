@@ -2,17 +2,10 @@
 
 namespace rampmerge::scenario {
 
-std::ostream& operator<<(std::ostream& os, Role r) {
-  switch (r) {
-    case Role::kEgo: return os << "ego";
-    case Role::kFrontMerge: return os << "front_merge";
-    case Role::kTraffic: return os << "traffic";
-  }
-  return os << "?";
-}
+std::ostream& operator<<(std::ostream& os, Role r) { return os << to_string(r); }
 
 std::ostream& operator<<(std::ostream& os, const VehicleState& v) {
-  return os << "{slot " << v.slot << " " << v.role << (v.lane == LaneGroup::kRamp ? " ramp" : " traffic")
+  return os << "{slot " << v.slot << " " << v.role << " " << to_string(v.lane)
             << " x=" << v.x_m << " v=" << v.speed_mps << " len=" << v.length_m << "}";
 }
 

@@ -4,6 +4,8 @@
 #include <ostream>
 #include <vector>
 
+#include "core/names.hpp"
+
 namespace rampmerge::scenario {
 
 // What a vehicle is in the scene.
@@ -12,10 +14,15 @@ enum class Role : uint8_t {
   kFrontMerge,  // full scene: the merge vehicle ahead of the ego, same network
   kTraffic,     // a vehicle in the traffic lane
 };
+inline constexpr NameTable<Role, 3> kRoleNames{
+    {{{Role::kEgo, "ego"}, {Role::kFrontMerge, "front_merge"}, {Role::kTraffic, "traffic"}}}};
+constexpr std::string_view to_string(Role r) { return kRoleNames.name(r); }
 
 // Which lane a vehicle drives in: the ramp (acceleration) lane before the goal line, or the
 // traffic lane. A merge vehicle moves from kRamp to kTraffic in the step it crosses the goal.
 enum class LaneGroup : uint8_t { kRamp, kTraffic };
+inline constexpr NameTable<LaneGroup, 2> kLaneGroupNames{{{{LaneGroup::kRamp, "ramp"}, {LaneGroup::kTraffic, "traffic"}}}};
+constexpr std::string_view to_string(LaneGroup l) { return kLaneGroupNames.name(l); }
 
 inline bool is_merge(Role r) { return r != Role::kTraffic; }
 

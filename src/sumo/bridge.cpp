@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <set>
 
+#include "core/format.hpp"
 #include "core/assert.hpp"
 #include "sumo/guard.hpp"
 
@@ -16,12 +17,6 @@ using scenario::LaneSpan;
 using scenario::Role;
 
 namespace {
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
-}
 
 // A lane's index on its edge: SUMO names every lane "<edge>_<index>".
 int lane_index(const std::string& lane) {
@@ -171,13 +166,13 @@ void Bridge::build_layout() {
   const double runout = goal.length_m - geometry_.goal_pos_m;
   const double need = limits_.v_max_mps * limits_.dt_s + 1.0;
   if (geometry_.goal_pos_m > goal.length_m) {
-    throw NetworkError(file + ": goal_pos_m = " + num(geometry_.goal_pos_m) + " lies beyond the end of goal lane '" +
-                       goal.id + "' (" + num(goal.length_m) + " m long)");
+    throw NetworkError(file + ": goal_pos_m = " + format::fixed3(geometry_.goal_pos_m) + " lies beyond the end of goal lane '" +
+                       goal.id + "' (" + format::fixed3(goal.length_m) + " m long)");
   }
   if (runout < need) {
-    throw NetworkError(file + ": the goal line leaves only " + num(runout) + " m of lane '" + goal.id +
+    throw NetworkError(file + ": the goal line leaves only " + format::fixed3(runout) + " m of lane '" + goal.id +
                        "' after it; a vehicle crossing it in one step at v_max needs at least " +
-                       num(need) + " m, or SUMO stops it at the lane end");
+                       format::fixed3(need) + " m, or SUMO stops it at the lane end");
   }
 
   // the merge target lane sits beside the goal lane, on the same edge, with the same length
@@ -192,8 +187,8 @@ void Bridge::build_layout() {
                              [&](const LaneSpan& s) { return s.id == geometry_.merge_target_lane; });
   RM_ASSERT(target != layout_.traffic.end(), "merge target lane missing from the traffic path");
   if (std::abs(target->length_m - goal.length_m) > 1e-6) {
-    throw NetworkError(file + ": goal lane '" + goal.id + "' (" + num(goal.length_m) +
-                       " m) and merge_target_lane '" + target->id + "' (" + num(target->length_m) +
+    throw NetworkError(file + ": goal lane '" + goal.id + "' (" + format::fixed3(goal.length_m) +
+                       " m) and merge_target_lane '" + target->id + "' (" + format::fixed3(target->length_m) +
                        " m) differ in length, so x would jump at the merge; pin the edge length");
   }
   if (std::abs(target->index - goal.index) != 1) {
@@ -266,11 +261,11 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   // validate before SUMO sees it: moveTo with a position off the lane aborts the process
   if (!std::isfinite(spec.x_m) || !std::isfinite(spec.speed_mps) || spec.speed_mps < 0.0 ||
       spec.speed_mps > limits_.v_max_mps) {
-    refuse("insert", slot, "position " + num(spec.x_m) + " m or speed " + num(spec.speed_mps) +
+    refuse("insert", slot, "position " + format::fixed3(spec.x_m) + " m or speed " + format::fixed3(spec.speed_mps) +
                                " m/s is not valid");
   }
   if (!(spec.length_m > 0.0) || spec.length_m > 50.0) {
-    refuse("insert", slot, "length " + num(spec.length_m) + " m is not valid");
+    refuse("insert", slot, "length " + format::fixed3(spec.length_m) + " m is not valid");
   }
   if (spec.role == Role::kTraffic && spec.lane != LaneGroup::kTraffic) {
     refuse("insert", slot, "traffic vehicles start in the traffic lane");
@@ -278,10 +273,10 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   const scenario::LaneSpan* lane = layout_.locate(s.on_traffic, spec.x_m);
   if (lane == nullptr) {
     const bool t = s.on_traffic;
-    refuse("insert", slot, "x = " + num(spec.x_m) + " m lies off the " + (t ? "traffic" : "ramp") +
+    refuse("insert", slot, "x = " + format::fixed3(spec.x_m) + " m lies off the " + (t ? "traffic" : "ramp") +
                                " path, which covers [" +
-                               num(t ? layout_.traffic_start_x() : layout_.ramp_start_x()) + ", " +
-                               num(t ? layout_.traffic_end_x() : layout_.ramp_end_x()) + "] m");
+                               format::fixed3(t ? layout_.traffic_start_x() : layout_.ramp_start_x()) + ", " +
+                               format::fixed3(t ? layout_.traffic_end_x() : layout_.ramp_end_x()) + "] m");
   }
   const double pos = std::clamp(spec.x_m - lane->x_start_m, 0.0, lane->length_m);
   const std::string& route = s.on_traffic && is_merge(spec.role) ? merge_route_
@@ -309,7 +304,7 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
 void Bridge::command_speed(int slot, double speed_mps) {
   if (!present(slot)) refuse("setSpeed", slot, "vehicle is not in the simulation");
   if (!std::isfinite(speed_mps) || speed_mps < 0.0 || speed_mps > limits_.v_max_mps + 1e-9) {
-    refuse("setSpeed", slot, "speed " + num(speed_mps) + " m/s is outside [0, v_max]");
+    refuse("setSpeed", slot, "speed " + format::fixed3(speed_mps) + " m/s is outside [0, v_max]");
   }
   const std::string& id = slots_[slot].id;
   guarded("Vehicle::setSpeed", id, [&] { libsumo::Vehicle::setSpeed(id, speed_mps); });

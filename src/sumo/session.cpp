@@ -1,3 +1,4 @@
+#include "core/format.hpp"
 #include "sumo/session.hpp"
 
 #include <atomic>
@@ -11,12 +12,6 @@ namespace {
 
 // libsumo holds one simulation per process; this flag makes that rule explicit.
 std::atomic<bool> g_session_live{false};
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 }  // namespace
 
@@ -41,7 +36,7 @@ std::vector<std::string> sumo_args(const SessionOptions& o) {
   std::vector<std::string> a = {
       o.gui ? "sumo-gui" : "sumo",
       "--net-file", o.net_file.string(),
-      "--step-length", num(o.step_length_s),
+      "--step-length", format::number(o.step_length_s),
       "--seed", std::to_string(o.seed % 2147483647),
       "--step-method.ballistic", "true",
       "--no-step-log", "true",

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <vector>
 
+#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "rampmerge/version.hpp"
@@ -15,12 +16,6 @@ namespace rampmerge::training {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 std::string json_string(const std::string& s) {
   std::string r = "\"";
@@ -37,12 +32,12 @@ std::string metrics_row(const EpisodeRecord& r) {
   std::string s;
   s += std::to_string(r.episode) + "," + std::to_string(r.global_step) + "," + std::to_string(r.steps) + ",";
   s += std::string(reward::to_string(r.outcome)) + ",";
-  s += num(r.ego_return) + "," + num(r.front_return) + "," + num(r.traffic_return) + ",";
-  s += num(r.sigma) + "," + num(r.critic_loss) + "," + num(r.actor_loss) + ",";
-  s += num(r.traffic_sigma) + "," + num(r.traffic_critic_loss) + "," + num(r.traffic_actor_loss) + ",";
+  s += format::number(r.ego_return) + "," + format::number(r.front_return) + "," + format::number(r.traffic_return) + ",";
+  s += format::number(r.sigma) + "," + format::number(r.critic_loss) + "," + format::number(r.actor_loss) + ",";
+  s += format::number(r.traffic_sigma) + "," + format::number(r.traffic_critic_loss) + "," + format::number(r.traffic_actor_loss) + ",";
   s += std::to_string(r.merge_updates) + "," + std::to_string(r.traffic_updates) + ",";
   s += std::to_string(r.reactive_vehicles) + ",";
-  s += num(r.ramp_length_m) + "," + num(r.differential_m) + "," + num(r.gap_m);
+  s += format::number(r.ramp_length_m) + "," + format::number(r.differential_m) + "," + format::number(r.gap_m);
   return s;
 }
 

@@ -20,22 +20,7 @@ constexpr uint32_t kTrainerFormat = 1;
 
 agent::DdpgConfig ddpg_config(const config::LearnerConfig& l, const Limits& lim) {
   agent::DdpgConfig c;
-  c.hidden = l.hidden;
-  c.actor_lr = l.actor_lr;
-  c.critic_lr = l.critic_lr;
-  c.gamma = l.gamma;
-  c.tau = l.tau;
-  c.replay_capacity = l.replay_capacity;
-  c.batch_size = l.batch_size;
-  c.sigma0 = l.sigma0_mps2;
-  c.sigma_decay = l.sigma_decay;
-  c.reward_scale = l.reward_scale;
-  c.actor_saturation_penalty = l.actor_saturation_penalty;
-  c.algorithm = l.algorithm == config::Algorithm::kTd3 ? agent::Algorithm::kTd3 : agent::Algorithm::kDdpg;
-  c.target_noise = l.target_noise_mps2;
-  c.target_noise_clip = l.target_noise_clip_mps2;
-  c.policy_delay = l.policy_delay;
-  c.sigma_min = l.sigma_min_mps2;
+  static_cast<config::LearnerConfig&>(c) = l;
   c.a_min = lim.a_min_mps2;
   c.a_max = lim.a_max_mps2;
   return c;

@@ -60,7 +60,7 @@ TEST(DdpgAgent, ActIsDeterministicAndInsideTheActionRange) {
 
 TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
   DdpgConfig cfg;
-  cfg.sigma0 = 100.0;
+  cfg.sigma0_mps2 = 100.0;
   DdpgAgent agent(4, cfg, 3);
   Rng rng(4);
   const auto s = random_state(rng, 4);
@@ -80,7 +80,7 @@ TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
 
   // the noise has sigma's spread around act()
   DdpgConfig small;
-  small.sigma0 = 0.5;
+  small.sigma0_mps2 = 0.5;
   DdpgAgent b(4, small, 3);
   double sum = 0.0, sum2 = 0.0;
   for (int i = 0; i < 20000; ++i) {

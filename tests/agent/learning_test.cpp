@@ -83,11 +83,11 @@ void learn_to_stop(Algorithm algorithm) {
   cfg.reward_scale = 1.0;  // rewards of order 1 already
   cfg.gamma = 0.95;        // a 4 s horizon: braking from 1 m/s takes 1 s
   cfg.tau = 0.005;         // targets follow faster than 1e-3 in this short run
-  cfg.sigma0 = 0.5;
+  cfg.sigma0_mps2 = 0.5;
   cfg.sigma_decay = 0.9999;
   cfg.algorithm = algorithm;
-  cfg.target_noise = 0.2;
-  cfg.target_noise_clip = 0.5;
+  cfg.target_noise_mps2 = 0.2;
+  cfg.target_noise_clip_mps2 = 0.5;
   DdpgAgent agent(2, cfg, 2024);
 
   const Evaluation untrained = evaluate([&](const std::vector<float>& s) { return agent.act(s); });

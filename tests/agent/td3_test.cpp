@@ -42,7 +42,7 @@ TEST(Td3, ClippedDoubleQTargetWithSmoothingByHand) {
   cfg.batch_size = 3;
   cfg.reward_scale = 1e-3;
   cfg.gamma = 0.9;
-  cfg.target_noise_clip = 2.25;  // m/s^2; the half range is 4.5, so +-0.5 in tanh units
+  cfg.target_noise_clip_mps2 = 2.25;  // m/s^2; the half range is 4.5, so +-0.5 in tanh units
   Agent agent(1, cfg, 1);
   set_one_unit(agent.actor_target(), {1.0}, 0.0, 0.5, 0.0);              // u' = tanh(0.5 relu(s'))
   set_one_unit(agent.critic_target(), {1.0, 1.0}, 0.0, 2.0, 0.1);        // Q1' = 2 relu(s' + u) + 0.1
@@ -122,7 +122,7 @@ TEST(Td3, TwinCriticsDifferAndDdpgEnginesAreUntouched) {
 TEST(Td3, CheckpointRoundTripIsBitExactAndContinuesIdentically) {
   DdpgConfig cfg = td3_config();
   cfg.replay_capacity = 500;
-  cfg.target_noise = 0.7;
+  cfg.target_noise_mps2 = 0.7;
   cfg.policy_delay = 2;
   DdpgAgent a(5, cfg, 8);
   Rng env(9);
@@ -145,7 +145,7 @@ TEST(Td3, CheckpointRoundTripIsBitExactAndContinuesIdentically) {
   DdpgAgent b = DdpgAgent::restore(r);
   EXPECT_TRUE(b == a);
   EXPECT_TRUE(b.td3());
-  EXPECT_EQ(b.config().target_noise, 0.7);
+  EXPECT_EQ(b.config().target_noise_mps2, 0.7);
   EXPECT_EQ(b.replay().steps(7), a.replay().steps(7));
   Rng e1(10), e2(10);
   drive(a, e1, 100);
@@ -177,7 +177,7 @@ TEST(Td3, AFormat2DdpgSectionStillReads) {
   EXPECT_FALSE(a.td3());
   EXPECT_EQ(a.config().hidden, (std::vector<int>{4, 3}));
   EXPECT_EQ(a.config().actor_saturation_penalty, 0.25);
-  EXPECT_EQ(a.config().sigma_min, 0.0);
+  EXPECT_EQ(a.config().sigma_min_mps2, 0.0);
   EXPECT_EQ(a.replay().size(), 40);
   for (int i = 0; i < 40; ++i) EXPECT_EQ(a.replay().steps(i), 1) << i;
 

@@ -154,12 +154,12 @@ TEST(Config, SchemaDocumentsEveryKeyWithItsOrigin) {
   EXPECT_NE(md.find("| `scene.v_max_mps` | `40.0` | m/s |"), std::string::npos);
 }
 
-TEST(Config, ReadmeKeyTableIsTheGeneratedOne) {
-  std::ifstream in(kSource / "README.md");
-  ASSERT_TRUE(in) << "README.md is missing";
+TEST(Config, DocumentedKeyTableIsTheGeneratedOne) {
+  std::ifstream in(kSource / "docs" / "config.md");
+  ASSERT_TRUE(in) << "docs/config.md is missing";
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& k : schema()) {
-    EXPECT_NE(readme.find("`" + k.key + "`"), std::string::npos) << "README does not document " << k.key;
+    EXPECT_NE(readme.find("`" + k.key + "`"), std::string::npos) << "docs/config.md does not document " << k.key;
   }
   const std::string begin = "<!-- keys:begin -->\n", end = "<!-- keys:end -->";
   const auto b = readme.find(begin), e = readme.find(end);
@@ -171,7 +171,7 @@ TEST(Config, ReadmeKeyTableIsTheGeneratedOne) {
     return s;
   };
   EXPECT_EQ(trim(readme.substr(b + begin.size(), e - b - begin.size())), trim(schema_markdown()))
-      << "README's key table is stale: run tools/readme_keys.sh";
+      << "docs/config.md's key table is stale: run tools/readme_keys.sh";
 }
 
 }  // namespace

@@ -127,11 +127,6 @@ TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
             "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
             "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps");
   EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,0,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
-  EXPECT_EQ(number(0.1), "0.1");
-  EXPECT_EQ(number(-0.0), "0");
-  EXPECT_EQ(number(1.0 / 3.0), "0.3333333333333333");
-  EXPECT_EQ(percent(1, 3), "33.3");
-  EXPECT_EQ(percent(0, 0), "-");
 }
 
 TEST(Tables, MixedAndPerPolicyWithIdealMarks) {

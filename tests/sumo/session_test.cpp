@@ -26,7 +26,7 @@ TEST(SumoSession, UsesTheProjectOptions) {
     }
     return false;
   };
-  EXPECT_TRUE(has("--step-length", "0.10000000000000001"));
+  EXPECT_TRUE(has("--step-length", "0.1"));  // the shortest text that reads back as 0.1
   EXPECT_TRUE(has("--step-method.ballistic", "true"));
   EXPECT_TRUE(has("--collision.action", "warn"));
   EXPECT_TRUE(has("--collision.mingap-factor", "0"));
