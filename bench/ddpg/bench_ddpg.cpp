@@ -277,7 +277,7 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
 // timed updates draw it (each from its own generator).
 ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
   agent::DdpgConfig cfg;
-  cfg.algorithm = agent::Algorithm::kTd3;
+  cfg.algorithm = config::Algorithm::kTd3;
   const uint64_t seed = derive_seed(8, arch);
   const std::vector<agent::Batch> batches =
       make_batches(state_dim, 64, cfg.batch_size, derive_seed(seed, "batches"));
@@ -295,7 +295,7 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
     spec.critic2 = f32(logical(a.critic2()));
     spec.critic2_target = f32(logical(a.critic2_target()));
     spec.target_noise = noise;
-    spec.target_noise_clip = cfg.target_noise_clip;
+    spec.target_noise_clip = cfg.target_noise_clip_mps2;
     spec.policy_delay = cfg.policy_delay;
     return spec;
 #else
@@ -308,7 +308,7 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
   // --- the same update: 20 noise-free updates against a double reference
   {
     agent::DdpgConfig quiet = cfg;
-    quiet.target_noise = 0.0;
+    quiet.target_noise_mps2 = 0.0;
     const agent::DdpgAgent fresh(state_dim, quiet, seed);
     agent::BasicDdpgAgent<double> ref(state_dim, quiet, seed);
     for (auto [to, from] : {std::pair{&ref.actor(), &fresh.actor()}, std::pair{&ref.critic(), &fresh.critic()},
@@ -352,7 +352,7 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
        0, {}, false});
 #ifdef RAMPMERGE_HAVE_LIBTORCH
   for (int threads : {1, 0}) {
-    auto torch = std::make_shared<TorchDdpg>(torch_spec(fresh, cfg.target_noise));
+    auto torch = std::make_shared<TorchDdpg>(torch_spec(fresh, cfg.target_noise_mps2));
     for (const auto& b : batches) torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
     const int n = threads > 0 ? threads : cpu_count();
     res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) + " thread" +
