@@ -13,7 +13,7 @@ using scenario::LaneGroup;
 using scenario::Role;
 
 MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
-    : config_(config), bridge_(bridge) {
+    : config_(config), bridge_(bridge), rules_(reward::step_rules(config.scene)) {
   // the ramp must hold the ego at the largest L the config can ask for
   const double ramp = -bridge.layout().ramp_start_x();
   double need = config.sampling.ramp_length_m.hi;
@@ -54,27 +54,22 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
 void MergeEnv::step(std::span<const double> accel_by_slot) {
   RM_ASSERT(!done(), "step after the episode ended");
   RM_ASSERT(accel_by_slot.size() >= specs_.size(), "one acceleration per slot");
-  const Limits& lim = config_.scene.limits;
 
-  // command every vehicle; a merge vehicle whose front reaches the goal line in this step moves
-  // into the traffic lane in this same step
+  // command every vehicle (the step rule); a merge vehicle whose front reaches the goal line in
+  // this step moves into the traffic lane in this same step
+  reward::command_step(now_, accel_by_slot, config_.scene.limits, commands_);
   std::fill(applied_.begin(), applied_.end(), 0.0);
-  for (const VehicleState& v : now_.vehicles) {
-    const double a = clip_accel(accel_by_slot[v.slot], lim);
-    const double v1 = next_speed(v.speed_mps, a, lim);
-    applied_[v.slot] = a;
-    bridge_.command_speed(v.slot, v1);
-    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) {
-      bridge_.request_merge(v.slot);
-    }
+  for (const reward::Command& c : commands_) {
+    applied_[size_t(c.slot)] = c.accel_mps2;
+    bridge_.command_speed(c.slot, c.speed_mps);
+    if (c.merges) bridge_.request_merge(c.slot);
   }
 
+  // SUMO moves them; the step rule judges what happened
   std::swap(before_, now_);
   bridge_.step(now_);
   now_.step = before_.step + 1;
-
-  reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
-  outcome_ = reward::step_outcome(events_, now_, now_.step, config_.scene.max_steps);
+  outcome_ = reward::judge_step(before_, now_, rules_, events_);
   for (const auto& m : events_.merges) {
     if (specs_[m.slot].role == Role::kFrontMerge) front_merged_ = true;
   }

@@ -9,6 +9,7 @@
 #include "observation/observation.hpp"
 #include "reward/events.hpp"
 #include "reward/reward.hpp"
+#include "reward/step_rule.hpp"
 #include "scenario/scenario.hpp"
 #include "sumo/bridge.hpp"
 
@@ -90,6 +91,8 @@ class MergeEnv {
   reward::StepEvents events_;
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
+  std::vector<reward::Command> commands_;  // of the last step
+  reward::StepRules rules_;
   Rng rng_;
   Rng merge_rng_;
   uint64_t seed_ = 0;

@@ -90,17 +90,14 @@ Oracle::Track Oracle::make_track(const Plan& plan, const scenario::VehicleSpec& 
   const Limits& lim = config_.scene.limits;
   Track t;
   t.plan = plan;
-  Motion m{v.x_m, v.speed_mps};
-  t.states.push_back(m);
+  VehicleState e{0, Role::kEgo, LaneGroup::kRamp, v.x_m, v.speed_mps, v.length_m};
+  t.states.push_back({e.x_m, e.speed_mps});
   for (int n = 0; n < config_.scene.max_steps; ++n) {
-    // the same update as Rollout::step for one vehicle
-    const double a = clip_accel(plan.accel(n), lim);
-    const double v1 = next_speed(m.v_mps, a, lim);
-    const bool cross = reaches_goal(m.x_m, m.v_mps, v1, lim.dt_s);
-    m.x_m += step_distance(m.v_mps, v1, lim.dt_s);
-    m.v_mps = v1;
-    t.states.push_back(m);
-    if (cross) {
+    // the step rule for the ego alone, as Rollout::step applies it to every vehicle
+    const reward::Command c = reward::command_for(e, plan.accel(n), lim);
+    e = reward::advance(e, c, lim.dt_s);
+    t.states.push_back({e.x_m, e.speed_mps});
+    if (c.merges) {
       t.cross_step = n + 1;
       break;
     }
@@ -188,9 +185,8 @@ Oracle::Judgement Oracle::judge(Background& bg, const Track& track, const scenar
     while (k < b0.vehicles.size() && b0.vehicles[k].slot < o1.slot) ++k;
     if (k < b0.vehicles.size() && b0.vehicles[k].slot == o1.slot) before_.vehicles.push_back(b0.vehicles[k]);
   }
-  reward::detect_events(before_, after_, dt, tol, events_);
   Judgement j;
-  j.outcome = reward::step_outcome(events_, after_, n_end, max_steps);
+  j.outcome = reward::judge_step(before_, after_, {dt, tol, max_steps}, events_);
   if (local && n_end == bg.end_step && !events_.collided(0)) {
     // the background's own collision (traffic, or the front merge vehicle's) may lie outside the
     // window; without the ego in it, the episode ends as the background does

@@ -23,6 +23,7 @@ Rollout::Rollout(const config::Config& config, const scenario::Scenario& scenari
       drivers_(std::move(drivers.by_slot)),
       stream_driver_(drivers.stream),
       constant_rule_(config.scene.limits),
+      rules_(reward::step_rules(config.scene)),
       rng_(drivers.seed) {
   RM_ASSERT(drivers_.size() == specs_.size(), "one driver per scenario slot");
   // the start state, in slot order, as the bridge reads it after inserting every vehicle
@@ -79,39 +80,32 @@ void Rollout::step() {
   // every vehicle decides from the same snapshot, then all move (MergeEnv::step); the constant
   // rule is TivConstant itself in small scenes, its batch form in long streams
   const size_t n = now_.vehicles.size();
-  accel_.resize(n);
+  accel_.assign(size_t(num_slots()), 0.0);
   const bool batch = n > kBatchFrom;
   if (batch) constant_rule_brakes(now_, specs_, brakes_);
   for (size_t i = 0; i < n; ++i) {
     const VehicleState& v = now_.vehicles[i];
     const Driver& d = driver_of(v.slot);
+    double& a = accel_[size_t(v.slot)];
     if (d.kind == Driver::Kind::kPlan) {
-      accel_[i] = d.plan.accel(now_.step);
+      a = d.plan.accel(now_.step);
     } else if (d.kind == Driver::Kind::kRandom) {
-      accel_[i] = uniform(rng_, lim.a_min_mps2, lim.a_max_mps2);  // policy::UniformRandom's draw
+      a = policy::random_accel(rng_, lim);
     } else if (batch) {
-      accel_[i] = brakes_[i] ? lim.a_min_mps2 : 0.0;
+      a = brakes_[i] ? lim.a_min_mps2 : 0.0;
     } else {
-      accel_[i] = constant_rule_.act({no_obs_, now_, v, specs_[size_t(v.slot)], now_.step}, rng_);
+      a = constant_rule_.act({no_obs_, now_, v, specs_[size_t(v.slot)], now_.step}, rng_);
     }
   }
+  // the step rule's commands, the ballistic update SUMO follows, the step rule's judgement
+  reward::command_step(now_, accel_, lim, commands_);
   std::swap(before_, now_);
-  now_.vehicles = before_.vehicles;
-  now_.step = before_.step + 1;
-  for (size_t i = 0; i < now_.vehicles.size(); ++i) {
-    VehicleState& v = now_.vehicles[i];
-    const double a = clip_accel(accel_[i], lim);
-    const double v1 = next_speed(v.speed_mps, a, lim);
-    // a merge vehicle whose front reaches the goal line in this step changes lane in this step
-    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) {
-      v.lane = LaneGroup::kTraffic;
-    }
-    v.x_m += step_distance(v.speed_mps, v1, lim.dt_s);
-    v.speed_mps = v1;
+  now_.vehicles.resize(before_.vehicles.size());
+  for (size_t i = 0; i < before_.vehicles.size(); ++i) {
+    now_.vehicles[i] = reward::advance(before_.vehicles[i], commands_[i], lim.dt_s);
   }
-
-  reward::detect_events(before_, now_, lim.dt_s, config_.scene.collision_tolerance_m, events_);
-  outcome_ = reward::step_outcome(events_, now_, now_.step, config_.scene.max_steps);
+  now_.step = before_.step + 1;
+  outcome_ = reward::judge_step(before_, now_, rules_, events_);
   if (!done() && scenario_.stream.regenerate) regenerate_stream();
 }
 

@@ -9,6 +9,7 @@
 #include "policy/policy.hpp"
 #include "reward/events.hpp"
 #include "reward/reward.hpp"
+#include "reward/step_rule.hpp"
 #include "scenario/scenario.hpp"
 
 namespace rampmerge::ideal {
@@ -90,11 +91,13 @@ class Rollout {
   std::vector<Driver> drivers_;
   Driver stream_driver_;
   policy::TivConstant constant_rule_;
+  reward::StepRules rules_;
   observation::Observation no_obs_;  // TivConstant reads the snapshot, not the state vector
   Rng rng_;                          // random drivers' draws (test scenarios' streams draw nothing)
   TrafficSnapshot before_;
   TrafficSnapshot now_;
-  std::vector<double> accel_;
+  std::vector<double> accel_;  // by slot
+  std::vector<reward::Command> commands_;
   std::vector<char> brakes_;
   reward::StepEvents events_;
   Outcome outcome_ = Outcome::kRunning;

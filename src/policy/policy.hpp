@@ -41,15 +41,19 @@ class FixedAccel final : public Policy {
   double accel_;
 };
 
+// The `random` policy's draw (SPEC section 4): a ~ U[a_min, a_max], one uniform from rng. The
+// oracle's random drivers draw with it too, so they replay a SUMO episode's traffic exactly.
+inline double random_accel(Rng& rng, const Limits& lim) { return uniform(rng, lim.a_min_mps2, lim.a_max_mps2); }
+
 // a ~ U[a_min, a_max] every step (SPEC section 4's `random`).
 class UniformRandom final : public Policy {
  public:
-  explicit UniformRandom(const Limits& lim) : lo_(lim.a_min_mps2), hi_(lim.a_max_mps2) {}
-  double act(const PolicyInput&, Rng& rng) override { return uniform(rng, lo_, hi_); }
+  explicit UniformRandom(const Limits& lim) : lim_(lim) {}
+  double act(const PolicyInput&, Rng& rng) override { return random_accel(rng, lim_); }
   std::string name() const override { return "random"; }
 
  private:
-  double lo_, hi_;
+  Limits lim_;
 };
 
 // How far below threshold * speed a gap must be for the TIV rule to brake (m). A stream that

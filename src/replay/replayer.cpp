@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "rampmerge/version.hpp"
 #include "reward/reward.hpp"
+#include "reward/step_rule.hpp"
 #include "sumo/session.hpp"
 
 namespace rampmerge::replay {
@@ -128,28 +129,33 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
   TrafficSnapshot before;
   reward::StepEvents events;
   std::unordered_map<int, const ActionRecord*> action_of;
+  std::vector<double> requested;  // by slot
+  std::vector<reward::Command> commands;
   for (int k = 1; k <= c.num_steps(); ++k) {
     const StepRecord& rec = c.steps[size_t(k)];
     const std::string at = "step " + std::to_string(k) + ": ";
 
-    // commands, exactly as MergeEnv::step gives them
+    // the captured requests, commanded by the step rule as MergeEnv::step commands them; the
+    // capture's applied accelerations must be what the rule made of them
     action_of.clear();
     for (const ActionRecord& a : rec.actions) action_of[a.slot] = &a;
+    requested.assign(now.vehicles.empty() ? 0 : size_t(now.vehicles.back().slot) + 1, 0.0);
     for (const VehicleState& v : now.vehicles) {
-      double a = 0.0;
       if (auto it = action_of.find(v.slot); it == action_of.end()) {
         cmp.mismatch(at + "slot " + std::to_string(v.slot) + " is present but the capture holds no action for it");
       } else {
-        a = it->second->applied_mps2;
-        if (clip_accel(it->second->requested_mps2, lim) != a) {
-          cmp.mismatch(at + "slot " + std::to_string(v.slot) + " asked for " + format::brief(it->second->requested_mps2) +
-                       " m/s^2, which clips to " + format::brief(clip_accel(it->second->requested_mps2, lim)) +
-                       ", but the capture applied " + format::brief(a));
-        }
+        requested[size_t(v.slot)] = it->second->requested_mps2;
       }
-      const double v1 = next_speed(v.speed_mps, a, lim);
-      bridge.command_speed(v.slot, v1);
-      if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) bridge.request_merge(v.slot);
+    }
+    reward::command_step(now, requested, lim, commands);
+    for (const reward::Command& cmd : commands) {
+      if (auto it = action_of.find(cmd.slot); it != action_of.end() && it->second->applied_mps2 != cmd.accel_mps2) {
+        cmp.mismatch(at + "slot " + std::to_string(cmd.slot) + " asked for " + format::brief(it->second->requested_mps2) +
+                     " m/s^2, which clips to " + format::brief(cmd.accel_mps2) + ", but the capture applied " +
+                     format::brief(it->second->applied_mps2));
+      }
+      bridge.command_speed(cmd.slot, cmd.speed_mps);
+      if (cmd.merges) bridge.request_merge(cmd.slot);
     }
     for (const ActionRecord& a : rec.actions) {
       if (now.find(a.slot) == nullptr) {
@@ -163,8 +169,7 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
     std::swap(before, now);
     bridge.step(now);
     now.step = k;
-    reward::detect_events(before, now, lim.dt_s, c.collision_tolerance_m, events);
-    report.outcome = reward::step_outcome(events, now, k, c.max_steps);
+    report.outcome = reward::judge_step(before, now, {lim.dt_s, c.collision_tolerance_m, c.max_steps}, events);
     for (const auto& m : events.merges) {
       const auto* spec = c.spec(m.slot);
       if (spec && spec->role == Role::kFrontMerge) report.front_merged = true;

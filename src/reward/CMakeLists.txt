@@ -1,3 +1,3 @@
 rampmerge_add_module(reward
-  SOURCES events.cpp reward.cpp
+  SOURCES events.cpp reward.cpp step_rule.cpp
   DEPS rampmerge_scenario)

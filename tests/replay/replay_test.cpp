@@ -220,16 +220,28 @@ TEST(Replay, AMovedPositionIsCaughtAndExitsNonZero) {
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_NE(r.out.find("largest position deviation 0.001 m at step 2, slot 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("DEVIATES"), std::string::npos) << r.out;
-  // an action changed on disk changes the motion from that step on, and is reported too
+  // an action changed on disk (asked for and applied alike) changes the motion from that step on
   cap = replay::load_capture(c.files[0]);
   cap.steps[2].vehicles[0].x_m -= 1e-3;
-  cap.steps[1].actions[0].applied_mps2 = cap.steps[1].actions[0].applied_mps2 > 0 ? -5.0 : 4.0;
+  const auto original = cap.steps[1].actions[0];
+  const double other = original.applied_mps2 > 0 ? -5.0 : 4.0;
+  cap.steps[1].actions[0].requested_mps2 = other;
+  cap.steps[1].actions[0].applied_mps2 = other;
   replay::save_capture(c.files[0], cap);
   const auto a = run_rampmerge("replay --json '" + c.files[0].string() + "'");
   EXPECT_EQ(a.exit_code, 4) << a.out << a.err;
   const auto j = nlohmann::json::parse(a.out);
   EXPECT_GT(j["max_position_error_m"].get<double>(), 1e-3);
-  EXPECT_GT(j["mismatch_count"].get<int>(), 0);  // the asked-for action no longer clips to it
+  // an applied action that is not what the step rule makes of the request is reported, while the
+  // motion follows the request
+  cap.steps[1].actions[0] = original;
+  cap.steps[1].actions[0].applied_mps2 = other;
+  replay::save_capture(c.files[0], cap);
+  const auto m = run_rampmerge("replay --json '" + c.files[0].string() + "'");
+  EXPECT_EQ(m.exit_code, 4) << m.out << m.err;
+  const auto k = nlohmann::json::parse(m.out);
+  EXPECT_EQ(k["max_position_error_m"].get<double>(), 0.0);
+  EXPECT_GT(k["mismatch_count"].get<int>(), 0);  // the asked-for action does not clip to it
 }
 
 TEST(Replay, ATruncatedCaptureIsRefusedNamingTheFile) {
