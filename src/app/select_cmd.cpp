@@ -37,69 +37,20 @@ void print_best(const evaluation::SelectionRow& best, const char* how) {
 }
 
 int run_select(const SelectArgs& a) {
-  const fs::path dir = a.run_dir;
-  std::error_code ec;
-  if (!fs::exists(dir / "config.toml", ec)) {
-    throw IoError("'" + dir.string() + "' is not a training run folder (no config.toml)");
-  }
-  const config::Config cfg = config::load_config(dir / "config.toml");
-  // the run's own share of the grid; a run trained without scoring is scored on the whole grid
-  double fraction = a.fraction.value_or(cfg.train.eval_grid_fraction);
-  if (!(fraction > 0.0)) fraction = 1.0;
-  const auto cells = evaluation::evaluation_cells(scenario::test_grid(cfg.test).size(), fraction);
-  if (cells.empty()) throw ConfigError((dir / "config.toml").string() + ": the test grid is empty");
-  const auto rule = evaluation::selection_rule(cfg);
-  evaluation::RunSelection sel(cfg, dir, cells, cfg.train.eval_random_episodes, rule);
-  const int finalists = a.finalists.value_or(cfg.train.finalists);
-  // train.keep_checkpoints, never fewer than the finalists
-  const int keep = cfg.train.keep_checkpoints > 0 ? std::max(cfg.train.keep_checkpoints, finalists) : 0;
-
-  // SUMO starts only if there is something to score
-  std::optional<World> world;
-  auto score = [&](const fs::path& c) {
-    if (!world) world.emplace(make_world(cfg));
-    const auto r = sel.score(*world->env, c);
+  const evaluation::SelectRequest req{a.run_dir, a.fraction, a.finalists, a.jobs, a.follow ? &std::cin : nullptr};
+  const auto out = evaluation::select_run(req, [](const evaluation::SelectionRow& r) {
     spdlog::info("select: checkpoint {}: {} collisions, {} stalls in {} episodes on {} cells (excess {})", r.episode,
                  r.collisions, r.stalls, r.episodes, r.cells, r.excess);
-    sel.prune(keep);
-  };
-  // --follow: the training run's scorer; it names each checkpoint as it is written
-  if (a.follow) {
-    std::string line;
-    while (std::getline(std::cin, line)) {
-      if (!line.empty()) score(dir / "checkpoints" / line);
-    }
-  }
-  const auto todo = sel.unscored();
-  spdlog::info("select: {} checkpoints scored in '{}', {} to test on {} cells", sel.rows().size(), dir.string(),
-               todo.size(), cells.size());
-  if (!todo.empty()) {
-    Progress progress("select", int64_t(todo.size()), cfg.train.progress_interval_s);
-    int64_t n = 0;
-    for (const auto& c : todo) {
-      score(c);
-      progress.update(++n, c.filename().string());
-    }
-    progress.finish();
-  }
-  if (sel.rows().empty()) throw IoError("'" + (dir / "checkpoints").string() + "' holds no checkpoint to select from");
-  const auto best = sel.publish();
-  print_best(best, "");
+  });
+  const fs::path dir = a.run_dir;
+  print_best(out.best, "");
   std::printf("wrote %s and %s\n", (dir / "selection.csv").c_str(), (dir / "best.ckpt").c_str());
-
-  if (finalists > 0) {
-    world.reset();  // the finalists' tests run in worker processes
-    Progress progress("finalists", 0, cfg.train.progress_interval_s);
-    const auto final_best = evaluation::select_finalists(
-        cfg, dir, sel.rows(), finalists, rule, a.jobs,
-        [&](int64_t done, int64_t total) { progress.update(done, "of " + std::to_string(total)); });
-    progress.finish();
-    print_best(final_best, " of the finalists");
+  if (out.best_finalist) {
+    print_best(*out.best_finalist, " of the finalists");
     std::printf("wrote %s and %s\n", (dir / "finalists.csv").c_str(), (dir / "best.ckpt").c_str());
   }
-  if (const int removed = sel.prune(keep); removed > 0) {
-    spdlog::info("select: removed {} periodic checkpoints beyond the {} best and the newest (train.keep_checkpoints)",
-                 removed, keep);
+  if (out.removed > 0) {
+    spdlog::info("select: removed {} periodic checkpoints beyond the best (train.keep_checkpoints)", out.removed);
   }
   return 0;
 }

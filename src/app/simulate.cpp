@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "env/runner.hpp"
+#include "env/simulation.hpp"
 #include "policy/policy.hpp"
 #include "replay/capture_observer.hpp"
 #include "scenario/scenario.hpp"
@@ -30,94 +31,79 @@ struct SimulateArgs {
   bool no_fcd = false;
 };
 
-int run_simulate(const SimulateArgs& a) {
+// The config with --seed, and training's scenario draws restricted to the --traffic-policy.
+config::Config simulate_config(const SimulateArgs& a) {
   config::Config cfg = load(a.config, a.seed);
-  const Limits& lim = cfg.scene.limits;
-
-  // traffic: one fixed policy, or each vehicle drawing from the rule-based ones
   using config::TrafficPolicy;
   if (a.traffic_policy == "constant") {
     cfg.sampling.traffic_policies = {TrafficPolicy::kConstant};
   } else if (a.traffic_policy == "random") {
     cfg.sampling.traffic_policies = {TrafficPolicy::kRandom};
-  } else {
+  } else {  // mixed: each vehicle draws one of the rule-based policies
     cfg.sampling.traffic_policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
   }
+  return cfg;
+}
+
+void print_tally(const SimulateArgs& a, const config::Config& cfg, const std::string& network,
+                 const env::SimulationTally& t, double wall) {
+  using reward::Outcome;
+  const double rate = wall > 0 ? double(t.steps) / wall : 0.0;
+  if (a.json) {
+    const nlohmann::json j = {{"command", "simulate"}, {"scene", config::to_string(cfg.scene.kind)}, {"network", network},
+                              {"ego_policy", a.ego_policy}, {"traffic_policy", a.traffic_policy}, {"seed", cfg.seed},
+                              {"episodes", t.episodes}, {"success", t.count(Outcome::kSuccess)},
+                              {"collision", t.count(Outcome::kCollision)},
+                              {"traffic_collision", t.count(Outcome::kTrafficCollision)},
+                              {"stall", t.count(Outcome::kStall)}, {"steps", t.steps},
+                              {"mean_ego_return", t.mean_ego_return()}, {"wall_s", wall}, {"steps_per_s", rate}};
+    std::cout << j.dump() << std::endl;
+    return;
+  }
+  std::printf("%lld episodes, %lld steps in %.2f s (%.0f steps/s)\n", static_cast<long long>(t.episodes),
+              static_cast<long long>(t.steps), wall, rate);
+  for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTrafficCollision, Outcome::kStall}) {
+    std::printf("  %-18s %lld\n", std::string(reward::to_string(o)).c_str(), static_cast<long long>(t.count(o)));
+  }
+}
+
+int run_simulate(const SimulateArgs& a) {
+  const config::Config cfg = simulate_config(a);
+  const Limits& lim = cfg.scene.limits;
   auto ego = policy::make_fixed_ego_policy(a.ego_policy, lim);
-  auto constant = policy::make_traffic_policy(TrafficPolicy::kConstant, lim);
-  auto random = policy::make_traffic_policy(TrafficPolicy::kRandom, lim);
-  env::Controllers controllers;
-  controllers.merge = ego.get();
-  controllers.traffic = {constant.get(), random.get(), nullptr};
+  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, lim);
+  auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, lim);
+  const env::Controllers controllers{ego.get(), {constant.get(), random.get(), nullptr}};
 
   World world = make_world(cfg);
   spdlog::info("simulate: {} episodes of {} on '{}', ego {}, traffic {}, seed {}", a.episodes,
-               config::to_string(cfg.scene.kind), world.geometry.name, a.ego_policy,
-               a.traffic_policy, cfg.seed);
-
-  std::array<int64_t, 5> counts{};
-  int64_t steps = 0;
-  double ego_return = 0.0;
+               config::to_string(cfg.scene.kind), world.geometry.name, a.ego_policy, a.traffic_policy, cfg.seed);
   std::optional<replay::CaptureObserver> capture;
   if (!a.capture.empty()) {
     capture.emplace(replay::CaptureOptions{.dir = a.capture, .keep = replay::Keep::kAll, .source = "simulate",
                                            .fcd = !a.no_fcd, .rampmerge_bin = {}},
                     *world.env);
   }
-  env::EpisodeRunner runner;
   Progress progress("simulate", a.episodes, cfg.train.progress_interval_s);
-  for (int64_t i = 0; i < a.episodes; ++i) {
-    Rng draw(derive_seed(cfg.seed, "simulate/scenario", uint64_t(i)));
-    const auto scenario = scenario::sample_training_scenario(cfg, draw);
-    const uint64_t seed = derive_seed(cfg.seed, "simulate/episode", uint64_t(i));
-    if (capture) capture->next_episode(replay::run_capture_name("simulate", i), seed);
-    const auto st = runner.run(*world.env, scenario, seed, controllers, capture ? &*capture : nullptr);
-    ++counts[static_cast<size_t>(st.outcome)];
-    steps += st.steps;
-    ego_return += st.ego_return;
-    char status[128];
-    std::snprintf(status, sizeof status, "success %lld collision %lld stall %lld",
-                  static_cast<long long>(counts[1]), static_cast<long long>(counts[2]),
-                  static_cast<long long>(counts[4]));
-    progress.update(i + 1, status);
-  }
+  const auto tally = env::simulate(
+      *world.env, cfg, controllers, a.episodes,
+      [&](int64_t i, uint64_t seed) -> env::StepObserver* {
+        if (!capture) return nullptr;
+        capture->next_episode(replay::run_capture_name("simulate", i), seed);
+        return &*capture;
+      },
+      [&](const env::SimulationTally& t) {
+        using reward::Outcome;
+        progress.update(t.episodes, fmt::format("success {} collision {} stall {}", t.count(Outcome::kSuccess),
+                                                t.count(Outcome::kCollision), t.count(Outcome::kStall)));
+      });
   progress.finish();
-  const double wall = progress.elapsed_s();
   if (capture) {
     const int fcd = capture->finish();
     spdlog::info("captured {} episodes into '{}'", capture->written(), a.capture);
     if (fcd != 0) throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
   }
-
-  using reward::Outcome;
-  auto n = [&](Outcome o) { return counts[static_cast<size_t>(o)]; };
-  if (a.json) {
-    nlohmann::json j = {
-        {"command", "simulate"},
-        {"scene", config::to_string(cfg.scene.kind)},
-        {"network", world.geometry.name},
-        {"ego_policy", a.ego_policy},
-        {"traffic_policy", a.traffic_policy},
-        {"seed", cfg.seed},
-        {"episodes", a.episodes},
-        {"success", n(Outcome::kSuccess)},
-        {"collision", n(Outcome::kCollision)},
-        {"traffic_collision", n(Outcome::kTrafficCollision)},
-        {"stall", n(Outcome::kStall)},
-        {"steps", steps},
-        {"mean_ego_return", a.episodes ? ego_return / double(a.episodes) : 0.0},
-        {"wall_s", wall},
-        {"steps_per_s", wall > 0 ? double(steps) / wall : 0.0},
-    };
-    std::cout << j.dump() << std::endl;
-  } else {
-    std::printf("%lld episodes, %lld steps in %.2f s (%.0f steps/s)\n", static_cast<long long>(a.episodes),
-                static_cast<long long>(steps), wall, wall > 0 ? double(steps) / wall : 0.0);
-    std::printf("  success            %lld\n", static_cast<long long>(n(Outcome::kSuccess)));
-    std::printf("  collision          %lld\n", static_cast<long long>(n(Outcome::kCollision)));
-    std::printf("  traffic_collision  %lld\n", static_cast<long long>(n(Outcome::kTrafficCollision)));
-    std::printf("  stall              %lld\n", static_cast<long long>(n(Outcome::kStall)));
-  }
+  print_tally(a, cfg, world.geometry.name, tally, progress.elapsed_s());
   return 0;
 }
 

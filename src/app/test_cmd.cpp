@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "evaluation/ego_spec.hpp"
 #include "evaluation/standard_test.hpp"
+#include "evaluation/test_run.hpp"
 #include "evaluation/workers.hpp"
 #include "rampmerge/version.hpp"
 #include "scenario/geometry.hpp"
@@ -75,53 +76,25 @@ std::pair<int, int> parse_shard(const std::string& s) {
   return {i, n};
 }
 
-// One standard test of `ego`: in this process (with captures, if asked for) or in `jobs` worker
-// processes, each with its own libsumo. Sets sumo_version when this process ran SUMO.
+// The test of `ego` (captures for the ego's own test only), with a progress line.
 evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a, const evaluation::EgoSpec& ego,
                                 const std::string& traffic, bool capture, std::string& sumo_version) {
-  std::optional<std::filesystem::path> traffic_ckpt;
-  if (!traffic.empty()) traffic_ckpt = traffic;
-  evaluation::StandardTest test(cfg, ego, traffic_ckpt);
-  const size_t n_cells = test.grid().size();
-  for (const auto& s : test.skipped()) {
-    spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
+  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.out, {}, {}};
+  if (!traffic.empty()) run.traffic_checkpoint = traffic;
+  std::unique_ptr<replay::CaptureObserver> observer;
+  if (capture && !a.capture.empty()) {
+    run.worker_args = {"--capture", a.capture};
+    if (a.capture_all) run.worker_args.push_back("--capture-all");
+    if (a.no_fcd) run.worker_args.push_back("--no-fcd");
+    run.arm = [&](env::MergeEnv& env) {
+      observer = make_capture(a, env);
+      return capture_hook(observer.get());
+    };
   }
-  const int jobs = std::max(1, std::min<int>(a.jobs, int(n_cells)));
-  spdlog::info("test: ego {} on {} cells of {}, policies {}, {} job{}", ego.text(), n_cells,
-               config::to_string(cfg.scene.kind), [&] {
-                 std::string s;
-                 for (auto p : test.policies()) s += (s.empty() ? "" : ",") + std::string(config::to_string(p));
-                 return s;
-               }(), jobs, jobs == 1 ? "" : "s");
-
-  evaluation::EvalTable table = test.empty_table();
-  Progress progress("test", int64_t(n_cells), cfg.train.progress_interval_s);
-  if (jobs == 1) {
-    World world = make_world(cfg);
-    sumo_version = sumo::SumoSession::version();
-    auto cap = capture ? make_capture(a, *world.env) : nullptr;
-    int64_t done = 0;
-    const auto results = test.run(*world.env, evaluation::shard_cells(n_cells, 0, 1),
-                                  [&] { progress.update(++done, ""); }, capture_hook(cap.get()));
-    finish_capture(cap.get(), a.capture);
-    evaluation::assemble(table, {results});
-  } else {
-    // one worker process per job; this process starts no SUMO, but checks the network folder
-    // first so that a bad one is reported once
-    scenario::load_geometry(cfg.scene.network_dir);
-    std::vector<std::string> extra;
-    if (capture && !a.capture.empty()) extra.insert(extra.end(), {"--capture", a.capture});
-    if (capture && a.capture_all) extra.push_back("--capture-all");
-    if (capture && a.no_fcd) extra.push_back("--no-fcd");
-    const evaluation::WorkerTest w{a.config, ego.text(), traffic_ckpt, extra, a.out};
-    try {
-      evaluation::assemble(table, evaluation::run_test_workers(w, jobs, [&](int64_t d) { progress.update(d, ""); }));
-    } catch (...) {
-      progress.finish();
-      throw;
-    }
-  }
+  Progress progress("test", int64_t(scenario::test_grid(cfg.test).size()), cfg.train.progress_interval_s);
+  auto table = evaluation::run_test(cfg, run, [&](int64_t done) { progress.update(done, ""); }, &sumo_version);
   progress.finish();
+  finish_capture(observer.get(), a.capture);
   return table;
 }
 

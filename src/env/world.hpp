@@ -17,6 +17,14 @@ struct World {
   std::unique_ptr<sumo::SumoSession> session;
   std::unique_ptr<sumo::Bridge> bridge;
   std::unique_ptr<MergeEnv> env;
+
+  // Closes SUMO now, in the reverse order of construction (as the destructor would), so that
+  // worker processes can have both cores.
+  void close() {
+    env.reset();
+    bridge.reset();
+    session.reset();
+  }
 };
 
 // Checks the network folder before SUMO starts, then starts SUMO with the network's own inputs

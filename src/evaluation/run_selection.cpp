@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "env/world.hpp"
 #include "evaluation/workers.hpp"
 #include "scenario/scenario.hpp"
 
@@ -121,6 +122,51 @@ SelectionRow select_finalists(const config::Config& config, const fs::path& run_
     if (on_tested) on_tested(++n, int64_t(to_test.size()));
   }
   return publish_selection(run_dir, finalists, rule, "finalists.csv");
+}
+
+SelectOutcome select_run(const SelectRequest& req, const std::function<void(const SelectionRow&)>& on_scored) {
+  const fs::path& dir = req.run_dir;
+  std::error_code ec;
+  if (!fs::exists(dir / "config.toml", ec)) {
+    throw IoError("'" + dir.string() + "' is not a training run folder (no config.toml)");
+  }
+  const config::Config cfg = config::load_config(dir / "config.toml");
+  // the run's own share of the grid; a run trained without scoring is scored on the whole grid
+  double fraction = req.fraction.value_or(cfg.train.eval_grid_fraction);
+  if (!(fraction > 0.0)) fraction = 1.0;
+  const auto cells = evaluation_cells(scenario::test_grid(cfg.test).size(), fraction);
+  if (cells.empty()) throw ConfigError((dir / "config.toml").string() + ": the test grid is empty");
+  const SelectionRule rule = selection_rule(cfg);
+  RunSelection sel(cfg, dir, cells, cfg.train.eval_random_episodes, rule);
+  const int finalists = req.finalists.value_or(cfg.train.finalists);
+  const int keep = cfg.train.keep_checkpoints > 0 ? std::max(cfg.train.keep_checkpoints, finalists) : 0;
+
+  // SUMO starts only if there is something to score
+  std::optional<env::World> world;
+  auto score = [&](const fs::path& c) {
+    if (!world) world.emplace(env::make_world(cfg));
+    const SelectionRow r = sel.score(*world->env, c);
+    if (on_scored) on_scored(r);
+    sel.prune(keep);
+  };
+  std::string line;
+  while (req.follow && std::getline(*req.follow, line)) {
+    if (!line.empty()) score(dir / "checkpoints" / line);
+  }
+  const auto todo = sel.unscored();
+  spdlog::info("select: {} checkpoints scored in '{}', {} to test on {} cells", sel.rows().size(), dir.string(),
+               todo.size(), cells.size());
+  for (const auto& c : todo) score(c);
+  if (sel.rows().empty()) throw IoError("'" + (dir / "checkpoints").string() + "' holds no checkpoint to select from");
+
+  SelectOutcome out;
+  out.best = sel.publish();
+  if (finalists > 0) {
+    world.reset();  // the finalists' tests run in worker processes
+    out.best_finalist = select_finalists(cfg, dir, sel.rows(), finalists, rule, req.jobs);
+  }
+  out.removed = sel.prune(keep);
+  return out;
 }
 
 }  // namespace rampmerge::evaluation

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <istream>
+#include <optional>
 #include <vector>
 
 #include "config/config.hpp"
@@ -65,5 +67,28 @@ SelectionRule selection_rule(const config::Config& config);
 SelectionRow select_finalists(const config::Config& config, const std::filesystem::path& run_dir,
                               const std::vector<SelectionRow>& rows, int k, const SelectionRule& rule,
                               int jobs, const std::function<void(int64_t done, int64_t total)>& on_tested = {});
+
+// What `rampmerge select` is asked to do for a run folder.
+struct SelectRequest {
+  std::filesystem::path run_dir;
+  std::optional<double> fraction;  // share of the grid (default: the run's train.eval_grid_fraction, or 1)
+  std::optional<int> finalists;    // default: the run's train.finalists
+  int jobs = 1;                    // worker processes for the finalists' tests
+  std::istream* follow = nullptr;  // the training run's scorer: checkpoint names, one a line, until EOF
+};
+
+// How a selection came out.
+struct SelectOutcome {
+  SelectionRow best;                         // of selection.csv
+  std::optional<SelectionRow> best_finalist;  // of finalists.csv, which then decides best.ckpt
+  int removed = 0;                           // checkpoints pruned (train.keep_checkpoints)
+};
+
+// Scores every checkpoint of the run not scored yet on the same cells (those named on `follow`
+// first, as they come), publishes selection.csv and best.ckpt, then runs the finalists and keeps
+// only the train.keep_checkpoints best (never fewer than the finalists). `on_scored` sees each
+// new row. Throws: IoError (not a run folder, no checkpoint), ConfigError, CheckpointError,
+// SumoError.
+SelectOutcome select_run(const SelectRequest& request, const std::function<void(const SelectionRow&)>& on_scored = {});
 
 }  // namespace rampmerge::evaluation

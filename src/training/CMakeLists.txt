@@ -1,3 +1,3 @@
 rampmerge_add_module(training
-  SOURCES trainer.cpp run_folder.cpp
+  SOURCES trainer.cpp run_folder.cpp training_loop.cpp
   DEPS rampmerge_env rampmerge_agent)

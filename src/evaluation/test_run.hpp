@@ -1,0 +1,37 @@
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/config.hpp"
+#include "env/merge_env.hpp"
+#include "evaluation/ego_spec.hpp"
+#include "evaluation/eval_table.hpp"
+#include "evaluation/standard_test.hpp"
+
+namespace rampmerge::evaluation {
+
+// How one standard test runs: in this process with its own SUMO (jobs 1), or split over `jobs`
+// worker processes (`rampmerge test` in its hidden --shard mode, one SUMO each). The results do
+// not depend on how.
+struct TestRun {
+  std::filesystem::path config_file;  // the config as a file, for the workers
+  EgoSpec ego;
+  std::optional<std::filesystem::path> traffic_checkpoint;
+  int jobs = 1;
+  std::filesystem::path scratch_dir;     // where the workers' shard files go
+  std::vector<std::string> worker_args;  // more arguments for every worker (captures)
+  // In this process: the observer hook of every episode (captures), made once SUMO runs.
+  std::function<StandardTest::EpisodeHook(env::MergeEnv&)> arm;
+};
+
+// Runs the test of `config` (read from run.config_file) and returns its table; `on_progress` gets
+// the cells done so far. Sets *sumo_version when this process ran SUMO. Throws: ConfigError,
+// CheckpointError, SumoError, Error (a worker failed).
+EvalTable run_test(const config::Config& config, const TestRun& run, const std::function<void(int64_t)>& on_progress,
+                   std::string* sumo_version = nullptr);
+
+}  // namespace rampmerge::evaluation

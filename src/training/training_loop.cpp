@@ -1,0 +1,109 @@
+#include "training/training_loop.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+
+#include "core/error.hpp"
+
+namespace rampmerge::training {
+
+namespace {
+
+// Set by SIGINT/SIGTERM while train_loop runs: the one mutable global of the training stage, as
+// a signal handler can reach nothing else.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+// Installs the stop handlers for its lifetime and restores the previous ones.
+class StopSignals {
+ public:
+  StopSignals() : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
+    g_stop_signal = 0;
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, int_);
+    std::signal(SIGTERM, term_);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  bool raised() const { return g_stop_signal != 0; }
+
+ private:
+  void (*int_)(int);
+  void (*term_)(int);
+};
+
+}  // namespace
+
+config::Config resolve_config(const TrainRequest& r) {
+  config::Config cfg;
+  auto overrides = [&](config::Config& c) {
+    if (r.seed) c.seed = *r.seed;
+    if (r.checkpoint_every) c.train.checkpoint_every = *r.checkpoint_every;
+  };
+  if (r.resume) {
+    const auto run = RunFolder::open(r.out);
+    cfg = config::load_config(run.config_file());
+    if (r.config) {
+      config::Config given = config::load_config(*r.config);
+      overrides(given);
+      if (Trainer::resume_key(given) != Trainer::resume_key(cfg)) {
+        throw ConfigError(r.config->string() + ": differs from the run's config '" + run.config_file().string() +
+                          "' (only train.episodes may change on resume)");
+      }
+    }
+  } else {
+    if (!r.config) throw ConfigError("train: --config FILE is required (unless --resume)");
+    cfg = config::load_config(*r.config);
+    overrides(cfg);
+  }
+  if (r.episodes) cfg.train.episodes = *r.episodes;
+  // bad hyperparameters are refused before SUMO starts
+  agent::validate(ddpg_config(cfg.learner, cfg.scene.limits));
+  return cfg;
+}
+
+RunFolder open_run(const TrainRequest& r, const config::Config& config, const std::string& sumo_version) {
+  return r.resume ? RunFolder::open(r.out) : RunFolder::create(r.out, config, sumo_version);
+}
+
+void resume_from_latest(Trainer& trainer, RunFolder& run) {
+  std::string warn;
+  const auto ckpt = run.latest_checkpoint(&warn);
+  if (!warn.empty()) spdlog::warn("skipped unreadable checkpoints: {}", warn);
+  if (ckpt) {
+    trainer.load(agent::CheckpointFile::read(*ckpt));
+    spdlog::info("resuming '{}' from {} after episode {}", run.dir().string(), ckpt->filename().string(),
+                 trainer.episodes_done());
+  } else {
+    spdlog::info("resuming '{}': no checkpoint yet, starting from episode 0", run.dir().string());
+  }
+  run.truncate_metrics(trainer.episodes_done());
+}
+
+LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train, const LoopHooks& hooks) {
+  const StopSignals stop;
+  while (!trainer.step()) {
+    if (!trainer.episode_finished()) continue;
+    const EpisodeRecord& r = trainer.last_episode();
+    run.append_metrics(r);
+    if (hooks.on_episode) hooks.on_episode(r);
+    // checkpoint cadence: every checkpoint_every episodes and after the last
+    const int64_t done = trainer.episodes_done();
+    const bool periodic = done % train.checkpoint_every == 0 || done == trainer.episodes_total();
+    if (periodic) {
+      run.write_checkpoint(trainer, true);
+      if (hooks.on_checkpoint) hooks.on_checkpoint(run.checkpoint_file(done));
+    }
+    if (stop.raised()) {
+      if (!periodic) run.write_checkpoint(trainer, false);
+      spdlog::info("interrupted after episode {}: checkpoint written; continue with --resume", done);
+      return LoopEnd::kInterrupted;
+    }
+  }
+  return LoopEnd::kDone;
+}
+
+}  // namespace rampmerge::training

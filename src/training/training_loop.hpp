@@ -1,0 +1,52 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "config/config.hpp"
+#include "training/run_folder.hpp"
+#include "training/trainer.hpp"
+
+namespace rampmerge::training {
+
+// What a `rampmerge train` call asks for.
+struct TrainRequest {
+  std::filesystem::path out;                   // the run folder
+  std::optional<std::filesystem::path> config;  // required unless resume (then checked against the run's)
+  bool resume = false;
+  std::optional<int64_t> episodes;          // overrides train.episodes
+  std::optional<int64_t> checkpoint_every;  // overrides train.checkpoint_every
+  std::optional<uint64_t> seed;             // overrides seed
+};
+
+// The config of a request: on resume the run's own config.toml (a --config given too must equal
+// it but for train.episodes), else the file with the overrides; train.episodes from --episodes.
+// The learner's hyperparameters are checked. Throws: ConfigError, IoError.
+config::Config resolve_config(const TrainRequest& request);
+
+// Opens the run folder of a resumed request, or creates it. Throws: IoError.
+RunFolder open_run(const TrainRequest& request, const config::Config& config, const std::string& sumo_version);
+
+// Loads the newest readable checkpoint of `run` into `trainer` (unreadable ones are skipped and
+// named in the log) and cuts metrics.csv back to its episodes. Throws: IoError, CheckpointError.
+void resume_from_latest(Trainer& trainer, RunFolder& run);
+
+// What the loop tells its caller.
+struct LoopHooks {
+  std::function<void(const EpisodeRecord&)> on_episode;                   // after its metrics row
+  std::function<void(const std::filesystem::path&)> on_checkpoint;        // a periodic checkpoint, written
+};
+
+// How the loop ended.
+enum class LoopEnd { kDone, kInterrupted };
+
+// Trains until trainer.episodes_total(): appends each episode's metrics row, writes a periodic
+// checkpoint every train.checkpoint_every episodes and after the last one. SIGINT and SIGTERM
+// (handled while the loop runs) finish the current episode, write resume.ckpt and return
+// kInterrupted. Throws: IoError, SumoError.
+LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train, const LoopHooks& hooks);
+
+}  // namespace rampmerge::training
