@@ -3,11 +3,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# rampmerge_add_test(name SOURCES ... LIBS ... LABELS ...) builds one test binary and registers
-# each of its tests as its own CTest entry, so every SUMO test gets a process (libsumo is one
-# simulation per process).
+# rampmerge_add_test(name SOURCES ... LIBS ... LABELS ... [NEEDS_BIN] [TIMEOUT s]) builds one test
+# binary and registers each of its tests as its own CTest entry, so every SUMO test gets a
+# process (libsumo is one simulation per process). NEEDS_BIN: the tests run the rampmerge binary
+# (tests/run_command.hpp), which then builds first.
 function(rampmerge_add_test name)
-  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "NEEDS_BIN" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 120)
   endif()
@@ -18,19 +19,9 @@ function(rampmerge_add_test name)
   target_compile_definitions(${name} PRIVATE
     RAMPMERGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RAMPMERGE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   set(env "SUMO_HOME=/usr/share/sumo")
-  if(TARGET rampmerge)
+  if(T_NEEDS_BIN)
     list(APPEND env "RAMPMERGE_BIN=$<TARGET_FILE:rampmerge>")
-    # only tests that run the binary wait for it to build
-    set(uses_bin FALSE)
-    foreach(src IN LISTS T_SOURCES)
-      file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${src} text)
-      if(text MATCHES "run_command\\.hpp|RAMPMERGE_BIN|rampmerge_bin")
-        set(uses_bin TRUE)
-      endif()
-    endforeach()
-    if(uses_bin)
-      add_dependencies(${name} rampmerge)
-    endif()
+    add_dependencies(${name} rampmerge)
   endif()
   gtest_discover_tests(${name}
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} ENVIRONMENT "${env}"
@@ -42,3 +33,4 @@ foreach(module IN LISTS RAMPMERGE_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
+add_subdirectory(structure)

@@ -1,4 +1,5 @@
-# The only module that includes libsumo.
+# The only module that includes libsumo: linked PRIVATE, so no other stage sees its headers.
 rampmerge_add_module(sumo
   SOURCES session.cpp bridge.cpp gui.cpp
-  DEPS rampmerge_scenario SUMO::libsumocpp)
+  DEPS rampmerge_scenario
+  PRIVATE_DEPS SUMO::libsumocpp)

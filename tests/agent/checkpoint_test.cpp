@@ -1,5 +1,6 @@
 #include "agent/checkpoint.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -44,7 +45,7 @@ void expect_refused(F&& f, const std::vector<std::string>& parts) {
   } catch (const CheckpointError& e) {
     const std::string msg = e.what();
     for (const auto& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+      EXPECT_THAT(msg, ::testing::HasSubstr(p)) << "'" << p << "' not in: " << msg;
   }
 }
 
@@ -154,7 +155,7 @@ TEST(CheckpointFile, RoundTripThroughAFile) {
   EXPECT_EQ(a.read_string("y"), "hello");
   a.expect_end();
   EXPECT_EQ(f.section("beta").read_f64("z"), 3.5);
-  EXPECT_NE(f.source().find(path.string()), std::string::npos);
+  EXPECT_THAT(f.source(), ::testing::HasSubstr(path.string()));
   // no temp files are left beside it
   int files = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(path.parent_path())) ++files;

@@ -1,5 +1,6 @@
 #include "agent/ddpg_agent.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -379,9 +380,9 @@ void expect_refused(F&& f, const fs::path& file, const std::vector<std::string>&
     ADD_FAILURE() << "no CheckpointError";
   } catch (const CheckpointError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find(file.string()), std::string::npos) << msg;
+    EXPECT_THAT(msg, ::testing::HasSubstr(file.string())) << msg;
     for (const auto& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+      EXPECT_THAT(msg, ::testing::HasSubstr(p)) << "'" << p << "' not in: " << msg;
   }
 }
 

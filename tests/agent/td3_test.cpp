@@ -1,6 +1,7 @@
 // TD3 (Fujimoto et al. 2018) in the agent: the clipped double-Q target with target-policy
 // smoothing, checked by hand on a one-unit network; delayed actor and target updates; bit-exact
 // checkpoints; and n-step transitions. Also a DDPG checkpoint of format 2 (before TD3) still reads.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -160,7 +161,7 @@ TEST(Td3, CheckpointRoundTripIsBitExactAndContinuesIdentically) {
     d.load(r2);
     FAIL();
   } catch (const CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("wrong algorithm: td3 in the file, ddpg here"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("wrong algorithm: td3 in the file, ddpg here")) << e.what();
   }
 }
 

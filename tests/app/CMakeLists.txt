@@ -2,4 +2,5 @@
 rampmerge_add_test(cli_test
   SOURCES cli_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS sumo)
+  LABELS sumo
+  NEEDS_BIN)

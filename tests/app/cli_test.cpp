@@ -1,3 +1,4 @@
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -20,9 +21,9 @@ TEST(Cli, EveryCommandHasHelp) {
     if (top.out.find(std::string(cmd)) == std::string::npos) continue;  // not built yet
     const auto r = run_rampmerge(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd;
+    EXPECT_THAT(r.out, ::testing::HasSubstr("Usage")) << cmd;
   }
-  EXPECT_NE(top.out.find("simulate"), std::string::npos);
+  EXPECT_THAT(top.out, ::testing::HasSubstr("simulate"));
 }
 
 // The project's scripts answer --help with their usage, and do nothing else (a script that
@@ -42,7 +43,7 @@ TEST(Cli, EveryScriptHasHelp) {
     }
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << script << ": " << out;
     EXPECT_GT(out.size(), 40u) << script << " printed no usage";
-    EXPECT_EQ(out.find("Built target"), std::string::npos) << script << " built instead of printing its usage";
+    EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("Built target"))) << script << " built instead of printing its usage";
   }
 }
 
@@ -59,7 +60,7 @@ TEST(Cli, VersionNamesTheCheckedOutCommit) {
   if (sha.empty()) GTEST_SKIP() << "the source folder is not a git checkout";
   const auto r = run_rampmerge("--version");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("(" + sha + ")"), std::string::npos) << r.out << " vs HEAD " << sha;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("(" + sha + ")")) << r.out << " vs HEAD " << sha;
 }
 
 TEST(Cli, SimulateJsonIsExactlyOneObjectWithTheCounts) {
@@ -93,7 +94,7 @@ TEST(Cli, SimulateRunsEveryShippedSceneAndPolicy) {
   }
   const auto r = run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 3 --traffic-policy random");
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.out.find("success"), std::string::npos);
+  EXPECT_THAT(r.out, ::testing::HasSubstr("success"));
 }
 
 // A config in a temp folder whose network points at the shipped taper network.
@@ -107,12 +108,12 @@ TEST(Cli, BadConfigValueIsRefusedNamingFileKeyAndValue) {
   const fs::path p = temp_config("range", "dt_s = 7\n");
   const auto r = run_rampmerge("simulate --config " + p.string() + " --episodes 1");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find(p.string()), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("scene.dt_s"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("7"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr(p.string())) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("scene.dt_s")) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("7")) << r.err;
   const auto u = run_rampmerge("simulate --config " + temp_config("unknown", "colour = \"red\"\n").string());
   EXPECT_NE(u.exit_code, 0);
-  EXPECT_NE(u.err.find("unknown key 'scene.colour'"), std::string::npos) << u.err;
+  EXPECT_THAT(u.err, ::testing::HasSubstr("unknown key 'scene.colour'")) << u.err;
 }
 
 TEST(Cli, MissingNetworkIsReportedBeforeSumoStarts) {
@@ -126,9 +127,9 @@ TEST(Cli, MissingNetworkIsReportedBeforeSumoStarts) {
   std::ofstream(cfg) << "[scene]\nnetwork = \"" << dir.string() << "\"\n";
   const auto r = run_rampmerge("simulate --config " + cfg.string() + " --episodes 1");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("gone.net.xml"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
-  EXPECT_EQ(r.err.find("Process Error"), std::string::npos) << "SUMO was started: " << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("gone.net.xml")) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("does not exist")) << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("Process Error"))) << "SUMO was started: " << r.err;
 }
 
 TEST(Cli, UsageErrorsExitNonZero) {

@@ -1,5 +1,6 @@
 #include "config/config.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -97,48 +98,41 @@ TEST(Config, ResolvedTomlReadsBackToTheSameConfig) {
 
 TEST(Config, UnknownKeyNamesFileKeyAndValue) {
   const std::string e = error_of(std::string(kHeader) + "dt = 0.2\n");
-  EXPECT_NE(e.find("bad.toml:3"), std::string::npos) << e;
-  EXPECT_NE(e.find("unknown key 'scene.dt'"), std::string::npos) << e;
-  EXPECT_NE(e.find("0.2"), std::string::npos) << e;
-  EXPECT_NE(error_of(std::string(kHeader) + "[trainer]\nepisodes = 3\n").find("unknown key 'trainer'"),
-            std::string::npos);
-  EXPECT_NE(error_of(std::string("sed = 3\n") + kHeader).find("unknown key 'sed'"), std::string::npos);
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:3")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("unknown key 'scene.dt'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("0.2")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[trainer]\nepisodes = 3\n"), ::testing::HasSubstr("unknown key 'trainer'"));
+  EXPECT_THAT(error_of(std::string("sed = 3\n") + kHeader), ::testing::HasSubstr("unknown key 'sed'"));
 }
 
 TEST(Config, WrongTypeNamesKeyAndValue) {
   const std::string e = error_of(std::string(kHeader) + "max_steps = \"many\"\n");
-  EXPECT_NE(e.find("'scene.max_steps'"), std::string::npos) << e;
-  EXPECT_NE(e.find("many"), std::string::npos) << e;
-  EXPECT_NE(e.find("integer"), std::string::npos) << e;
-  EXPECT_NE(error_of(std::string(kHeader) + "[learner]\nhidden = [30, 2.5]\n").find("learner.hidden"),
-            std::string::npos);
-  EXPECT_NE(error_of(std::string(kHeader) + "kind = \"four_vehicle\"\n").find("must be one of"),
-            std::string::npos);
+  EXPECT_THAT(e, ::testing::HasSubstr("'scene.max_steps'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("many")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("integer")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\nhidden = [30, 2.5]\n"), ::testing::HasSubstr("learner.hidden"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "kind = \"four_vehicle\"\n"), ::testing::HasSubstr("must be one of"));
 }
 
 TEST(Config, OutOfRangeNamesKeyValueAndBounds) {
   const std::string e = error_of(std::string(kHeader) + "dt_s = -0.1\n");
-  EXPECT_NE(e.find("'scene.dt_s' = -0.1"), std::string::npos) << e;
-  EXPECT_NE(e.find("must be in [0.01, 1.0]"), std::string::npos) << e;
-  EXPECT_NE(error_of(std::string(kHeader) + "[sampling]\ngap_m = [50, 5]\n").find("lo <= hi"),
-            std::string::npos);
-  EXPECT_NE(error_of(std::string(kHeader) + "[learner]\ngamma = 1.5\n").find("learner.gamma"),
-            std::string::npos);
-  EXPECT_NE(error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"constant\", \"lazy\"]\n")
-                .find("test.traffic_policies"),
-            std::string::npos);
-  EXPECT_NE(error_of(std::string(kHeader) + "[test]\nspeed_mps = 45\n").find("v_max"), std::string::npos);
+  EXPECT_THAT(e, ::testing::HasSubstr("'scene.dt_s' = -0.1")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("must be in [0.01, 1.0]")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[sampling]\ngap_m = [50, 5]\n"), ::testing::HasSubstr("lo <= hi"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\ngamma = 1.5\n"), ::testing::HasSubstr("learner.gamma"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"constant\", \"lazy\"]\n"), ::testing::HasSubstr("test.traffic_policies"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nspeed_mps = 45\n"), ::testing::HasSubstr("v_max"));
 }
 
 TEST(Config, MissingOrAbsentNetworkIsReported) {
-  EXPECT_NE(error_of("seed = 1\n").find("'scene.network' is missing"), std::string::npos);
+  EXPECT_THAT(error_of("seed = 1\n"), ::testing::HasSubstr("'scene.network' is missing"));
   const std::string e = error_of("[scene]\nnetwork = \"../sumo_networks/nowhere\"\n");
-  EXPECT_NE(e.find("no such folder"), std::string::npos) << e;
-  EXPECT_NE(e.find("nowhere"), std::string::npos) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("no such folder")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("nowhere")) << e;
 }
 
 TEST(Config, BrokenTomlAndMissingFileAreReported) {
-  EXPECT_NE(error_of("[scene\n").find("not valid TOML"), std::string::npos);
+  EXPECT_THAT(error_of("[scene\n"), ::testing::HasSubstr("not valid TOML"));
   EXPECT_THROW(load_config(kConfigs / "does_not_exist.toml"), ConfigError);
 }
 
@@ -150,8 +144,8 @@ TEST(Config, SchemaDocumentsEveryKeyWithItsOrigin) {
     EXPECT_FALSE(k.default_value.empty()) << k.key;
   }
   const std::string md = schema_markdown();
-  EXPECT_NE(md.find("| `scene.dt_s` | `0.1` | s | [0.01, 1.0] | [paper] |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| `scene.v_max_mps` | `40.0` | m/s |"), std::string::npos);
+  EXPECT_THAT(md, ::testing::HasSubstr("| `scene.dt_s` | `0.1` | s | [0.01, 1.0] | [paper] |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| `scene.v_max_mps` | `40.0` | m/s |"));
 }
 
 TEST(Config, DocumentedKeyTableIsTheGeneratedOne) {
@@ -159,7 +153,7 @@ TEST(Config, DocumentedKeyTableIsTheGeneratedOne) {
   ASSERT_TRUE(in) << "docs/config.md is missing";
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& k : schema()) {
-    EXPECT_NE(readme.find("`" + k.key + "`"), std::string::npos) << "docs/config.md does not document " << k.key;
+    EXPECT_THAT(readme, ::testing::HasSubstr("`" + k.key + "`")) << "docs/config.md does not document " << k.key;
   }
   const std::string begin = "<!-- keys:begin -->\n", end = "<!-- keys:end -->";
   const auto b = readme.find(begin), e = readme.find(end);

@@ -1,5 +1,6 @@
 #include "core/atomic_file.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -33,7 +34,7 @@ TEST(AtomicFile, ReportsTheFileOnFailure) {
     (void)read_file("/nonexistent/rampmerge/file.txt");
     FAIL() << "expected IoError";
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/rampmerge/file.txt"), std::string::npos);
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("/nonexistent/rampmerge/file.txt"));
   }
   EXPECT_THROW(write_file_atomic("/proc/rampmerge_cannot_write/x", "y"), IoError);
 }

@@ -10,7 +10,8 @@ rampmerge_add_test(standard_test_test
 rampmerge_add_test(test_cmd_test
   SOURCES test_cmd_test.cpp
   LIBS nlohmann_json::nlohmann_json
-  LABELS sumo)
+  LABELS sumo
+  NEEDS_BIN)
 rampmerge_add_test(selection_test
   SOURCES selection_test.cpp
   LIBS rampmerge_evaluation

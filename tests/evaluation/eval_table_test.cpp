@@ -1,5 +1,6 @@
 #include "evaluation/eval_table.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,7 +48,7 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
     parse_shard("rampmerge-shard 3\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n", "shard.txt");
     FAIL();
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("shard.txt:2"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("shard.txt:2")) << e.what();
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
   for (const char* bad : {"rampmerge-shard 2\nend\n", "rampmerge-shard 3\nideal 0 1 2 0\nend\n",
@@ -114,7 +115,7 @@ TEST(EgoSpec, ParsesEveryFormAndRefusesOthers) {
       EgoSpec::parse(bad);
       FAIL() << bad;
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("checkpoint:PATH"), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("checkpoint:PATH")) << e.what();
     }
   }
 }

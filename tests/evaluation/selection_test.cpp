@@ -1,5 +1,6 @@
 #include "evaluation/selection.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
@@ -115,7 +116,7 @@ TEST(Selection, CsvRoundTripAndMalformedFiles) {
     parse_selection(std::string(kSelectionHeader) + "\nckpt_1.ckpt,1,2\n", "s.csv");
     FAIL();
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("s.csv:2"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("s.csv:2")) << e.what();
   }
   EXPECT_EQ(checkpoint_episode("runs/x/checkpoints/ckpt_0000025000.ckpt"), 25000);
   EXPECT_EQ(checkpoint_episode("best.ckpt"), -1);

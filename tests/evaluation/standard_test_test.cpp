@@ -1,6 +1,7 @@
 // The standard test's runner on small grids in real SUMO, and its refusals before SUMO starts.
 #include "evaluation/standard_test.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -28,7 +29,7 @@ TEST(StandardTest, RefusesAnEmptyGrid) {
     StandardTest t(c, EgoSpec::parse("constant"), std::nullopt);
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("grid is empty"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("grid is empty")) << e.what();
   }
 }
 
@@ -44,8 +45,8 @@ TEST(StandardTest, MissingCheckpointsFailNamingTheFile) {
       }
       FAIL();
     } catch (const CheckpointError& e) {
-      EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr(missing)) << e.what();
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("no such file")) << e.what();
     }
   }
   EXPECT_THROW(load_network_policy(missing, Network::kTraffic, c), CheckpointError);
@@ -57,7 +58,7 @@ TEST(StandardTest, ReactiveIsSkippedWithAFixedEgoAndNoTrafficNetwork) {
   EXPECT_EQ(t.policies(), (std::vector<TrafficPolicy>{TrafficPolicy::kConstant, TrafficPolicy::kRandom}));
   ASSERT_EQ(t.skipped().size(), 1u);
   EXPECT_EQ(t.skipped()[0].policy, TrafficPolicy::kReactive);
-  EXPECT_NE(t.skipped()[0].reason.find("--traffic-checkpoint"), std::string::npos);
+  EXPECT_THAT(t.skipped()[0].reason, ::testing::HasSubstr("--traffic-checkpoint"));
 }
 
 TEST(StandardTest, RunsEveryCellUnderEachPolicyWithTheIdealVerdicts) {

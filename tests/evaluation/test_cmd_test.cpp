@@ -1,6 +1,7 @@
 // `rampmerge test` and `rampmerge ideal` as a user runs them (the real binary, RAMPMERGE_BIN),
 // on a reduced grid: --jobs 2 equals --jobs 1 byte for byte, every output file has its schema,
 // and bad input fails with a clear message.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -65,7 +66,7 @@ TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
     }
     // no worker files are left behind
     for (const auto& e : fs::directory_iterator(two)) {
-      EXPECT_EQ(e.path().filename().string().find(".shard"), std::string::npos) << e.path();
+      EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".shard"))) << e.path();
     }
   }
 }
@@ -76,7 +77,7 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   const fs::path out = dir / "out";
   const auto r = run_rampmerge("test --config " + cfg.string() + " --ego constant --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("reactive traffic skipped"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("reactive traffic skipped")) << r.err;
 
   // collisions.csv: the exact header, one row per cell and run policy, grid order
   const auto rows = read_csv(out / "collisions.csv");
@@ -156,7 +157,7 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   const std::string md = slurp(out / "tables.md");
   for (const char* s : {"## All policies mixed", "## Traffic policy constant", "## Traffic policy random",
                         "### gap 5 m", "### gap 25 m", "| L \\ d | -10 | 0 | 10 |", "Not run: reactive"}) {
-    EXPECT_NE(md.find(s), std::string::npos) << s;
+    EXPECT_THAT(md, ::testing::HasSubstr(s)) << s;
   }
   // run.json holds what differs between runs
   const auto run = nlohmann::json::parse(slurp(out / "run.json"));
@@ -185,14 +186,14 @@ TEST(TestCommand, BaselinesStandBesideTheEgo) {
   EXPECT_EQ(bound, j["collisions"].get<int64_t>() - j["ideal"]["best_achievable"]["excess"].get<int64_t>());
   EXPECT_EQ(bound, brake["collisions"].get<int64_t>() - brake["ideal"]["best_achievable"]["excess"].get<int64_t>());
   const std::string md = slurp(out / "tables.md");
-  EXPECT_NE(md.find("## Where it stands"), std::string::npos);
-  EXPECT_NE(md.find("| `brake` | " + std::to_string(brake["collisions"].get<int64_t>()) + " |"), std::string::npos) << md;
-  EXPECT_NE(r.out.find("| best achievable | " + std::to_string(bound) + " |"), std::string::npos) << r.out;
+  EXPECT_THAT(md, ::testing::HasSubstr("## Where it stands"));
+  EXPECT_THAT(md, ::testing::HasSubstr("| `brake` | " + std::to_string(brake["collisions"].get<int64_t>()) + " |")) << md;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("| best achievable | " + std::to_string(bound) + " |")) << r.out;
   // a checkpoint is not a baseline
   const auto bad = run_rampmerge("test --config " + cfg.string() + " --ego accel --baselines checkpoint:x.ckpt --out " +
                                  (dir / "bad").string());
   EXPECT_NE(bad.exit_code, 0);
-  EXPECT_NE(bad.err.find("--baselines 'checkpoint:x.ckpt'"), std::string::npos) << bad.err;
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("--baselines 'checkpoint:x.ckpt'")) << bad.err;
 }
 
 TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
@@ -216,7 +217,7 @@ TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   EXPECT_GE(evc, coop);
   const std::string md = slurp(dir / "ideal" / "ideal.md");
   for (const char* s : {"## cooperative", "## ego_vs_constant", "### gap 5 m", "| 10 | . | X | X |"}) {
-    EXPECT_NE(md.find(s), std::string::npos) << s << "\n" << md;
+    EXPECT_THAT(md, ::testing::HasSubstr(s)) << s << "\n" << md;
   }
   EXPECT_FALSE(slurp(dir / "ideal" / "ideal_plans.csv").empty());
 }
@@ -228,15 +229,15 @@ TEST(TestCommand, BadInputFailsWithAClearMessage) {
 
   auto r = run_rampmerge(base + " --ego sometimes");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("unknown ego 'sometimes'"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("unknown ego 'sometimes'")) << r.err;
 
   r = run_rampmerge(base + " --ego checkpoint:" + (dir / "missing.ckpt").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find((dir / "missing.ckpt").string() + "': no such file"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr((dir / "missing.ckpt").string() + "': no such file")) << r.err;
 
   r = run_rampmerge(base + " --ego constant --traffic-checkpoint " + (dir / "traffic.ckpt").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("traffic.ckpt"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("traffic.ckpt")) << r.err;
 
   // an empty grid is refused, naming the file and the key
   const fs::path empty = dir / "empty.toml";
@@ -244,15 +245,15 @@ TEST(TestCommand, BadInputFailsWithAClearMessage) {
   for (const char* cmd : {"test --ego constant", "ideal"}) {
     r = run_rampmerge(std::string(cmd) + " --config " + empty.string() + " --out " + (dir / "y").string());
     EXPECT_NE(r.exit_code, 0) << cmd;
-    EXPECT_NE(r.err.find(empty.string()), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("test.gaps_m"), std::string::npos) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(empty.string())) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr("test.gaps_m")) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "x" / "collisions.csv"));
 
   // a missing config is a usage error of both commands
   r = run_rampmerge("ideal --config " + (dir / "nope.toml").string() + " --out " + (dir / "z").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("nope.toml"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("nope.toml")) << r.err;
 }
 
 }  // namespace

@@ -9,4 +9,5 @@ rampmerge_add_test(replay_sumo_test
   SOURCES replay_test.cpp
   LIBS rampmerge_replay nlohmann_json::nlohmann_json
   LABELS sumo
-  TIMEOUT 300)
+  TIMEOUT 300
+  NEEDS_BIN)

@@ -1,4 +1,5 @@
 // The capture format on its own: round trip, integrity checks, names and keep rules. No SUMO.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -85,9 +86,9 @@ TEST(Capture, RoundTripsEveryFieldBitForBit) {
 TEST(Capture, IsJsonLinesWithHeaderStepsOutcomeAndEnd) {
   const std::string text = serialize(sample_capture());
   EXPECT_EQ(text.rfind("{", 0), 0u);
-  EXPECT_NE(text.find("\"format\":\"rampmerge-capture\""), std::string::npos);
-  EXPECT_NE(text.find("\"version\":1"), std::string::npos);
-  EXPECT_NE(text.find("\"at_fault_role\":\"ego\""), std::string::npos);
+  EXPECT_THAT(text, ::testing::HasSubstr("\"format\":\"rampmerge-capture\""));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"version\":1"));
+  EXPECT_THAT(text, ::testing::HasSubstr("\"at_fault_role\":\"ego\""));
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5);  // header, 2 steps, outcome, end
   EXPECT_EQ(text.back(), '\n');
 }
@@ -97,7 +98,7 @@ TEST(Capture, EveryTruncationIsRefusedAsTruncatedOrDamaged) {
   for (size_t n = 0; n < text.size(); ++n) {
     const std::string m = message_of(std::string_view(text).substr(0, n));
     ASSERT_FALSE(m.empty()) << "a capture cut to " << n << " of " << text.size() << " bytes was accepted";
-    EXPECT_NE(m.find("x.capture"), std::string::npos) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("x.capture")) << m;
     const bool named = m.find("truncated") != std::string::npos || m.find("damaged") != std::string::npos ||
                        m.find("empty") != std::string::npos;
     EXPECT_TRUE(named) << "cut at " << n << ": " << m;
@@ -112,8 +113,8 @@ TEST(Capture, AChangedByteFailsTheChecksum) {
   ASSERT_NE(digit, std::string::npos);
   text[digit + 2] = '8';  // -28.4...: still valid JSON, same length
   const std::string m = message_of(text);
-  EXPECT_NE(m.find("corrupted"), std::string::npos) << m;
-  EXPECT_NE(m.find("checksum"), std::string::npos) << m;
+  EXPECT_THAT(m, ::testing::HasSubstr("corrupted")) << m;
+  EXPECT_THAT(m, ::testing::HasSubstr("checksum")) << m;
 }
 
 TEST(Capture, AnotherVersionIsNamedAsSuch) {
@@ -121,15 +122,15 @@ TEST(Capture, AnotherVersionIsNamedAsSuch) {
   const size_t at = text.find("\"version\":1");
   text.replace(at, 11, "\"version\":7");
   const std::string m = message_of(text, "old.capture");
-  EXPECT_NE(m.find("old.capture"), std::string::npos) << m;
-  EXPECT_NE(m.find("format version 7"), std::string::npos) << m;
-  EXPECT_NE(m.find("reads version 1"), std::string::npos) << m;
+  EXPECT_THAT(m, ::testing::HasSubstr("old.capture")) << m;
+  EXPECT_THAT(m, ::testing::HasSubstr("format version 7")) << m;
+  EXPECT_THAT(m, ::testing::HasSubstr("reads version 1")) << m;
 }
 
 TEST(Capture, OtherFilesAreNotCaptures) {
-  EXPECT_NE(message_of("{\"format\":\"something\",\"version\":1}\n").find("not a rampmerge capture"), std::string::npos);
-  EXPECT_NE(message_of("<?xml version=\"1.0\"?>\n<fcd-export/>\n").find("not a rampmerge capture"), std::string::npos);
-  EXPECT_NE(message_of("").find("empty"), std::string::npos);
+  EXPECT_THAT(message_of("{\"format\":\"something\",\"version\":1}\n"), ::testing::HasSubstr("not a rampmerge capture"));
+  EXPECT_THAT(message_of("<?xml version=\"1.0\"?>\n<fcd-export/>\n"), ::testing::HasSubstr("not a rampmerge capture"));
+  EXPECT_THAT(message_of(""), ::testing::HasSubstr("empty"));
 }
 
 TEST(Capture, LoadNamesAMissingFile) {
@@ -137,7 +138,7 @@ TEST(Capture, LoadNamesAMissingFile) {
     load_capture("/nonexistent/dir/a.capture");
     FAIL() << "no error";
   } catch (const CaptureError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/a.capture"), std::string::npos);
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("/nonexistent/dir/a.capture"));
   }
 }
 

@@ -1,5 +1,6 @@
 // Captures through the real environment, replays through the real `rampmerge replay` (SUMO in the
 // loop), and the errors a user can meet. Every test runs in its own process (one libsumo each).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -218,8 +219,8 @@ TEST(Replay, AMovedPositionIsCaughtAndExitsNonZero) {
   replay::save_capture(c.files[0], cap);
   const auto r = run_rampmerge("replay '" + c.files[0].string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
-  EXPECT_NE(r.out.find("largest position deviation 0.001 m at step 2, slot 0"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("DEVIATES"), std::string::npos) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("largest position deviation 0.001 m at step 2, slot 0")) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("DEVIATES")) << r.out;
   // an action changed on disk (asked for and applied alike) changes the motion from that step on
   cap = replay::load_capture(c.files[0]);
   cap.steps[2].vehicles[0].x_m -= 1e-3;
@@ -252,8 +253,8 @@ TEST(Replay, ATruncatedCaptureIsRefusedNamingTheFile) {
   std::ofstream(cut, std::ios::binary) << text.substr(0, text.size() * 2 / 3);
   const auto r = run_rampmerge("replay '" + cut.string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find(cut.string()), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("is truncated"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr(cut.string())) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("is truncated")) << r.err;
 }
 
 TEST(Replay, AWrongFormatVersionIsRefusedNamingTheFile) {
@@ -265,8 +266,8 @@ TEST(Replay, AWrongFormatVersionIsRefusedNamingTheFile) {
   std::ofstream(future, std::ios::binary) << text;
   const auto r = run_rampmerge("replay --gui '" + future.string() + "'");  // refused before any GUI starts
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find(future.string()), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("capture format version 9"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr(future.string())) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("capture format version 9")) << r.err;
 }
 
 TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
@@ -278,9 +279,9 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   std::ofstream(net / "taper.net.xml", std::ios::app) << "<!-- edited -->\n";
   const auto r = run_rampmerge("replay --network '" + net.string() + "' '" + c.files.at(0).string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find(c.files[0].string()), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("does not match network"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find((net / "taper.net.xml").string()), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr(c.files[0].string())) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("does not match network")) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr((net / "taper.net.xml").string())) << r.err;
   // the same .net.xml under another geometry.toml lays x differently
   fs::copy_file(testing::source_dir() / "sumo_networks/taper/taper.net.xml", net / "taper.net.xml",
                 fs::copy_options::overwrite_existing);
@@ -289,7 +290,7 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   std::ofstream(net / "geometry.toml") << g;
   const auto geo = run_rampmerge("replay --network '" + net.string() + "' '" + c.files[0].string() + "'");
   EXPECT_EQ(geo.exit_code, 1) << geo.out << geo.err;
-  EXPECT_NE(geo.err.find("goal_pos_m = 200"), std::string::npos) << geo.err;
+  EXPECT_THAT(geo.err, ::testing::HasSubstr("goal_pos_m = 200")) << geo.err;
   // a capture whose network is nowhere
   auto cap = replay::load_capture(c.files[0]);
   cap.network.name = "no_such_network";
@@ -298,7 +299,7 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   replay::save_capture(lost, cap);
   const auto l = run_rampmerge("replay '" + lost.string() + "'");
   EXPECT_EQ(l.exit_code, 1) << l.out << l.err;
-  EXPECT_NE(l.err.find("ran on network 'no_such_network', which is not found here"), std::string::npos) << l.err;
+  EXPECT_THAT(l.err, ::testing::HasSubstr("ran on network 'no_such_network', which is not found here")) << l.err;
 }
 
 TEST(Capture, KeepCollisionsWritesExactlyTheCollidingEpisodes) {
@@ -346,7 +347,7 @@ TEST(Capture, SumoFcdOfEachEpisodeIsWrittenBesideItAndAgreesStepByStep) {
   for (const auto& f : c.files) {
     const fs::path fcd = replay::fcd_path_for(f);
     ASSERT_TRUE(fs::is_regular_file(fcd)) << fcd;
-    EXPECT_NE(slurp(fcd).find("</fcd-export>"), std::string::npos) << "FCD not closed: " << fcd;
+    EXPECT_THAT(slurp(fcd), ::testing::HasSubstr("</fcd-export>")) << "FCD not closed: " << fcd;
     const auto cap = replay::load_capture(f);
     const auto rows = read_fcd(fcd);
     ASSERT_FALSE(rows.empty()) << fcd;
@@ -386,7 +387,7 @@ TEST(Replay, FcdFlagWritesSumoFcdBesideTheCapture) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const fs::path fcd = replay::fcd_path_for(c.files[0]);
   EXPECT_TRUE(fs::is_regular_file(fcd));
-  EXPECT_NE(r.out.find(fcd.string()), std::string::npos) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr(fcd.string())) << r.out;
   EXPECT_FALSE(read_fcd(fcd).empty());
 }
 
@@ -416,7 +417,7 @@ TEST(Replay, FramesUnderXvfbArePngsOfTheRequestedSizeOnePerStep) {
   const auto r = run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --frames '" + frames.string() +
                                                     "' --frame-size 320x180");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
-  EXPECT_NE(r.out.find("the replay matches the capture"), std::string::npos) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("the replay matches the capture")) << r.out;
   int n = 0;
   std::string first, last;
   for (int k = 1; k <= cap.num_steps(); ++k) {
@@ -441,7 +442,7 @@ TEST(Replay, VideoIsAssembledWithFfmpegOrRefusedSayingItIsMissing) {
   const auto missing = run_with_env("PATH=/nonexistent", "replay '" + c.files.at(0).string() + "' --video '" +
                                                             (dir / "a.mp4").string() + "'");
   EXPECT_EQ(missing.exit_code, 1) << missing.out << missing.err;
-  EXPECT_NE(missing.err.find("needs ffmpeg, which is not installed"), std::string::npos) << missing.err;
+  EXPECT_THAT(missing.err, ::testing::HasSubstr("needs ffmpeg, which is not installed")) << missing.err;
   EXPECT_FALSE(fs::exists(dir / "a.mp4"));
 
   if (!have_program("ffmpeg") || !have_program("xvfb-run")) {
@@ -455,7 +456,7 @@ TEST(Replay, VideoIsAssembledWithFfmpegOrRefusedSayingItIsMissing) {
   EXPECT_EQ(mp4.compare(4, 4, "ftyp"), 0) << "not an MP4 file";
   // the frames went to a temp folder that is gone again
   for (const auto& e : fs::directory_iterator(dir)) {
-    EXPECT_EQ(e.path().filename().string().find(".frames"), std::string::npos) << e.path();
+    EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".frames"))) << e.path();
   }
 }
 
@@ -464,7 +465,7 @@ TEST(Replay, GuiWithoutADisplayIsRefusedClearly) {
   const auto c = capture_episodes("two_vehicle", 1, dir);
   const auto r = run_with_env("env -u DISPLAY", "replay --gui '" + c.files.at(0).string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.err.find("--gui needs a display"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("--gui needs a display")) << r.err;
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // Report files from constructed tables: the excess over the ideal tables, number formats, marks.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -112,9 +113,9 @@ TEST(Summary, BestAchievableCountsWhatNoControllerAvoids) {
             "25,10,0,0,0,1,5,1,1,0\n");
   // tables.md has the same numbers per gap: cells with excess (collisions above)
   const std::string md = tables_markdown(c, t);
-  EXPECT_NE(md.find("## Excess over the ideal tables"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 5 | 0 (-1) | 0 (0) | 1 (1) | 1 (1) | 3 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 25 | 1 (1) | 0 (0) | 0 (0) | 0 (0) | 1 |"), std::string::npos) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("## Excess over the ideal tables")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| 5 | 0 (-1) | 0 (0) | 1 (1) | 1 (1) | 3 |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| 25 | 1 (1) | 0 (0) | 0 (0) | 0 (0) | 1 |")) << md;
 }
 
 TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
@@ -126,7 +127,7 @@ TEST(Summary, IsDeterministicAndCsvUsesShortestNumbers) {
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
             "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps");
-  EXPECT_NE(csv.find("\n5,10,0,random,4,1,0,0,0,1.5,0.1,2,1\n"), std::string::npos) << csv;
+  EXPECT_THAT(csv, ::testing::HasSubstr("\n5,10,0,random,4,1,0,0,0,1.5,0.1,2,1\n")) << csv;
 }
 
 TEST(Tables, MixedAndPerPolicyWithIdealMarks) {
@@ -135,11 +136,11 @@ TEST(Tables, MixedAndPerPolicyWithIdealMarks) {
   t.ideal = {{0, true, true}, {1, false, true}};
   const std::string md = tables_markdown(c, t);
   // mixed: cell 0 has 4 of 5 (80 %), bold as cooperatively unavoidable; cell 1 1 of 5, italic
-  EXPECT_NE(md.find("| 10 | **80.0** |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| 10 | *20.0* |"), std::string::npos) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| 10 | **80.0** |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| 10 | *20.0* |")) << md;
   // per policy: constant traffic, cell 0 is 1 of 1
-  EXPECT_NE(md.find("## Traffic policy constant"), std::string::npos);
-  EXPECT_NE(md.find("| 10 | **100.0** |"), std::string::npos) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("## Traffic policy constant"));
+  EXPECT_THAT(md, ::testing::HasSubstr("| 10 | **100.0** |")) << md;
 }
 
 TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
@@ -156,9 +157,9 @@ TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
   EXPECT_EQ(mine.bound, (1 + 2) + (0 + 1));
   const Standing brake{"brake", 10, 6, 5, 0, 4};
   const std::string md = standing_markdown(mine, {brake});
-  EXPECT_NE(md.find("| **constant** | 4 | 1 (10.0 %) | 0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| best achievable | 4 | 0 | 0 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| `brake` | 6 | 5 (50.0 %) | 2 |"), std::string::npos) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| **constant** | 4 | 1 (10.0 %) | 0 |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| best achievable | 4 | 0 | 0 |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| `brake` | 6 | 5 (50.0 %) | 2 |")) << md;
   // tables.md opens with it; summary.json carries the baselines and the bound
   const std::string tables = tables_markdown(c, t, {brake});
   EXPECT_LT(tables.find("## Where it stands"), tables.find("## Summary")) << tables;
@@ -167,7 +168,7 @@ TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
   EXPECT_EQ(j["standing"]["baselines"][0]["ego"], "brake");
   EXPECT_EQ(j["standing"]["baselines"][0]["stalls"], 5);
   // without baselines neither has the section
-  EXPECT_EQ(tables_markdown(c, t).find("## Where it stands"), std::string::npos);
+  EXPECT_THAT(tables_markdown(c, t), ::testing::Not(::testing::HasSubstr("## Where it stands")));
   EXPECT_FALSE(nlohmann::json::parse(summary_json(c, t)).contains("standing"));
 }
 
@@ -188,7 +189,7 @@ TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
       read_ideal_csv(dir / "bad.csv");
       FAIL() << bad;
     } catch (const IoError& e) {
-      EXPECT_NE(std::string(e.what()).find("bad.csv"), std::string::npos) << e.what();
+      EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("bad.csv")) << e.what();
     }
   }
   std::filesystem::remove_all(dir);

@@ -1,5 +1,6 @@
 // tools/make_network: the shipped geometries are exactly what their recorded commands build, the
 // defaults rebuild the paper's taper, and bad parameters are refused (netconvert in the loop).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "geometry/geometry_util.hpp"
@@ -59,33 +60,32 @@ TEST(MakeNetwork, DefaultsWithNetconvertsJunctionLengthsRebuildThePapersTaper) {
   EXPECT_EQ(mine.goal_lane, shipped.goal_lane);
   EXPECT_EQ(mine.goal_pos_m, shipped.goal_pos_m);
   EXPECT_EQ(mine.merge_target_lane, shipped.merge_target_lane);
-  EXPECT_NE(r.out.find("ramp path 303.44 m before the goal line"), std::string::npos) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("ramp path 303.44 m before the goal line")) << r.out;
 }
 
 TEST(MakeNetwork, PinsJunctionLanesToExactBinaryFractions) {
   const fs::path out = testing::fresh_dir("grid") / "grid";
   ASSERT_EQ(make_network(out, "--ramp-radius 150 --join-angle 30 --ramp-length 200").exit_code, 0);
   const std::string con = testing::read_text(out / "grid.con.xml");
-  EXPECT_NE(con.find("from=\"ramp\" to=\"acc\" fromLane=\"0\" toLane=\"0\" length=\"3.75\""), std::string::npos)
+  EXPECT_THAT(con, ::testing::HasSubstr("from=\"ramp\" to=\"acc\" fromLane=\"0\" toLane=\"0\" length=\"3.75\""))
       << con;
-  EXPECT_NE(element_of(testing::read_text(out / "grid.net.xml"), ":merge_in_0_0").find("length=\"3.75\""),
-            std::string::npos);
+  EXPECT_THAT(element_of(testing::read_text(out / "grid.net.xml"), ":merge_in_0_0"), ::testing::HasSubstr("length=\"3.75\""));
 }
 
 TEST(MakeNetwork, MultiLaneHighwayGetsBackgroundTrafficThatMayNotChangeIntoTheTrafficLane) {
   const Geometry g = load_geometry(testing::generated_geometry());
   ASSERT_EQ(g.route_files.size(), 1u);
   const std::string rou = testing::read_text(g.route_files[0]);
-  EXPECT_NE(rou.find("id=\"background_1\""), std::string::npos) << rou;
-  EXPECT_NE(rou.find("id=\"background_2\""), std::string::npos) << rou;
-  EXPECT_EQ(rou.find("id=\"background_3\""), std::string::npos) << rou;
-  EXPECT_NE(rou.find("departLane=\"1\""), std::string::npos);
+  EXPECT_THAT(rou, ::testing::HasSubstr("id=\"background_1\"")) << rou;
+  EXPECT_THAT(rou, ::testing::HasSubstr("id=\"background_2\"")) << rou;
+  EXPECT_THAT(rou, ::testing::Not(::testing::HasSubstr("id=\"background_3\""))) << rou;
+  EXPECT_THAT(rou, ::testing::HasSubstr("departLane=\"1\""));
   // the lowest background lane of every edge forbids changing right, into the traffic lane
   const std::string net = testing::read_text(g.net_file);
   for (const char* lane : {"hw_in_1", "par_2", "acc_2", "hw_out_1"}) {
-    EXPECT_NE(element_of(net, lane).find("changeRight=\"emergency\""), std::string::npos) << lane;
+    EXPECT_THAT(element_of(net, lane), ::testing::HasSubstr("changeRight=\"emergency\"")) << lane;
   }
-  for (const char* lane : {"hw_in_0", "acc_1", "hw_in_2"}) EXPECT_EQ(element_of(net, lane).find("changeRight"), std::string::npos) << lane;
+  for (const char* lane : {"hw_in_0", "acc_1", "hw_in_2"}) EXPECT_THAT(element_of(net, lane), ::testing::Not(::testing::HasSubstr("changeRight"))) << lane;
   EXPECT_EQ(g.merge_lanes, (std::vector<std::string>{"ramp_0", "par_0", "acc_0"}));
   EXPECT_EQ(g.traffic_lanes, (std::vector<std::string>{"hw_in_0", "par_1", "acc_1", "hw_out_0"}));
   EXPECT_EQ(g.goal_pos_m, 50.0);  // taper 90 m, runout 40 m
@@ -95,8 +95,7 @@ TEST(MakeNetwork, RefusesARampPathShorterThanTheLargestL) {
   const fs::path out = testing::fresh_dir("short") / "short";
   const ShellResult r = make_network(out, "--ramp-length 40 --taper-length 90");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.out.find("the ramp path covers only 83.50 m before the goal line, less than --min-ramp-path 150.00 m"),
-            std::string::npos)
+  EXPECT_THAT(r.out, ::testing::HasSubstr("the ramp path covers only 83.50 m before the goal line, less than --min-ramp-path 150.00 m"))
       << r.out;
   // allowed when asked for, e.g. for a config whose largest L is 80 m
   EXPECT_EQ(make_network(out, "--ramp-length 40 --taper-length 90 --min-ramp-path 80").exit_code, 0);
@@ -113,7 +112,7 @@ TEST(MakeNetwork, RefusesParametersThatCannotMakeARoad) {
            {"--junction-grid 0.3", "--junction-grid must be 0 or a power of two"}}) {
     const ShellResult r = make_network(out, args);
     EXPECT_EQ(r.exit_code, 2) << args;
-    EXPECT_NE(r.out.find(msg), std::string::npos) << args << "\n" << r.out;
+    EXPECT_THAT(r.out, ::testing::HasSubstr(msg)) << args << "\n" << r.out;
   }
 }
 
@@ -124,7 +123,7 @@ TEST(MakeNetwork, HelpNamesEveryParameter) {
                           "--acceleration-length", "--taper-length", "--runout", "--lane-width",
                           "--highway-speed", "--ramp-speed", "--background-flow", "--junction-grid",
                           "--min-ramp-path"}) {
-    EXPECT_NE(r.out.find(opt), std::string::npos) << opt;
+    EXPECT_THAT(r.out, ::testing::HasSubstr(opt)) << opt;
   }
 }
 

@@ -1,4 +1,5 @@
 // geometry.toml of every shipped geometry, and the metadata refusals that need no SUMO.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -85,33 +86,33 @@ TEST(GeometryMetadata, RouteFilesBecomeSumoOptions) {
 TEST(GeometryMetadata, GoalNotOnTheRampLaneIsRefusedWithTheReason) {
   EXPECT_EQ(error_of(folder_with("ok", kGood)), "");
   const std::string traffic = error_of(folder_with("goal_traffic", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_1\"")));
-  EXPECT_NE(traffic.find("the goal is not on the ramp lane"), std::string::npos) << traffic;
-  EXPECT_NE(traffic.find("it is one of traffic_lanes"), std::string::npos) << traffic;
+  EXPECT_THAT(traffic, ::testing::HasSubstr("the goal is not on the ramp lane")) << traffic;
+  EXPECT_THAT(traffic, ::testing::HasSubstr("it is one of traffic_lanes")) << traffic;
   const std::string early = error_of(folder_with("goal_early", with("goal_lane = \"acc_0\"", "goal_lane = \"ramp_0\"")));
-  EXPECT_NE(early.find("the goal is not on the ramp lane"), std::string::npos) << early;
-  EXPECT_NE(early.find("comes before 'acc_0' in merge_lanes"), std::string::npos) << early;
+  EXPECT_THAT(early, ::testing::HasSubstr("the goal is not on the ramp lane")) << early;
+  EXPECT_THAT(early, ::testing::HasSubstr("comes before 'acc_0' in merge_lanes")) << early;
   const std::string elsewhere = error_of(folder_with("goal_else", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_2\"")));
-  EXPECT_NE(elsewhere.find("it is not in merge_lanes at all"), std::string::npos) << elsewhere;
+  EXPECT_THAT(elsewhere, ::testing::HasSubstr("it is not in merge_lanes at all")) << elsewhere;
 }
 
 TEST(GeometryMetadata, JunctionLanesAndRepeatedLanesAreRefused) {
   const std::string junction = error_of(folder_with(
       "junction", with("[\"ramp_0\", \"acc_0\"]", "[\"ramp_0\", \":merge_in_0_0\", \"acc_0\"]")));
-  EXPECT_NE(junction.find("names junction lane ':merge_in_0_0'"), std::string::npos) << junction;
-  EXPECT_NE(junction.find("the bridge finds the junction lanes"), std::string::npos) << junction;
+  EXPECT_THAT(junction, ::testing::HasSubstr("names junction lane ':merge_in_0_0'")) << junction;
+  EXPECT_THAT(junction, ::testing::HasSubstr("the bridge finds the junction lanes")) << junction;
   const std::string twice = error_of(folder_with(
       "twice", with("[\"hw_in_0\", \"acc_1\", \"hw_out_0\"]", "[\"hw_in_0\", \"acc_1\", \"acc_1\", \"hw_out_0\"]")));
-  EXPECT_NE(twice.find("names lane 'acc_1' twice"), std::string::npos) << twice;
+  EXPECT_THAT(twice, ::testing::HasSubstr("names lane 'acc_1' twice")) << twice;
 }
 
 TEST(GeometryMetadata, MissingOrMalformedRouteFilesAreRefused) {
   const std::string missing = error_of(folder_with("rou_missing", with("taper_2lane.rou.xml", "nothing.rou.xml")));
-  EXPECT_NE(missing.find("key 'routes' = \"nothing.rou.xml\": route file"), std::string::npos) << missing;
-  EXPECT_NE(missing.find("does not exist"), std::string::npos) << missing;
+  EXPECT_THAT(missing, ::testing::HasSubstr("key 'routes' = \"nothing.rou.xml\": route file")) << missing;
+  EXPECT_THAT(missing, ::testing::HasSubstr("does not exist")) << missing;
   const std::string type = error_of(folder_with("rou_type", with("routes = [\"taper_2lane.rou.xml\"]", "routes = 3")));
-  EXPECT_NE(type.find("key 'routes' must be a route file name or a list of them"), std::string::npos) << type;
+  EXPECT_THAT(type, ::testing::HasSubstr("key 'routes' must be a route file name or a list of them")) << type;
   const std::string inner = error_of(folder_with("rou_inner", with("[\"taper_2lane.rou.xml\"]", "[1]")));
-  EXPECT_NE(inner.find("key 'routes' must hold route file names"), std::string::npos) << inner;
+  EXPECT_THAT(inner, ::testing::HasSubstr("key 'routes' must hold route file names")) << inner;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "scenario/geometry.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -46,28 +47,28 @@ TEST(Geometry, TaperLoads) {
 }
 
 TEST(Geometry, InconsistentMetadataIsRefusedWithTheReason) {
-  EXPECT_NE(error_of("/nonexistent/net/folder").find("does not exist"), std::string::npos);
+  EXPECT_THAT(error_of("/nonexistent/net/folder"), ::testing::HasSubstr("does not exist"));
   std::string t = kGood;
   EXPECT_EQ(error_of(folder_with("ok", t)), "");
   {
     std::string bad = t;
     bad.replace(bad.find("goal_lane = \"acc_0\""), 19, "goal_lane = \"hw_in_0\"");
-    EXPECT_NE(error_of(folder_with("goal_off_ramp", bad)).find("the goal is not on the ramp lane"), std::string::npos);
+    EXPECT_THAT(error_of(folder_with("goal_off_ramp", bad)), ::testing::HasSubstr("the goal is not on the ramp lane"));
   }
   {
     std::string bad = t;
     bad.replace(bad.find("taper.net.xml"), 13, "other.net.xml");
-    EXPECT_NE(error_of(folder_with("net", bad)).find("does not exist"), std::string::npos);
+    EXPECT_THAT(error_of(folder_with("net", bad)), ::testing::HasSubstr("does not exist"));
   }
   {
     std::string bad = t;
     bad.replace(bad.find("merge_target_lane = \"acc_1\""), 27, "merge_target_lane = \"acc_7\"");
-    EXPECT_NE(error_of(folder_with("target", bad)).find("not one of traffic_lanes"), std::string::npos);
+    EXPECT_THAT(error_of(folder_with("target", bad)), ::testing::HasSubstr("not one of traffic_lanes"));
   }
-  EXPECT_NE(error_of(folder_with("unknown", t + "ramp = 3\n")).find("unknown key 'ramp'"), std::string::npos);
+  EXPECT_THAT(error_of(folder_with("unknown", t + "ramp = 3\n")), ::testing::HasSubstr("unknown key 'ramp'"));
   const fs::path empty = fs::temp_directory_path() / "rampmerge_geom_empty";
   fs::create_directories(empty);
-  EXPECT_NE(error_of(empty).find("has no geometry.toml"), std::string::npos);
+  EXPECT_THAT(error_of(empty), ::testing::HasSubstr("has no geometry.toml"));
 }
 
 }  // namespace

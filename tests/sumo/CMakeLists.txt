@@ -1,7 +1,8 @@
 # Real SUMO in the loop; every test runs in its own process (libsumo: one simulation per process).
+# (session_test calls libsumo itself, to check the bridge's guard: it links libsumo directly)
 rampmerge_add_test(sumo_test
   SOURCES session_test.cpp bridge_test.cpp collisions_test.cpp
-  LIBS rampmerge_env
+  LIBS rampmerge_env SUMO::libsumocpp
   LABELS sumo)
 # Road geometries with real SUMO: x on every shipped and a generated geometry, background traffic,
 # refusals of networks that do not fit, and results equal to the taper's where the problem is.
@@ -13,4 +14,5 @@ rampmerge_add_test(geometry_equivalence_test
   SOURCES geometry_equivalence_test.cpp
   LIBS rampmerge_env rampmerge_policy
   LABELS sumo
-  TIMEOUT 600)
+  TIMEOUT 600
+  NEEDS_BIN)

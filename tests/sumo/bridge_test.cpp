@@ -1,5 +1,6 @@
 #include "sumo/bridge.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -181,8 +182,8 @@ TEST(Bridge, RefusesBadCommandsBeforeTheyReachSumo) {
     w.bridge->insert(4, spec(Role::kTraffic, -5000.0, 25.0));
   } catch (const SumoError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("vehicle 'e1.4'"), std::string::npos) << m;
-    EXPECT_NE(m.find("off the traffic path"), std::string::npos) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("vehicle 'e1.4'")) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("off the traffic path")) << m;
   }
   scenario::TrafficSnapshot s;
   w.bridge->step(s);  // still alive

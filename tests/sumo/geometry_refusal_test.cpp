@@ -1,5 +1,6 @@
 // A network that does not fit is refused, with a message that says what is missing or
 // inconsistent: each case against the network SUMO has loaded.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -33,8 +34,6 @@ std::string refusal(const std::string& network, const std::function<void(Geometr
   return "";
 }
 
-#define EXPECT_HAS(text, part) EXPECT_NE((text).find(part), std::string::npos) << (text)
-
 TEST(GeometryRefusal, EveryShippedGeometryFits) {
   for (const auto& name : testing::shipped_geometries()) EXPECT_EQ(refusal(name, [](Geometry&) {}), "") << name;
 }
@@ -44,26 +43,26 @@ TEST(GeometryRefusal, BadLaneId) {
     g.merge_lanes = {"ramp_0", "acc_5"};
     g.goal_lane = "acc_5";
   });
-  EXPECT_HAS(lane, "geometry.toml: merge_lanes names lane 'acc_5', which is not in");
-  EXPECT_HAS(lane, "(edge 'acc' has acc_0, acc_1)");
+  EXPECT_THAT(lane, ::testing::HasSubstr("geometry.toml: merge_lanes names lane 'acc_5', which is not in"));
+  EXPECT_THAT(lane, ::testing::HasSubstr("(edge 'acc' has acc_0, acc_1)"));
   const std::string edge = refusal("taper", [](Geometry& g) { g.traffic_lanes[0] = "highway_0"; });
-  EXPECT_HAS(edge, "traffic_lanes names lane 'highway_0'");
-  EXPECT_HAS(edge, "nor is any lane of an edge 'highway'");
+  EXPECT_THAT(edge, ::testing::HasSubstr("traffic_lanes names lane 'highway_0'"));
+  EXPECT_THAT(edge, ::testing::HasSubstr("nor is any lane of an edge 'highway'"));
 }
 
 TEST(GeometryRefusal, LanesThatDontConnect) {
   const std::string order = refusal("taper", [](Geometry& g) { g.traffic_lanes = {"acc_1", "hw_in_0", "hw_out_0"}; });
-  EXPECT_HAS(order, "traffic_lanes: the lanes don't connect: 'taper.net.xml' has no connection from 'acc_1' to 'hw_in_0'");
-  EXPECT_HAS(order, "'acc_1' leads to hw_out_0");
+  EXPECT_THAT(order, ::testing::HasSubstr("traffic_lanes: the lanes don't connect: 'taper.net.xml' has no connection from 'acc_1' to 'hw_in_0'"));
+  EXPECT_THAT(order, ::testing::HasSubstr("'acc_1' leads to hw_out_0"));
   // a lane left out: the ramp leads to the acceleration lane first
   const std::string skipped = refusal("parallel", [](Geometry& g) { g.merge_lanes = {"ramp_0", "acc_0"}; });
-  EXPECT_HAS(skipped, "no connection from 'ramp_0' to 'acc_0' ('ramp_0' leads to par_0)");
+  EXPECT_THAT(skipped, ::testing::HasSubstr("no connection from 'ramp_0' to 'acc_0' ('ramp_0' leads to par_0)"));
   // the acceleration lane ends: nothing follows it
   const std::string end = refusal("parallel", [](Geometry& g) {
     g.merge_lanes = {"ramp_0", "par_0", "acc_0", "hw_out_0"};
     g.goal_lane = "hw_out_0";
   });
-  EXPECT_HAS(end, "no connection from 'acc_0' to 'hw_out_0' ('acc_0' leads nowhere: the lane ends)");
+  EXPECT_THAT(end, ::testing::HasSubstr("no connection from 'acc_0' to 'hw_out_0' ('acc_0' leads nowhere: the lane ends)"));
 }
 
 TEST(GeometryRefusal, GoalNotOnTheRampLane) {
@@ -73,7 +72,7 @@ TEST(GeometryRefusal, GoalNotOnTheRampLane) {
     g.goal_lane = "ramp_0";
     g.goal_pos_m = 150.0;
   });
-  EXPECT_HAS(ramp, "merge_target_lane 'acc_1' is on edge 'acc', not beside the goal lane on edge 'ramp'");
+  EXPECT_THAT(ramp, ::testing::HasSubstr("merge_target_lane 'acc_1' is on edge 'acc', not beside the goal lane on edge 'ramp'"));
   // metadata that puts it in the traffic lane is refused before SUMO starts
   const fs::path dir = testing::fresh_dir("goal_traffic");
   fs::copy_file(testing::networks_dir() / "taper" / "taper.net.xml", dir / "taper.net.xml");
@@ -84,7 +83,7 @@ TEST(GeometryRefusal, GoalNotOnTheRampLane) {
     (void)scenario::load_geometry(dir);
     ADD_FAILURE() << "accepted";
   } catch (const NetworkError& e) {
-    EXPECT_HAS(std::string(e.what()), "the goal is not on the ramp lane: goal_lane 'acc_1': it is one of traffic_lanes");
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("the goal is not on the ramp lane: goal_lane 'acc_1': it is one of traffic_lanes"));
   }
 }
 
@@ -104,9 +103,9 @@ TEST(GeometryRefusal, RampShorterThanTheLargestLOfTheGrid) {
     ADD_FAILURE() << "accepted";
   } catch (const NetworkError& e) {
     const std::string m = e.what();
-    EXPECT_HAS(m, "the ramp is shorter than the largest L of the grid");
-    EXPECT_HAS(m, "covers 83.5 m before the goal line");
-    EXPECT_HAS(m, "asks for L = 150.0 m");
+    EXPECT_THAT(m, ::testing::HasSubstr("the ramp is shorter than the largest L of the grid"));
+    EXPECT_THAT(m, ::testing::HasSubstr("covers 83.5 m before the goal line"));
+    EXPECT_THAT(m, ::testing::HasSubstr("asks for L = 150.0 m"));
   }
   // a config whose grid and sampling stay within the ramp runs
   config.sampling.ramp_length_m = {10.0, 80.0};
@@ -116,10 +115,10 @@ TEST(GeometryRefusal, RampShorterThanTheLargestLOfTheGrid) {
 
 TEST(GeometryRefusal, GoalTooCloseToTheLaneEnd) {
   const std::string close = refusal("parallel", [](Geometry& g) { g.goal_pos_m = 72.0; });
-  EXPECT_HAS(close, "the goal line leaves only 3.000 m of lane 'acc_0' after it");
-  EXPECT_HAS(close, "needs at least 5.000 m, or SUMO stops it at the lane end");
+  EXPECT_THAT(close, ::testing::HasSubstr("the goal line leaves only 3.000 m of lane 'acc_0' after it"));
+  EXPECT_THAT(close, ::testing::HasSubstr("needs at least 5.000 m, or SUMO stops it at the lane end"));
   const std::string beyond = refusal("parallel", [](Geometry& g) { g.goal_pos_m = 80.0; });
-  EXPECT_HAS(beyond, "goal_pos_m = 80.000 lies beyond the end of goal lane 'acc_0' (75.000 m long)");
+  EXPECT_THAT(beyond, ::testing::HasSubstr("goal_pos_m = 80.000 lies beyond the end of goal lane 'acc_0' (75.000 m long)"));
 }
 
 TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
@@ -130,7 +129,7 @@ TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
   const fs::path taper = testing::networks_dir() / "taper";
   std::string net = testing::read_text(taper / "taper.net.xml");
   const std::string lane = "<lane id=\"acc_0\" index=\"0\" speed=\"40.00\" length=\"250.00\"";
-  ASSERT_NE(net.find(lane), std::string::npos);
+  ASSERT_THAT(net, ::testing::HasSubstr(lane));
   net.replace(net.find(lane), lane.size(), "<lane id=\"acc_0\" index=\"0\" speed=\"40.00\" length=\"247.50\"");
   std::ofstream(dir / "taper.net.xml") << net;
   fs::copy_file(taper / "geometry.toml", dir / "geometry.toml");
@@ -144,8 +143,8 @@ TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
     Bridge bridge(session, g, config.scene.limits);
     ADD_FAILURE() << "accepted";
   } catch (const NetworkError& e) {
-    EXPECT_HAS(std::string(e.what()), "goal lane 'acc_0' (247.500 m) and merge_target_lane 'acc_1' (250.000 m) differ "
-                                      "in length, so x would jump at the merge; pin the edge length");
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("goal lane 'acc_0' (247.500 m) and merge_target_lane 'acc_1' (250.000 m) differ "
+                                      "in length, so x would jump at the merge; pin the edge length"));
   }
 }
 
@@ -154,16 +153,16 @@ TEST(GeometryRefusal, MergeTargetNotNextToTheGoalLane) {
     g.traffic_lanes = {"hw_in_1", "acc_2", "hw_out_1"};
     g.merge_target_lane = "acc_2";
   });
-  EXPECT_HAS(far, "merge_target_lane 'acc_2' (lane index 2) is not next to the goal lane 'acc_0' (lane index 0)");
+  EXPECT_THAT(far, ::testing::HasSubstr("merge_target_lane 'acc_2' (lane index 2) is not next to the goal lane 'acc_0' (lane index 0)"));
   const std::string elsewhere = refusal("taper", [](Geometry& g) { g.merge_target_lane = "hw_out_0"; });
-  EXPECT_HAS(elsewhere, "merge_target_lane 'hw_out_0' is on edge 'hw_out', not beside the goal lane on edge 'acc'");
+  EXPECT_THAT(elsewhere, ::testing::HasSubstr("merge_target_lane 'hw_out_0' is on edge 'hw_out', not beside the goal lane on edge 'acc'"));
 }
 
 TEST(GeometryRefusal, RouteFilesTheSessionDidNotLoad) {
   const std::string m = refusal("taper_2lane", [](Geometry&) {}, /*with_routes=*/false);
-  EXPECT_HAS(m, "key 'routes' names");
-  EXPECT_HAS(m, "taper_2lane.rou.xml, but SUMO was started without them");
-  EXPECT_HAS(m, "pass scenario::sumo_options(geometry) in SessionOptions::extra_args");
+  EXPECT_THAT(m, ::testing::HasSubstr("key 'routes' names"));
+  EXPECT_THAT(m, ::testing::HasSubstr("taper_2lane.rou.xml, but SUMO was started without them"));
+  EXPECT_THAT(m, ::testing::HasSubstr("pass scenario::sumo_options(geometry) in SessionOptions::extra_args"));
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "sumo/session.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <libsumo/libsumo.h>
@@ -34,7 +35,7 @@ TEST(SumoSession, UsesTheProjectOptions) {
   EXPECT_DOUBLE_EQ(s.time_s(), 0.0);
   s.step();
   EXPECT_NEAR(s.time_s(), 0.1, 1e-12);
-  EXPECT_NE(SumoSession::version().find("1.15"), std::string::npos) << SumoSession::version();
+  EXPECT_THAT(SumoSession::version(), ::testing::HasSubstr("1.15")) << SumoSession::version();
 }
 
 TEST(SumoSession, SecondLiveSessionThrows) {
@@ -57,7 +58,7 @@ TEST(SumoSession, MissingNetworkIsReportedBeforeSumoStarts) {
     SumoSession s(o);
     FAIL() << "expected SumoError";
   } catch (const SumoError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/taper.net.xml"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("/nonexistent/taper.net.xml")) << e.what();
   }
   SumoSession ok(taper());  // the failed attempt left no live session behind
 }
@@ -70,9 +71,9 @@ TEST(SumoSession, LibsumoExceptionsBecomeSumoErrorWithCallVehicleAndTime) {
     FAIL() << "expected SumoError";
   } catch (const SumoError& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("Vehicle::getSpeed"), std::string::npos) << m;
-    EXPECT_NE(m.find("vehicle 'ghost'"), std::string::npos) << m;
-    EXPECT_NE(m.find("t=0.10 s"), std::string::npos) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("Vehicle::getSpeed")) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("vehicle 'ghost'")) << m;
+    EXPECT_THAT(m, ::testing::HasSubstr("t=0.10 s")) << m;
   }
 }
 

@@ -6,4 +6,5 @@ rampmerge_add_test(train_cli_test
   SOURCES train_cli_test.cpp
   LIBS rampmerge_training
   LABELS smoke
-  TIMEOUT 300)
+  TIMEOUT 300
+  NEEDS_BIN)

@@ -1,4 +1,5 @@
 // `rampmerge train` as a user runs it: files, resume after SIGKILL and Ctrl-C, determinism.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -51,15 +52,15 @@ TEST(TrainCli, ShortRunWritesEveryFile) {
   EXPECT_EQ(metrics.substr(0, metrics.find('\n')), training::kMetricsHeader);
   EXPECT_EQ(count_lines(metrics), 301);
   const std::string run = slurp(out / "run.json");
-  EXPECT_NE(run.find("\"sumo_version\": \"SUMO 1.15"), std::string::npos) << run;
-  EXPECT_NE(run.find("\"git_sha\""), std::string::npos);
+  EXPECT_THAT(run, ::testing::HasSubstr("\"sumo_version\": \"SUMO 1.15")) << run;
+  EXPECT_THAT(run, ::testing::HasSubstr("\"git_sha\""));
   // the resolved config loads back
   EXPECT_EQ(run_rampmerge("config --check " + (out / "config.toml").string()).exit_code, 0);
   // a second fresh run into the same folder is refused
   const auto again = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
                                    " --episodes 10");
   EXPECT_NE(again.exit_code, 0);
-  EXPECT_NE(again.err.find("--resume"), std::string::npos) << again.err;
+  EXPECT_THAT(again.err, ::testing::HasSubstr("--resume")) << again.err;
 }
 
 TEST(TrainCli, SameSeedSameMetrics) {
@@ -109,7 +110,7 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
 
   const auto r = run_rampmerge("train --out " + killed.string() + " --resume --episodes 3000");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("resuming"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("resuming")) << r.err;
   EXPECT_EQ(slurp(straight / "resume.ckpt"), slurp(killed / "resume.ckpt"));
   EXPECT_EQ(slurp(straight / "checkpoints" / "ckpt_0000003000.ckpt"),
             slurp(killed / "checkpoints" / "ckpt_0000003000.ckpt"));
@@ -142,15 +143,15 @@ TEST(TrainCli, BadValuesAreRefusedBeforeTrainingStarts) {
   const auto r = run_rampmerge("train --config " + quick_config("[learner]\nbatch_size = 0\n").string() +
                                " --out " + out.string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.err.find("learner.batch_size"), std::string::npos) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("learner.batch_size")) << r.err;
   EXPECT_FALSE(fs::exists(out / "metrics.csv"));
   const auto h = run_rampmerge("train --config " + quick_config("[learner]\nhidden = []\n").string() + " --out " +
                                out.string());
   EXPECT_NE(h.exit_code, 0);
-  EXPECT_NE(h.err.find("learner.hidden"), std::string::npos) << h.err;
+  EXPECT_THAT(h.err, ::testing::HasSubstr("learner.hidden")) << h.err;
   const auto n = run_rampmerge("train --out " + temp("nothing").string() + " --resume");
   EXPECT_NE(n.exit_code, 0);
-  EXPECT_NE(n.err.find("no training run"), std::string::npos) << n.err;
+  EXPECT_THAT(n.err, ::testing::HasSubstr("no training run")) << n.err;
   const auto e = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
                                " --episodes 0");
   EXPECT_NE(e.exit_code, 0);
@@ -169,7 +170,7 @@ TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
   // select has nothing left to test and keeps the same choice; the best is one of the checkpoints
   const auto s = run_rampmerge("select " + out.string());
   ASSERT_EQ(s.exit_code, 0) << s.err;
-  EXPECT_NE(s.err.find("0 to test"), std::string::npos) << s.err;
+  EXPECT_THAT(s.err, ::testing::HasSubstr("0 to test")) << s.err;
   EXPECT_EQ(slurp(out / "selection.csv"), sel);
   const std::string best = slurp(out / "best.ckpt");
   bool found = false;
@@ -182,7 +183,7 @@ TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
   const auto t = run_rampmerge("test --config " + (out / "config.toml").string() + " --ego checkpoint:" +
                                (out / "best.ckpt").string() + " --out " + test_dir.string());
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  EXPECT_NE(slurp(test_dir / "collisions.csv").find(",reactive,"), std::string::npos);
+  EXPECT_THAT(slurp(test_dir / "collisions.csv"), ::testing::HasSubstr(",reactive,"));
 }
 
 TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
@@ -192,29 +193,29 @@ TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   EXPECT_FALSE(fs::exists(out / "selection.csv"));
   const auto s = run_rampmerge("select " + out.string() + " --fraction 0.02");
   ASSERT_EQ(s.exit_code, 0) << s.err;
-  EXPECT_NE(s.err.find("2 to test"), std::string::npos) << s.err;
+  EXPECT_THAT(s.err, ::testing::HasSubstr("2 to test")) << s.err;
   EXPECT_EQ(count_lines(slurp(out / "selection.csv")), 3);
   EXPECT_TRUE(fs::exists(out / "best.ckpt"));
   // finalists: the best one re-tested on the full standard test decides; a second call re-uses it
   const auto f = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
   ASSERT_EQ(f.exit_code, 0) << f.err;
-  EXPECT_NE(f.err.find("1 to re-test on the full standard test"), std::string::npos) << f.err;
+  EXPECT_THAT(f.err, ::testing::HasSubstr("1 to re-test on the full standard test")) << f.err;
   const std::string fin = slurp(out / "finalists.csv");
   ASSERT_EQ(count_lines(fin), 2) << fin;
   const std::string row = fin.substr(fin.find('\n') + 1);
   const std::string name = row.substr(0, row.find(','));
   EXPECT_EQ(slurp(out / "checkpoints" / name), slurp(out / "best.ckpt"));
   // every cell (648), 1 constant + 20 random + 1 reactive episodes each
-  EXPECT_NE(row.find(",648,14256,"), std::string::npos) << row;
+  EXPECT_THAT(row, ::testing::HasSubstr(",648,14256,")) << row;
   const auto again = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_NE(again.err.find("0 to re-test on the full standard test"), std::string::npos) << again.err;
+  EXPECT_THAT(again.err, ::testing::HasSubstr("0 to re-test on the full standard test")) << again.err;
   EXPECT_EQ(slurp(out / "finalists.csv"), fin);
   EXPECT_NE(run_rampmerge("select " + out.string() + " --finalists -1").exit_code, 0);
   // bad input
   const auto n = run_rampmerge("select " + temp("not_a_run").string());
   EXPECT_NE(n.exit_code, 0);
-  EXPECT_NE(n.err.find("not a training run"), std::string::npos) << n.err;
+  EXPECT_THAT(n.err, ::testing::HasSubstr("not a training run")) << n.err;
 }
 
 // The checkpoint scorer works beside training in a process of its own, and the finalists run
@@ -227,7 +228,7 @@ TEST(TrainCli, FinalistsRunInsideTrainAndTheTwoProcessRunReproducesItself) {
     const auto r = run_rampmerge("train --config " + quick_config(extra).string() + " --out " + out.string() +
                                  " --episodes 400 --checkpoint-every 100");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.err.find("finalists: 2 of the best, 2 to re-test"), std::string::npos) << r.err;
+    EXPECT_THAT(r.err, ::testing::HasSubstr("finalists: 2 of the best, 2 to re-test")) << r.err;
   }
   for (const char* f : {"metrics.csv", "selection.csv", "finalists.csv", "best.ckpt", "resume.ckpt"}) {
     ASSERT_TRUE(fs::exists(runs[0] / f)) << f;

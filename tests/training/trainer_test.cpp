@@ -1,5 +1,6 @@
 #include "training/trainer.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "agent/checkpoint.hpp"
@@ -105,7 +106,7 @@ TEST(Trainer, RefusesACheckpointOfAnotherSceneOrConfig) {
     t.load(agent::CheckpointFile::parse(f.serialize(), "old.ckpt"));
     FAIL() << "expected CheckpointError";
   } catch (const CheckpointError& e) {
-    EXPECT_NE(std::string(e.what()).find("another config"), std::string::npos) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("another config")) << e.what();
   }
   EXPECT_EQ(t.episodes_done(), 0);
 }
@@ -119,9 +120,9 @@ TEST(RunFolder, MetricsRowsFollowTheHeader) {
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(header.begin(), header.end(), ','));
   EXPECT_EQ(header.rfind("episode,global_step,steps,outcome,ego_return", 0), 0u);
   for (const char* col : {"sigma", "critic_loss", "actor_loss", "traffic_return"}) {
-    EXPECT_NE(header.find(col), std::string::npos) << col;
+    EXPECT_THAT(header, ::testing::HasSubstr(col)) << col;
   }
-  EXPECT_NE(row.find(",stall,"), std::string::npos);
+  EXPECT_THAT(row, ::testing::HasSubstr(",stall,"));
 }
 
 }  // namespace

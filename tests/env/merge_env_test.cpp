@@ -1,0 +1,104 @@
+// The environment with real SUMO: an episode's steps and end, the controllers' randomness kept
+// apart from the traffic's, simulate()'s determinism, and refusals.
+#include "env/merge_env.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.hpp"
+#include "env/runner.hpp"
+#include "env/simulation.hpp"
+#include "policy/policy.hpp"
+#include "sumo_world.hpp"
+
+namespace rampmerge::env {
+namespace {
+
+scenario::Scenario three_vehicle(const config::Config& c, config::TrafficPolicy p) {
+  return scenario::test_scenario(c, {15.0, 60.0, 0.0}, p);
+}
+
+TEST(MergeEnv, StepsUntilTheEgoMergesAndReportsWhatItApplied) {
+  testing::SumoWorld w(testing::shipped_config("three_vehicle"));
+  MergeEnv& env = *w.env;
+  env.reset(three_vehicle(w.config, config::TrafficPolicy::kConstant), 1);
+  EXPECT_EQ(env.steps(), 0);
+  EXPECT_EQ(env.num_slots(), 3);
+  EXPECT_FALSE(env.done());
+  std::vector<double> accel{9.0, 0.0, 0.0};  // the ego asks for more than it may
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 4.0);
+  EXPECT_EQ(env.steps(), 1);
+  EXPECT_NEAR(env.snapshot().vehicles[0].x_m - env.previous().vehicles[0].x_m, 0.5 * (25.0 + 25.4) * 0.1, 1e-9);
+  while (!env.done()) env.step(accel);
+  EXPECT_NE(env.outcome(), reward::Outcome::kStall);  // at +4 the ego crosses a 60 m ramp in about 2 s
+  EXPECT_LT(env.steps(), 30);
+  EXPECT_EQ(env.snapshot().vehicles[0].lane, scenario::LaneGroup::kTraffic);
+}
+
+// A random ego draws from an RNG of its own: random traffic does the same whatever the ego does,
+// which is what lets the standard test's per-episode bound replay the traffic.
+TEST(MergeEnv, RandomTrafficDoesNotDependOnTheMergeController) {
+  testing::SumoWorld w(testing::shipped_config("three_vehicle"));
+  auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, w.config.scene.limits);
+  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
+  const auto sc = scenario::test_scenario(w.config, {50.0, 150.0, 0.0}, config::TrafficPolicy::kRandom);
+  std::vector<std::vector<double>> traffic_x;
+  for (const char* ego_name : {"brake", "random"}) {
+    auto ego = policy::make_fixed_ego_policy(ego_name, w.config.scene.limits);
+    const Controllers c{ego.get(), {constant.get(), random.get(), nullptr}};
+    struct Trace : StepObserver {
+      std::vector<double> x;
+      void on_step(const MergeEnv& e, std::span<const double>) override {
+        for (const auto& v : e.snapshot().vehicles) {
+          if (v.role == scenario::Role::kTraffic) x.push_back(v.x_m);
+        }
+      }
+    } trace;
+    EpisodeRunner runner;
+    runner.run(*w.env, sc, 42, c, &trace);
+    traffic_x.push_back(trace.x);
+  }
+  const size_t n = std::min(traffic_x[0].size(), traffic_x[1].size());
+  ASSERT_GT(n, 20u);
+  for (size_t i = 0; i < n; ++i) EXPECT_EQ(traffic_x[0][i], traffic_x[1][i]) << i;
+}
+
+TEST(Simulate, TheSameSeedGivesTheSameTally) {
+  testing::SumoWorld w(testing::shipped_config("three_vehicle"));
+  w.config.sampling.traffic_policies = {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom};
+  auto ego = policy::make_fixed_ego_policy("random", w.config.scene.limits);
+  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
+  auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, w.config.scene.limits);
+  const Controllers c{ego.get(), {constant.get(), random.get(), nullptr}};
+  int calls = 0;
+  const SimulationTally a = simulate(*w.env, w.config, c, 40, {}, [&](const SimulationTally& t) {
+    ++calls;
+    EXPECT_EQ(t.episodes, calls);
+  });
+  const SimulationTally b = simulate(*w.env, w.config, c, 40);
+  EXPECT_EQ(calls, 40);
+  EXPECT_EQ(a.outcomes, b.outcomes);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.ego_return, b.ego_return);
+  int64_t total = 0;
+  for (auto n : a.outcomes) total += n;
+  EXPECT_EQ(total, 40);
+  EXPECT_EQ(a.count(reward::Outcome::kRunning), 0);
+}
+
+TEST(EpisodeRunner, RefusesTrafficWithoutAController) {
+  testing::SumoWorld w(testing::shipped_config("three_vehicle"));
+  auto ego = policy::make_fixed_ego_policy("constant", w.config.scene.limits);
+  const Controllers c{ego.get(), {nullptr, nullptr, nullptr}};
+  EpisodeRunner runner;
+  try {
+    runner.run(*w.env, three_vehicle(w.config, config::TrafficPolicy::kReactive), 1, c);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("traffic policy 'reactive' has no controller"));
+  }
+}
+
+}  // namespace
+}  // namespace rampmerge::env
