@@ -14,7 +14,8 @@ std::string machine() {
       break;
     }
   }
-  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, g++ " + __VERSION__;
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, g++ " +
+         __VERSION__;
 }
 
 }  // namespace rampmerge::bench

@@ -33,10 +33,10 @@ inline std::string slurp(const std::filesystem::path& p) {
 inline CommandResult run_rampmerge(const std::string& args) {
   namespace fs = std::filesystem;
   static int counter = 0;
-  const fs::path base = fs::temp_directory_path() / ("rampmerge_cmd_" + std::to_string(::getpid()) + "_" +
-                                                     std::to_string(counter++));
-  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + rampmerge_bin() + "' " + args + " >'" +
-                          base.string() + ".out' 2>'" + base.string() + ".err'";
+  const fs::path base = fs::temp_directory_path() / ("rampmerge_cmd_" + std::to_string(::getpid()) +
+                                                     "_" + std::to_string(counter++));
+  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + rampmerge_bin() + "' " + args +
+                          " >'" + base.string() + ".out' 2>'" + base.string() + ".err'";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

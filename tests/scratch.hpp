@@ -31,8 +31,8 @@ class ScratchPaths {
 // left for the caller to create) and again when the process exits.
 inline std::filesystem::path scratch_path(const std::string& prefix, const std::string& name) {
   static ScratchPaths scratch;
-  const std::filesystem::path p =
-      std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid()) + "_" + name);
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  (prefix + "_" + std::to_string(::getpid()) + "_" + name);
   std::error_code ec;
   std::filesystem::remove_all(p, ec);
   scratch.add(p);

@@ -20,7 +20,8 @@ inline config::Config shipped_config(const std::string& name) {
   return config::load_config(source_dir() / "configs" / (name + ".toml"));
 }
 
-// A real SUMO world built exactly as the commands build theirs (env::make_world), holding its config.
+// A real SUMO world built exactly as the commands build theirs (env::make_world), holding its
+// config.
 struct SumoWorld {
   config::Config config;
   scenario::Geometry geometry;

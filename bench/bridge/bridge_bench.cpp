@@ -24,7 +24,9 @@ namespace {
 constexpr int kEpisodes = 400;
 constexpr int kSteps = 50;  // L = 125 m at 25 m/s: the ego merges in step 50
 
-double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 // The bridged loop: returns steps/s and the mean reset time (us).
 std::pair<double, double> bridged(env::MergeEnv& env, const scenario::Scenario& sc) {
@@ -67,8 +69,8 @@ double bare(const sumo::Bridge& bridge, uint64_t& episode) {
     const double xs[3] = {-125.0, -125.0 - 5.0, -125.0 + 15.0 + 5.0};
     for (int i = 0; i < 3; ++i) {
       ids[i] = "b" + std::to_string(episode) + "." + std::to_string(i);
-      libsumo::Vehicle::add(ids[i], i == 0 ? "rampmerge.merge" : "rampmerge.traffic", "rampmerge.car", "now",
-                            "first", "base", "0");
+      libsumo::Vehicle::add(ids[i], i == 0 ? "rampmerge.merge" : "rampmerge.traffic",
+                            "rampmerge.car", "now", "first", "base", "0");
       libsumo::Vehicle::moveTo(ids[i], i == 0 ? ramp_lane : traffic_lane, xs[i] - lane_x);
       libsumo::Vehicle::setSpeedMode(ids[i], 0);
       libsumo::Vehicle::setLaneChangeMode(ids[i], 0);
@@ -79,8 +81,8 @@ double bare(const sumo::Bridge& bridge, uint64_t& episode) {
       if (s == kSteps - 1) libsumo::Vehicle::changeLane(ids[0], 1, 0.1);
       libsumo::Simulation::step();
       for (int i = 0; i < 3; ++i) {
-        sink += libsumo::Vehicle::getLaneID(ids[i]).size() + libsumo::Vehicle::getLanePosition(ids[i]) +
-                libsumo::Vehicle::getSpeed(ids[i]);
+        sink += libsumo::Vehicle::getLaneID(ids[i]).size() +
+                libsumo::Vehicle::getLanePosition(ids[i]) + libsumo::Vehicle::getSpeed(ids[i]);
       }
       ++steps;
     }
@@ -95,7 +97,8 @@ double bare(const sumo::Bridge& bridge, uint64_t& episode) {
 }  // namespace
 
 int main() {
-  config::Config cfg = config::load_config(std::string(RAMPMERGE_SOURCE_DIR) + "/configs/three_vehicle.toml");
+  config::Config cfg =
+      config::load_config(std::string(RAMPMERGE_SOURCE_DIR) + "/configs/three_vehicle.toml");
   const auto geometry = scenario::load_geometry(cfg.scene.network_dir);
   sumo::SessionOptions o;
   o.net_file = geometry.net_file;
@@ -103,9 +106,11 @@ int main() {
   sumo::Bridge bridge(session, geometry, cfg.scene.limits);
   env::MergeEnv env(cfg, bridge);
   // R 5 m behind the ego's front, F with a 15 m gap: nobody collides, the ego merges at step 50
-  const auto sc = scenario::test_scenario(cfg, {15.0, 125.0, 5.0}, config::TrafficPolicy::kConstant);
+  const auto sc =
+      scenario::test_scenario(cfg, {15.0, 125.0, 5.0}, config::TrafficPolicy::kConstant);
 
-  std::printf("bridge_step: three-vehicle scene, %d episodes x %d steps per repeat\n", kEpisodes, kSteps);
+  std::printf("bridge_step: three-vehicle scene, %d episodes x %d steps per repeat\n", kEpisodes,
+              kSteps);
   std::printf("machine: %s\n", bench::machine().c_str());
   uint64_t bare_episodes = 0;
   bridged(env, sc);  // warm up both
@@ -116,13 +121,17 @@ int main() {
     ours.push_back(sps);
     resets.push_back(reset_us);
     theirs.push_back(bare(bridge, bare_episodes));
-    std::printf("  repeat %d: bridged %.0f steps/s, bare %.0f steps/s, reset %.1f us\n", rep, ours.back(),
-                theirs.back(), reset_us);
+    std::printf("  repeat %d: bridged %.0f steps/s, bare %.0f steps/s, reset %.1f us\n", rep,
+                ours.back(), theirs.back(), reset_us);
   }
   const double b = bench::median(ours), r = bench::median(theirs), reset = bench::median(resets);
-  std::printf("median: bridged %.0f steps/s, bare libsumo %.0f steps/s, ratio %.3f (target >= 0.77); reset %.1f us (target <= 100)\n",
-              b, r, b / r, reset);
-  std::printf("RESULT name=bridge_step ratio=%.3f bridged_steps_per_s=%.0f bare_steps_per_s=%.0f reset_us=%.1f\n", b / r,
-              b, r, reset);
+  std::printf(
+      "median: bridged %.0f steps/s, bare libsumo %.0f steps/s, ratio %.3f (target >= 0.77); reset "
+      "%.1f us (target <= 100)\n",
+      b, r, b / r, reset);
+  std::printf(
+      "RESULT name=bridge_step ratio=%.3f bridged_steps_per_s=%.0f bare_steps_per_s=%.0f "
+      "reset_us=%.1f\n",
+      b / r, b, r, reset);
   return 0;
 }

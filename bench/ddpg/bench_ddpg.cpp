@@ -311,8 +311,9 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
     quiet.target_noise_mps2 = 0.0;
     const agent::DdpgAgent fresh(state_dim, quiet, seed);
     agent::BasicDdpgAgent<double> ref(state_dim, quiet, seed);
-    for (auto [to, from] : {std::pair{&ref.actor(), &fresh.actor()}, std::pair{&ref.critic(), &fresh.critic()},
-                            std::pair{&ref.critic2(), &fresh.critic2()}}) {
+    for (auto [to, from] :
+         {std::pair{&ref.actor(), &fresh.actor()}, std::pair{&ref.critic(), &fresh.critic()},
+          std::pair{&ref.critic2(), &fresh.critic2()}}) {
       to->unpack(logical(*from), to->flat());
     }
     ref.actor_target() = ref.actor();
@@ -324,18 +325,22 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
       ours.update(batches[static_cast<size_t>(i)]);
     }
     const auto ra = logical(ref.actor()), rc = logical(ref.critic()), rc2 = logical(ref.critic2());
-    std::printf("  check (td3, %s): max |parameter - double reference| after 20 updates, actor / critic 1 / 2:\n",
-                arch.c_str());
-    std::printf("    ours float           %.2e / %.2e / %.2e\n", max_abs_diff(logical(ours.actor()), ra),
-                max_abs_diff(logical(ours.critic()), rc), max_abs_diff(logical(ours.critic2()), rc2));
+    std::printf(
+        "  check (td3, %s): max |parameter - double reference| after 20 updates, actor / critic 1 "
+        "/ 2:\n",
+        arch.c_str());
+    std::printf("    ours float           %.2e / %.2e / %.2e\n",
+                max_abs_diff(logical(ours.actor()), ra), max_abs_diff(logical(ours.critic()), rc),
+                max_abs_diff(logical(ours.critic2()), rc2));
 #ifdef RAMPMERGE_HAVE_LIBTORCH
     TorchDdpg torch(torch_spec(fresh, 0.0));
     for (int i = 0; i < 20; ++i) {
       const auto& b = batches[static_cast<size_t>(i)];
       torch.update(torch.add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones}));
     }
-    std::printf("    libtorch             %.2e / %.2e / %.2e\n", max_abs_diff(torch.actor_parameters(), ra),
-                max_abs_diff(torch.critic_parameters(), rc), max_abs_diff(torch.critic2_parameters(), rc2));
+    std::printf(
+        "    libtorch             %.2e / %.2e / %.2e\n", max_abs_diff(torch.actor_parameters(), ra),
+        max_abs_diff(torch.critic_parameters(), rc), max_abs_diff(torch.critic2_parameters(), rc2));
     std::printf("    (the actor itself moved by %.2e)\n", max_abs_diff(logical(fresh.actor()), ra));
 #endif
   }
@@ -344,21 +349,33 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
   ArchResult res{arch, {}};
   auto ours = std::make_shared<agent::DdpgAgent>(fresh);
   res.contenders.push_back(
-      {"ours (float)", [ours, &batches, nb](int i) { ours->update(batches[static_cast<size_t>(i % nb)]); }, {}, 0, {},
+      {"ours (float)",
+       [ours, &batches, nb](int i) { ours->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
        false});
   auto ours_d = std::make_shared<agent::BasicDdpgAgent<double>>(state_dim, cfg, seed);
   res.contenders.push_back(
-      {"ours (double)", [ours_d, &batches, nb](int i) { ours_d->update(batches[static_cast<size_t>(i % nb)]); }, {},
-       0, {}, false});
+      {"ours (double)",
+       [ours_d, &batches, nb](int i) { ours_d->update(batches[static_cast<size_t>(i % nb)]); },
+       {},
+       0,
+       {},
+       false});
 #ifdef RAMPMERGE_HAVE_LIBTORCH
   for (int threads : {1, 0}) {
     auto torch = std::make_shared<TorchDdpg>(torch_spec(fresh, cfg.target_noise_mps2));
-    for (const auto& b : batches) torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
+    for (const auto& b : batches)
+      torch->add_batch({b.states, b.next_states, b.actions, b.rewards, b.dones});
     const int n = threads > 0 ? threads : cpu_count();
-    res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) + " thread" +
-                                  (n > 1 ? "s" : "") + ")",
-                              [torch, nb](int i) { torch->update(i % nb); }, [n] { TorchDdpg::set_threads(n); }, 0,
-                              {}, true});
+    res.contenders.push_back({"libtorch " + TorchDdpg::version() + " (" + std::to_string(n) +
+                                  " thread" + (n > 1 ? "s" : "") + ")",
+                              [torch, nb](int i) { torch->update(i % nb); },
+                              [n] { TorchDdpg::set_threads(n); },
+                              0,
+                              {},
+                              true});
   }
 #endif
   time_contenders(res, repeats, ms_per_repeat);
@@ -371,7 +388,8 @@ struct Summary {
   double ours_per_s, torch_per_s, merge_x, traffic_x;
 };
 Summary print_table(const char* title, const std::vector<ArchResult>& results) {
-  std::printf("\n%s\n%-40s %12s %12s %14s\n", title, "implementation", "merge us", "traffic us", "updates/s");
+  std::printf("\n%s\n%-40s %12s %12s %14s\n", title, "implementation", "merge us", "traffic us",
+              "updates/s");
   double ours_us = std::numeric_limits<double>::quiet_NaN();
   double torch_us = std::numeric_limits<double>::quiet_NaN();
   double ours_m = 0, ours_t = 0, torch_m = 0, torch_t = 0;
@@ -459,14 +477,16 @@ int main(int argc, char** argv) {
   if (std::isnan(d.torch_per_s)) {
     std::printf("\nlibtorch baseline missing (not found when the benchmark was configured)\n");
   } else {
-    std::printf("\nours (float) vs libtorch (its faster thread setting): DDPG %.1fx (merge %.1fx, traffic %.1fx); "
-                "TD3 %.1fx (merge %.1fx, traffic %.1fx)\n",
-                d.ours_per_s / d.torch_per_s, d.merge_x, d.traffic_x, t.ours_per_s / t.torch_per_s, t.merge_x,
-                t.traffic_x);
+    std::printf(
+        "\nours (float) vs libtorch (its faster thread setting): DDPG %.1fx (merge %.1fx, traffic "
+        "%.1fx); "
+        "TD3 %.1fx (merge %.1fx, traffic %.1fx)\n",
+        d.ours_per_s / d.torch_per_s, d.merge_x, d.traffic_x, t.ours_per_s / t.torch_per_s,
+        t.merge_x, t.traffic_x);
   }
-  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n", d.ours_per_s / d.torch_per_s,
-              d.ours_per_s, d.torch_per_s);
-  std::printf("RESULT name=td3_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n", t.ours_per_s / t.torch_per_s,
-              t.ours_per_s, t.torch_per_s);
+  std::printf("RESULT name=ddpg_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n",
+              d.ours_per_s / d.torch_per_s, d.ours_per_s, d.torch_per_s);
+  std::printf("RESULT name=td3_update ratio=%.2f ours_per_s=%.0f libtorch_per_s=%.0f\n",
+              t.ours_per_s / t.torch_per_s, t.ours_per_s, t.torch_per_s);
   return 0;
 }

@@ -74,8 +74,9 @@ struct TorchDdpg::Impl {
         critic2_t(sp.state_dim + 1, sp.hidden, false),
         actor_opt(actor->parameters(),
                   torch::optim::AdamOptions(sp.actor_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)),
-        critic_opt(critic_parameters(sp),
-                   torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
+        critic_opt(
+            critic_parameters(sp),
+            torch::optim::AdamOptions(sp.critic_lr).betas({sp.beta1, sp.beta2}).eps(sp.eps)) {
     actor->load(sp.actor);
     critic->load(sp.critic);
     actor_t->load(sp.actor_target);
@@ -107,8 +108,8 @@ struct TorchDdpg::Impl {
       torch::NoGradGuard no_grad;
       torch::Tensor u2 = actor_t->forward(b.s2);
       if (spec.td3 && spec.target_noise > 0.0) {
-        const torch::Tensor eps =
-            (torch::randn_like(u2) * spec.target_noise).clamp(-spec.target_noise_clip, spec.target_noise_clip);
+        const torch::Tensor eps = (torch::randn_like(u2) * spec.target_noise)
+                                      .clamp(-spec.target_noise_clip, spec.target_noise_clip);
         u2 = (u2 + eps / a_half).clamp(-1.0, 1.0);
       }
       const torch::Tensor x2 = torch::cat({b.s2, u2 * in_mul + in_add}, 1);

@@ -1,8 +1,8 @@
 #pragma once
 
 // The libtorch baseline: the same DDPG or TD3 update written the usual PyTorch way (nn::Linear
-// modules, autograd, torch::optim::Adam, soft updates with mul_/add_). This header is plain C++ so that
-// only libtorch_ddpg.cpp includes torch/torch.h (that one file takes ~30 s to compile).
+// modules, autograd, torch::optim::Adam, soft updates with mul_/add_). This header is plain C++ so
+// that only libtorch_ddpg.cpp includes torch/torch.h (that one file takes ~30 s to compile).
 
 #include <memory>
 #include <string>

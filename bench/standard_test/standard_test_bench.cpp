@@ -33,7 +33,8 @@ std::string slurp(const fs::path& p) {
 double children_cpu_s() {
   rusage u{};
   ::getrusage(RUSAGE_CHILDREN, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 // Runs one standard test and returns its wall time (s), or exits if it fails; adds its CPU time
@@ -42,16 +43,17 @@ double run_test(const std::string& config, int jobs, const fs::path& out, double
   const char* env_bin = std::getenv("RAMPMERGE_BIN");
   const std::string bin = env_bin ? env_bin : RAMPMERGE_BIN;
   fs::remove_all(out);
-  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + bin + "' test --config '" + config +
-                          "' --ego constant --out '" + out.string() + "' --jobs " + std::to_string(jobs) +
-                          " >/dev/null 2>'" + out.string() + ".err'";
+  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + bin + "' test --config '" +
+                          config + "' --ego constant --out '" + out.string() + "' --jobs " +
+                          std::to_string(jobs) + " >/dev/null 2>'" + out.string() + ".err'";
   const double c0 = children_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   const int status = std::system(cmd.c_str());
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (cpu_s) *cpu_s = children_cpu_s() - c0;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "bench_standard_test: '%s' failed:\n%s\n", cmd.c_str(), slurp(out.string() + ".err").c_str());
+    std::fprintf(stderr, "bench_standard_test: '%s' failed:\n%s\n", cmd.c_str(),
+                 slurp(out.string() + ".err").c_str());
     std::exit(1);
   }
   return s;
@@ -79,12 +81,14 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const fs::path tmp = fs::temp_directory_path() / ("rampmerge_bench_standard_test_" + std::to_string(::getpid()));
+  const fs::path tmp =
+      fs::temp_directory_path() / ("rampmerge_bench_standard_test_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
 
-  std::printf("standard_test: `rampmerge test --ego constant` on %s, policies constant + random "
-              "(reactive skipped: no traffic checkpoint), %d interleaved repeats per job count\n",
-              config.c_str(), repeats);
+  std::printf(
+      "standard_test: `rampmerge test --ego constant` on %s, policies constant + random "
+      "(reactive skipped: no traffic checkpoint), %d interleaved repeats per job count\n",
+      config.c_str(), repeats);
   std::printf("machine: %s\n", rampmerge::bench::machine().c_str());
   run_test(config, 2, tmp / "warmup");  // page cache, SUMO's network parse
   std::vector<double> one, two, cpu1, cpu2;
@@ -95,8 +99,10 @@ int main(int argc, char** argv) {
     cpu1.push_back(c1);
     cpu2.push_back(c2);
     // CPU time shows whether a slow repeat was the test or a busy machine
-    std::printf("  repeat %d: --jobs 1 %.2f s (cpu %.2f s), --jobs 2 %.2f s (cpu %.2f s); load average %s\n", r,
-                one.back(), c1, two.back(), c2, load_average().c_str());
+    std::printf(
+        "  repeat %d: --jobs 1 %.2f s (cpu %.2f s), --jobs 2 %.2f s (cpu %.2f s); load average "
+        "%s\n",
+        r, one.back(), c1, two.back(), c2, load_average().c_str());
     std::fflush(stdout);
   }
   // the two must have computed the same thing
@@ -119,9 +125,11 @@ int main(int argc, char** argv) {
     }
   }
   const double t1 = rampmerge::bench::median(one), t2 = rampmerge::bench::median(two);
-  std::printf("median: --jobs 1 %.2f s, --jobs 2 %.2f s, speed-up %.2f (target: --jobs 2 <= 15 s); cpu %.2f s vs "
-              "%.2f s\n",
-              t1, t2, t1 / t2, rampmerge::bench::median(cpu1), rampmerge::bench::median(cpu2));
+  std::printf(
+      "median: --jobs 1 %.2f s, --jobs 2 %.2f s, speed-up %.2f (target: --jobs 2 <= 15 s); cpu "
+      "%.2f s vs "
+      "%.2f s\n",
+      t1, t2, t1 / t2, rampmerge::bench::median(cpu1), rampmerge::bench::median(cpu2));
   std::printf("episodes per run: %lld\n", episodes);
   fs::remove_all(tmp);
   std::printf("RESULT name=standard_test ratio=%.3f jobs1_s=%.2f jobs2_s=%.2f\n", t1 / t2, t1, t2);

@@ -43,7 +43,8 @@ void validate(const DdpgConfig& cfg) {
   const auto num = [](double v) { return format::brief(v); };
   if (cfg.hidden.empty()) bad("learner.hidden", "must list at least one width");
   for (int w : cfg.hidden) {
-    if (w < 1) bad("learner.hidden", "widths must be >= 1, got [" + format::join(cfg.hidden, ", ") + "]");
+    if (w < 1)
+      bad("learner.hidden", "widths must be >= 1, got [" + format::join(cfg.hidden, ", ") + "]");
   }
   auto positive = [&](const char* name, double v) {
     if (!(v > 0.0) || !std::isfinite(v)) bad(name, "must be > 0, got " + num(v));
@@ -53,11 +54,15 @@ void validate(const DdpgConfig& cfg) {
   };
   positive("learner.actor_lr", cfg.actor_lr);
   positive("learner.critic_lr", cfg.critic_lr);
-  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0)) bad("learner.gamma", "must be in [0, 1], got " + num(cfg.gamma));
-  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0)) bad("learner.tau", "must be in (0, 1], got " + num(cfg.tau));
-  if (cfg.batch_size < 1) bad("learner.batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
+  if (!(cfg.gamma >= 0.0 && cfg.gamma <= 1.0))
+    bad("learner.gamma", "must be in [0, 1], got " + num(cfg.gamma));
+  if (!(cfg.tau > 0.0 && cfg.tau <= 1.0))
+    bad("learner.tau", "must be in (0, 1], got " + num(cfg.tau));
+  if (cfg.batch_size < 1)
+    bad("learner.batch_size", "must be >= 1, got " + std::to_string(cfg.batch_size));
   if (cfg.replay_capacity < cfg.batch_size) {
-    bad("learner.replay_capacity", "must be >= learner.batch_size, got " + std::to_string(cfg.replay_capacity));
+    bad("learner.replay_capacity",
+        "must be >= learner.batch_size, got " + std::to_string(cfg.replay_capacity));
   }
   nonnegative("learner.sigma0_mps2", cfg.sigma0_mps2);
   if (!(cfg.sigma_decay > 0.0 && cfg.sigma_decay <= 1.0)) {
@@ -67,11 +72,14 @@ void validate(const DdpgConfig& cfg) {
   nonnegative("learner.actor_saturation_penalty", cfg.actor_saturation_penalty);
   nonnegative("learner.target_noise_mps2", cfg.target_noise_mps2);
   nonnegative("learner.target_noise_clip_mps2", cfg.target_noise_clip_mps2);
-  if (cfg.policy_delay < 1) bad("learner.policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
+  if (cfg.policy_delay < 1)
+    bad("learner.policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
   nonnegative("learner.sigma_min_mps2", cfg.sigma_min_mps2);
-  if (cfg.n_step < 1 || cfg.n_step > 255) bad("learner.n_step", "must be in [1, 255], got " + std::to_string(cfg.n_step));
+  if (cfg.n_step < 1 || cfg.n_step > 255)
+    bad("learner.n_step", "must be in [1, 255], got " + std::to_string(cfg.n_step));
   if (!(cfg.a_min < cfg.a_max) || !std::isfinite(cfg.a_min) || !std::isfinite(cfg.a_max)) {
-    bad("scene.a_min_mps2/a_max_mps2", "must satisfy a_min < a_max, got " + num(cfg.a_min) + ", " + num(cfg.a_max));
+    bad("scene.a_min_mps2/a_max_mps2",
+        "must satisfy a_min < a_max, got " + num(cfg.a_min) + ", " + num(cfg.a_max));
   }
   if (!(cfg.adam.beta1 >= 0.0 && cfg.adam.beta1 < 1.0)) bad("adam.beta1", "must be in [0, 1)");
   if (!(cfg.adam.beta2 >= 0.0 && cfg.adam.beta2 < 1.0)) bad("adam.beta2", "must be in [0, 1)");
@@ -107,7 +115,8 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       ws_critic_target_(critic_.make_workspace(cfg.batch_size)),
       ws_critic_pi_(critic_.make_workspace(cfg.batch_size)),
       ws_critic2_(critic_.make_workspace(cfg.algorithm == Algorithm::kTd3 ? cfg.batch_size : 1)),
-      ws_critic2_target_(critic_.make_workspace(cfg.algorithm == Algorithm::kTd3 ? cfg.batch_size : 1)),
+      ws_critic2_target_(
+          critic_.make_workspace(cfg.algorithm == Algorithm::kTd3 ? cfg.batch_size : 1)),
       scaled_reward_(Vector::Zero(cfg.batch_size)),
       discount_(Vector::Zero(cfg.batch_size)),
       target_(Vector::Zero(cfg.batch_size)),
@@ -121,7 +130,8 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
   gamma_pow_.resize(kMaxSteps + 1);
   gamma_pow_[0] = S(1);
   for (int k = 1; k <= kMaxSteps; ++k) {
-    gamma_pow_[size_t(k)] = k == 1 ? static_cast<S>(cfg.gamma) : gamma_pow_[size_t(k - 1)] * static_cast<S>(cfg.gamma);
+    gamma_pow_[size_t(k)] =
+        k == 1 ? static_cast<S>(cfg.gamma) : gamma_pow_[size_t(k - 1)] * static_cast<S>(cfg.gamma);
   }
   slots_.resize(static_cast<size_t>(cfg.batch_size));
   int widest = 1;
@@ -367,10 +377,13 @@ UpdateStats BasicDdpgAgent<S>::update(const Batch& batch) {
 }
 
 template <class S>
-std::vector<double> BasicDdpgAgent<S>::targets(const Batch& batch, std::span<const double> noise_mps2) {
+std::vector<double> BasicDdpgAgent<S>::targets(const Batch& batch,
+                                               std::span<const double> noise_mps2) {
   load_batch(batch);
-  RM_ASSERT(!td3() || static_cast<int>(noise_mps2.size()) == batch.size(), "targets: one noise value per sample");
-  for (int j = 0; j < batch.size(); ++j) target_noise_(j) = td3() ? static_cast<S>(noise_mps2[size_t(j)]) : S(0);
+  RM_ASSERT(!td3() || static_cast<int>(noise_mps2.size()) == batch.size(),
+            "targets: one noise value per sample");
+  for (int j = 0; j < batch.size(); ++j)
+    target_noise_(j) = td3() ? static_cast<S>(noise_mps2[size_t(j)]) : S(0);
   compute_targets();
   std::vector<double> y(static_cast<size_t>(batch.size()));
   for (int j = 0; j < batch.size(); ++j) y[size_t(j)] = static_cast<double>(target_(j));
@@ -388,8 +401,10 @@ UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   // 2016, Alg. 1); TD3 steps the actor and every target only each policy_delay-th update
   const int n = ws_critic_.batch();
   for (int j = 0; j < n; ++j) {
-    target_noise_(j) = td3() && with_target_noise ? static_cast<S>(cfg_.target_noise_mps2 * standard_normal(target_noise_rng_))
-                                                  : S(0);
+    target_noise_(j) =
+        td3() && with_target_noise
+            ? static_cast<S>(cfg_.target_noise_mps2 * standard_normal(target_noise_rng_))
+            : S(0);
   }
   compute_targets();
   stats.critic_loss = critic_pass(0, true);
@@ -526,7 +541,8 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
 }
 
 template <class S>
-typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& r, uint32_t* format_out) {
+typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& r,
+                                                                  uint32_t* format_out) {
   // what the section is
   const std::string tag = r.read_string("agent tag");
   if (tag != kAgentTag) r.fail("not a DDPG agent section (tag '" + tag.substr(0, 40) + "')");
@@ -593,8 +609,8 @@ void BasicDdpgAgent<S>::load(BinaryReader& r) {
            std::to_string(cfg_.a_min) + ", " + std::to_string(cfg_.a_max) + "] here");
   }
   if (h.cfg.algorithm != cfg_.algorithm) {
-    r.fail(std::string("wrong algorithm: ") + std::string(to_string(h.cfg.algorithm)) + " in the file, " +
-           std::string(to_string(cfg_.algorithm)) + " here");
+    r.fail(std::string("wrong algorithm: ") + std::string(to_string(h.cfg.algorithm)) +
+           " in the file, " + std::string(to_string(cfg_.algorithm)) + " here");
   }
   load_body(r, format);
 }
@@ -660,9 +676,10 @@ void BasicDdpgAgent<S>::load_body(BinaryReader& r, uint32_t format) {
 
 template <class S>
 bool BasicDdpgAgent<S>::operator==(const BasicDdpgAgent& o) const {
-  const bool twin = !td3() || (critic2_ == o.critic2_ && critic2_target_ == o.critic2_target_ &&
-                               critic2_adam_ == o.critic2_adam_ && target_noise_rng_ == o.target_noise_rng_ &&
-                               init2_rng_ == o.init2_rng_);
+  const bool twin =
+      !td3() || (critic2_ == o.critic2_ && critic2_target_ == o.critic2_target_ &&
+                 critic2_adam_ == o.critic2_adam_ && target_noise_rng_ == o.target_noise_rng_ &&
+                 init2_rng_ == o.init2_rng_);
   return state_dim_ == o.state_dim_ && cfg_ == o.cfg_ && init_rng_ == o.init_rng_ &&
          replay_rng_ == o.replay_rng_ && noise_ == o.noise_ && actor_ == o.actor_ &&
          critic_ == o.critic_ && actor_target_ == o.actor_target_ &&

@@ -140,8 +140,8 @@ class BasicDdpgAgent {
   const GaussianNoise& noise() const { return noise_; }
 
   // Writes the full state: shape and config, the four networks (six under TD3), the Adam
-  // states, the replay buffer with its cursor, the engines, sigma and the counters. Loading it into an agent
-  // built with the same state_dim and config continues bit-exactly.
+  // states, the replay buffer with its cursor, the engines, sigma and the counters. Loading it into
+  // an agent built with the same state_dim and config continues bit-exactly.
   void save(BinaryWriter& w) const;
   // Reads what save() wrote. Throws: CheckpointError (naming the reader's source) if it is not an
   // agent section, or its shape differs from this agent's: state_dim, hidden widths, scalar type,
@@ -205,11 +205,11 @@ class BasicDdpgAgent {
   std::vector<S> gamma_pow_;  // gamma^k for k = 0 .. kMaxSteps
 
   // preallocated scratch of the batched passes
-  typename Net::Workspace ws_actor_;          // input s
-  typename Net::Workspace ws_actor_target_;   // input s'
-  typename Net::Workspace ws_critic_;         // input [s, a]
-  typename Net::Workspace ws_critic_target_;  // input [s', mu'(s')]
-  typename Net::Workspace ws_critic_pi_;      // input [s, mu(s)]
+  typename Net::Workspace ws_actor_;           // input s
+  typename Net::Workspace ws_actor_target_;    // input s'
+  typename Net::Workspace ws_critic_;          // input [s, a]
+  typename Net::Workspace ws_critic_target_;   // input [s', mu'(s')]
+  typename Net::Workspace ws_critic_pi_;       // input [s, mu(s)]
   typename Net::Workspace ws_critic2_;         // input [s, a]          (TD3)
   typename Net::Workspace ws_critic2_target_;  // input [s', a~]        (TD3)
   Vector scaled_reward_;

@@ -236,7 +236,8 @@ void Mlp<S>::forward(Workspace& ws) const {
 }
 
 template <class S>
-void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count, S output_pull) const {
+void Mlp<S>::backward(Workspace& ws, Vector* grad, int in_begin, int in_count,
+                      S output_pull) const {
   RM_ASSERT(ws.input_.cols() == shape_.inputs + 1 && ws.act_.size() == layers_.size(),
             "backward: workspace made for another shape");
   RM_ASSERT(in_begin >= 0 && in_count >= 0 && in_begin + in_count <= shape_.inputs,

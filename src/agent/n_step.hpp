@@ -18,7 +18,11 @@ class NStepReturns {
  public:
   // Precondition: n >= 1, state_dim >= 1.
   NStepReturns(int n, double gamma, int state_dim)
-      : n_(n), gamma_(gamma), dim_(state_dim), states_(size_t(n) * size_t(state_dim)), actions_(size_t(n)),
+      : n_(n),
+        gamma_(gamma),
+        dim_(state_dim),
+        states_(size_t(n) * size_t(state_dim)),
+        actions_(size_t(n)),
         rewards_(size_t(n)) {
     RM_ASSERT(n >= 1 && state_dim >= 1, "n-step returns: n and state_dim must be >= 1");
   }
@@ -27,9 +31,10 @@ class NStepReturns {
   // `terminal` ends its episode. Calls emit(s0, a0, R, s_next, done, k) for every transition
   // that is now complete, oldest first.
   template <class Emit>
-  void add(std::span<const float> s, double a, double r, std::span<const float> s_next, bool terminal,
-           Emit&& emit) {
-    RM_ASSERT(int(s.size()) == dim_ && int(s_next.size()) == dim_, "n-step returns: state of the wrong size");
+  void add(std::span<const float> s, double a, double r, std::span<const float> s_next,
+           bool terminal, Emit&& emit) {
+    RM_ASSERT(int(s.size()) == dim_ && int(s_next.size()) == dim_,
+              "n-step returns: state of the wrong size");
     const int slot = (head_ + count_) % n_;
     std::copy(s.begin(), s.end(), states_.begin() + std::ptrdiff_t(slot) * dim_);
     actions_[size_t(slot)] = a;
@@ -54,7 +59,8 @@ class NStepReturns {
   template <class Emit>
   void emit_front(std::span<const float> s_next, bool done, Emit& emit) {
     // R = sum_j gamma^j r_j over the pending steps, oldest first
-    double ret = rewards_[size_t((head_ + count_ - 1) % n_)];  // (a 1-step return is r itself, bit for bit)
+    double ret =
+        rewards_[size_t((head_ + count_ - 1) % n_)];  // (a 1-step return is r itself, bit for bit)
     for (int j = count_ - 2; j >= 0; --j) ret = rewards_[size_t((head_ + j) % n_)] + gamma_ * ret;
     const std::span<const float> s0(states_.data() + size_t(head_) * size_t(dim_), size_t(dim_));
     emit(s0, actions_[size_t(head_)], ret, s_next, done, count_);

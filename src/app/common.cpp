@@ -4,7 +4,6 @@
 
 #include <cstdio>
 
-
 namespace rampmerge::app {
 
 int host_cores() {
@@ -19,8 +18,12 @@ config::Config load(const std::string& file, std::optional<uint64_t> seed) {
 }
 
 Progress::Progress(std::string what, int64_t total, double interval_s)
-    : what_(std::move(what)), total_(total), interval_s_(interval_s),
-      start_(std::chrono::steady_clock::now()), last_(start_), tty_(::isatty(2) != 0) {}
+    : what_(std::move(what)),
+      total_(total),
+      interval_s_(interval_s),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_),
+      tty_(::isatty(2) != 0) {}
 
 double Progress::elapsed_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -28,7 +31,8 @@ double Progress::elapsed_s() const {
 
 void Progress::update(int64_t done, const std::string& status) {
   const auto now = std::chrono::steady_clock::now();
-  if (interval_s_ <= 0.0 || std::chrono::duration<double>(now - last_).count() < interval_s_) return;
+  if (interval_s_ <= 0.0 || std::chrono::duration<double>(now - last_).count() < interval_s_)
+    return;
   last_ = now;
   const double t = elapsed_s();
   const double rate = t > 0 ? double(done) / t : 0.0;

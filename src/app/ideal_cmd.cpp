@@ -1,5 +1,5 @@
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -25,8 +25,8 @@ int run_ideal(const IdealArgs& a) {
   const auto grid = scenario::test_grid(cfg.test);
   if (grid.empty()) throw ConfigError(a.config + ": the test grid is empty");
   spdlog::info("ideal: {} cells of {} ({} gaps x {} ramp lengths x {} differentials)", grid.size(),
-               config::to_string(cfg.scene.kind), cfg.test.gaps_m.size(), cfg.test.ramp_lengths_m.size(),
-               cfg.test.differentials_m.size());
+               config::to_string(cfg.scene.kind), cfg.test.gaps_m.size(),
+               cfg.test.ramp_lengths_m.size(), cfg.test.differentials_m.size());
 
   ideal::Oracle oracle(cfg);
   std::vector<ideal::CellSolution> cells;
@@ -53,7 +53,8 @@ void add_ideal(CLI::App& app, std::function<int()>& run) {
   auto a = std::make_shared<IdealArgs>();
   CLI::App* cmd = app.add_subcommand(
       "ideal",
-      "Compute the ideal tables (cooperative, ego_vs_constant) of the test grid by exhaustive search, "
+      "Compute the ideal tables (cooperative, ego_vs_constant) of the test grid by exhaustive "
+      "search, "
       "without SUMO; writes DIR/ideal.csv, DIR/ideal.md and DIR/ideal_plans.csv");
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")
       ->required()

@@ -1,8 +1,8 @@
 // rampmerge: multi-agent DDPG self-play for taper-type on-ramp merging, with SUMO in the loop.
 // main() only wires the subcommands; each lives in its own file of src/app/.
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <exception>
 #include <functional>

@@ -1,8 +1,8 @@
 // rampmerge replay: replays captured episodes through SUMO, headless or in sumo-gui.
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cerrno>
 #include <chrono>
@@ -14,9 +14,9 @@
 #include <thread>
 
 #include "app/commands.hpp"
-#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "replay/capture.hpp"
 #include "replay/fcd_writer.hpp"
 #include "replay/replayer.hpp"
@@ -90,8 +90,8 @@ class GuiHooks final : public replay::ReplayHooks {
     if (a_.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(a_.delay_ms));
   }
 
-  void after_step(sumo::Bridge& bridge, const replay::StepRecord& rec, const scenario::TrafficSnapshot&,
-                  const reward::StepEvents&) override {
+  void after_step(sumo::Bridge& bridge, const replay::StepRecord& rec,
+                  const scenario::TrafficSnapshot&, const reward::StepEvents&) override {
     for (const auto& ins : rec.inserted) paint(bridge, ins.slot);
   }
 
@@ -124,8 +124,9 @@ std::string outcome_words(const replay::Capture& c) {
   std::string s(reward::to_string(c.outcome));
   for (const auto& k : c.final_collisions()) {
     const int other = k.at_fault_slot == k.first_slot ? k.second_slot : k.first_slot;
-    s += "; " + std::string(reward::to_string(k.kind)) + " collision: slot " + std::to_string(k.at_fault_slot) + " (" +
-         role_word(c, k.at_fault_slot) + ") at fault, with slot " + std::to_string(other) + " (" + role_word(c, other) + ")";
+    s += "; " + std::string(reward::to_string(k.kind)) + " collision: slot " +
+         std::to_string(k.at_fault_slot) + " (" + role_word(c, k.at_fault_slot) +
+         ") at fault, with slot " + std::to_string(other) + " (" + role_word(c, other) + ")";
   }
   return s;
 }
@@ -140,8 +141,8 @@ constexpr const char* kGuiSettings = R"(<viewsettings>
 )";
 
 // Replays one capture file and prints its line. Returns 0, kDeviates, or throws.
-int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, const fs::path& frames_dir,
-               const fs::path& gui_settings = {}) {
+int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks,
+               const fs::path& frames_dir, const fs::path& gui_settings = {}) {
   const replay::Capture c = replay::load_capture(file);
   replay::SumoReplayOptions o;
   o.network_dir = a.network;
@@ -171,8 +172,10 @@ int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, co
 
   const bool ok = r.matches();
   if (!ok) {
-    spdlog::warn("{}: the replay deviates from the capture (largest position deviation {} m, {} other differences)",
-                 file, format::brief(r.max_position_error_m), r.mismatch_count);
+    spdlog::warn(
+        "{}: the replay deviates from the capture (largest position deviation {} m, {} other "
+        "differences)",
+        file, format::brief(r.max_position_error_m), r.mismatch_count);
   }
   if (a.json) {
     nlohmann::json j = {
@@ -198,21 +201,24 @@ int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, co
     };
     std::cout << j.dump() << std::endl;
   } else {
-    std::printf("%s: %s on '%s', %d steps, %s\n", file.c_str(), std::string(config::to_string(c.scenario.kind)).c_str(),
-                c.network.name.c_str(), r.steps, outcome_words(c).c_str());
+    std::printf("%s: %s on '%s', %d steps, %s\n", file.c_str(),
+                std::string(config::to_string(c.scenario.kind)).c_str(), c.network.name.c_str(),
+                r.steps, outcome_words(c).c_str());
     std::string where;
     if (r.worst_step >= 0 && r.max_position_error_m > 0.0) {
       where = " at step " + std::to_string(r.worst_step) + ", slot " + std::to_string(r.worst_slot);
     }
-    std::printf("  largest position deviation %s m%s (tolerance %s m): %s\n", format::brief(r.max_position_error_m).c_str(),
-                where.c_str(), format::brief(replay::kReplayTolerance_m).c_str(),
+    std::printf("  largest position deviation %s m%s (tolerance %s m): %s\n",
+                format::brief(r.max_position_error_m).c_str(), where.c_str(),
+                format::brief(replay::kReplayTolerance_m).c_str(),
                 ok ? "the replay matches the capture" : "THE REPLAY DEVIATES FROM THE CAPTURE");
     for (const auto& m : r.mismatches) std::printf("  %s\n", m.c_str());
     if (r.mismatch_count > int(r.mismatches.size())) {
       std::printf("  ... and %d more differences\n", r.mismatch_count - int(r.mismatches.size()));
     }
     if (a.fcd) std::printf("  SUMO FCD: %s\n", o.fcd_output.c_str());
-    if (frames > 0) std::printf("  frames: %s/frame_000001.png ... frame_%06d.png\n", frames_dir.c_str(), frames);
+    if (frames > 0)
+      std::printf("  frames: %s/frame_000001.png ... frame_%06d.png\n", frames_dir.c_str(), frames);
     if (!a.video.empty()) std::printf("  video: %s\n", a.video.c_str());
     std::fflush(stdout);
   }
@@ -222,9 +228,10 @@ int replay_one(const ReplayArgs& a, const std::string& file, GuiHooks* hooks, co
 std::pair<int, int> parse_size(const std::string& s) {
   int w = 0, h = 0;
   char x = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 || h < 16 ||
-      w > 7680 || h > 4320) {
-    throw ConfigError("--frame-size '" + s + "' must be WIDTHxHEIGHT in pixels, e.g. 1280x720 (16 to 7680 x 4320)");
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
+      w < 16 || h < 16 || w > 7680 || h > 4320) {
+    throw ConfigError("--frame-size '" + s +
+                      "' must be WIDTHxHEIGHT in pixels, e.g. 1280x720 (16 to 7680 x 4320)");
   }
   return {w, h};
 }
@@ -250,16 +257,19 @@ void reexec_under_xvfb(int width, int height) {
   }
   const auto xvfb_run = replay::find_program("xvfb-run");
   if (!xvfb_run) {
-    throw IoError("--frames and --video need a display: DISPLAY is unset and xvfb-run is not installed "
-                  "(Debian package xvfb; tools/install.sh installs it)");
+    throw IoError(
+        "--frames and --video need a display: DISPLAY is unset and xvfb-run is not installed "
+        "(Debian package xvfb; tools/install.sh installs it)");
   }
   std::vector<std::string> args = own_command_line();
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (args.empty() || ec) throw IoError("cannot re-run rampmerge under xvfb-run: /proc/self is not readable");
+  if (args.empty() || ec)
+    throw IoError("cannot re-run rampmerge under xvfb-run: /proc/self is not readable");
   args[0] = self.string();
   char screen[64];
-  std::snprintf(screen, sizeof screen, "-screen 0 %dx%dx24", std::max(width, 1280), std::max(height, 720));
+  std::snprintf(screen, sizeof screen, "-screen 0 %dx%dx24", std::max(width, 1280),
+                std::max(height, 720));
   std::vector<std::string> cmd = {xvfb_run->string(), "-a", "-s", screen};
   cmd.insert(cmd.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -310,7 +320,8 @@ int run_headless(const ReplayArgs& a) {
     frames_dir = temp_frames;
   }
   if (!frames_dir.empty()) fs::create_directories(frames_dir);
-  const fs::path settings = fs::temp_directory_path() / ("rampmerge_gui_" + std::to_string(::getpid()) + ".xml");
+  const fs::path settings =
+      fs::temp_directory_path() / ("rampmerge_gui_" + std::to_string(::getpid()) + ".xml");
   write_file_atomic(settings, kGuiSettings);
   auto clean = [&] {
     std::error_code ec;
@@ -342,11 +353,14 @@ int run_replay(const ReplayArgs& a) {
   if (gui && (a.files.size() != 1 || a.files.front() == "-")) {
     throw ConfigError("--gui, --frames and --video replay one capture file at a time");
   }
-  if (gui && a.fcd) throw ConfigError("--fcd replays headless; run it without --gui, --frames and --video");
+  if (gui && a.fcd)
+    throw ConfigError("--fcd replays headless; run it without --gui, --frames and --video");
   if (!a.video.empty()) {
     if (!replay::find_program("ffmpeg")) {
-      throw IoError("--video '" + a.video + "' needs ffmpeg, which is not installed (Debian package ffmpeg; "
-                    "tools/install.sh --with-bench installs it); --frames DIR alone writes the PNGs");
+      throw IoError(
+          "--video '" + a.video +
+          "' needs ffmpeg, which is not installed (Debian package ffmpeg; "
+          "tools/install.sh --with-bench installs it); --frames DIR alone writes the PNGs");
     }
     if (!replay::video_extension_supported(a.video)) {
       throw ConfigError("--video '" + a.video + "': use .mp4, .mkv, .mov, .webm or .gif");
@@ -361,8 +375,9 @@ int run_replay(const ReplayArgs& a) {
   const char* display = std::getenv("DISPLAY");
   if (display == nullptr || *display == '\0') {
     if (!frames) {
-      throw IoError("--gui needs a display, and DISPLAY is unset; to record the view without one, use "
-                    "--frames DIR (or --video FILE), which run sumo-gui under Xvfb");
+      throw IoError(
+          "--gui needs a display, and DISPLAY is unset; to record the view without one, use "
+          "--frames DIR (or --video FILE), which run sumo-gui under Xvfb");
     }
     reexec_under_xvfb(width, height);
   }
@@ -377,32 +392,42 @@ void add_replay(CLI::App& app, std::function<int()>& run) {
       "replay",
       "Replay captured episodes through SUMO, check every position against the capture "
       "(exit 0: it matches; 4: it deviates by more than 1e-6 m or differs; 1: an error)");
-  cmd->add_option("FILE", a->files, "Capture file(s) (.capture); '-' reads capture paths from stdin, one a line")
+  cmd->add_option("FILE", a->files,
+                  "Capture file(s) (.capture); '-' reads capture paths from stdin, one a line")
       ->required();
-  cmd->add_flag("--gui", a->gui, "Show the replay in sumo-gui (needs a display); vehicles coloured by role");
-  cmd->add_option("--frames", a->frames,
-                  "Write one PNG per step into DIR (frame_000001.png: after step 1) through sumo-gui; "
-                  "without a display it runs itself under xvfb-run")
+  cmd->add_flag("--gui", a->gui,
+                "Show the replay in sumo-gui (needs a display); vehicles coloured by role");
+  cmd->add_option(
+         "--frames", a->frames,
+         "Write one PNG per step into DIR (frame_000001.png: after step 1) through sumo-gui; "
+         "without a display it runs itself under xvfb-run")
       ->type_name("DIR");
-  cmd->add_option("--frame-size", a->frame_size, "Frame size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--video", a->video,
-                  "Assemble the frames into FILE (.mp4, .mkv, .mov, .webm, .gif) with ffmpeg, at real time")
+  cmd->add_option("--frame-size", a->frame_size, "Frame size in pixels")
+      ->type_name("WxH")
+      ->capture_default_str();
+  cmd->add_option(
+         "--video", a->video,
+         "Assemble the frames into FILE (.mp4, .mkv, .mov, .webm, .gif) with ffmpeg, at real time")
       ->type_name("FILE");
   cmd->add_option("--delay", a->delay_ms, "Wait MS milliseconds per step in sumo-gui")
       ->type_name("MS")
       ->check(CLI::Range(0, 60000));
-  cmd->add_option("--hold", a->hold_s, "Keep the sumo-gui window open S seconds after the last step")
+  cmd->add_option("--hold", a->hold_s,
+                  "Keep the sumo-gui window open S seconds after the last step")
       ->type_name("S")
       ->check(CLI::Range(0.0, 3600.0));
-  cmd->add_option("--zoom", a->zoom, "sumo-gui zoom in percent (100: whole network), view following the ego")
+  cmd->add_option("--zoom", a->zoom,
+                  "sumo-gui zoom in percent (100: whole network), view following the ego")
       ->type_name("PERCENT")
       ->check(CLI::Range(1.0, 1e6))
       ->capture_default_str();
-  cmd->add_option("--network", a->network, "Network folder to replay on (default: the one recorded in the capture)")
+  cmd->add_option("--network", a->network,
+                  "Network folder to replay on (default: the one recorded in the capture)")
       ->type_name("DIR")
       ->check(CLI::ExistingDirectory);
   cmd->add_flag("--fcd", a->fcd,
-                "Also write SUMO's FCD of the replay beside each capture (<stem>.fcd.xml; FCD time t holds the "
+                "Also write SUMO's FCD of the replay beside each capture (<stem>.fcd.xml; FCD time "
+                "t holds the "
                 "state after step t/dt)");
   cmd->add_flag("--json", a->json, "Print one JSON object per capture on stdout");
   cmd->callback([&run, a] { run = [a] { return run_replay(*a); }; });

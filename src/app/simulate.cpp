@@ -1,6 +1,6 @@
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include <array>
 #include <cstdio>
@@ -50,20 +50,30 @@ void print_tally(const SimulateArgs& a, const config::Config& cfg, const std::st
   using reward::Outcome;
   const double rate = wall > 0 ? double(t.steps) / wall : 0.0;
   if (a.json) {
-    const nlohmann::json j = {{"command", "simulate"}, {"scene", config::to_string(cfg.scene.kind)}, {"network", network},
-                              {"ego_policy", a.ego_policy}, {"traffic_policy", a.traffic_policy}, {"seed", cfg.seed},
-                              {"episodes", t.episodes}, {"success", t.count(Outcome::kSuccess)},
+    const nlohmann::json j = {{"command", "simulate"},
+                              {"scene", config::to_string(cfg.scene.kind)},
+                              {"network", network},
+                              {"ego_policy", a.ego_policy},
+                              {"traffic_policy", a.traffic_policy},
+                              {"seed", cfg.seed},
+                              {"episodes", t.episodes},
+                              {"success", t.count(Outcome::kSuccess)},
                               {"collision", t.count(Outcome::kCollision)},
                               {"traffic_collision", t.count(Outcome::kTrafficCollision)},
-                              {"stall", t.count(Outcome::kStall)}, {"steps", t.steps},
-                              {"mean_ego_return", t.mean_ego_return()}, {"wall_s", wall}, {"steps_per_s", rate}};
+                              {"stall", t.count(Outcome::kStall)},
+                              {"steps", t.steps},
+                              {"mean_ego_return", t.mean_ego_return()},
+                              {"wall_s", wall},
+                              {"steps_per_s", rate}};
     std::cout << j.dump() << std::endl;
     return;
   }
-  std::printf("%lld episodes, %lld steps in %.2f s (%.0f steps/s)\n", static_cast<long long>(t.episodes),
-              static_cast<long long>(t.steps), wall, rate);
-  for (Outcome o : {Outcome::kSuccess, Outcome::kCollision, Outcome::kTrafficCollision, Outcome::kStall}) {
-    std::printf("  %-18s %lld\n", std::string(reward::to_string(o)).c_str(), static_cast<long long>(t.count(o)));
+  std::printf("%lld episodes, %lld steps in %.2f s (%.0f steps/s)\n",
+              static_cast<long long>(t.episodes), static_cast<long long>(t.steps), wall, rate);
+  for (Outcome o :
+       {Outcome::kSuccess, Outcome::kCollision, Outcome::kTrafficCollision, Outcome::kStall}) {
+    std::printf("  %-18s %lld\n", std::string(reward::to_string(o)).c_str(),
+                static_cast<long long>(t.count(o)));
   }
 }
 
@@ -77,11 +87,15 @@ int run_simulate(const SimulateArgs& a) {
 
   World world = make_world(cfg);
   spdlog::info("simulate: {} episodes of {} on '{}', ego {}, traffic {}, seed {}", a.episodes,
-               config::to_string(cfg.scene.kind), world.geometry.name, a.ego_policy, a.traffic_policy, cfg.seed);
+               config::to_string(cfg.scene.kind), world.geometry.name, a.ego_policy,
+               a.traffic_policy, cfg.seed);
   std::optional<replay::CaptureObserver> capture;
   if (!a.capture.empty()) {
-    capture.emplace(replay::CaptureOptions{.dir = a.capture, .keep = replay::Keep::kAll, .source = "simulate",
-                                           .fcd = !a.no_fcd, .rampmerge_bin = {}},
+    capture.emplace(replay::CaptureOptions{.dir = a.capture,
+                                           .keep = replay::Keep::kAll,
+                                           .source = "simulate",
+                                           .fcd = !a.no_fcd,
+                                           .rampmerge_bin = {}},
                     *world.env);
   }
   Progress progress("simulate", a.episodes, cfg.train.progress_interval_s);
@@ -94,14 +108,17 @@ int run_simulate(const SimulateArgs& a) {
       },
       [&](const env::SimulationTally& t) {
         using reward::Outcome;
-        progress.update(t.episodes, fmt::format("success {} collision {} stall {}", t.count(Outcome::kSuccess),
-                                                t.count(Outcome::kCollision), t.count(Outcome::kStall)));
+        progress.update(t.episodes,
+                        fmt::format("success {} collision {} stall {}", t.count(Outcome::kSuccess),
+                                    t.count(Outcome::kCollision), t.count(Outcome::kStall)));
       });
   progress.finish();
   if (capture) {
     const int fcd = capture->finish();
     spdlog::info("captured {} episodes into '{}'", capture->written(), a.capture);
-    if (fcd != 0) throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
+    if (fcd != 0)
+      throw CaptureError("the FCD helper failed for some captures in '" + a.capture +
+                         "' (see above)");
   }
   print_tally(a, cfg, world.geometry.name, tally, progress.elapsed_s());
   return 0;
@@ -116,7 +133,8 @@ void add_simulate(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--episodes", a->episodes, "Number of episodes")->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+  cmd->add_option("--episodes", a->episodes, "Number of episodes")
+      ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--seed", a->seed, "Override the config's seed");
   cmd->add_option("--ego-policy", a->ego_policy, "Ego policy")
       ->check(CLI::IsMember({"constant", "random", "accel", "brake"}));
@@ -124,8 +142,10 @@ void add_simulate(CLI::App& app, std::function<int()>& run) {
                   "Traffic policy; mixed: each vehicle draws constant or random")
       ->check(CLI::IsMember({"constant", "random", "mixed"}));
   cmd->add_flag("--json", a->json, "Print one JSON object on stdout instead of the summary");
-  cmd->add_option("--capture", a->capture, "Capture every episode into this folder (see rampmerge replay)");
-  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
+  cmd->add_option("--capture", a->capture,
+                  "Capture every episode into this folder (see rampmerge replay)");
+  cmd->add_flag("--no-fcd", a->no_fcd,
+                "With --capture: skip SUMO's FCD output beside each capture");
   cmd->callback([&run, a] { run = [a] { return run_simulate(*a); }; });
 }
 

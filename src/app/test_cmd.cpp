@@ -1,7 +1,7 @@
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -16,9 +16,9 @@
 #include "evaluation/test_run.hpp"
 #include "evaluation/workers.hpp"
 #include "rampmerge/version.hpp"
-#include "scenario/geometry.hpp"
 #include "replay/capture_observer.hpp"
 #include "report/test_report.hpp"
+#include "scenario/geometry.hpp"
 
 namespace rampmerge::app {
 
@@ -53,7 +53,8 @@ std::unique_ptr<replay::CaptureObserver> make_capture(const TestArgs& a, env::Me
 // The hook that arms the observer for every episode of the test.
 evaluation::StandardTest::EpisodeHook capture_hook(replay::CaptureObserver* c) {
   if (!c) return {};
-  return [c](const scenario::GridCell& cell, config::TrafficPolicy p, int e, uint64_t seed) -> env::StepObserver* {
+  return [c](const scenario::GridCell& cell, config::TrafficPolicy p, int e,
+             uint64_t seed) -> env::StepObserver* {
     c->next_episode(replay::test_capture_name(cell, p, e), seed);
     return c;
   };
@@ -77,8 +78,9 @@ std::pair<int, int> parse_shard(const std::string& s) {
 }
 
 // The test of `ego` (captures for the ego's own test only), with a progress line.
-evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a, const evaluation::EgoSpec& ego,
-                                const std::string& traffic, bool capture, std::string& sumo_version) {
+evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
+                                const evaluation::EgoSpec& ego, const std::string& traffic,
+                                bool capture, std::string& sumo_version) {
   evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.out, {}, {}};
   if (!traffic.empty()) run.traffic_checkpoint = traffic;
   std::unique_ptr<replay::CaptureObserver> observer;
@@ -91,8 +93,10 @@ evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a, co
       return capture_hook(observer.get());
     };
   }
-  Progress progress("test", int64_t(scenario::test_grid(cfg.test).size()), cfg.train.progress_interval_s);
-  auto table = evaluation::run_test(cfg, run, [&](int64_t done) { progress.update(done, ""); }, &sumo_version);
+  Progress progress("test", int64_t(scenario::test_grid(cfg.test).size()),
+                    cfg.train.progress_interval_s);
+  auto table = evaluation::run_test(
+      cfg, run, [&](int64_t done) { progress.update(done, ""); }, &sumo_version);
   progress.finish();
   finish_capture(observer.get(), a.capture);
   return table;
@@ -111,7 +115,8 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
       *world.env, evaluation::shard_cells(test.grid().size(), index, count),
       [] {
         const char dot = '.';
-        if (::write(1, &dot, 1) < 0) {}  // progress for the parent; it may have gone away
+        if (::write(1, &dot, 1) < 0) {
+        }  // progress for the parent; it may have gone away
       },
       capture_hook(capture.get()));
   finish_capture(capture.get(), a.capture);
@@ -124,21 +129,25 @@ int run_test(const TestArgs& a) {
   if (!a.shard.empty()) return run_shard(cfg, a);
   const evaluation::EgoSpec ego = evaluation::EgoSpec::parse(a.ego);
   // reactive traffic for the baselines: the given traffic network, else the ego's own
-  const std::string traffic =
-      !a.traffic_checkpoint.empty() ? a.traffic_checkpoint
-      : ego.kind == evaluation::EgoSpec::Kind::kCheckpoint ? ego.checkpoint.string() : "";
+  const std::string traffic = !a.traffic_checkpoint.empty() ? a.traffic_checkpoint
+                              : ego.kind == evaluation::EgoSpec::Kind::kCheckpoint
+                                  ? ego.checkpoint.string()
+                                  : "";
   std::vector<evaluation::EgoSpec> baselines;
   for (const auto& b : a.baselines) {
     baselines.push_back(evaluation::EgoSpec::parse(b));
     if (baselines.back().kind == evaluation::EgoSpec::Kind::kCheckpoint) {
-      throw ConfigError("--baselines '" + b + "': a baseline is a fixed ego (constant, accel, brake, random) or ideal");
+      throw ConfigError("--baselines '" + b +
+                        "': a baseline is a fixed ego (constant, accel, brake, random) or ideal");
     }
   }
 
   std::string sumo_version;
   const auto start = std::chrono::steady_clock::now();
-  const evaluation::EvalTable table = run_table(cfg, a, ego, a.traffic_checkpoint, true, sumo_version);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const evaluation::EvalTable table =
+      run_table(cfg, a, ego, a.traffic_checkpoint, true, sumo_version);
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   // the same test for each baseline ego, in DIR/baselines/<name>/, against the same traffic
   std::vector<report::Standing> standing;
@@ -151,15 +160,21 @@ int run_test(const TestArgs& a) {
   }
   report::write_test_report(a.out, cfg, table, standing);
   // run facts that differ between runs of the same test stay out of the results files
-  const nlohmann::json run = {{"command", "test"}, {"ego", ego.text()}, {"jobs", a.jobs}, {"wall_s", wall},
-                              {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
-                              {"sumo", sumo_version.empty() ? nlohmann::json(nullptr) : nlohmann::json(sumo_version)}};
+  const nlohmann::json run = {
+      {"command", "test"},
+      {"ego", ego.text()},
+      {"jobs", a.jobs},
+      {"wall_s", wall},
+      {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
+      {"sumo", sumo_version.empty() ? nlohmann::json(nullptr) : nlohmann::json(sumo_version)}};
   write_file_atomic(std::filesystem::path(a.out) / "run.json", run.dump(2) + "\n");
 
   const report::Standing mine = report::standing_of(table);
-  std::printf("%zu cells, %lld episodes in %.2f s: %lld collisions, %lld stalls, %lld traffic collisions\n",
-              table.grid.size(), static_cast<long long>(mine.episodes), wall, static_cast<long long>(mine.collisions),
-              static_cast<long long>(mine.stalls), static_cast<long long>(mine.traffic_collisions));
+  std::printf(
+      "%zu cells, %lld episodes in %.2f s: %lld collisions, %lld stalls, %lld traffic collisions\n",
+      table.grid.size(), static_cast<long long>(mine.episodes), wall,
+      static_cast<long long>(mine.collisions), static_cast<long long>(mine.stalls),
+      static_cast<long long>(mine.traffic_collisions));
   if (!standing.empty()) std::printf("\n%s\n", report::standing_markdown(mine, standing).c_str());
   std::printf("wrote %s\n", (std::filesystem::path(a.out) / "summary.json").c_str());
   return 0;
@@ -171,28 +186,35 @@ void add_test(CLI::App& app, std::function<int()>& run) {
   auto a = std::make_shared<TestArgs>();
   CLI::App* cmd = app.add_subcommand(
       "test",
-      "Run the standard test (SPEC section 8): every grid cell under each traffic policy in SUMO; writes "
+      "Run the standard test (SPEC section 8): every grid cell under each traffic policy in SUMO; "
+      "writes "
       "DIR/collisions.csv, DIR/summary.json, DIR/tables.md, DIR/bounds.csv (and DIR/run.json)");
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--ego", a->ego,
-                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, or ideal (the oracle's plans: "
+                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, or ideal "
+                  "(the oracle's plans: "
                   "the best possible, knowing each random episode's draws)")
       ->required();
   cmd->add_option("--out", a->out, "Output folder (created if missing)")->required();
   cmd->add_option("--jobs", a->jobs, "Worker processes, one SUMO each; results do not depend on it")
       ->check(CLI::Range(1, 256));
-  cmd->add_option("--traffic-checkpoint", a->traffic_checkpoint,
-                  "Checkpoint whose traffic network drives reactive traffic (without it, and with a fixed "
-                  "ego, reactive traffic is skipped)");
-  cmd->add_option("--capture", a->capture,
-                  "Capture the episodes that end in a collision into this folder (see rampmerge replay)");
+  cmd->add_option(
+      "--traffic-checkpoint", a->traffic_checkpoint,
+      "Checkpoint whose traffic network drives reactive traffic (without it, and with a fixed "
+      "ego, reactive traffic is skipped)");
+  cmd->add_option(
+      "--capture", a->capture,
+      "Capture the episodes that end in a collision into this folder (see rampmerge replay)");
   cmd->add_flag("--capture-all", a->capture_all, "With --capture: capture every episode");
-  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
+  cmd->add_flag("--no-fcd", a->no_fcd,
+                "With --capture: skip SUMO's FCD output beside each capture");
   cmd->add_option("--baselines", a->baselines,
-                  "Fixed egos to test beside against the same traffic (e.g. brake,constant): their reports go "
-                  "to DIR/baselines/<name>/, and a table of where the ego stands (collisions and stalls next to "
+                  "Fixed egos to test beside against the same traffic (e.g. brake,constant): their "
+                  "reports go "
+                  "to DIR/baselines/<name>/, and a table of where the ego stands (collisions and "
+                  "stalls next to "
                   "the best achievable and each baseline) to tables.md, summary.json and stdout")
       ->delimiter(',');
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");

@@ -1,5 +1,5 @@
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <deque>
@@ -54,16 +54,22 @@ class Recent {
 
 // One captured episode every train.capture_every, into `dir`. Throws: ConfigError.
 std::unique_ptr<replay::CaptureObserver> arm_capture(const TrainArgs& a, const config::Config& cfg,
-                                                     training::Trainer& trainer, env::MergeEnv& env) {
+                                                     training::Trainer& trainer,
+                                                     env::MergeEnv& env) {
   if (a.capture.empty()) return nullptr;
   if (cfg.train.capture_every <= 0) {
-    throw ConfigError("train --capture: set train.capture_every (episodes between captures) in the config");
+    throw ConfigError(
+        "train --capture: set train.capture_every (episodes between captures) in the config");
   }
-  auto capture = std::make_unique<replay::CaptureObserver>(
-      replay::CaptureOptions{.dir = a.capture, .keep = replay::Keep::kAll, .source = "train", .fcd = !a.no_fcd,
-                             .rampmerge_bin = {}},
-      env);
-  trainer.set_episode_hook([c = capture.get(), every = cfg.train.capture_every](int64_t e, uint64_t seed) -> env::StepObserver* {
+  auto capture =
+      std::make_unique<replay::CaptureObserver>(replay::CaptureOptions{.dir = a.capture,
+                                                                       .keep = replay::Keep::kAll,
+                                                                       .source = "train",
+                                                                       .fcd = !a.no_fcd,
+                                                                       .rampmerge_bin = {}},
+                                                env);
+  trainer.set_episode_hook([c = capture.get(), every = cfg.train.capture_every](
+                               int64_t e, uint64_t seed) -> env::StepObserver* {
     if (!replay::capture_due(e, every)) return nullptr;
     c->next_episode(replay::run_capture_name("train", e), seed);
     return c;
@@ -81,7 +87,8 @@ int run_train(TrainArgs a) {
   std::unique_ptr<evaluation::BackgroundWorker> scorer;
   if (cfg.train.eval_grid_fraction > 0.0) {
     scorer = std::make_unique<evaluation::BackgroundWorker>(
-        std::vector<std::string>{"select", run.dir().string(), "--follow", "--jobs", std::to_string(host_cores())},
+        std::vector<std::string>{"select", run.dir().string(), "--follow", "--jobs",
+                                 std::to_string(host_cores())},
         "checkpoint scorer");
   }
   World world = make_world(cfg);
@@ -89,30 +96,39 @@ int run_train(TrainArgs a) {
   if (a.request.resume) training::resume_from_latest(trainer, run);
   trainer.set_episodes_total(cfg.train.episodes);
   const auto capture = arm_capture(a, cfg, trainer, *world.env);
-  spdlog::info("train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'", cfg.train.episodes,
-               config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed, cfg.train.checkpoint_every,
-               run.dir().string());
+  spdlog::info("train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'",
+               cfg.train.episodes, config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed,
+               cfg.train.checkpoint_every, run.dir().string());
 
   Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s);
   Recent recent(1000);
   const int64_t start = trainer.episodes_done();
-  const auto end = training::train_loop(trainer, run, cfg.train, {
-      .on_episode = [&](const training::EpisodeRecord& r) {
-        recent.add(r.ego_return, r.outcome == reward::Outcome::kCollision);
-        progress.update(trainer.episodes_done() - start,
-                        fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}", recent.mean(),
-                                    100.0 * recent.collision_rate(), r.sigma));
-      },
-      .on_checkpoint = [&](const fs::path& c) { if (scorer) scorer->send(c.filename().string()); }});
+  const auto end = training::train_loop(
+      trainer, run, cfg.train,
+      {.on_episode =
+           [&](const training::EpisodeRecord& r) {
+             recent.add(r.ego_return, r.outcome == reward::Outcome::kCollision);
+             progress.update(
+                 trainer.episodes_done() - start,
+                 fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}",
+                             recent.mean(), 100.0 * recent.collision_rate(), r.sigma));
+           },
+       .on_checkpoint =
+           [&](const fs::path& c) {
+             if (scorer) scorer->send(c.filename().string());
+           }});
   progress.finish();
   if (end == training::LoopEnd::kInterrupted) return 130;
   if (capture && capture->finish() != 0) {
-    throw CaptureError("the FCD helper failed for some captures in '" + a.capture + "' (see above)");
+    throw CaptureError("the FCD helper failed for some captures in '" + a.capture +
+                       "' (see above)");
   }
-  spdlog::info("trained {} episodes ({} env steps) in {:.3f} s; run folder '{}'", trainer.episodes_done() - start,
-               trainer.global_steps(), progress.elapsed_s(), run.dir().string());
+  spdlog::info("trained {} episodes ({} env steps) in {:.3f} s; run folder '{}'",
+               trainer.episodes_done() - start, trainer.global_steps(), progress.elapsed_s(),
+               run.dir().string());
   if (!scorer) return 0;
-  spdlog::info("train: waiting for the checkpoint scorer{}", cfg.train.finalists > 0 ? " and the finalists" : "");
+  spdlog::info("train: waiting for the checkpoint scorer{}",
+               cfg.train.finalists > 0 ? " and the finalists" : "");
   world.close();  // both cores for the finalists
   scorer->finish();
   spdlog::info("best controller: '{}'", (run.dir() / "best.ckpt").string());
@@ -124,17 +140,22 @@ int run_train(TrainArgs a) {
 void add_train(CLI::App& app, std::function<int()>& run) {
   auto a = std::make_shared<TrainArgs>();
   auto& r = a->request;
-  CLI::App* cmd = app.add_subcommand("train", "Multi-agent DDPG self-play: train the merge and traffic networks");
-  cmd->add_option("--config", a->config, "Config file (TOML); with --resume, defaults to the run's config.toml");
+  CLI::App* cmd = app.add_subcommand(
+      "train", "Multi-agent DDPG self-play: train the merge and traffic networks");
+  cmd->add_option("--config", a->config,
+                  "Config file (TOML); with --resume, defaults to the run's config.toml");
   cmd->add_option("--out", r.out, "Run folder (created; with --resume, continued)")->required();
   cmd->add_option("--episodes", r.episodes, "Total episodes (overrides train.episodes)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
-  cmd->add_option("--checkpoint-every", r.checkpoint_every, "Checkpoint period in episodes (train.checkpoint_every)")
+  cmd->add_option("--checkpoint-every", r.checkpoint_every,
+                  "Checkpoint period in episodes (train.checkpoint_every)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--seed", r.seed, "Override the config's seed");
   cmd->add_flag("--resume", r.resume, "Continue the run in --out from its last checkpoint");
-  cmd->add_option("--capture", a->capture, "Capture one episode every train.capture_every into this folder");
-  cmd->add_flag("--no-fcd", a->no_fcd, "With --capture: skip SUMO's FCD output beside each capture");
+  cmd->add_option("--capture", a->capture,
+                  "Capture one episode every train.capture_every into this folder");
+  cmd->add_flag("--no-fcd", a->no_fcd,
+                "With --capture: skip SUMO's FCD output beside each capture");
   cmd->callback([&run, a] { run = [a] { return run_train(*a); }; });
 }
 

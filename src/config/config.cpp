@@ -33,7 +33,9 @@ std::string toml_policies(const std::vector<TrafficPolicy>& v) {
   return "[" + format::join(t, ", ") + "]";
 }
 
-std::string toml_range(double lo, double hi) { return "[" + toml_number(lo) + ", " + toml_number(hi) + "]"; }
+std::string toml_range(double lo, double hi) {
+  return "[" + toml_number(lo) + ", " + toml_number(hi) + "]";
+}
 std::string toml_range(const Range& r) { return toml_range(r.lo, r.hi); }
 
 // ---------------------------------------------------------------------------------------------
@@ -56,7 +58,8 @@ void visit_schema(Config& c, V& v) {
          "network folder (geometry.toml + .net.xml), relative to this file");
   v.number("dt_s", c.scene.limits.dt_s, 0.01, 1.0, "s", P, "simulation step");
   v.number("a_min_mps2", c.scene.limits.a_min_mps2, -20.0, 0.0, "m/s^2", P, "strongest braking");
-  v.number("a_max_mps2", c.scene.limits.a_max_mps2, 0.0, 20.0, "m/s^2", P, "strongest acceleration");
+  v.number("a_max_mps2", c.scene.limits.a_max_mps2, 0.0, 20.0, "m/s^2", P,
+           "strongest acceleration");
   v.number("v_max_mps", c.scene.limits.v_max_mps, 1.0, 100.0, "m/s", D, "speed cap");
   v.integer("max_steps", c.scene.max_steps, 1, 100000, "steps", D,
             "episode ends as a stall after this many steps without reaching the goal");
@@ -106,9 +109,10 @@ void visit_schema(Config& c, V& v) {
            "every step costs action_weight * |a|");
 
   v.table("learner");
-  v.choice("algorithm", c.learner.algorithm, kAlgorithmNames, P,
-           "ddpg: the paper's; td3: twin critics, clipped double-Q target, target-policy smoothing, "
-           "delayed actor updates (Fujimoto et al. 2018)");
+  v.choice(
+      "algorithm", c.learner.algorithm, kAlgorithmNames, P,
+      "ddpg: the paper's; td3: twin critics, clipped double-Q target, target-policy smoothing, "
+      "delayed actor updates (Fujimoto et al. 2018)");
   v.ints("hidden", c.learner.hidden, 1, 4096, "units", P, "hidden layer widths (actor and critic)");
   v.number("actor_lr", c.learner.actor_lr, 1e-8, 1.0, "", P, "actor Adam learning rate");
   v.number("critic_lr", c.learner.critic_lr, 1e-8, 1.0, "", P, "critic Adam learning rate");
@@ -127,8 +131,9 @@ void visit_schema(Config& c, V& v) {
            "actor loss adds this * mean log cosh of its tanh pre-activation (0: off)");
   v.number("sigma_min_mps2", c.learner.sigma_min_mps2, 0.0, 100.0, "m/s^2", D,
            "exploration noise std never decays below this (0: pure decay)");
-  v.integer("n_step", c.learner.n_step, 1, 255, "steps", D,
-            "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");
+  v.integer(
+      "n_step", c.learner.n_step, 1, 255, "steps", D,
+      "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");
   v.number("target_noise_mps2", c.learner.target_noise_mps2, 0.0, 100.0, "m/s^2", D,
            "td3: std of the noise on the target action (Fujimoto et al.: 0.2 of the half range)");
   v.number("target_noise_clip_mps2", c.learner.target_noise_clip_mps2, 0.0, 100.0, "m/s^2", D,
@@ -149,9 +154,10 @@ void visit_schema(Config& c, V& v) {
               "capture one training episode every N (0: none)");
   v.number("progress_interval_s", c.train.progress_interval_s, 0.0, 3600.0, "s", D,
            "period of the progress line");
-  v.integer("finalists", c.train.finalists, 0, 100000, "checkpoints", D,
-            "at the end, re-test the K best scored checkpoints on the full standard test; they decide "
-            "best.ckpt (0: off)");
+  v.integer(
+      "finalists", c.train.finalists, 0, 100000, "checkpoints", D,
+      "at the end, re-test the K best scored checkpoints on the full standard test; they decide "
+      "best.ckpt (0: off)");
   v.integer("keep_checkpoints", c.train.keep_checkpoints, 0, 100000, "checkpoints", D,
             "keep only the K best scored periodic checkpoints and the newest (0: keep all)");
 
@@ -185,7 +191,8 @@ class Parser {
     if (current_ == nullptr) fail(name, *n, "must be a table [" + name + "]");
   }
 
-  void number(const char* key, double& out, double lo, double hi, const char*, Origin, const char*) {
+  void number(const char* key, double& out, double lo, double hi, const char*, Origin,
+              const char*) {
     const toml::node* n = get(key);
     if (!n) return;
     out = as_double(key, *n);
@@ -276,7 +283,8 @@ class Parser {
       const auto x = e.value_exact<int64_t>();
       if (!x) fail(key, e, "must hold integers only");
       if (*x < lo || *x > hi) {
-        fail(key, e, "must hold integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        fail(key, e,
+             "must hold integers in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
       }
       v.push_back(static_cast<int>(*x));
     }
@@ -348,8 +356,10 @@ class Parser {
     return s.size() > 60 ? s.substr(0, 57) + "..." : s;
   }
 
-  [[noreturn]] void fail(const std::string& key, const toml::node& n, const std::string& why) const {
-    const std::string k = key.find('.') != std::string::npos || name_.empty() ? key : name_ + "." + key;
+  [[noreturn]] void fail(const std::string& key, const toml::node& n,
+                         const std::string& why) const {
+    const std::string k =
+        key.find('.') != std::string::npos || name_.empty() ? key : name_ + "." + key;
     throw ConfigError(where(n) + ": key '" + k + "' = " + show(n) + ": " + why);
   }
 
@@ -437,7 +447,8 @@ class Documenter {
               const char* doc) {
     add(key, "number", toml_number(v), unit, toml_range(lo, hi), o, doc);
   }
-  void integer(const char* key, int& v, int lo, int hi, const char* unit, Origin o, const char* doc) {
+  void integer(const char* key, int& v, int lo, int hi, const char* unit, Origin o,
+               const char* doc) {
     add(key, "integer", std::to_string(v), unit,
         "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]", o, doc);
   }
@@ -502,8 +513,8 @@ void validate(const Config& c, const std::string& file) {
         ": exceeds scene.v_max_mps = " + toml_number(vmax));
   }
   if (c.test.speed_mps > vmax) {
-    bad("key 'test.speed_mps' = " + toml_number(c.test.speed_mps) + ": exceeds scene.v_max_mps = " +
-        toml_number(vmax));
+    bad("key 'test.speed_mps' = " + toml_number(c.test.speed_mps) +
+        ": exceeds scene.v_max_mps = " + toml_number(vmax));
   }
 }
 

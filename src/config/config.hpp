@@ -13,17 +13,21 @@ namespace rampmerge::config {
 
 // The three scenes of SPEC section 3.
 enum class SceneKind { kTwoVehicle, kThreeVehicle, kFullScene };
-inline constexpr NameTable<SceneKind, 3> kSceneKindNames{{{{SceneKind::kTwoVehicle, "two_vehicle"},
-                                                           {SceneKind::kThreeVehicle, "three_vehicle"},
-                                                           {SceneKind::kFullScene, "full_scene"}}}};
+inline constexpr NameTable<SceneKind, 3> kSceneKindNames{
+    {{{SceneKind::kTwoVehicle, "two_vehicle"},
+      {SceneKind::kThreeVehicle, "three_vehicle"},
+      {SceneKind::kFullScene, "full_scene"}}}};
 constexpr std::string_view to_string(SceneKind kind) { return kSceneKindNames.name(kind); }
 
 // A traffic vehicle's policy, picked at episode start and kept (SPEC section 4).
 enum class TrafficPolicy { kConstant, kRandom, kReactive };
-inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{{{{TrafficPolicy::kConstant, "constant"},
-                                                                   {TrafficPolicy::kRandom, "random"},
-                                                                   {TrafficPolicy::kReactive, "reactive"}}}};
-constexpr std::string_view to_string(TrafficPolicy policy) { return kTrafficPolicyNames.name(policy); }
+inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{
+    {{{TrafficPolicy::kConstant, "constant"},
+      {TrafficPolicy::kRandom, "random"},
+      {TrafficPolicy::kReactive, "reactive"}}}};
+constexpr std::string_view to_string(TrafficPolicy policy) {
+  return kTrafficPolicyNames.name(policy);
+}
 
 // A closed interval [lo, hi] to sample from uniformly; lo == hi is a fixed value.
 struct Range {
@@ -36,11 +40,11 @@ struct Range {
 // The road, the vehicles' limits and the episode rules (SPEC sections 1, 2, 6).
 struct SceneConfig {
   SceneKind kind = SceneKind::kThreeVehicle;
-  std::filesystem::path network_dir;  // folder with geometry.toml and the .net.xml
-  Limits limits;                      // dt [paper], action bounds [paper], v_max [default]
-  int max_steps = 300;                // stall after 30 s without reaching the goal [default]
+  std::filesystem::path network_dir;    // folder with geometry.toml and the .net.xml
+  Limits limits;                        // dt [paper], action bounds [paper], v_max [default]
+  int max_steps = 300;                  // stall after 30 s without reaching the goal [default]
   double collision_tolerance_m = 1e-6;  // overlap that counts as a collision [default]
-  double stream_extent_m = 100.0;     // full scene: stream covers L + this on both sides [default]
+  double stream_extent_m = 100.0;  // full scene: stream covers L + this on both sides [default]
 
   bool operator==(const SceneConfig&) const = default;
 };
@@ -89,7 +93,8 @@ struct RewardConfig {
 
 // The learning algorithm (SPEC section 7: the paper's DDPG; TD3 (Fujimoto et al. 2018) is ours).
 enum class Algorithm { kDdpg, kTd3 };
-inline constexpr NameTable<Algorithm, 2> kAlgorithmNames{{{{Algorithm::kDdpg, "ddpg"}, {Algorithm::kTd3, "td3"}}}};
+inline constexpr NameTable<Algorithm, 2> kAlgorithmNames{
+    {{{Algorithm::kDdpg, "ddpg"}, {Algorithm::kTd3, "td3"}}}};
 constexpr std::string_view to_string(Algorithm a) { return kAlgorithmNames.name(a); }
 
 // DDPG hyperparameters (SPEC section 7), one set shared by the merge and traffic networks.
@@ -106,11 +111,11 @@ struct LearnerConfig {
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
   double actor_saturation_penalty = 0.0;
-  double target_noise_mps2 = 0.9;       // TD3 target-policy smoothing std
+  double target_noise_mps2 = 0.9;        // TD3 target-policy smoothing std
   double target_noise_clip_mps2 = 2.25;  // and its clip
-  int policy_delay = 2;                 // TD3: critic updates per actor and target update
-  int n_step = 1;                       // transitions carry n-step returns
-  double sigma_min_mps2 = 0.0;          // exploration std floor
+  int policy_delay = 2;                  // TD3: critic updates per actor and target update
+  int n_step = 1;                        // transitions carry n-step returns
+  double sigma_min_mps2 = 0.0;           // exploration std floor
 
   bool operator==(const LearnerConfig&) const = default;
 };
@@ -119,12 +124,12 @@ struct LearnerConfig {
 struct TrainConfig {
   int64_t episodes = 2000;
   int64_t checkpoint_every = 25000;
-  int eval_random_episodes = 2;      // random-policy episodes per grid cell when scoring checkpoints
-  double eval_grid_fraction = 1.0;   // share of the standard grid used to score checkpoints
-  int64_t capture_every = 0;         // capture one training episode every N (0: none)
+  int eval_random_episodes = 2;     // random-policy episodes per grid cell when scoring checkpoints
+  double eval_grid_fraction = 1.0;  // share of the standard grid used to score checkpoints
+  int64_t capture_every = 0;        // capture one training episode every N (0: none)
   double progress_interval_s = 2.0;  // progress line period
   int finalists = 0;                 // at the end, re-test the K best on the full standard test
-  int keep_checkpoints = 0;          // keep only the K best scored checkpoints and the newest (0: all)
+  int keep_checkpoints = 0;  // keep only the K best scored checkpoints and the newest (0: all)
 
   bool operator==(const TrainConfig&) const = default;
 };

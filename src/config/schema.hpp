@@ -12,11 +12,11 @@ enum class Origin { kPaper, kDefault };
 
 // One documented key of the config schema.
 struct KeyDoc {
-  std::string key;       // dotted: "scene.dt_s"
-  std::string type;      // "number", "integer", "[lo, hi]", "list of numbers", ...
+  std::string key;   // dotted: "scene.dt_s"
+  std::string type;  // "number", "integer", "[lo, hi]", "list of numbers", ...
   std::string default_value;
   std::string unit;
-  std::string allowed;   // range or choices
+  std::string allowed;  // range or choices
   Origin origin;
   std::string description;
 };

@@ -11,7 +11,8 @@ class Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A bad config file: unknown key, wrong type, out-of-range value. The message names file, key, value.
+// A bad config file: unknown key, wrong type, out-of-range value. The message names file, key,
+// value.
 class ConfigError : public Error {
  public:
   using Error::Error;

@@ -47,7 +47,8 @@ inline std::string brief(double v) { return fmt::format("{:g}", v); }
 
 // A share in % with one decimal ("12.5"), or "-" when there is nothing to share.
 inline std::string percent(long long part, long long whole) {
-  return whole <= 0 ? std::string("-") : fmt::format("{:.1f}", 100.0 * double(part) / double(whole));
+  return whole <= 0 ? std::string("-")
+                    : fmt::format("{:.1f}", 100.0 * double(part) / double(whole));
 }
 
 // The elements of r, each as fmt formats it, between sep ("1, 2, 3").

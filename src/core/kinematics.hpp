@@ -8,10 +8,10 @@ namespace rampmerge {
 
 // Longitudinal limits shared by every vehicle (SPEC section 2).
 struct Limits {
-  double dt_s = 0.1;          // simulation step [paper]
-  double a_min_mps2 = -5.0;   // strongest braking [paper]
-  double a_max_mps2 = 4.0;    // strongest acceleration [paper]
-  double v_max_mps = 40.0;    // speed cap [default]
+  double dt_s = 0.1;         // simulation step [paper]
+  double a_min_mps2 = -5.0;  // strongest braking [paper]
+  double a_max_mps2 = 4.0;   // strongest acceleration [paper]
+  double v_max_mps = 40.0;   // speed cap [default]
 
   bool operator==(const Limits&) const = default;
 };

@@ -55,7 +55,9 @@ class MergeEnv {
   reward::RewardTerms reward(int slot) const;
 
   // The clipped acceleration slot applied in the last step (0 if it did not act).
-  double applied_accel(int slot) const { return slot < int(applied_.size()) ? applied_[slot] : 0.0; }
+  double applied_accel(int slot) const {
+    return slot < int(applied_.size()) ? applied_[slot] : 0.0;
+  }
 
   // Slots used so far this episode (the stream adds slots as it regenerates), and their specs.
   int num_slots() const { return static_cast<int>(specs_.size()); }

@@ -58,7 +58,8 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
   st.outcome = env.outcome();
   st.steps = env.steps();
   st.front_merged = env.front_merged();
-  st.front_collision = st.outcome == Outcome::kCollision && !env.events().collided(MergeEnv::kEgoSlot);
+  st.front_collision =
+      st.outcome == Outcome::kCollision && !env.events().collided(MergeEnv::kEgoSlot);
   return st;
 }
 

@@ -15,7 +15,9 @@ struct Controllers {
   policy::Policy* merge = nullptr;
   std::array<policy::Policy*, 3> traffic{};  // indexed by config::TrafficPolicy
 
-  policy::Policy* for_traffic(config::TrafficPolicy p) const { return traffic[static_cast<size_t>(p)]; }
+  policy::Policy* for_traffic(config::TrafficPolicy p) const {
+    return traffic[static_cast<size_t>(p)];
+  }
 };
 
 // What one episode came to.
@@ -29,7 +31,8 @@ struct EpisodeStats {
   double ego_accel_sum = 0.0;   // sum of a over accel steps (m/s^2)
   double ego_decel_sum = 0.0;   // sum of a over decel steps (m/s^2, negative)
   bool front_merged = false;    // full scene: the front merge vehicle merged
-  bool front_collision = false; // full scene: a merge collision of the front merge vehicle, without the ego
+  bool front_collision =
+      false;  // full scene: a merge collision of the front merge vehicle, without the ego
 
   bool operator==(const EpisodeStats&) const = default;
 };
@@ -40,7 +43,9 @@ class StepObserver {
   virtual ~StepObserver() = default;
   virtual void on_reset(const MergeEnv&) {}
   // Called after each step with the accelerations the policies asked for.
-  virtual void on_step(const MergeEnv&, std::span<const double> accel_by_slot) { (void)accel_by_slot; }
+  virtual void on_step(const MergeEnv&, std::span<const double> accel_by_slot) {
+    (void)accel_by_slot;
+  }
 };
 
 // Runs whole episodes with fixed controllers (no learning). Holds its buffers across episodes.

@@ -5,8 +5,9 @@
 
 namespace rampmerge::env {
 
-SimulationTally simulate(MergeEnv& env, const config::Config& config, const Controllers& controllers,
-                         int64_t episodes, const std::function<StepObserver*(int64_t, uint64_t)>& hook,
+SimulationTally simulate(MergeEnv& env, const config::Config& config,
+                         const Controllers& controllers, int64_t episodes,
+                         const std::function<StepObserver*(int64_t, uint64_t)>& hook,
                          const std::function<void(const SimulationTally&)>& on_episode) {
   SimulationTally t;
   EpisodeRunner runner;

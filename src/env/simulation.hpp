@@ -24,8 +24,9 @@ struct SimulationTally {
 // draws its scenario from derive_seed(seed, "simulate/scenario", i) and is reset with
 // derive_seed(seed, "simulate/episode", i)). `hook` may return an observer for episode i (given
 // its seed); `on_episode` sees the tally after each. Throws: ConfigError, SumoError.
-SimulationTally simulate(MergeEnv& env, const config::Config& config, const Controllers& controllers,
-                         int64_t episodes, const std::function<StepObserver*(int64_t, uint64_t)>& hook = {},
+SimulationTally simulate(MergeEnv& env, const config::Config& config,
+                         const Controllers& controllers, int64_t episodes,
+                         const std::function<StepObserver*(int64_t, uint64_t)>& hook = {},
                          const std::function<void(const SimulationTally&)>& on_episode = {});
 
 }  // namespace rampmerge::env

@@ -28,7 +28,8 @@ EgoSpec EgoSpec::parse(std::string_view spec) {
   }
   if (spec.substr(0, kPrefix.size()) == kPrefix) {
     const std::string_view path = spec.substr(kPrefix.size());
-    if (path.empty()) throw ConfigError("--ego 'checkpoint:' names no file (expected checkpoint:PATH)");
+    if (path.empty())
+      throw ConfigError("--ego 'checkpoint:' names no file (expected checkpoint:PATH)");
     e.kind = Kind::kCheckpoint;
     e.name = "checkpoint";
     e.checkpoint = std::filesystem::path(std::string(path));

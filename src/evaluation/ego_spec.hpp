@@ -14,7 +14,7 @@ struct EgoSpec {
     kCheckpoint,  // a trained merge network from a checkpoint file
   };
   Kind kind = Kind::kFixed;
-  std::string name = "constant";    // fixed: the policy name; else "ideal" or "checkpoint"
+  std::string name = "constant";     // fixed: the policy name; else "ideal" or "checkpoint"
   std::filesystem::path checkpoint;  // kCheckpoint only
 
   // The spec as it was written: "constant", "ideal", "checkpoint:runs/x/ckpt_000025000.ckpt".

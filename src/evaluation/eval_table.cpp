@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "core/assert.hpp"
-#include "core/format.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace rampmerge::evaluation {
 
@@ -27,9 +27,11 @@ std::string serialize(const ShardResults& shard) {
        << c.ego_vs_random << "\n";
   }
   for (const CellStats& r : shard.rows) {
-    os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.episodes << " " << r.collisions << " "
-       << r.front_collisions << " " << r.stalls << " " << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
-       << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum) << "\n";
+    os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.episodes << " "
+       << r.collisions << " " << r.front_collisions << " " << r.stalls << " "
+       << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
+       << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum)
+       << "\n";
   }
   os << "end\n";
   return os.str();
@@ -71,8 +73,9 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
     } else if (tag == "row") {
       CellStats r;
       std::string policy, a, d;
-      ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >> r.traffic_collisions >> r.successes >>
-          r.steps >> r.accel_steps >> r.decel_steps >> a >> d;
+      ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >>
+          r.traffic_collisions >> r.successes >> r.steps >> r.accel_steps >> r.decel_steps >> a >>
+          d;
       if (!ls) fail("malformed row line");
       if (policy == "constant") {
         r.policy = TrafficPolicy::kConstant;
@@ -120,7 +123,8 @@ void assemble(EvalTable& table, const std::vector<ShardResults>& shards) {
     }
     for (const CellIdeal& c : s.ideal) {
       if (c.cell < 0 || size_t(c.cell) >= n_cells || ideal_seen[size_t(c.cell)]) {
-        throw Error("shard results: ideal verdict for cell " + std::to_string(c.cell) + " is out of range or twice");
+        throw Error("shard results: ideal verdict for cell " + std::to_string(c.cell) +
+                    " is out of range or twice");
       }
       ideal_seen[size_t(c.cell)] = 1;
       ideal[size_t(c.cell)] = c;
@@ -130,7 +134,8 @@ void assemble(EvalTable& table, const std::vector<ShardResults>& shards) {
   for (size_t i = 0; i < rows.size(); ++i) {
     if (!seen[i]) throw Error("shard results: no row for cell " + std::to_string(i / n_pol));
   }
-  if (n_ideal != 0 && n_ideal != n_cells) throw Error("shard results: ideal verdicts for only some cells");
+  if (n_ideal != 0 && n_ideal != n_cells)
+    throw Error("shard results: ideal verdicts for only some cells");
   table.rows = std::move(rows);
   table.ideal = n_ideal ? std::move(ideal) : std::vector<CellIdeal>{};
 }

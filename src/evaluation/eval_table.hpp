@@ -64,14 +64,16 @@ struct SkippedPolicy {
 
 // The results of one standard test: per cell and policy, in grid order then policy order.
 struct EvalTable {
-  std::string ego;                      // the ego spec, as given
+  std::string ego;  // the ego spec, as given
   std::vector<scenario::GridCell> grid;
   std::vector<TrafficPolicy> policies;  // run, in config order
   std::vector<SkippedPolicy> skipped;
-  std::vector<CellStats> rows;          // grid.size() * policies.size()
-  std::vector<CellIdeal> ideal;         // grid.size(), or empty if not computed
+  std::vector<CellStats> rows;   // grid.size() * policies.size()
+  std::vector<CellIdeal> ideal;  // grid.size(), or empty if not computed
 
-  const CellStats& at(size_t cell, size_t policy) const { return rows[cell * policies.size() + policy]; }
+  const CellStats& at(size_t cell, size_t policy) const {
+    return rows[cell * policies.size() + policy];
+  }
   bool operator==(const EvalTable&) const = default;
 };
 

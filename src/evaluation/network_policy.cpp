@@ -9,8 +9,8 @@
 
 namespace rampmerge::evaluation {
 
-std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which,
-                                                    const config::Config& config) {
+std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint,
+                                                    Network which, const config::Config& config) {
   std::error_code ec;
   const auto status = std::filesystem::status(checkpoint, ec);
   if (ec || !std::filesystem::exists(status)) {
@@ -24,15 +24,18 @@ std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path&
   const auto file = agent::CheckpointFile::read(checkpoint);
   auto section = file.section(merge ? "merge_agent" : "traffic_agent");
   auto net = std::make_shared<const agent::DdpgAgent>(agent::DdpgAgent::restore(section));
-  const int want = merge ? observation::merge_size(config.scene.kind) : observation::traffic_size(config.scene.kind);
+  const int want = merge ? observation::merge_size(config.scene.kind)
+                         : observation::traffic_size(config.scene.kind);
   if (net->state_dim() != want) {
-    throw CheckpointError("checkpoint '" + checkpoint.string() + "': its " + (merge ? "merge" : "traffic") +
-                          " network takes " + std::to_string(net->state_dim()) + " inputs, but a " +
-                          std::string(config::to_string(config.scene.kind)) + " " + (merge ? "merge" : "traffic") +
-                          " state has " + std::to_string(want) + " (a checkpoint of another scene?)");
+    throw CheckpointError(
+        "checkpoint '" + checkpoint.string() + "': its " + (merge ? "merge" : "traffic") +
+        " network takes " + std::to_string(net->state_dim()) + " inputs, but a " +
+        std::string(config::to_string(config.scene.kind)) + " " + (merge ? "merge" : "traffic") +
+        " state has " + std::to_string(want) + " (a checkpoint of another scene?)");
   }
-  return std::make_unique<ActorPolicy>(checkpoint.filename().string() + (merge ? ":merge" : ":traffic"),
-                                       [net](std::span<const float> s) { return net->act(s); });
+  return std::make_unique<ActorPolicy>(
+      checkpoint.filename().string() + (merge ? ":merge" : ":traffic"),
+      [net](std::span<const float> s) { return net->act(s); });
 }
 
 }  // namespace rampmerge::evaluation

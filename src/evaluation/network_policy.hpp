@@ -32,7 +32,7 @@ enum class Network { kMerge, kTraffic };
 // policy, without exploration noise; `config` gives the scene whose state size it must take.
 // Throws: CheckpointError naming the file when it is missing, cannot be read, or belongs to
 // another scene.
-std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint, Network which,
-                                                    const config::Config& config);
+std::unique_ptr<policy::Policy> load_network_policy(const std::filesystem::path& checkpoint,
+                                                    Network which, const config::Config& config);
 
 }  // namespace rampmerge::evaluation

@@ -18,8 +18,8 @@ SelectionRule selection_rule(const config::Config& config) {
   return SelectionRule{config.select.max_stall_fraction};
 }
 
-RunSelection::RunSelection(const config::Config& config, fs::path run_dir, std::vector<size_t> cells,
-                           int random_episodes, SelectionRule rule)
+RunSelection::RunSelection(const config::Config& config, fs::path run_dir,
+                           std::vector<size_t> cells, int random_episodes, SelectionRule rule)
     : config_(config),
       run_dir_(std::move(run_dir)),
       cells_(std::move(cells)),
@@ -27,7 +27,8 @@ RunSelection::RunSelection(const config::Config& config, fs::path run_dir, std::
       rule_(rule) {
   std::error_code ec;
   for (const auto& r : read_selection(run_dir_)) {
-    if (r.cells == int64_t(cells_.size()) && fs::exists(run_dir_ / "checkpoints" / r.checkpoint, ec)) {
+    if (r.cells == int64_t(cells_.size()) &&
+        fs::exists(run_dir_ / "checkpoints" / r.checkpoint, ec)) {
       rows_.push_back(r);
     }
   }
@@ -39,7 +40,8 @@ std::vector<fs::path> RunSelection::unscored() const {
   for (const auto& e : fs::directory_iterator(run_dir_ / "checkpoints", ec)) {
     if (checkpoint_episode(e.path()) < 0) continue;
     const std::string name = e.path().filename().string();
-    if (std::none_of(rows_.begin(), rows_.end(), [&](const auto& r) { return r.checkpoint == name; })) {
+    if (std::none_of(rows_.begin(), rows_.end(),
+                     [&](const auto& r) { return r.checkpoint == name; })) {
       out.push_back(e.path());
     }
   }
@@ -50,8 +52,8 @@ std::vector<fs::path> RunSelection::unscored() const {
 SelectionRow RunSelection::score(env::MergeEnv& env, const fs::path& checkpoint) {
   const std::string name = checkpoint.filename().string();
   std::erase_if(rows_, [&](const auto& r) { return r.checkpoint == name; });
-  rows_.push_back(
-      score_checkpoint(config_, env, checkpoint, checkpoint_episode(checkpoint), cells_, random_episodes_));
+  rows_.push_back(score_checkpoint(config_, env, checkpoint, checkpoint_episode(checkpoint), cells_,
+                                   random_episodes_));
   const SelectionRow row = rows_.back();
   publish();
   return row;
@@ -74,7 +76,8 @@ int RunSelection::prune(int keep) const {
   int removed = 0;
   for (const auto& p : periodic) {
     const std::string name = p.filename().string();
-    const bool scored = std::any_of(rows_.begin(), rows_.end(), [&](const auto& r) { return r.checkpoint == name; });
+    const bool scored = std::any_of(rows_.begin(), rows_.end(),
+                                    [&](const auto& r) { return r.checkpoint == name; });
     if (!scored || kept.count(name)) continue;
     removed += fs::remove(p, ec) ? 1 : 0;
   }
@@ -82,7 +85,8 @@ int RunSelection::prune(int keep) const {
 }
 
 SelectionRow select_finalists(const config::Config& config, const fs::path& run_dir,
-                              const std::vector<SelectionRow>& rows, int k, const SelectionRule& rule, int jobs,
+                              const std::vector<SelectionRow>& rows, int k,
+                              const SelectionRule& rule, int jobs,
                               const std::function<void(int64_t, int64_t)>& on_tested) {
   const int64_t grid = int64_t(scenario::test_grid(config.test).size());
   const bool rows_are_full = config.train.eval_random_episodes == config.test.random_episodes;
@@ -91,8 +95,9 @@ SelectionRow select_finalists(const config::Config& config, const fs::path& run_
   const auto kept = read_finalists(run_dir);
   for (size_t i : best_rows(rows, size_t(k), rule)) {
     const SelectionRow& r = rows[i];
-    const auto done = std::find_if(kept.begin(), kept.end(),
-                                   [&](const auto& f) { return f.checkpoint == r.checkpoint && f.cells == grid; });
+    const auto done = std::find_if(kept.begin(), kept.end(), [&](const auto& f) {
+      return f.checkpoint == r.checkpoint && f.cells == grid;
+    });
     if (done != kept.end()) {
       finalists.push_back(*done);
     } else if (rows_are_full && r.cells == grid) {
@@ -101,10 +106,12 @@ SelectionRow select_finalists(const config::Config& config, const fs::path& run_
       to_test.push_back(&r);
     }
   }
-  spdlog::info("finalists: {} of the best, {} to re-test on the full standard test ({} cells, {} random episodes "
-               "each, {} job{})",
-               finalists.size() + to_test.size(), to_test.size(), grid, config.test.random_episodes, jobs,
-               jobs == 1 ? "" : "s");
+  spdlog::info(
+      "finalists: {} of the best, {} to re-test on the full standard test ({} cells, {} random "
+      "episodes "
+      "each, {} job{})",
+      finalists.size() + to_test.size(), to_test.size(), grid, config.test.random_episodes, jobs,
+      jobs == 1 ? "" : "s");
   int64_t n = 0;
   for (const SelectionRow* r : to_test) {
     const fs::path ckpt = run_dir / "checkpoints" / r->checkpoint;
@@ -124,7 +131,8 @@ SelectionRow select_finalists(const config::Config& config, const fs::path& run_
   return publish_selection(run_dir, finalists, rule, "finalists.csv");
 }
 
-SelectOutcome select_run(const SelectRequest& req, const std::function<void(const SelectionRow&)>& on_scored) {
+SelectOutcome select_run(const SelectRequest& req,
+                         const std::function<void(const SelectionRow&)>& on_scored) {
   const fs::path& dir = req.run_dir;
   std::error_code ec;
   if (!fs::exists(dir / "config.toml", ec)) {
@@ -139,7 +147,8 @@ SelectOutcome select_run(const SelectRequest& req, const std::function<void(cons
   const SelectionRule rule = selection_rule(cfg);
   RunSelection sel(cfg, dir, cells, cfg.train.eval_random_episodes, rule);
   const int finalists = req.finalists.value_or(cfg.train.finalists);
-  const int keep = cfg.train.keep_checkpoints > 0 ? std::max(cfg.train.keep_checkpoints, finalists) : 0;
+  const int keep =
+      cfg.train.keep_checkpoints > 0 ? std::max(cfg.train.keep_checkpoints, finalists) : 0;
 
   // SUMO starts only if there is something to score
   std::optional<env::World> world;
@@ -154,10 +163,11 @@ SelectOutcome select_run(const SelectRequest& req, const std::function<void(cons
     if (!line.empty()) score(dir / "checkpoints" / line);
   }
   const auto todo = sel.unscored();
-  spdlog::info("select: {} checkpoints scored in '{}', {} to test on {} cells", sel.rows().size(), dir.string(),
-               todo.size(), cells.size());
+  spdlog::info("select: {} checkpoints scored in '{}', {} to test on {} cells", sel.rows().size(),
+               dir.string(), todo.size(), cells.size());
   for (const auto& c : todo) score(c);
-  if (sel.rows().empty()) throw IoError("'" + (dir / "checkpoints").string() + "' holds no checkpoint to select from");
+  if (sel.rows().empty())
+    throw IoError("'" + (dir / "checkpoints").string() + "' holds no checkpoint to select from");
 
   SelectOutcome out;
   out.best = sel.publish();

@@ -24,8 +24,8 @@ class RunSelection {
  public:
   // Reads the rows of selection.csv that were scored on as many cells (and whose checkpoint is
   // still there). Throws: IoError if selection.csv is malformed.
-  RunSelection(const config::Config& config, std::filesystem::path run_dir, std::vector<size_t> cells,
-               int random_episodes, SelectionRule rule);
+  RunSelection(const config::Config& config, std::filesystem::path run_dir,
+               std::vector<size_t> cells, int random_episodes, SelectionRule rule);
 
   // The periodic checkpoints of the run that have no row yet, oldest first.
   std::vector<std::filesystem::path> unscored() const;
@@ -64,24 +64,27 @@ SelectionRule selection_rule(const config::Config& config);
 // RUN_DIR/best.ckpt. `on_tested` is called after each re-test with the count so far. Returns the
 // best finalist. Starts no SUMO in this process. Throws: Error, IoError, CheckpointError.
 // Precondition: !rows.empty(), k >= 1.
-SelectionRow select_finalists(const config::Config& config, const std::filesystem::path& run_dir,
-                              const std::vector<SelectionRow>& rows, int k, const SelectionRule& rule,
-                              int jobs, const std::function<void(int64_t done, int64_t total)>& on_tested = {});
+SelectionRow select_finalists(
+    const config::Config& config, const std::filesystem::path& run_dir,
+    const std::vector<SelectionRow>& rows, int k, const SelectionRule& rule, int jobs,
+    const std::function<void(int64_t done, int64_t total)>& on_tested = {});
 
 // What `rampmerge select` is asked to do for a run folder.
 struct SelectRequest {
   std::filesystem::path run_dir;
-  std::optional<double> fraction;  // share of the grid (default: the run's train.eval_grid_fraction, or 1)
-  std::optional<int> finalists;    // default: the run's train.finalists
-  int jobs = 1;                    // worker processes for the finalists' tests
-  std::istream* follow = nullptr;  // the training run's scorer: checkpoint names, one a line, until EOF
+  std::optional<double>
+      fraction;  // share of the grid (default: the run's train.eval_grid_fraction, or 1)
+  std::optional<int> finalists;  // default: the run's train.finalists
+  int jobs = 1;                  // worker processes for the finalists' tests
+  std::istream* follow =
+      nullptr;  // the training run's scorer: checkpoint names, one a line, until EOF
 };
 
 // How a selection came out.
 struct SelectOutcome {
-  SelectionRow best;                         // of selection.csv
+  SelectionRow best;                          // of selection.csv
   std::optional<SelectionRow> best_finalist;  // of finalists.csv, which then decides best.ckpt
-  int removed = 0;                           // checkpoints pruned (train.keep_checkpoints)
+  int removed = 0;                            // checkpoints pruned (train.keep_checkpoints)
 };
 
 // Scores every checkpoint of the run not scored yet on the same cells (those named on `follow`
@@ -89,6 +92,7 @@ struct SelectOutcome {
 // only the train.keep_checkpoints best (never fewer than the finalists). `on_scored` sees each
 // new row. Throws: IoError (not a run folder, no checkpoint), ConfigError, CheckpointError,
 // SumoError.
-SelectOutcome select_run(const SelectRequest& request, const std::function<void(const SelectionRow&)>& on_scored = {});
+SelectOutcome select_run(const SelectRequest& request,
+                         const std::function<void(const SelectionRow&)>& on_scored = {});
 
 }  // namespace rampmerge::evaluation

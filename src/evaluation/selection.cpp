@@ -6,9 +6,9 @@
 #include <map>
 #include <sstream>
 
-#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "evaluation/ego_spec.hpp"
 #include "evaluation/standard_test.hpp"
 
@@ -49,7 +49,8 @@ SelectionRow score(const ShardResults& results) {
   for (const CellIdeal& i : results.ideal) ideal[i.cell] = &i;
   for (const CellStats& r : results.rows) {
     const auto it = ideal.find(r.cell);
-    if (it != ideal.end()) per_cell[r.cell].second += best_achievable(*it->second, r.policy, r.episodes);
+    if (it != ideal.end())
+      per_cell[r.cell].second += best_achievable(*it->second, r.policy, r.episodes);
   }
   s.mean_accel = s.accel_steps ? accel_sum / double(s.accel_steps) : 0.0;
   s.mean_decel = s.decel_steps ? decel_sum / double(s.decel_steps) : 0.0;
@@ -87,7 +88,8 @@ namespace {
 // rows that qualify first, by collisions; the others by collisions + stalls
 auto pick_key(const SelectionRow& r, const SelectionRule& rule) {
   const bool q = qualifies(r, rule);
-  return std::make_tuple(!q, q ? r.collisions : r.collisions + r.stalls, r.excess, r.excess_cells, r.episode);
+  return std::make_tuple(!q, q ? r.collisions : r.collisions + r.stalls, r.excess, r.excess_cells,
+                         r.episode);
 }
 }  // namespace
 
@@ -99,11 +101,13 @@ size_t pick_best(const std::vector<SelectionRow>& rows, const SelectionRule& rul
   return best;
 }
 
-std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k, const SelectionRule& rule) {
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k,
+                              const SelectionRule& rule) {
   std::vector<size_t> order(rows.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t a, size_t b) { return pick_key(rows[a], rule) < pick_key(rows[b], rule); });
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return pick_key(rows[a], rule) < pick_key(rows[b], rule);
+  });
   order.resize(std::min(k, order.size()));
   return order;
 }
@@ -112,10 +116,11 @@ std::string selection_csv(const std::vector<SelectionRow>& rows) {
   std::string s = std::string(kSelectionHeader) + "\n";
   for (const auto& r : rows) {
     s += r.checkpoint + "," + std::to_string(r.episode) + "," + std::to_string(r.cells) + "," +
-         std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," + std::to_string(r.stalls) + "," +
-         std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel) + "," + format::number(r.mean_decel) + "," +
-         std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) + "," + std::to_string(r.excess) + "," +
-         std::to_string(r.excess_cells) + "\n";
+         std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
+         std::to_string(r.stalls) + "," + std::to_string(r.traffic_collisions) + "," +
+         format::number(r.mean_accel) + "," + format::number(r.mean_decel) + "," +
+         std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) + "," +
+         std::to_string(r.excess) + "," + std::to_string(r.excess_cells) + "\n";
   }
   return s;
 }
@@ -124,7 +129,8 @@ std::vector<SelectionRow> parse_selection(const std::string& text, const std::st
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line) || line != kSelectionHeader) {
-    throw IoError(source + ":1: not a selection.csv (expected the header '" + std::string(kSelectionHeader) + "')");
+    throw IoError(source + ":1: not a selection.csv (expected the header '" +
+                  std::string(kSelectionHeader) + "')");
   }
   std::vector<SelectionRow> rows;
   int n = 1;
@@ -135,7 +141,9 @@ std::vector<SelectionRow> parse_selection(const std::string& text, const std::st
     std::stringstream ls(line);
     std::string cell;
     while (std::getline(ls, cell, ',')) f.push_back(cell);
-    if (f.size() != 13) throw IoError(source + ":" + std::to_string(n) + ": expected 13 fields, found " + std::to_string(f.size()));
+    if (f.size() != 13)
+      throw IoError(source + ":" + std::to_string(n) + ": expected 13 fields, found " +
+                    std::to_string(f.size()));
     try {
       SelectionRow r;
       r.checkpoint = f[0];
@@ -190,7 +198,8 @@ int64_t checkpoint_episode(const std::filesystem::path& file) {
   const std::string name = file.filename().string();
   long long e = -1;
   char tail[8] = {0};
-  if (std::sscanf(name.c_str(), "ckpt_%lld.%5s", &e, tail) == 2 && std::string(tail) == "ckpt") return e;
+  if (std::sscanf(name.c_str(), "ckpt_%lld.%5s", &e, tail) == 2 && std::string(tail) == "ckpt")
+    return e;
   return -1;
 }
 

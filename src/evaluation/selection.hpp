@@ -13,26 +13,27 @@ namespace rampmerge::evaluation {
 
 // One checkpoint's score on the evaluation cells: a row of RUN_DIR/selection.csv.
 struct SelectionRow {
-  std::string checkpoint;      // file name within RUN_DIR/checkpoints
-  int64_t episode = 0;         // training episodes behind it
-  int64_t cells = 0;           // grid cells it was tested on
-  int64_t episodes = 0;        // test episodes
-  int64_t collisions = 0;      // ego collisions over every policy
+  std::string checkpoint;  // file name within RUN_DIR/checkpoints
+  int64_t episode = 0;     // training episodes behind it
+  int64_t cells = 0;       // grid cells it was tested on
+  int64_t episodes = 0;    // test episodes
+  int64_t collisions = 0;  // ego collisions over every policy
   int64_t stalls = 0;
   int64_t traffic_collisions = 0;
-  double mean_accel = 0.0;     // m/s^2 over the ego's steps with a > 0
-  double mean_decel = 0.0;     // m/s^2 (magnitude) over its steps with a < 0
+  double mean_accel = 0.0;  // m/s^2 over the ego's steps with a > 0
+  double mean_decel = 0.0;  // m/s^2 (magnitude) over its steps with a < 0
   int64_t accel_steps = 0;
   int64_t decel_steps = 0;
-  int64_t excess = 0;          // collisions above the best achievable, summed over cells
-  int64_t excess_cells = 0;    // cells with excess > 0
+  int64_t excess = 0;        // collisions above the best achievable, summed over cells
+  int64_t excess_cells = 0;  // cells with excess > 0
 
   bool operator==(const SelectionRow&) const = default;
 };
 
 // The columns of selection.csv.
 inline constexpr const char* kSelectionHeader =
-    "checkpoint,episode,cells,episodes,collisions,stalls,traffic_collisions,mean_accel,mean_decel,accel_steps,"
+    "checkpoint,episode,cells,episodes,collisions,stalls,traffic_collisions,mean_accel,mean_decel,"
+    "accel_steps,"
     "decel_steps,excess,excess_cells";
 
 // The grid cells that score checkpoints: every cell at fraction 1, else an evenly spread share
@@ -67,7 +68,8 @@ bool qualifies(const SelectionRow& row, const SelectionRule& rule);
 size_t pick_best(const std::vector<SelectionRow>& rows, const SelectionRule& rule);
 
 // The indices of the (at most) k best rows, best first, in pick_best's order.
-std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k, const SelectionRule& rule);
+std::vector<size_t> best_rows(const std::vector<SelectionRow>& rows, size_t k,
+                              const SelectionRule& rule);
 
 // selection.csv as text, and back. Throws: IoError naming the file and line when malformed.
 std::string selection_csv(const std::vector<SelectionRow>& rows);
@@ -81,7 +83,8 @@ std::vector<SelectionRow> read_selection(const std::filesystem::path& run_dir);
 // to RUN_DIR/best.ckpt, both atomically. Returns the best row.
 // Throws: IoError. Precondition: rows is not empty.
 SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector<SelectionRow> rows,
-                               const SelectionRule& rule, const std::string& file = "selection.csv");
+                               const SelectionRule& rule,
+                               const std::string& file = "selection.csv");
 
 // Reads RUN_DIR/finalists.csv (empty if there is none). Throws: IoError if it is malformed.
 std::vector<SelectionRow> read_finalists(const std::filesystem::path& run_dir);

@@ -13,15 +13,19 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
                            const std::optional<std::filesystem::path>& traffic_checkpoint)
     : config_(config), ego_spec_(ego), grid_(scenario::test_grid(config.test)), oracle_(config) {
   const std::string where = config.source_file.empty() ? "the config" : config.source_file.string();
-  if (grid_.empty()) throw ConfigError(where + ": the test grid is empty (test.gaps_m, test.ramp_lengths_m "
-                                               "and test.differentials_m must each list at least one value)");
+  if (grid_.empty())
+    throw ConfigError(where +
+                      ": the test grid is empty (test.gaps_m, test.ramp_lengths_m "
+                      "and test.differentials_m must each list at least one value)");
   const Limits& lim = config.scene.limits;
 
   // the merge controller; checkpoints are opened now, before any SUMO starts
   switch (ego.kind) {
     case EgoSpec::Kind::kFixed: ego_ = policy::make_fixed_ego_policy(ego.name, lim); break;
     case EgoSpec::Kind::kIdeal: break;
-    case EgoSpec::Kind::kCheckpoint: ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config); break;
+    case EgoSpec::Kind::kCheckpoint:
+      ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config);
+      break;
   }
 
   // the traffic controllers: reactive traffic drives with a trained traffic network
@@ -34,8 +38,8 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
       } else if (ego.kind == EgoSpec::Kind::kCheckpoint) {
         reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic, config);
       } else {
-        skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" + ego.text() +
-                                   "', give --traffic-checkpoint PATH"});
+        skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" +
+                                   ego.text() + "', give --traffic-checkpoint PATH"});
         continue;
       }
     }
@@ -47,7 +51,8 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
       throw CheckpointError("checkpoint '" + traffic_checkpoint->string() + "': no such file");
     }
   }
-  if (policies_.empty()) throw ConfigError(where + ": no traffic policy of test.traffic_policies can be run");
+  if (policies_.empty())
+    throw ConfigError(where + ": no traffic policy of test.traffic_policies can be run");
 }
 
 int StandardTest::episodes_per_cell(TrafficPolicy p) const {
@@ -87,7 +92,8 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       const std::string stream = "test/" + std::string(config::to_string(p));
       plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
       for (int e = 0; e < n; ++e) {
-        const uint64_t seed = derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
+        const uint64_t seed =
+            derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
         if (p == TrafficPolicy::kRandom) {
           // the best any merge controller could do knowing this episode's traffic; the ideal
           // ego plays exactly that

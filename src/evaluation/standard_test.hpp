@@ -48,8 +48,8 @@ class StandardTest {
 
   // An observer for one episode (captures), or nullptr: given the cell, the traffic policy, the
   // episode within the cell and the episode's seed.
-  using EpisodeHook =
-      std::function<env::StepObserver*(const scenario::GridCell&, TrafficPolicy, int episode, uint64_t seed)>;
+  using EpisodeHook = std::function<env::StepObserver*(const scenario::GridCell&, TrafficPolicy,
+                                                       int episode, uint64_t seed)>;
 
   // Runs the given cells (indices into grid()) in `env`, with each cell's ideal verdicts;
   // `on_cell` is called after each cell, `hook` before each episode. Throws: SumoError.

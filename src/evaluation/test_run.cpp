@@ -11,8 +11,8 @@
 
 namespace rampmerge::evaluation {
 
-EvalTable run_test(const config::Config& config, const TestRun& run, const std::function<void(int64_t)>& on_progress,
-                   std::string* sumo_version) {
+EvalTable run_test(const config::Config& config, const TestRun& run,
+                   const std::function<void(int64_t)>& on_progress, std::string* sumo_version) {
   StandardTest test(config, run.ego, run.traffic_checkpoint);
   const size_t n_cells = test.grid().size();
   for (const auto& s : test.skipped()) {
@@ -22,7 +22,8 @@ EvalTable run_test(const config::Config& config, const TestRun& run, const std::
   std::vector<std::string> policies;
   for (auto p : test.policies()) policies.emplace_back(config::to_string(p));
   spdlog::info("test: ego {} on {} cells of {}, policies {}, {} job{}", run.ego.text(), n_cells,
-               config::to_string(config.scene.kind), format::join(policies, ","), jobs, jobs == 1 ? "" : "s");
+               config::to_string(config.scene.kind), format::join(policies, ","), jobs,
+               jobs == 1 ? "" : "s");
 
   EvalTable table = test.empty_table();
   if (jobs == 1) {
@@ -30,13 +31,19 @@ EvalTable run_test(const config::Config& config, const TestRun& run, const std::
     if (sumo_version) *sumo_version = sumo::SumoSession::version();
     const auto hook = run.arm ? run.arm(*world.env) : StandardTest::EpisodeHook{};
     int64_t done = 0;
-    assemble(table, {test.run(*world.env, shard_cells(n_cells, 0, 1), [&] { if (on_progress) on_progress(++done); }, hook)});
+    assemble(table, {test.run(
+                        *world.env, shard_cells(n_cells, 0, 1),
+                        [&] {
+                          if (on_progress) on_progress(++done);
+                        },
+                        hook)});
     return table;
   }
   // this process starts no SUMO, but checks the network folder first so that a bad one is
   // reported once, not by every worker
   scenario::load_geometry(config.scene.network_dir);
-  const WorkerTest w{run.config_file, run.ego.text(), run.traffic_checkpoint, run.worker_args, run.scratch_dir};
+  const WorkerTest w{run.config_file, run.ego.text(), run.traffic_checkpoint, run.worker_args,
+                     run.scratch_dir};
   assemble(table, run_test_workers(w, jobs, on_progress));
   return table;
 }

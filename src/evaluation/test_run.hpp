@@ -31,7 +31,8 @@ struct TestRun {
 // Runs the test of `config` (read from run.config_file) and returns its table; `on_progress` gets
 // the cells done so far. Sets *sumo_version when this process ran SUMO. Throws: ConfigError,
 // CheckpointError, SumoError, Error (a worker failed).
-EvalTable run_test(const config::Config& config, const TestRun& run, const std::function<void(int64_t)>& on_progress,
+EvalTable run_test(const config::Config& config, const TestRun& run,
+                   const std::function<void(int64_t)>& on_progress,
                    std::string* sumo_version = nullptr);
 
 }  // namespace rampmerge::evaluation

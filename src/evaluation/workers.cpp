@@ -29,7 +29,8 @@ struct Child {
 
 std::string describe(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
+  if (WIFSIGNALED(status))
+    return std::string("was killed by signal ") + strsignal(WTERMSIG(status));
   return "ended abnormally";
 }
 
@@ -60,7 +61,8 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) {
       stop_all(children);
-      throw Error(std::string("cannot create a pipe for worker processes: ") + std::strerror(errno));
+      throw Error(std::string("cannot create a pipe for worker processes: ") +
+                  std::strerror(errno));
     }
     // the argument vector, built before fork: the child only calls async-signal-safe functions
     std::vector<char*> argv;
@@ -124,8 +126,9 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
       if (!(WIFEXITED(c.status) && WEXITSTATUS(c.status) == 0)) {
         const int status = c.status;
         stop_all(children);
-        throw Error("worker " + std::to_string(owner[k] + 1) + " of " + std::to_string(children.size()) + " " +
-                    describe(status) + " (its error is printed above)");
+        throw Error("worker " + std::to_string(owner[k] + 1) + " of " +
+                    std::to_string(children.size()) + " " + describe(status) +
+                    " (its error is printed above)");
       }
     }
   }
@@ -212,12 +215,21 @@ std::vector<ShardResults> run_test_workers(const WorkerTest& t, int jobs,
   std::vector<std::vector<std::string>> argv;
   std::vector<std::filesystem::path> files;
   for (int i = 0; i < jobs; ++i) {
-    files.push_back(t.scratch_dir / (".shard-" + std::to_string(::getpid()) + "-" + std::to_string(i) + "-of-" +
-                                     std::to_string(jobs) + ".txt"));
-    std::vector<std::string> w{"test",    "--config", t.config_file.string(), "--ego", t.ego, "--out",
-                               t.scratch_dir.string(), "--shard", std::to_string(i) + "/" + std::to_string(jobs),
-                               "--shard-file", files.back().string()};
-    if (t.traffic_checkpoint) w.insert(w.end(), {"--traffic-checkpoint", t.traffic_checkpoint->string()});
+    files.push_back(t.scratch_dir / (".shard-" + std::to_string(::getpid()) + "-" +
+                                     std::to_string(i) + "-of-" + std::to_string(jobs) + ".txt"));
+    std::vector<std::string> w{"test",
+                               "--config",
+                               t.config_file.string(),
+                               "--ego",
+                               t.ego,
+                               "--out",
+                               t.scratch_dir.string(),
+                               "--shard",
+                               std::to_string(i) + "/" + std::to_string(jobs),
+                               "--shard-file",
+                               files.back().string()};
+    if (t.traffic_checkpoint)
+      w.insert(w.end(), {"--traffic-checkpoint", t.traffic_checkpoint->string()});
     w.insert(w.end(), t.extra_args.begin(), t.extra_args.end());
     argv.push_back(w);
   }

@@ -49,9 +49,9 @@ class BackgroundWorker {
 // hidden --shard mode, one SUMO per worker; the shard files go to `scratch_dir` and are removed.
 struct WorkerTest {
   std::filesystem::path config_file;
-  std::string ego;                                         // an EgoSpec text
+  std::string ego;  // an EgoSpec text
   std::optional<std::filesystem::path> traffic_checkpoint;
-  std::vector<std::string> extra_args;                     // e.g. --capture DIR
+  std::vector<std::string> extra_args;  // e.g. --capture DIR
   std::filesystem::path scratch_dir;
 };
 

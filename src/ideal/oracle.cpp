@@ -7,8 +7,8 @@
 #include <limits>
 #include <sstream>
 
-#include "core/format.hpp"
 #include "core/assert.hpp"
+#include "core/format.hpp"
 #include "core/kinematics.hpp"
 
 namespace rampmerge::ideal {
@@ -82,8 +82,10 @@ Oracle::Oracle(const config::Config& config, SearchOptions options)
   // step: two of the longest bodies, two steps at v_max, and room to spare
   const double longest = std::max({config_.test.length_m, config_.sampling.traffic_length_m.hi,
                                    config_.sampling.merge_length_m});
-  local_window_m_ = 2.0 * longest + 2.0 * config_.scene.limits.v_max_mps * config_.scene.limits.dt_s + 10.0;
-  front_plans_ = merge_strategies(config_.scene.limits, config_.scene.max_steps, options_.front_merge);
+  local_window_m_ =
+      2.0 * longest + 2.0 * config_.scene.limits.v_max_mps * config_.scene.limits.dt_s + 10.0;
+  front_plans_ =
+      merge_strategies(config_.scene.limits, config_.scene.max_steps, options_.front_merge);
 }
 
 Oracle::Track Oracle::make_track(const Plan& plan, const scenario::VehicleSpec& v) const {
@@ -132,7 +134,8 @@ const std::vector<Oracle::Track>& Oracle::tracks_for(double ramp_length_m,
   return tracks_.emplace(ramp_length_m, std::move(tracks)).first->second;
 }
 
-Oracle::Judgement Oracle::judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego) {
+Oracle::Judgement Oracle::judge(Background& bg, const Track& track,
+                                const scenario::VehicleSpec& ego) {
   const double dt = config_.scene.limits.dt_s;
   const double tol = config_.scene.collision_tolerance_m;
   const int max_steps = config_.scene.max_steps;
@@ -144,8 +147,8 @@ Oracle::Judgement Oracle::judge(Background& bg, const Track& track, const scenar
   auto ego_at = [&](int n) {
     const Motion& m = track.states[size_t(n)];
     const bool merged = track.cross_step > 0 && n >= track.cross_step;
-    return VehicleState{0, Role::kEgo, merged ? LaneGroup::kTraffic : LaneGroup::kRamp, m.x_m, m.v_mps,
-                        ego.length_m};
+    return VehicleState{0,     Role::kEgo, merged ? LaneGroup::kTraffic : LaneGroup::kRamp,
+                        m.x_m, m.v_mps,    ego.length_m};
   };
   double margin = kInf;
   for (int n = 1; n < n_end; ++n) {
@@ -183,7 +186,8 @@ Oracle::Judgement Oracle::judge(Background& bg, const Track& track, const scenar
     after_.vehicles.push_back(o1);
     // the same vehicle before the step (slots are sorted; new stream vehicles are not there yet)
     while (k < b0.vehicles.size() && b0.vehicles[k].slot < o1.slot) ++k;
-    if (k < b0.vehicles.size() && b0.vehicles[k].slot == o1.slot) before_.vehicles.push_back(b0.vehicles[k]);
+    if (k < b0.vehicles.size() && b0.vehicles[k].slot == o1.slot)
+      before_.vehicles.push_back(b0.vehicles[k]);
   }
   Judgement j;
   j.outcome = reward::judge_step(before_, after_, {dt, tol, max_steps}, events_);
@@ -262,26 +266,32 @@ std::vector<TrafficStrategy> Oracle::traffic_strategies(const scenario::Scenario
   });
   for (size_t j : splits) {
     Drivers d = base();
-    for (size_t i = 0; i < traffic.size(); ++i) d.by_slot[size_t(traffic[i])] = Driver::fixed(i >= j ? hi : lo);
+    for (size_t i = 0; i < traffic.size(); ++i)
+      d.by_slot[size_t(traffic[i])] = Driver::fixed(i >= j ? hi : lo);
     d.stream = Driver::fixed(lo);
-    out.push_back({"split " + std::to_string(j) + " (ahead " + format::brief(hi) + ", behind " + format::brief(lo) + ")", d});
+    out.push_back({"split " + std::to_string(j) + " (ahead " + format::brief(hi) + ", behind " +
+                       format::brief(lo) + ")",
+                   d});
   }
   return out;
 }
 
-Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
-                       const std::optional<Plan>& front, const std::string& traffic) {
+Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg,
+                       const std::vector<Track>& tracks, const std::optional<Plan>& front,
+                       const std::string& traffic) {
   const scenario::VehicleSpec& ego = sc.vehicles.front();
   // the constant plans by a, with what they hit
   std::vector<std::pair<double, Judgement>> grid;
   for (const Track& t : tracks) {
     if (t.plan.is_constant()) grid.emplace_back(t.plan.a1_mps2, judge(bg, t, ego));
   }
-  std::sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(grid.begin(), grid.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
   Verdict best;
   auto consider = [&](double a, const Judgement& j) {
     if (!avoids(j.outcome)) return;
-    const bool better = best.unavoidable || (j.outcome == Outcome::kSuccess && best.outcome != Outcome::kSuccess) ||
+    const bool better = best.unavoidable ||
+                        (j.outcome == Outcome::kSuccess && best.outcome != Outcome::kSuccess) ||
                         (j.outcome == best.outcome && j.margin_m > best.margin_m);
     if (!better) return;
     best.unavoidable = false;
@@ -309,9 +319,15 @@ Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg, const std::
         double l_hit = lo, l_free = mid, r_free = mid, r_hit = hi;
         for (int k = 0; k < options_.refine_iterations; ++k) {
           const double m1 = 0.5 * (l_hit + l_free);
-          if (avoids(judge(bg, make_track(Plan::constant(m1), ego), ego).outcome)) l_free = m1; else l_hit = m1;
+          if (avoids(judge(bg, make_track(Plan::constant(m1), ego), ego).outcome))
+            l_free = m1;
+          else
+            l_hit = m1;
           const double m2 = 0.5 * (r_free + r_hit);
-          if (avoids(judge(bg, make_track(Plan::constant(m2), ego), ego).outcome)) r_free = m2; else r_hit = m2;
+          if (avoids(judge(bg, make_track(Plan::constant(m2), ego), ego).outcome))
+            r_free = m2;
+          else
+            r_hit = m2;
         }
         const double centre = 0.5 * (l_free + r_free);
         consider(centre, judge(bg, make_track(Plan::constant(centre), ego), ego));
@@ -357,7 +373,8 @@ Verdict Oracle::search(const scenario::Scenario& sc, const std::vector<TrafficSt
   };
   auto done = [&] {
     if (best.unavoidable) return false;
-    return !first_good || (best.outcome == Outcome::kSuccess && best.margin_m >= options_.good_margin_m);
+    return !first_good ||
+           (best.outcome == Outcome::kSuccess && best.margin_m >= options_.good_margin_m);
   };
 
   for (const TrafficStrategy& ts : strategies) {
@@ -426,18 +443,21 @@ void Oracle::verify(const scenario::Scenario& sc, const Verdict& v, const Driver
   if (v.front_merge) d.by_slot[1] = Driver::follow(*v.front_merge);
   const RolloutResult r = run_episode(config_, sc, d);
   if (r.outcome != v.outcome || r.steps != v.steps) {
-    std::fprintf(stderr,
-                 "ideal oracle: cell gap %g L %g d %g, plan %s: the search judged %s after %d steps, "
-                 "the whole episode ends %s after %d\n",
-                 sc.gap_m, sc.ramp_length_m, sc.differential_m, v.ego.describe().c_str(),
-                 std::string(reward::to_string(v.outcome)).c_str(), v.steps,
-                 std::string(reward::to_string(r.outcome)).c_str(), r.steps);
+    std::fprintf(
+        stderr,
+        "ideal oracle: cell gap %g L %g d %g, plan %s: the search judged %s after %d steps, "
+        "the whole episode ends %s after %d\n",
+        sc.gap_m, sc.ramp_length_m, sc.differential_m, v.ego.describe().c_str(),
+        std::string(reward::to_string(v.outcome)).c_str(), v.steps,
+        std::string(reward::to_string(r.outcome)).c_str(), r.steps);
   }
-  RM_ASSERT(r.outcome == v.outcome && r.steps == v.steps, "oracle shortcut disagrees with a whole episode");
+  RM_ASSERT(r.outcome == v.outcome && r.steps == v.steps,
+            "oracle shortcut disagrees with a whole episode");
 }
 
 CellSolution Oracle::solve(const scenario::GridCell& cell) {
-  const scenario::Scenario sc = scenario::test_scenario(config_, cell, config::TrafficPolicy::kConstant);
+  const scenario::Scenario sc =
+      scenario::test_scenario(config_, cell, config::TrafficPolicy::kConstant);
   CellSolution s;
   s.cell = cell;
   std::vector<TrafficStrategy> strategies = traffic_strategies(sc);

@@ -45,13 +45,13 @@ struct TrafficStrategy {
 
 // The best the merge vehicles found for one table of one cell.
 struct Verdict {
-  bool unavoidable = true;             // no strategy of the search ends without a merge collision
+  bool unavoidable = true;  // no strategy of the search ends without a merge collision
   Outcome outcome = Outcome::kCollision;  // of the chosen strategy
-  int steps = 0;                       // episode length under the chosen strategy
-  double margin_m = 0.0;               // smallest clearance of the ego under it (m)
-  Plan ego;                            // the chosen ego plan
-  std::optional<Plan> front_merge;     // full scene: the chosen front merge plan
-  std::string traffic;                 // the traffic strategy (cooperative)
+  int steps = 0;                          // episode length under the chosen strategy
+  double margin_m = 0.0;                  // smallest clearance of the ego under it (m)
+  Plan ego;                               // the chosen ego plan
+  std::optional<Plan> front_merge;        // full scene: the chosen front merge plan
+  std::string traffic;                    // the traffic strategy (cooperative)
 
   bool operator==(const Verdict&) const = default;
 };
@@ -62,7 +62,9 @@ struct CellSolution {
   Verdict ego_vs_constant;
   Verdict cooperative;
 
-  const Verdict& table(Table t) const { return t == Table::kCooperative ? cooperative : ego_vs_constant; }
+  const Verdict& table(Table t) const {
+    return t == Table::kCooperative ? cooperative : ego_vs_constant;
+  }
 };
 
 // The ideal-table oracle: exhaustive search over the strategy set on the same discrete-time
@@ -128,8 +130,8 @@ class Oracle {
   // The ego's (and front merge vehicle's) best plan against each traffic strategy in turn.
   // `first_good`: stop at the first success with a good margin (else at the first avoiding plan).
   // `fallback`: the traffic that an unavoidable verdict reports its gentlest plan against.
-  Verdict search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies, bool first_good,
-                 const Drivers& fallback);
+  Verdict search(const scenario::Scenario& sc, const std::vector<TrafficStrategy>& strategies,
+                 bool first_good, const Drivers& fallback);
   Verdict refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
                  const std::optional<Plan>& front, const std::string& traffic);
   void verify(const scenario::Scenario& sc, const Verdict& v, const Drivers& traffic) const;
@@ -145,6 +147,7 @@ class Oracle {
 };
 
 // Solves every cell of the config's test grid (grid order: gap, ramp length, differential).
-std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options = {});
+std::vector<CellSolution> solve_grid(const config::Config& config,
+                                     const SearchOptions& options = {});
 
 }  // namespace rampmerge::ideal

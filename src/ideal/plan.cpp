@@ -4,18 +4,17 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/format.hpp"
 #include "core/assert.hpp"
+#include "core/format.hpp"
 
 namespace rampmerge::ideal {
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 std::string Plan::describe() const {
   if (is_constant()) return "const " + format::number(a1_mps2);
-  return "bang " + format::number(a1_mps2) + " x" + std::to_string(switch_step) + " then " + format::number(a2_mps2);
+  return "bang " + format::number(a1_mps2) + " x" + std::to_string(switch_step) + " then " +
+         format::number(a2_mps2);
 }
 
 std::vector<Plan> merge_strategies(const Limits& lim, int max_steps, const StrategyOptions& opt) {
@@ -49,7 +48,8 @@ std::vector<Plan> merge_strategies(const Limits& lim, int max_steps, const Strat
   }
 
   // bang-bang plans: every ordered pair of distinct extremes, every switch step
-  const int k_max = opt.max_switch_step < 0 ? max_steps - 1 : std::min(opt.max_switch_step, max_steps - 1);
+  const int k_max =
+      opt.max_switch_step < 0 ? max_steps - 1 : std::min(opt.max_switch_step, max_steps - 1);
   const double extremes[3] = {lo, 0.0, hi};
   for (int k = opt.switch_stride; k <= k_max; k += opt.switch_stride) {
     for (double a1 : extremes) {

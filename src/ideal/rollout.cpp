@@ -40,7 +40,8 @@ const Driver& Rollout::driver_of(int slot) const {
   return size_t(slot) < drivers_.size() ? drivers_[size_t(slot)] : stream_driver_;
 }
 
-void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenario::VehicleSpec>& specs,
+void constant_rule_brakes(const TrafficSnapshot& snap,
+                          const std::vector<scenario::VehicleSpec>& specs,
                           std::vector<char>& brakes) {
   const auto& vs = snap.vehicles;
   brakes.assign(vs.size(), 0);
@@ -64,8 +65,10 @@ void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenari
       const VehicleState* lead = group_start < order.size() ? &vs[order[group_start]] : nullptr;
       for (size_t m = g; m < k; ++m) {
         const VehicleState& self = vs[order[m]];
-        const double gap = lead ? lead->x_m - lead->length_m - self.x_m : observation::kMissingGap_m;
-        brakes[order[m]] = policy::tiv_rule_brakes(gap, self.speed_mps, specs[size_t(self.slot)].tiv_threshold_s);
+        const double gap =
+            lead ? lead->x_m - lead->length_m - self.x_m : observation::kMissingGap_m;
+        brakes[order[m]] =
+            policy::tiv_rule_brakes(gap, self.speed_mps, specs[size_t(self.slot)].tiv_threshold_s);
       }
       group_start = g;
       k = g;

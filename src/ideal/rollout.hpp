@@ -23,7 +23,7 @@ struct Driver {
   enum class Kind : uint8_t {
     kPlan,          // an open-loop plan
     kConstantRule,  // the test's traffic `constant` policy (policy::TivConstant itself)
-    kRandom,        // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
+    kRandom,  // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
   };
   Kind kind = Kind::kConstantRule;
   Plan plan;
@@ -39,7 +39,8 @@ struct Driver {
 // to the vehicle ahead in its own lane (observation::tiv_to_leader) is below its spec's threshold.
 // The same rule as policy::TivConstant, for all vehicles at once in O(n log n) instead of O(n^2);
 // the oracle uses it for the full scene's long streams (tests check it against TivConstant).
-void constant_rule_brakes(const TrafficSnapshot& snap, const std::vector<scenario::VehicleSpec>& specs,
+void constant_rule_brakes(const TrafficSnapshot& snap,
+                          const std::vector<scenario::VehicleSpec>& specs,
                           std::vector<char>& brakes);
 
 // The drivers of one episode: one per scenario slot (the ego's entry is ignored when the ego is

@@ -101,11 +101,11 @@ std::vector<std::string_view> merge_names(SceneKind kind) {
     case SceneKind::kTwoVehicle:
       return {"offset_to_traffic_m", "relative_speed_mps", "gap_to_goal_m", "speed_mps"};
     case SceneKind::kThreeVehicle:
-      return {"gap_rear_m", "closing_rear_mps", "gap_front_m", "closing_front_mps", "gap_to_goal_m",
-              "speed_mps"};
+      return {"gap_rear_m",        "closing_rear_mps", "gap_front_m",
+              "closing_front_mps", "gap_to_goal_m",    "speed_mps"};
     case SceneKind::kFullScene:
-      return {"gap_rear_m", "closing_rear_mps", "gap_front_m", "closing_front_mps", "gap_to_goal_m",
-              "speed_mps", "tiv_own_lane_s"};
+      return {"gap_rear_m",    "closing_rear_mps", "gap_front_m",   "closing_front_mps",
+              "gap_to_goal_m", "speed_mps",        "tiv_own_lane_s"};
   }
   return {};
 }
@@ -113,7 +113,7 @@ std::vector<std::string_view> merge_names(SceneKind kind) {
 std::vector<std::string_view> traffic_names(SceneKind kind) {
   if (kind == SceneKind::kFullScene) {
     return {"gap_ego_m", "closing_ego_mps", "gap_front_merge_m", "closing_front_merge_mps",
-            "tiv_s", "time_to_goal_s", "proximity_ego", "proximity_front_merge"};
+            "tiv_s",     "time_to_goal_s",  "proximity_ego",     "proximity_front_merge"};
   }
   return {"gap_ego_m", "closing_ego_mps", "tiv_s", "time_to_goal_s", "proximity_ego"};
 }

@@ -22,14 +22,14 @@ struct VarRange {
   double lo;
   double hi;
 };
-inline constexpr VarRange kGapRange{-2.5, 30.0};          // m, bumper to bumper
-inline constexpr VarRange kClosingRange{-10.0, 10.0};     // m/s, positive when closing
-inline constexpr VarRange kGoalGapRange{-160.0, 150.0};   // m, distance to the goal line
-inline constexpr VarRange kGoalSpeedRange{0.0, 40.0};     // m/s
-inline constexpr VarRange kTivRange{0.0, 2.5};            // s
-inline constexpr VarRange kTimeToGoalRange{0.0, 3.0};     // s
-inline constexpr VarRange kOffsetRange{-30.0, 30.0};      // m, two-vehicle front-to-front offset
-inline constexpr double kMissingGap_m = 100.0;            // a missing vehicle reads as this gap [paper]
+inline constexpr VarRange kGapRange{-2.5, 30.0};         // m, bumper to bumper
+inline constexpr VarRange kClosingRange{-10.0, 10.0};    // m/s, positive when closing
+inline constexpr VarRange kGoalGapRange{-160.0, 150.0};  // m, distance to the goal line
+inline constexpr VarRange kGoalSpeedRange{0.0, 40.0};    // m/s
+inline constexpr VarRange kTivRange{0.0, 2.5};           // s
+inline constexpr VarRange kTimeToGoalRange{0.0, 3.0};    // s
+inline constexpr VarRange kOffsetRange{-30.0, 30.0};     // m, two-vehicle front-to-front offset
+inline constexpr double kMissingGap_m = 100.0;  // a missing vehicle reads as this gap [paper]
 
 // One vehicle's state vector: `raw` in physical units (unclipped), `scaled` clipped and mapped
 // onto [-1, 1] for the networks.

@@ -43,7 +43,9 @@ class FixedAccel final : public Policy {
 
 // The `random` policy's draw (SPEC section 4): a ~ U[a_min, a_max], one uniform from rng. The
 // oracle's random drivers draw with it too, so they replay a SUMO episode's traffic exactly.
-inline double random_accel(Rng& rng, const Limits& lim) { return uniform(rng, lim.a_min_mps2, lim.a_max_mps2); }
+inline double random_accel(Rng& rng, const Limits& lim) {
+  return uniform(rng, lim.a_min_mps2, lim.a_max_mps2);
+}
 
 // a ~ U[a_min, a_max] every step (SPEC section 4's `random`).
 class UniformRandom final : public Policy {

@@ -20,7 +20,8 @@ bool same(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)
 }  // namespace
 
 bool ActionRecord::operator==(const ActionRecord& o) const {
-  return slot == o.slot && same(requested_mps2, o.requested_mps2) && same(applied_mps2, o.applied_mps2);
+  return slot == o.slot && same(requested_mps2, o.requested_mps2) &&
+         same(applied_mps2, o.applied_mps2);
 }
 
 bool VehicleRecord::operator==(const VehicleRecord& o) const {
@@ -51,7 +52,9 @@ std::string fnv1a64_hex(std::string_view bytes) {
   return buf;
 }
 
-std::string network_file_hash(const std::filesystem::path& net_file) { return fnv1a64_hex(read_file(net_file)); }
+std::string network_file_hash(const std::filesystem::path& net_file) {
+  return fnv1a64_hex(read_file(net_file));
+}
 
 NetworkInfo network_info(const scenario::Geometry& g) {
   NetworkInfo n;
@@ -79,7 +82,8 @@ class Reader {
   Reader(const std::string& file, int line) : file_(file), line_(line) {}
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw CaptureError("capture '" + file_ + "' line " + std::to_string(line_) + " is malformed: " + what);
+    throw CaptureError("capture '" + file_ + "' line " + std::to_string(line_) +
+                       " is malformed: " + what);
   }
 
   const json& at(const json& j, const char* key) const {
@@ -115,7 +119,8 @@ class Reader {
     return v.get<bool>();
   }
   const json& array(const json& j, size_t min_size = 0) const {
-    if (!j.is_array() || j.size() < min_size) fail("expected an array of at least " + std::to_string(min_size) + ", got " + j.dump());
+    if (!j.is_array() || j.size() < min_size)
+      fail("expected an array of at least " + std::to_string(min_size) + ", got " + j.dump());
     return j;
   }
   // an optional array member: empty when absent
@@ -220,20 +225,22 @@ ojson header_json(const Capture& c) {
 }
 
 ojson collision_row(const reward::Collision& k) {
-  return ojson::array({k.first_slot, k.second_slot, k.at_fault_slot, to_string(k.kind), number(k.overlap_m)});
+  return ojson::array(
+      {k.first_slot, k.second_slot, k.at_fault_slot, to_string(k.kind), number(k.overlap_m)});
 }
 
 ojson step_json(const StepRecord& s) {
   ojson j = {{"step", s.step}};
   if (s.step > 0) {
     ojson actions = ojson::array();
-    for (const auto& a : s.actions) actions.push_back(ojson::array({a.slot, number(a.requested_mps2), number(a.applied_mps2)}));
+    for (const auto& a : s.actions)
+      actions.push_back(ojson::array({a.slot, number(a.requested_mps2), number(a.applied_mps2)}));
     j["actions"] = std::move(actions);
   }
   ojson vehicles = ojson::array();
   for (const auto& v : s.vehicles) {
-    vehicles.push_back(ojson::array({v.slot, number(v.x_m), scenario::to_string(v.lane), number(v.speed_mps), v.sumo_lane,
-                                    number(v.lane_pos_m)}));
+    vehicles.push_back(ojson::array({v.slot, number(v.x_m), scenario::to_string(v.lane),
+                                     number(v.speed_mps), v.sumo_lane, number(v.lane_pos_m)}));
   }
   j["vehicles"] = std::move(vehicles);
   if (!s.inserted.empty()) {
@@ -315,7 +322,8 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.network.merge_target_lane = r.str(n, "merge_target_lane");
   for (const json& f : r.list(n, "route_files")) c.network.route_files.push_back(r.str(f));
   for (const json& f : r.list(n, "route_fnv1a64")) c.network.route_hashes.push_back(r.str(f));
-  if (c.network.route_files.size() != c.network.route_hashes.size()) r.fail("one hash per route file");
+  if (c.network.route_files.size() != c.network.route_hashes.size())
+    r.fail("one hash per route file");
   c.config_hash = r.str(h, "config_hash");
   c.config_toml = r.str(h, "config");
   const json& seeds = r.at(h, "seeds");
@@ -344,7 +352,8 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.scenario.stream.length_m = read_range(r, r.at(st, "length_m"));
   c.scenario.stream.tiv_threshold_s = read_range(r, r.at(st, "tiv_threshold_s"));
   c.scenario.stream.policies.clear();
-  for (const json& p : r.array(r.at(st, "policies"))) c.scenario.stream.policies.push_back(r.word(p, config::kTrafficPolicyNames, "policy"));
+  for (const json& p : r.array(r.at(st, "policies")))
+    c.scenario.stream.policies.push_back(r.word(p, config::kTrafficPolicyNames, "policy"));
 }
 
 StepRecord read_step(const Reader& r, const json& j) {
@@ -361,10 +370,12 @@ StepRecord read_step(const Reader& r, const json& j) {
   }
   for (const json& v : r.array(r.at(j, "vehicles"))) {
     const json& row = r.array(v, 6);
-    s.vehicles.push_back({slot(row[0]), r.num(row[1]), r.word(row[2], scenario::kLaneGroupNames, "lane"), r.num(row[3]), r.str(row[4]),
-                          r.num(row[5])});
+    s.vehicles.push_back({slot(row[0]), r.num(row[1]),
+                          r.word(row[2], scenario::kLaneGroupNames, "lane"), r.num(row[3]),
+                          r.str(row[4]), r.num(row[5])});
   }
-  for (const json& i : r.list(j, "inserted")) s.inserted.push_back({slot(r.at(i, "slot")), read_spec(r, i)});
+  for (const json& i : r.list(j, "inserted"))
+    s.inserted.push_back({slot(r.at(i, "slot")), read_spec(r, i)});
   for (const json& m : r.list(j, "merges")) {
     const json& row = r.array(m, 2);
     s.merges.push_back({slot(row[0]), r.num(row[1])});
@@ -386,7 +397,8 @@ json parse_line(std::string_view line, const std::string& file, int number) {
   try {
     return json::parse(line);
   } catch (const json::parse_error& e) {
-    throw CaptureError("capture '" + file + "' line " + std::to_string(number) + " is not valid JSON: " + e.what());
+    throw CaptureError("capture '" + file + "' line " + std::to_string(number) +
+                       " is not valid JSON: " + e.what());
   }
 }
 
@@ -402,7 +414,10 @@ std::string serialize(const Capture& c) {
   out += outcome_json(c).dump();
   out += '\n';
   const size_t lines = c.steps.size() + 2;
-  const ojson end = {{"end", kCaptureFormat}, {"lines", lines}, {"bytes", out.size()}, {"fnv1a64", fnv1a64_hex(out)}};
+  const ojson end = {{"end", kCaptureFormat},
+                     {"lines", lines},
+                     {"bytes", out.size()},
+                     {"fnv1a64", fnv1a64_hex(out)}};
   out += end.dump();
   out += '\n';
   return out;
@@ -410,7 +425,9 @@ std::string serialize(const Capture& c) {
 
 Capture parse_capture(std::string_view text, const std::string& file) {
   const std::string where = "capture '" + file + "'";
-  if (text.empty()) throw CaptureError(where + " is empty: not a rampmerge capture, or cut off before its first line");
+  if (text.empty())
+    throw CaptureError(where +
+                       " is empty: not a rampmerge capture, or cut off before its first line");
 
   // the header first: a file of another kind or version is named as such, whatever else is wrong
   const size_t eol = text.find('\n');
@@ -433,9 +450,10 @@ Capture parse_capture(std::string_view text, const std::string& file) {
     throw CaptureError(where + " has no format version in its header");
   }
   if (version->get<int64_t>() != kCaptureVersion) {
-    throw CaptureError(where + " has capture format version " + std::to_string(version->get<int64_t>()) +
-                       "; this rampmerge (" + "reads version " + std::to_string(kCaptureVersion) +
-                       ") cannot replay it: use the rampmerge that wrote it, or capture the episode again");
+    throw CaptureError(
+        where + " has capture format version " + std::to_string(version->get<int64_t>()) +
+        "; this rampmerge (" + "reads version " + std::to_string(kCaptureVersion) +
+        ") cannot replay it: use the rampmerge that wrote it, or capture the episode again");
   }
 
   // the end line: its byte count, line count and checksum cover everything before it
@@ -452,21 +470,24 @@ Capture parse_capture(std::string_view text, const std::string& file) {
     end = nullptr;
   }
   if (!end.is_object() || end.value("end", std::string()) != kCaptureFormat) {
-    throw CaptureError(where + " is truncated: it ends after " + std::to_string(text.size()) +
-                       " bytes without its end record (the file was cut short, or its writer was stopped)");
+    throw CaptureError(
+        where + " is truncated: it ends after " + std::to_string(text.size()) +
+        " bytes without its end record (the file was cut short, or its writer was stopped)");
   }
   const std::string_view body = text.substr(0, last_start);
   const auto bytes = end.value("bytes", uint64_t{0});
   const auto lines = end.value("lines", uint64_t{0});
   const size_t body_lines = static_cast<size_t>(std::count(body.begin(), body.end(), '\n'));
   if (bytes != body.size() || lines != body_lines) {
-    throw CaptureError(where + " is damaged: its end record says " + std::to_string(bytes) + " bytes in " +
-                       std::to_string(lines) + " lines, but " + std::to_string(body.size()) + " bytes in " +
-                       std::to_string(body_lines) + " lines precede it");
+    throw CaptureError(where + " is damaged: its end record says " + std::to_string(bytes) +
+                       " bytes in " + std::to_string(lines) + " lines, but " +
+                       std::to_string(body.size()) + " bytes in " + std::to_string(body_lines) +
+                       " lines precede it");
   }
   if (end.value("fnv1a64", std::string()) != fnv1a64_hex(body)) {
     throw CaptureError(where + " is corrupted: its checksum does not match its contents (fnv1a64 " +
-                       fnv1a64_hex(body) + ", the end record says " + end.value("fnv1a64", std::string("none")) + ")");
+                       fnv1a64_hex(body) + ", the end record says " +
+                       end.value("fnv1a64", std::string("none")) + ")");
   }
   if (body_lines < 3) throw CaptureError(where + " is malformed: it holds no steps");
 
@@ -485,14 +506,16 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   for (size_t i = 0; i + 1 < rest.size(); ++i) {
     const Reader r(file, int(i) + 2);
     StepRecord s = read_step(r, rest[i]);
-    if (s.step != int(i)) r.fail("expected step " + std::to_string(i) + ", found step " + std::to_string(s.step));
+    if (s.step != int(i))
+      r.fail("expected step " + std::to_string(i) + ", found step " + std::to_string(s.step));
     c.steps.push_back(std::move(s));
   }
   const Reader r(file, int(rest.size()) + 1);
   const json& o = rest.back();
   c.outcome = r.word(r.at(o, "outcome"), reward::kOutcomeNames, "outcome");
   c.front_merged = r.boolean(o, "front_merged");
-  if (r.integer(o, "steps") != c.num_steps()) r.fail("the outcome line counts a different number of steps");
+  if (r.integer(o, "steps") != c.num_steps())
+    r.fail("the outcome line counts a different number of steps");
   return c;
 }
 

@@ -21,11 +21,11 @@ inline constexpr std::string_view kCaptureExtension = ".capture";
 
 // The network an episode ran on: enough to find it again and to refuse another one.
 struct NetworkInfo {
-  std::string name;      // the network folder's name ("taper")
-  std::string dir;       // where the folder was when the episode ran (absolute)
-  std::string net_file;  // the .net.xml's file name inside it
-  std::string net_hash;  // fnv1a64 (hex) of the .net.xml's bytes
-  std::vector<std::string> merge_lanes;    // geometry.toml, as loaded
+  std::string name;                      // the network folder's name ("taper")
+  std::string dir;                       // where the folder was when the episode ran (absolute)
+  std::string net_file;                  // the .net.xml's file name inside it
+  std::string net_hash;                  // fnv1a64 (hex) of the .net.xml's bytes
+  std::vector<std::string> merge_lanes;  // geometry.toml, as loaded
   std::vector<std::string> traffic_lanes;
   std::string goal_lane;
   double goal_pos_m = 0.0;
@@ -91,11 +91,11 @@ struct Capture {
   std::string rampmerge_version;  // "0.1.0 (git sha)"
   std::string sumo_version;
   NetworkInfo network;
-  std::string config_hash;  // config::config_hash of the run's resolved config
-  std::string config_toml;  // the resolved config itself (config::to_toml)
-  uint64_t run_seed = 0;      // the config's seed
-  uint64_t episode_seed = 0;  // the seed MergeEnv::reset got
-  uint64_t sumo_seed = 0;     // SUMO's --seed
+  std::string config_hash;         // config::config_hash of the run's resolved config
+  std::string config_toml;         // the resolved config itself (config::to_toml)
+  uint64_t run_seed = 0;           // the config's seed
+  uint64_t episode_seed = 0;       // the seed MergeEnv::reset got
+  uint64_t sumo_seed = 0;          // SUMO's --seed
   double sumo_start_time_s = 0.0;  // the capturing session's SUMO time when the episode began
   Limits limits;
   double collision_tolerance_m = 1e-6;

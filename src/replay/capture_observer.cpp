@@ -6,8 +6,8 @@
 #include <cstdio>
 
 #include "config/config.hpp"
-#include "core/format.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "rampmerge/version.hpp"
 #include "replay/fcd_writer.hpp"
 #include "sumo/session.hpp"
@@ -18,12 +18,14 @@ bool should_keep(Keep keep, reward::Outcome outcome) {
   switch (keep) {
     case Keep::kAll: return true;
     case Keep::kCollisions:
-      return outcome == reward::Outcome::kCollision || outcome == reward::Outcome::kTrafficCollision;
+      return outcome == reward::Outcome::kCollision ||
+             outcome == reward::Outcome::kTrafficCollision;
   }
   return false;
 }
 
-CaptureObserver::CaptureObserver(CaptureOptions options, env::MergeEnv& env) : options_(std::move(options)) {
+CaptureObserver::CaptureObserver(CaptureOptions options, env::MergeEnv& env)
+    : options_(std::move(options)) {
   const config::Config& cfg = env.config();
   sumo::Bridge& bridge = env.bridge();
   base_.source = options_.source;
@@ -42,7 +44,8 @@ CaptureObserver::CaptureObserver(CaptureOptions options, env::MergeEnv& env) : o
 
   std::error_code ec;
   std::filesystem::create_directories(options_.dir, ec);
-  if (ec) throw IoError("cannot create capture folder '" + options_.dir.string() + "': " + ec.message());
+  if (ec)
+    throw IoError("cannot create capture folder '" + options_.dir.string() + "': " + ec.message());
 }
 
 CaptureObserver::~CaptureObserver() {
@@ -54,10 +57,13 @@ CaptureObserver::~CaptureObserver() {
 }
 
 void CaptureObserver::next_episode(std::string name, uint64_t seed) {
-  const bool ok = !name.empty() && name.front() != '.' && name.find_first_not_of(
-      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") == std::string::npos;
+  const bool ok =
+      !name.empty() && name.front() != '.' &&
+      name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-") ==
+          std::string::npos;
   if (!ok) {
-    throw CaptureError("capture name '" + name + "' is not a plain file stem (letters, digits, '.', '_', '-')");
+    throw CaptureError("capture name '" + name +
+                       "' is not a plain file stem (letters, digits, '.', '_', '-')");
   }
   current_ = base_;
   current_.name = std::move(name);
@@ -73,7 +79,8 @@ void CaptureObserver::record_state(const env::MergeEnv& env, StepRecord& out) co
     r.x_m = v.x_m;
     r.lane = v.lane;
     r.speed_mps = v.speed_mps;
-    if (const scenario::LaneSpan* lane = layout_.locate(v.lane == scenario::LaneGroup::kTraffic, v.x_m)) {
+    if (const scenario::LaneSpan* lane =
+            layout_.locate(v.lane == scenario::LaneGroup::kTraffic, v.x_m)) {
       r.sumo_lane = lane->id;
       r.lane_pos_m = v.x_m - lane->x_start_m;
     } else {
@@ -110,7 +117,8 @@ void CaptureObserver::on_step(const env::MergeEnv& env, std::span<const double> 
     s.actions.push_back({v.slot, asked, env.applied_accel(v.slot)});
   }
   // stream vehicles that entered after it
-  for (int slot = known_slots_; slot < env.num_slots(); ++slot) s.inserted.push_back({slot, env.spec(slot)});
+  for (int slot = known_slots_; slot < env.num_slots(); ++slot)
+    s.inserted.push_back({slot, env.spec(slot)});
   known_slots_ = env.num_slots();
   record_state(env, s);
   s.merges = env.events().merges;
@@ -125,12 +133,13 @@ void CaptureObserver::on_step(const env::MergeEnv& env, std::span<const double> 
 }
 
 void CaptureObserver::write() {
-  const std::filesystem::path file = options_.dir / (current_.name + std::string(kCaptureExtension));
+  const std::filesystem::path file =
+      options_.dir / (current_.name + std::string(kCaptureExtension));
   save_capture(file, current_);
   last_written_ = file;
   ++written_;
-  spdlog::debug("capture: wrote '{}' ({}, {} steps)", file.string(), reward::to_string(current_.outcome),
-                current_.num_steps());
+  spdlog::debug("capture: wrote '{}' ({}, {} steps)", file.string(),
+                reward::to_string(current_.outcome), current_.num_steps());
   if (options_.fcd) {
     if (!fcd_) fcd_ = std::make_unique<FcdWriter>(options_.rampmerge_bin);
     fcd_->submit(file);
@@ -143,15 +152,15 @@ int CaptureObserver::finish() {
   return status;
 }
 
-namespace {
+namespace {}  // namespace
 
-}  // namespace
-
-std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy, int episode) {
+std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy,
+                              int episode) {
   char index[16];
   std::snprintf(index, sizeof index, "%02d", episode);
   return "gap" + format::number(cell.gap_m) + "_L" + format::number(cell.ramp_length_m) + "_d" +
-         format::number(cell.differential_m) + "_" + std::string(config::to_string(policy)) + "_" + index;
+         format::number(cell.differential_m) + "_" + std::string(config::to_string(policy)) + "_" +
+         index;
 }
 
 std::string run_capture_name(std::string_view command, int64_t episode) {

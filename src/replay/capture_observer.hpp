@@ -27,7 +27,7 @@ bool should_keep(Keep keep, reward::Outcome outcome);
 
 // Where and how a CaptureObserver writes.
 struct CaptureOptions {
-  std::filesystem::path dir;      // one <name>.capture per kept episode (created if missing)
+  std::filesystem::path dir;  // one <name>.capture per kept episode (created if missing)
   Keep keep = Keep::kAll;
   std::string source = "simulate";  // the command, recorded in each file
   // SUMO's own FCD output of each kept episode, written beside it as <name>.fcd.xml by a helper
@@ -42,9 +42,9 @@ struct CaptureOptions {
 // only when it was armed with next_episode() before its reset; it is written when its last step
 // ends it, if `keep` says so. Writes are atomic.
 //
-//   replay::CaptureObserver capture({.dir = dir, .keep = replay::Keep::kAll, .source = "simulate"}, env);
-//   capture.next_episode(replay::run_capture_name("simulate", i), seed);
-//   runner.run(env, scenario, seed, controllers, &capture);
+//   replay::CaptureObserver capture({.dir = dir, .keep = replay::Keep::kAll, .source = "simulate"},
+//   env); capture.next_episode(replay::run_capture_name("simulate", i), seed); runner.run(env,
+//   scenario, seed, controllers, &capture);
 //   ...
 //   capture.finish();  // waits for the FCD helper; the destructor does it too
 class CaptureObserver final : public env::StepObserver {
@@ -96,7 +96,8 @@ class CaptureObserver final : public env::StepObserver {
 
 // The file stem of a standard-test episode, so that a table cell leads to its files:
 // gap5_L30_d-10_random_07 (gap, L and d in metres; the policy; the episode within the cell).
-std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy, int episode);
+std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy,
+                              int episode);
 
 // The file stem of the episode-th episode (0-based) of a run: simulate_000017, train_249999.
 std::string run_capture_name(std::string_view command, int64_t episode);

@@ -27,7 +27,8 @@ FcdWriter::FcdWriter(std::filesystem::path rampmerge_bin) : bin_(std::move(rampm
   if (bin_.empty()) {
     std::error_code ec;
     bin_ = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (ec) throw IoError("cannot find this program's executable (/proc/self/exe): " + ec.message());
+    if (ec)
+      throw IoError("cannot find this program's executable (/proc/self/exe): " + ec.message());
   }
 }
 
@@ -37,12 +38,13 @@ void FcdWriter::start() {
   // a socket, not a pipe: send(MSG_NOSIGNAL) reports a dead helper as EPIPE instead of SIGPIPE
   int sv[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, sv) != 0) {
-    throw IoError(std::string("cannot create the socket to the FCD helper: ") + std::strerror(errno));
+    throw IoError(std::string("cannot create the socket to the FCD helper: ") +
+                  std::strerror(errno));
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, sv[1], 0);                          // stdin: the queue
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);       // stdout: quiet
+  posix_spawn_file_actions_adddup2(&actions, sv[1], 0);                     // stdin: the queue
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);  // stdout: quiet
   const std::string bin = bin_.string();
   std::vector<std::string> args = {bin, "replay", "-", "--fcd"};
   std::vector<char*> argv;
@@ -91,9 +93,12 @@ int FcdWriter::finish() {
     pid_ = -1;
     status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
     if (status_ == 4) {
-      spdlog::warn("capture: some captures do not replay to their captured positions (see the warnings above)");
+      spdlog::warn(
+          "capture: some captures do not replay to their captured positions (see the warnings "
+          "above)");
     } else if (status_ != 0) {
-      spdlog::warn("capture: the FCD helper failed (exit status {}); see the messages above", status_);
+      spdlog::warn("capture: the FCD helper failed (exit status {}); see the messages above",
+                   status_);
     }
   }
   return status_;

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <unordered_map>
 
-#include "core/format.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "rampmerge/version.hpp"
 #include "reward/reward.hpp"
 #include "reward/step_rule.hpp"
@@ -60,10 +60,12 @@ class Comparer {
         r_.worst_slot = c.slot;
       }
       const double dv = std::abs(v->speed_mps - c.speed_mps);
-      if (!(dv <= r_.max_speed_error_mps)) r_.max_speed_error_mps = std::isnan(dv) ? std::numeric_limits<double>::infinity() : dv;
+      if (!(dv <= r_.max_speed_error_mps))
+        r_.max_speed_error_mps = std::isnan(dv) ? std::numeric_limits<double>::infinity() : dv;
       if (v->lane != c.lane) {
-        mismatch("step " + std::to_string(step) + ": slot " + std::to_string(c.slot) + " is on the " +
-                 (c.lane == LaneGroup::kRamp ? "ramp" : "traffic lane") + " in the capture but on the " +
+        mismatch("step " + std::to_string(step) + ": slot " + std::to_string(c.slot) +
+                 " is on the " + (c.lane == LaneGroup::kRamp ? "ramp" : "traffic lane") +
+                 " in the capture but on the " +
                  (v->lane == LaneGroup::kRamp ? "ramp" : "traffic lane") + " in the replay");
       }
     }
@@ -77,7 +79,8 @@ class Comparer {
     }
   }
 
-  void events(int step, const StepRecord& captured, const reward::StepEvents& ev, double tolerance_m) {
+  void events(int step, const StepRecord& captured, const reward::StepEvents& ev,
+              double tolerance_m) {
     bool same = captured.collisions.size() == ev.collisions.size();
     for (size_t i = 0; same && i < ev.collisions.size(); ++i) {
       const auto& a = captured.collisions[i];
@@ -87,8 +90,8 @@ class Comparer {
              std::abs(a.overlap_m - b.overlap_m) <= tolerance_m;
     }
     if (!same) {
-      mismatch("step " + std::to_string(step) + ": collisions differ: capture " + describe(captured.collisions) +
-               ", replay " + describe(ev.collisions));
+      mismatch("step " + std::to_string(step) + ": collisions differ: capture " +
+               describe(captured.collisions) + ", replay " + describe(ev.collisions));
     }
     auto slots = [](const std::vector<reward::Merge>& ms) {
       std::vector<int> s;
@@ -97,8 +100,9 @@ class Comparer {
       return s;
     };
     if (slots(captured.merges) != slots(ev.merges)) {
-      mismatch("step " + std::to_string(step) + ": the merges differ (" + std::to_string(captured.merges.size()) +
-               " in the capture, " + std::to_string(ev.merges.size()) + " in the replay)");
+      mismatch("step " + std::to_string(step) + ": the merges differ (" +
+               std::to_string(captured.merges.size()) + " in the capture, " +
+               std::to_string(ev.merges.size()) + " in the replay)");
     }
   }
 
@@ -119,7 +123,8 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
 
   // the start state
   bridge.begin_episode();
-  for (int slot = 0; slot < int(c.scenario.vehicles.size()); ++slot) bridge.insert(slot, c.scenario.vehicles[size_t(slot)]);
+  for (int slot = 0; slot < int(c.scenario.vehicles.size()); ++slot)
+    bridge.insert(slot, c.scenario.vehicles[size_t(slot)]);
   TrafficSnapshot now;
   bridge.read(now);
   now.step = 0;
@@ -142,16 +147,19 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
     requested.assign(now.vehicles.empty() ? 0 : size_t(now.vehicles.back().slot) + 1, 0.0);
     for (const VehicleState& v : now.vehicles) {
       if (auto it = action_of.find(v.slot); it == action_of.end()) {
-        cmp.mismatch(at + "slot " + std::to_string(v.slot) + " is present but the capture holds no action for it");
+        cmp.mismatch(at + "slot " + std::to_string(v.slot) +
+                     " is present but the capture holds no action for it");
       } else {
         requested[size_t(v.slot)] = it->second->requested_mps2;
       }
     }
     reward::command_step(now, requested, lim, commands);
     for (const reward::Command& cmd : commands) {
-      if (auto it = action_of.find(cmd.slot); it != action_of.end() && it->second->applied_mps2 != cmd.accel_mps2) {
-        cmp.mismatch(at + "slot " + std::to_string(cmd.slot) + " asked for " + format::brief(it->second->requested_mps2) +
-                     " m/s^2, which clips to " + format::brief(cmd.accel_mps2) + ", but the capture applied " +
+      if (auto it = action_of.find(cmd.slot);
+          it != action_of.end() && it->second->applied_mps2 != cmd.accel_mps2) {
+        cmp.mismatch(at + "slot " + std::to_string(cmd.slot) + " asked for " +
+                     format::brief(it->second->requested_mps2) + " m/s^2, which clips to " +
+                     format::brief(cmd.accel_mps2) + ", but the capture applied " +
                      format::brief(it->second->applied_mps2));
       }
       bridge.command_speed(cmd.slot, cmd.speed_mps);
@@ -169,7 +177,8 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
     std::swap(before, now);
     bridge.step(now);
     now.step = k;
-    report.outcome = reward::judge_step(before, now, {lim.dt_s, c.collision_tolerance_m, c.max_steps}, events);
+    report.outcome =
+        reward::judge_step(before, now, {lim.dt_s, c.collision_tolerance_m, c.max_steps}, events);
     for (const auto& m : events.merges) {
       const auto* spec = c.spec(m.slot);
       if (spec && spec->role == Role::kFrontMerge) report.front_merged = true;
@@ -186,20 +195,23 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
     if (hooks) hooks->after_step(bridge, rec, now, events);
 
     if (report.outcome != reward::Outcome::kRunning && k < c.num_steps()) {
-      cmp.mismatch("the replay ended at step " + std::to_string(k) + " (" + std::string(reward::to_string(report.outcome)) +
+      cmp.mismatch("the replay ended at step " + std::to_string(k) + " (" +
+                   std::string(reward::to_string(report.outcome)) +
                    "), but the capture runs to step " + std::to_string(c.num_steps()));
       break;
     }
   }
   if (report.outcome != c.outcome) {
-    cmp.mismatch("the capture ends as " + std::string(reward::to_string(c.outcome)) + ", the replay as " +
-                 std::string(reward::to_string(report.outcome)));
+    cmp.mismatch("the capture ends as " + std::string(reward::to_string(c.outcome)) +
+                 ", the replay as " + std::string(reward::to_string(report.outcome)));
   }
-  if (report.front_merged != c.front_merged) cmp.mismatch("the front merge vehicle's merge differs");
+  if (report.front_merged != c.front_merged)
+    cmp.mismatch("the front merge vehicle's merge differs");
   return report;
 }
 
-scenario::Geometry resolve_network(const Capture& c, const std::string& file, const std::filesystem::path& override_dir) {
+scenario::Geometry resolve_network(const Capture& c, const std::string& file,
+                                   const std::filesystem::path& override_dir) {
   namespace fs = std::filesystem;
   const NetworkInfo& n = c.network;
   const std::string where = "capture '" + file + "'";
@@ -223,8 +235,9 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file, co
     if (hash == n.net_hash) {
       // same network file: geometry.toml must lay x over it the same way
       auto differs = [&](const char* key, const std::string& was, const std::string& is) {
-        throw CaptureError(where + " was recorded with " + key + " = " + was + " in geometry.toml, but '" +
-                           (dir / "geometry.toml").string() + "' has " + key + " = " + is +
+        throw CaptureError(where + " was recorded with " + key + " = " + was +
+                           " in geometry.toml, but '" + (dir / "geometry.toml").string() +
+                           "' has " + key + " = " + is +
                            ": x would be laid over the network differently");
       };
       auto join = [](const std::vector<std::string>& v) {
@@ -232,17 +245,24 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file, co
         for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + v[i];
         return s + "]";
       };
-      if (g.merge_lanes != n.merge_lanes) differs("merge_lanes", join(n.merge_lanes), join(g.merge_lanes));
-      if (g.traffic_lanes != n.traffic_lanes) differs("traffic_lanes", join(n.traffic_lanes), join(g.traffic_lanes));
+      if (g.merge_lanes != n.merge_lanes)
+        differs("merge_lanes", join(n.merge_lanes), join(g.merge_lanes));
+      if (g.traffic_lanes != n.traffic_lanes)
+        differs("traffic_lanes", join(n.traffic_lanes), join(g.traffic_lanes));
       if (g.goal_lane != n.goal_lane) differs("goal_lane", n.goal_lane, g.goal_lane);
-      if (g.goal_pos_m != n.goal_pos_m) differs("goal_pos_m", format::brief(n.goal_pos_m), format::brief(g.goal_pos_m));
-      if (g.merge_target_lane != n.merge_target_lane) differs("merge_target_lane", n.merge_target_lane, g.merge_target_lane);
-      // background traffic never reaches the bridge's lanes, so other route files change only the view
+      if (g.goal_pos_m != n.goal_pos_m)
+        differs("goal_pos_m", format::brief(n.goal_pos_m), format::brief(g.goal_pos_m));
+      if (g.merge_target_lane != n.merge_target_lane)
+        differs("merge_target_lane", n.merge_target_lane, g.merge_target_lane);
+      // background traffic never reaches the bridge's lanes, so other route files change only the
+      // view
       const NetworkInfo now = network_info(g);
       if (now.route_files != n.route_files || now.route_hashes != n.route_hashes) {
-        spdlog::warn("{}: the network's route files (SUMO-driven background traffic) differ from the capture's; "
-                     "the replayed vehicles are not affected, the background traffic in the view is",
-                     where);
+        spdlog::warn(
+            "{}: the network's route files (SUMO-driven background traffic) differ from the "
+            "capture's; "
+            "the replayed vehicles are not affected, the background traffic in the view is",
+            where);
       }
       return g;
     }
@@ -252,25 +272,28 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file, co
     }
   }
   if (first) {
-    throw CaptureError(where + " does not match network '" + first->net_file.string() + "': the capture ran on '" +
-                       n.name + "/" + n.net_file + "' with fnv1a64 " + n.net_hash + ", this file has " + first_hash +
-                       " (the network changed since the capture; replay it on the network it ran on" +
-                       (override_dir.empty() ? ", e.g. with --network DIR)" : ")"));
+    throw CaptureError(
+        where + " does not match network '" + first->net_file.string() + "': the capture ran on '" +
+        n.name + "/" + n.net_file + "' with fnv1a64 " + n.net_hash + ", this file has " +
+        first_hash + " (the network changed since the capture; replay it on the network it ran on" +
+        (override_dir.empty() ? ", e.g. with --network DIR)" : ")"));
   }
   std::string tried;
   for (const auto& d : candidates) tried += (tried.empty() ? "'" : ", '") + d.string() + "'";
-  throw CaptureError(where + " ran on network '" + n.name + "', which is not found here (tried " + tried +
-                     "); pass its folder with --network DIR");
+  throw CaptureError(where + " ran on network '" + n.name + "', which is not found here (tried " +
+                     tried + "); pass its folder with --network DIR");
 }
 
-ReplayReport replay_in_sumo(const Capture& c, const std::string& file, const SumoReplayOptions& o, ReplayHooks* hooks) {
+ReplayReport replay_in_sumo(const Capture& c, const std::string& file, const SumoReplayOptions& o,
+                            ReplayHooks* hooks) {
   namespace fs = std::filesystem;
   const scenario::Geometry geometry = resolve_network(c, file, o.network_dir);
 
   // SUMO writes FCD as it runs and closes it with the session: write beside, publish after
   fs::path fcd_tmp;
   if (!o.fcd_output.empty()) {
-    const fs::path dir = o.fcd_output.has_parent_path() ? o.fcd_output.parent_path() : fs::path(".");
+    const fs::path dir =
+        o.fcd_output.has_parent_path() ? o.fcd_output.parent_path() : fs::path(".");
     std::error_code ec;
     fs::create_directories(dir, ec);
     fcd_tmp = dir / ("." + o.fcd_output.filename().string() + ".tmp" + std::to_string(::getpid()));

@@ -24,7 +24,7 @@ struct ReplayReport {
   double max_speed_error_mps = 0.0;
   reward::Outcome outcome = reward::Outcome::kRunning;  // the replay's own outcome
   bool front_merged = false;
-  int mismatch_count = 0;               // differences other than position: vehicles, lanes, events, outcome
+  int mismatch_count = 0;  // differences other than position: vehicles, lanes, events, outcome
   std::vector<std::string> mismatches;  // the first few of them, in words
 
   bool matches(double tolerance_m = kReplayTolerance_m) const {
@@ -48,7 +48,8 @@ class ReplayHooks {
   }
   // After step `step`: the replayed state (stream vehicles inserted) and the step's events.
   virtual void after_step(sumo::Bridge& bridge, const StepRecord& captured,
-                          const scenario::TrafficSnapshot& replayed, const reward::StepEvents& events) {
+                          const scenario::TrafficSnapshot& replayed,
+                          const reward::StepEvents& events) {
     (void)bridge;
     (void)captured;
     (void)replayed;
@@ -64,7 +65,8 @@ class ReplayHooks {
 // collisions, and the outcome with the capture. It needs neither the policies nor the episode's
 // random draws: the capture holds the actions and every inserted vehicle.
 // Throws: SumoError if SUMO or the bridge refuses a command.
-ReplayReport replay_episode(const Capture& capture, sumo::Bridge& bridge, ReplayHooks* hooks = nullptr);
+ReplayReport replay_episode(const Capture& capture, sumo::Bridge& bridge,
+                            ReplayHooks* hooks = nullptr);
 
 // The capture's network folder: `override_dir` if given, else the first of the recorded folder,
 // ./sumo_networks/<name> and <source tree>/sumo_networks/<name> whose .net.xml has the recorded
@@ -76,10 +78,10 @@ scenario::Geometry resolve_network(const Capture& capture, const std::string& ca
 
 // How replay_in_sumo starts SUMO.
 struct SumoReplayOptions {
-  std::filesystem::path network_dir;  // empty: resolve_network's search
-  bool gui = false;                   // sumo-gui in-process (needs a display)
+  std::filesystem::path network_dir;   // empty: resolve_network's search
+  bool gui = false;                    // sumo-gui in-process (needs a display)
   std::filesystem::path gui_settings;  // sumo-gui view settings file (empty: SUMO's default)
-  std::filesystem::path fcd_output;   // SUMO's FCD of the replay, written atomically (empty: none)
+  std::filesystem::path fcd_output;    // SUMO's FCD of the replay, written atomically (empty: none)
 };
 
 // Starts a fresh SUMO session on the capture's network (SUMO seed and step length from the

@@ -5,12 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <algorithm>
 
 #include "core/error.hpp"
 
@@ -53,7 +53,8 @@ std::optional<std::pair<int, int>> png_size(const fs::path& file) {
   static const unsigned char kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (std::memcmp(h, kSig, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0) return std::nullopt;
   auto be32 = [&](int at) {
-    return int((uint32_t(h[at]) << 24) | (uint32_t(h[at + 1]) << 16) | (uint32_t(h[at + 2]) << 8) | uint32_t(h[at + 3]));
+    return int((uint32_t(h[at]) << 24) | (uint32_t(h[at + 1]) << 16) | (uint32_t(h[at + 2]) << 8) |
+               uint32_t(h[at + 3]));
   };
   return std::make_pair(be32(16), be32(20));
 }
@@ -66,7 +67,8 @@ bool png_complete(const fs::path& file) {
   static const unsigned char kEnd[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
   unsigned char tail[12];
   in.seekg(size - 12);
-  return bool(in.read(reinterpret_cast<char*>(tail), sizeof tail)) && std::memcmp(tail, kEnd, 12) == 0;
+  return bool(in.read(reinterpret_cast<char*>(tail), sizeof tail)) &&
+         std::memcmp(tail, kEnd, 12) == 0;
 }
 
 std::optional<fs::path> find_program(const std::string& name) {
@@ -76,7 +78,8 @@ std::optional<fs::path> find_program(const std::string& name) {
   size_t start = 0;
   while (start <= p.size()) {
     const size_t end = std::min(p.find(':', start), p.size());
-    const fs::path candidate = fs::path(p.substr(start, end - start).empty() ? "." : p.substr(start, end - start)) / name;
+    const fs::path candidate =
+        fs::path(p.substr(start, end - start).empty() ? "." : p.substr(start, end - start)) / name;
     if (::access(candidate.c_str(), X_OK) == 0) return candidate;
     start = end + 1;
   }
@@ -120,37 +123,51 @@ bool video_extension_supported(const fs::path& file) {
 void assemble_video(const fs::path& frames_dir, int last_step, double fps, const fs::path& out) {
   if (!find_program("ffmpeg")) {
     throw IoError("cannot write video '" + out.string() +
-                  "': ffmpeg is not installed (Debian package ffmpeg; tools/install.sh --with-bench installs it)");
+                  "': ffmpeg is not installed (Debian package ffmpeg; tools/install.sh "
+                  "--with-bench installs it)");
   }
   if (!video_extension_supported(out)) {
     throw IoError("cannot write video '" + out.string() + "': use .mp4, .mkv, .mov, .webm or .gif");
   }
-  if (last_step < 1) throw IoError("cannot write video '" + out.string() + "': there are no frames");
+  if (last_step < 1)
+    throw IoError("cannot write video '" + out.string() + "': there are no frames");
   const std::string ext = lower_extension(out);
   const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const fs::path tmp = dir / ("." + out.stem().string() + ".tmp" + std::to_string(::getpid()) + ext);
+  const fs::path tmp =
+      dir / ("." + out.stem().string() + ".tmp" + std::to_string(::getpid()) + ext);
 
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::vector<std::string> args = {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", rate,
-                                   "-start_number", "1", "-i", (frames_dir / "frame_%06d.png").string(),
-                                   "-frames:v", std::to_string(last_step)};
+  std::vector<std::string> args = {"ffmpeg",
+                                   "-nostdin",
+                                   "-y",
+                                   "-loglevel",
+                                   "error",
+                                   "-framerate",
+                                   rate,
+                                   "-start_number",
+                                   "1",
+                                   "-i",
+                                   (frames_dir / "frame_%06d.png").string(),
+                                   "-frames:v",
+                                   std::to_string(last_step)};
   if (ext == ".gif") {
     args.insert(args.end(), {"-vf", "split[a][b];[a]palettegen[p];[b][p]paletteuse"});
   } else if (ext == ".webm") {
     args.insert(args.end(), {"-c:v", "libvpx-vp9", "-pix_fmt", "yuv420p"});
   } else {
     // H.264 in yuv420p wants even sizes
-    args.insert(args.end(), {"-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p"});
+    args.insert(args.end(), {"-vf", "scale=trunc(iw/2)*2:trunc(ih/2)*2", "-c:v", "libx264",
+                             "-pix_fmt", "yuv420p"});
   }
   args.push_back(tmp.string());
   const int status = run_program(args);
   if (status != 0) {
     fs::remove(tmp, ec);
-    throw IoError("ffmpeg failed (exit status " + std::to_string(status) + ") assembling '" + out.string() +
-                  "' from '" + frames_dir.string() + "'");
+    throw IoError("ffmpeg failed (exit status " + std::to_string(status) + ") assembling '" +
+                  out.string() + "' from '" + frames_dir.string() + "'");
   }
   fs::rename(tmp, out, ec);
   if (ec) throw IoError("cannot write video '" + out.string() + "': " + ec.message());

@@ -1,6 +1,5 @@
 #include "report/format.hpp"
 
-
 namespace rampmerge::report {
 
 std::string markdown_table(const std::vector<std::string>& header,

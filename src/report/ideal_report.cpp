@@ -17,7 +17,8 @@ namespace {
 constexpr Table kTables[2] = {Table::kCooperative, Table::kEgoVsConstant};
 
 std::string cell_cols(const scenario::GridCell& c) {
-  return format::number(c.gap_m) + "," + format::number(c.ramp_length_m) + "," + format::number(c.differential_m);
+  return format::number(c.gap_m) + "," + format::number(c.ramp_length_m) + "," +
+         format::number(c.differential_m);
 }
 
 // CSV field: quoted when it holds a comma or a quote.
@@ -42,34 +43,40 @@ std::string ideal_csv(const std::vector<ideal::CellSolution>& cells) {
 }
 
 std::string ideal_plans_csv(const std::vector<ideal::CellSolution>& cells) {
-  std::string s = "table,gap,ramp_length,differential,unavoidable,outcome,steps,margin_m,ego_plan,"
-                  "front_merge_plan,traffic\n";
+  std::string s =
+      "table,gap,ramp_length,differential,unavoidable,outcome,steps,margin_m,ego_plan,"
+      "front_merge_plan,traffic\n";
   for (Table t : kTables) {
     for (const auto& c : cells) {
       const ideal::Verdict& v = c.table(t);
-      s += std::string(ideal::to_string(t)) + "," + cell_cols(c.cell) + "," + (v.unavoidable ? "1" : "0") +
-           "," + std::string(reward::to_string(v.outcome)) + "," + std::to_string(v.steps) + "," +
-           format::number(v.margin_m) + "," + field(v.ego.describe()) + "," +
-           field(v.front_merge ? v.front_merge->describe() : "") + "," + field(v.traffic) + "\n";
+      s += std::string(ideal::to_string(t)) + "," + cell_cols(c.cell) + "," +
+           (v.unavoidable ? "1" : "0") + "," + std::string(reward::to_string(v.outcome)) + "," +
+           std::to_string(v.steps) + "," + format::number(v.margin_m) + "," +
+           field(v.ego.describe()) + "," + field(v.front_merge ? v.front_merge->describe() : "") +
+           "," + field(v.traffic) + "\n";
     }
   }
   return s;
 }
 
-std::string ideal_markdown(const config::Config& config, const std::vector<ideal::CellSolution>& cells) {
+std::string ideal_markdown(const config::Config& config,
+                           const std::vector<ideal::CellSolution>& cells) {
   const auto& t = config.test;
   std::ostringstream os;
   os << "# Ideal tables\n\n"
-     << "Scene `" << config::to_string(config.scene.kind) << "`, test speed " << format::number(t.speed_mps)
-     << " m/s, length " << format::number(t.length_m) << " m, TIV threshold " << format::number(t.tiv_threshold_s)
-     << " s. `X`: unavoidable (no strategy of the search ends without a collision); `.`: avoidable.\n"
+     << "Scene `" << config::to_string(config.scene.kind) << "`, test speed "
+     << format::number(t.speed_mps) << " m/s, length " << format::number(t.length_m)
+     << " m, TIV threshold " << format::number(t.tiv_threshold_s)
+     << " s. `X`: unavoidable (no strategy of the search ends without a collision); `.`: "
+        "avoidable.\n"
      << "Rows: ramp length L (m); columns: start differential d = x_ego - x_ref (m).\n";
   const auto flags = flags_of(cells);
   for (Table table : kTables) {
     const auto& f = table == Table::kCooperative ? flags.cooperative : flags.ego_vs_constant;
     int total = 0;
     for (const auto& [k, u] : f) total += u;
-    os << "\n## " << ideal::to_string(table) << "\n\n" << total << " of " << f.size() << " cells unavoidable.\n";
+    os << "\n## " << ideal::to_string(table) << "\n\n"
+       << total << " of " << f.size() << " cells unavoidable.\n";
     for (double gap : t.gaps_m) {
       std::vector<std::string> header{"L \\ d"};
       for (double d : t.differentials_m) header.push_back(format::number(d));
@@ -85,7 +92,8 @@ std::string ideal_markdown(const config::Config& config, const std::vector<ideal
         }
         rows.push_back(row);
       }
-      os << "\n### gap " << format::number(gap) << " m (" << n << " unavoidable)\n\n" << markdown_table(header, rows);
+      os << "\n### gap " << format::number(gap) << " m (" << n << " unavoidable)\n\n"
+         << markdown_table(header, rows);
     }
   }
   return os.str();
@@ -120,8 +128,10 @@ IdealFlags read_ideal_csv(const std::filesystem::path& file) {
     ++lineno;
     if (lineno == 1) {
       if (line != "table,gap,ramp_length,differential,unavoidable") {
-        fail("not an ideal.csv: the header must be 'table,gap,ramp_length,differential,unavoidable', got '" +
-             line + "'");
+        fail(
+            "not an ideal.csv: the header must be "
+            "'table,gap,ramp_length,differential,unavoidable', got '" +
+            line + "'");
       }
       continue;
     }
@@ -135,7 +145,8 @@ IdealFlags read_ideal_csv(const std::filesystem::path& file) {
     for (int i = 0; i < 3; ++i) {
       char* end = nullptr;
       v[i] = std::strtod(cols[size_t(i) + 1].c_str(), &end);
-      if (end == cols[size_t(i) + 1].c_str() || *end != '\0') fail("'" + cols[size_t(i) + 1] + "' is not a number");
+      if (end == cols[size_t(i) + 1].c_str() || *end != '\0')
+        fail("'" + cols[size_t(i) + 1] + "' is not a number");
     }
     if (cols[4] != "0" && cols[4] != "1") fail("unavoidable must be 0 or 1, got '" + cols[4] + "'");
     const CellKey k{v[0], v[1], v[2]};

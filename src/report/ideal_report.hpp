@@ -22,7 +22,8 @@ std::string ideal_plans_csv(const std::vector<ideal::CellSolution>& cells);
 
 // ideal.md: per table, one table per gap with ramp lengths as rows and differentials as columns;
 // X marks an unavoidable cell.
-std::string ideal_markdown(const config::Config& config, const std::vector<ideal::CellSolution>& cells);
+std::string ideal_markdown(const config::Config& config,
+                           const std::vector<ideal::CellSolution>& cells);
 
 // Writes ideal.csv, ideal_plans.csv and ideal.md into `dir`, each atomically. Throws: IoError.
 void write_ideal(const std::filesystem::path& dir, const config::Config& config,
@@ -30,7 +31,9 @@ void write_ideal(const std::filesystem::path& dir, const config::Config& config,
 
 // The unavoidable flags of one ideal table, by cell (gap, ramp length, differential).
 using CellKey = std::tuple<double, double, double>;
-inline CellKey key_of(const scenario::GridCell& c) { return {c.gap_m, c.ramp_length_m, c.differential_m}; }
+inline CellKey key_of(const scenario::GridCell& c) {
+  return {c.gap_m, c.ramp_length_m, c.differential_m};
+}
 struct IdealFlags {
   std::map<CellKey, bool> cooperative;
   std::map<CellKey, bool> ego_vs_constant;

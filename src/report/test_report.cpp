@@ -10,8 +10,8 @@
 #include "core/assert.hpp"
 #include "core/atomic_file.hpp"
 #include "core/format.hpp"
-#include "report/format.hpp"
 #include "rampmerge/version.hpp"
+#include "report/format.hpp"
 
 namespace rampmerge::report {
 
@@ -23,8 +23,8 @@ namespace {
 
 // Sums of CellStats over some rows.
 struct Totals {
-  int64_t episodes = 0, collisions = 0, front_collisions = 0, stalls = 0, traffic_collisions = 0, successes = 0,
-          steps = 0;
+  int64_t episodes = 0, collisions = 0, front_collisions = 0, stalls = 0, traffic_collisions = 0,
+          successes = 0, steps = 0;
   int64_t accel_steps = 0, decel_steps = 0;
   double accel_sum = 0.0, decel_sum = 0.0;
 
@@ -69,9 +69,9 @@ struct Totals {
 // Excess over one ideal table, summed over cells.
 struct Excess {
   int64_t total = 0;
-  int64_t cells = 0;         // cells with excess > 0
-  int64_t below_ideal = 0;   // cells with excess < 0 (the controller beat the ideal search)
-  int64_t unavoidable = 0;   // cells the table marks unavoidable (in at least one episode)
+  int64_t cells = 0;        // cells with excess > 0
+  int64_t below_ideal = 0;  // cells with excess < 0 (the controller beat the ideal search)
+  int64_t unavoidable = 0;  // cells the table marks unavoidable (in at least one episode)
   int64_t unavoidable_episodes = -1;  // episodes it marks unavoidable (tables counted per episode)
 
   void add(int64_t e, bool u, int64_t u_episodes = -1) {
@@ -79,10 +79,13 @@ struct Excess {
     cells += e > 0;
     below_ideal += e < 0;
     unavoidable += u;
-    if (u_episodes >= 0) unavoidable_episodes = std::max<int64_t>(unavoidable_episodes, 0) + u_episodes;
+    if (u_episodes >= 0)
+      unavoidable_episodes = std::max<int64_t>(unavoidable_episodes, 0) + u_episodes;
   }
   json to_json() const {
-    json j = {{"excess", total}, {"excess_cells", cells}, {"below_ideal_cells", below_ideal},
+    json j = {{"excess", total},
+              {"excess_cells", cells},
+              {"below_ideal_cells", below_ideal},
               {"unavoidable_cells", unavoidable}};
     if (unavoidable_episodes >= 0) j["unavoidable_episodes"] = unavoidable_episodes;
     return j;
@@ -149,7 +152,8 @@ IdealExcess ideal_excess(const EvalTable& t) {
     if (random >= 0) {
       const CellStats& r = t.at(c, size_t(random));
       x.evr.add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
-      x.evr_gap[gap].add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0, ideal.ego_vs_random);
+      x.evr_gap[gap].add(r.collisions - ideal.ego_vs_random, ideal.ego_vs_random > 0,
+                         ideal.ego_vs_random);
     }
     x.best.add(b.collisions - b.bound, b.bound > 0, b.bound);
     x.best_gap[gap].add(b.collisions - b.bound, b.bound > 0, b.bound);
@@ -178,29 +182,34 @@ Standing standing_of(const EvalTable& t) {
 std::string standing_markdown(const Standing& mine, const std::vector<Standing>& others) {
   std::vector<std::vector<std::string>> rows;
   auto row = [&](const std::string& name, const Standing& s) {
-    const std::string excess = s.bound >= 0 && mine.bound >= 0 ? std::to_string(s.collisions - mine.bound) : "-";
-    rows.push_back({name, std::to_string(s.collisions), std::to_string(s.stalls) + " (" + format::percent(s.stalls, s.episodes) + " %)",
+    const std::string excess =
+        s.bound >= 0 && mine.bound >= 0 ? std::to_string(s.collisions - mine.bound) : "-";
+    rows.push_back({name, std::to_string(s.collisions),
+                    std::to_string(s.stalls) + " (" + format::percent(s.stalls, s.episodes) + " %)",
                     excess});
   };
   row("**" + mine.ego + "**", mine);
   if (mine.bound >= 0) rows.push_back({"best achievable", std::to_string(mine.bound), "0", "0"});
   for (const Standing& o : others) row("`" + o.ego + "`", o);
-  return markdown_table({"controller", "collisions", "stalls", "collisions above the best achievable"}, rows);
+  return markdown_table(
+      {"controller", "collisions", "stalls", "collisions above the best achievable"}, rows);
 }
 
 std::string collisions_csv(const EvalTable& t) {
-  std::string s = "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
-                  "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
+  std::string s =
+      "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
+      "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," + format::number(cell.differential_m) + "," +
-           std::string(config::to_string(r.policy)) + "," + std::to_string(r.episodes) + "," +
-           std::to_string(r.collisions) + "," + std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) +
-           "," + std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
-           format::number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) +
-           "\n";
+      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
+           format::number(cell.differential_m) + "," + std::string(config::to_string(r.policy)) +
+           "," + std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
+           std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) + "," +
+           std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
+           format::number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," +
+           std::to_string(r.decel_steps) + "\n";
     }
   }
   return s;
@@ -208,22 +217,24 @@ std::string collisions_csv(const EvalTable& t) {
 
 std::string bounds_csv(const EvalTable& t) {
   RM_ASSERT(t.ideal.size() == t.grid.size(), "bounds_csv needs the ideal verdicts");
-  std::string s = "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
-                  "episodes,best_achievable,collisions,excess\n";
+  std::string s =
+      "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
+      "episodes,best_achievable,collisions,excess\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
     const evaluation::CellIdeal& i = t.ideal[c];
     const CellBound b = cell_bound(t, c);
-    s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," + format::number(cell.differential_m) + "," +
-         std::to_string(int(i.cooperative)) + "," + std::to_string(int(i.ego_vs_constant)) + "," +
-         std::to_string(i.ego_vs_random) + "," +
-         std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," + std::to_string(b.collisions) + "," +
-         std::to_string(b.collisions - b.bound) + "\n";
+    s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
+         format::number(cell.differential_m) + "," + std::to_string(int(i.cooperative)) + "," +
+         std::to_string(int(i.ego_vs_constant)) + "," + std::to_string(i.ego_vs_random) + "," +
+         std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," +
+         std::to_string(b.collisions) + "," + std::to_string(b.collisions - b.bound) + "\n";
   }
   return s;
 }
 
-std::string summary_json(const config::Config& config, const EvalTable& t, const std::vector<Standing>& standing) {
+std::string summary_json(const config::Config& config, const EvalTable& t,
+                         const std::vector<Standing>& standing) {
   Totals all;
   std::map<std::string, Totals> per_policy;
   std::map<double, Totals> per_gap;
@@ -252,7 +263,8 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
   for (auto p : t.policies) pols.push_back(config::to_string(p));
   j["policies"] = pols;
   json skipped = json::array();
-  for (const auto& s : t.skipped) skipped.push_back({{"policy", config::to_string(s.policy)}, {"reason", s.reason}});
+  for (const auto& s : t.skipped)
+    skipped.push_back({{"policy", config::to_string(s.policy)}, {"reason", s.reason}});
   j["skipped_policies"] = skipped;
 
   j["totals"] = all.to_json();
@@ -268,10 +280,12 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
   for (const auto& [gap, tot] : per_gap) pg[format::number(gap)] = tot.to_json();
   j["per_gap"] = pg;
 
-  // excess over the ideal tables (SPEC section 8): controller collisions minus the ideal's, per cell
+  // excess over the ideal tables (SPEC section 8): controller collisions minus the ideal's, per
+  // cell
   if (!t.ideal.empty()) {
     const IdealExcess x = ideal_excess(t);
-    auto table_json = [](const Excess& sum, const std::map<double, Excess>& by_gap, const char* against) {
+    auto table_json = [](const Excess& sum, const std::map<double, Excess>& by_gap,
+                         const char* against) {
       json tj = sum.to_json();
       json g = json::object();
       for (const auto& [gap, e] : by_gap) g[format::number(gap)] = e.to_json();
@@ -280,17 +294,22 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
       return tj;
     };
     json ideal;
-    ideal["cooperative"] = table_json(x.coop, x.coop_gap, "collisions over every policy's episodes");
-    ideal["ego_vs_constant"] = x.has_constant ? table_json(x.evc, x.evc_gap, "collisions of the constant policy's episode")
-                                             : json(nullptr);
+    ideal["cooperative"] =
+        table_json(x.coop, x.coop_gap, "collisions over every policy's episodes");
+    ideal["ego_vs_constant"] =
+        x.has_constant ? table_json(x.evc, x.evc_gap, "collisions of the constant policy's episode")
+                       : json(nullptr);
     ideal["ego_vs_random"] =
-        x.has_random ? table_json(x.evr, x.evr_gap, "collisions of the random policy's episodes, against the episodes "
-                                               "that no ego plan survives knowing the traffic's draws")
-                    : json(nullptr);
+        x.has_random
+            ? table_json(x.evr, x.evr_gap,
+                         "collisions of the random policy's episodes, against the episodes "
+                         "that no ego plan survives knowing the traffic's draws")
+            : json(nullptr);
     ideal["best_achievable"] =
-        table_json(x.best, x.best_gap, "collisions over every policy's episodes, against the fewest any merge "
-                                   "controller can have: ego_vs_constant for constant traffic, ego_vs_random "
-                                   "for random traffic, cooperative for reactive traffic");
+        table_json(x.best, x.best_gap,
+                   "collisions over every policy's episodes, against the fewest any merge "
+                   "controller can have: ego_vs_constant for constant traffic, ego_vs_random "
+                   "for random traffic, cooperative for reactive traffic");
     j["ideal"] = ideal;
   } else {
     j["ideal"] = nullptr;
@@ -298,7 +317,10 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
   if (!standing.empty()) {
     json st = json::array();
     for (const Standing& s : standing) {
-      st.push_back({{"ego", s.ego}, {"episodes", s.episodes}, {"collisions", s.collisions}, {"stalls", s.stalls},
+      st.push_back({{"ego", s.ego},
+                    {"episodes", s.episodes},
+                    {"collisions", s.collisions},
+                    {"stalls", s.stalls},
                     {"traffic_collisions", s.traffic_collisions}});
     }
     j["standing"] = {{"best_achievable", standing_of(t).bound}, {"baselines", st}};
@@ -306,32 +328,45 @@ std::string summary_json(const config::Config& config, const EvalTable& t, const
   return j.dump(2) + "\n";
 }
 
-std::string tables_markdown(const config::Config& config, const EvalTable& t, const std::vector<Standing>& standing) {
+std::string tables_markdown(const config::Config& config, const EvalTable& t,
+                            const std::vector<Standing>& standing) {
   const auto& test = config.test;
   std::ostringstream os;
   os << "# Standard test: ego `" << t.ego << "`\n\n"
-     << "Scene `" << config::to_string(config.scene.kind) << "`, " << t.grid.size() << " cells, policies";
+     << "Scene `" << config::to_string(config.scene.kind) << "`, " << t.grid.size()
+     << " cells, policies";
   for (auto p : t.policies) os << " " << config::to_string(p);
-  os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); columns: "
+  os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); "
+        "columns: "
         "start differential d (m).\n";
   for (const auto& s : t.skipped) {
     os << "\n> Not run: " << config::to_string(s.policy) << " traffic (" << s.reason << ").\n";
   }
   if (!t.ideal.empty()) {
-    os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable only against "
+    os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable "
+          "only against "
           "constant traffic (ego_vs_constant).\n";
   }
 
   if (!standing.empty()) {
-    os << "\n## Where it stands\n\nThe same test for fixed egos against the same traffic, and the fewest collisions any "
-          "merge controller can have (a controller that waits on the ramp buys few collisions with stalls).\n\n"
+    os << "\n## Where it stands\n\nThe same test for fixed egos against the same traffic, and the "
+          "fewest collisions any "
+          "merge controller can have (a controller that waits on the ramp buys few collisions with "
+          "stalls).\n\n"
        << standing_markdown(standing_of(t), standing);
   }
 
   // the summary per policy
-  std::vector<std::string> head{"policy", "episodes", "collisions", "of them front merge", "stalls",
-                                "traffic collisions", "collisions % (uncensored)", "mean accel (m/s^2)",
-                                "mean decel (m/s^2)", "accel - decel steps"};
+  std::vector<std::string> head{"policy",
+                                "episodes",
+                                "collisions",
+                                "of them front merge",
+                                "stalls",
+                                "traffic collisions",
+                                "collisions % (uncensored)",
+                                "mean accel (m/s^2)",
+                                "mean decel (m/s^2)",
+                                "accel - decel steps"};
   std::vector<std::vector<std::string>> rows;
   auto summary_row = [&](const std::string& name, const Totals& tot) {
     const json j = tot.to_json();
@@ -339,7 +374,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
                     std::to_string(tot.front_collisions), std::to_string(tot.stalls),
                     std::to_string(tot.traffic_collisions),
                     format::percent(tot.collisions, tot.episodes - tot.traffic_collisions),
-                    format::fixed3(j["mean_accel"].get<double>()), format::fixed3(j["mean_decel"].get<double>()),
+                    format::fixed3(j["mean_accel"].get<double>()),
+                    format::fixed3(j["mean_decel"].get<double>()),
                     std::to_string(tot.accel_steps - tot.decel_steps)});
   };
   Totals all;
@@ -351,8 +387,10 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
   }
   summary_row("all", all);
   os << "\n## Summary\n\n"
-        "Collisions are merge collisions: the ego's, or in the full scene the front merge vehicle's (same "
-        "network), whose share has its own column. A collision among traffic alone ends the episode before "
+        "Collisions are merge collisions: the ego's, or in the full scene the front merge "
+        "vehicle's (same "
+        "network), whose share has its own column. A collision among traffic alone ends the "
+        "episode before "
         "the ego may have acted; the uncensored rate leaves those episodes out.\n\n"
      << markdown_table(head, rows);
 
@@ -364,20 +402,24 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
       if (it == by_gap.end()) return std::string("-");
       return std::to_string(it->second.cells) + " (" + std::to_string(it->second.total) + ")";
     };
-    std::vector<std::string> eh{"gap (m)", "cooperative", "ego_vs_constant", "ego_vs_random", "best achievable",
-                                "unavoidable episodes"};
+    std::vector<std::string> eh{"gap (m)",       "cooperative",     "ego_vs_constant",
+                                "ego_vs_random", "best achievable", "unavoidable episodes"};
     std::vector<std::vector<std::string>> er;
     for (double gap : test.gaps_m) {
       const auto b = x.best_gap.find(gap);
-      er.push_back({format::number(gap), entry(x.coop_gap, gap), x.has_constant ? entry(x.evc_gap, gap) : "-",
+      er.push_back({format::number(gap), entry(x.coop_gap, gap),
+                    x.has_constant ? entry(x.evc_gap, gap) : "-",
                     x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
                     b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
     }
     os << "\n## Excess over the ideal tables\n\n"
-          "Cells where the ego collided more often than the table allows, and (in brackets) the collisions "
+          "Cells where the ego collided more often than the table allows, and (in brackets) the "
+          "collisions "
           "above it. *best achievable* is the fewest collisions any merge controller can have: the "
-          "ego_vs_constant table for constant traffic, ego_vs_random (the ego knowing each random episode's "
-          "draws) for random traffic, the cooperative table for reactive traffic; its unavoidable episodes "
+          "ego_vs_constant table for constant traffic, ego_vs_random (the ego knowing each random "
+          "episode's "
+          "draws) for random traffic, the cooperative table for reactive traffic; its unavoidable "
+          "episodes "
           "are the collisions no controller avoids.\n\n"
        << markdown_table(eh, er);
   }
@@ -420,8 +462,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
         }
         cells[i][k + 1] = v;
       }
-      os << "\n### gap " << format::number(gap) << " m: " << col << " collisions in " << eps << " episodes ("
-         << format::percent(col, eps) << " %)\n\n"
+      os << "\n### gap " << format::number(gap) << " m: " << col << " collisions in " << eps
+         << " episodes (" << format::percent(col, eps) << " %)\n\n"
          << markdown_table(header, cells);
     }
   };
@@ -436,8 +478,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t, co
   return os.str();
 }
 
-void write_test_report(const std::filesystem::path& dir, const config::Config& config, const EvalTable& table,
-                       const std::vector<Standing>& standing) {
+void write_test_report(const std::filesystem::path& dir, const config::Config& config,
+                       const EvalTable& table, const std::vector<Standing>& standing) {
   write_file_atomic(dir / "collisions.csv", collisions_csv(table));
   write_file_atomic(dir / "summary.json", summary_json(config, table, standing));
   write_file_atomic(dir / "tables.md", tables_markdown(config, table, standing));

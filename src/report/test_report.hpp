@@ -52,6 +52,7 @@ std::string standing_markdown(const Standing& mine, const std::vector<Standing>&
 // each atomically; with `standing` (baselines tested beside), tables.md opens with the standing
 // table and summary.json gets it as "standing". Throws: IoError.
 void write_test_report(const std::filesystem::path& dir, const config::Config& config,
-                       const evaluation::EvalTable& table, const std::vector<Standing>& standing = {});
+                       const evaluation::EvalTable& table,
+                       const std::vector<Standing>& standing = {});
 
 }  // namespace rampmerge::report

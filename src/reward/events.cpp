@@ -68,7 +68,8 @@ void detect_events(const TrafficSnapshot& before, const TrafficSnapshot& after, 
     // rear to front; on level fronts a merge vehicle counts as ahead of a traffic vehicle
     std::sort(order, order + n, [](const VehicleState* a, const VehicleState* b) {
       if (a->x_m != b->x_m) return a->x_m < b->x_m;
-      if (scenario::is_merge(a->role) != scenario::is_merge(b->role)) return !scenario::is_merge(a->role);
+      if (scenario::is_merge(a->role) != scenario::is_merge(b->role))
+        return !scenario::is_merge(a->role);
       return a->slot < b->slot;
     });
     for (size_t i = 1; i < n; ++i) {
@@ -81,9 +82,9 @@ void detect_events(const TrafficSnapshot& before, const TrafficSnapshot& after, 
 }
 
 std::ostream& operator<<(std::ostream& os, const Collision& c) {
-  return os << to_string(c.kind) << " collision of slots "
-            << c.first_slot << " and " << c.second_slot << " (at fault: " << c.at_fault_slot
-            << ", overlap " << c.overlap_m << " m)";
+  return os << to_string(c.kind) << " collision of slots " << c.first_slot << " and "
+            << c.second_slot << " (at fault: " << c.at_fault_slot << ", overlap " << c.overlap_m
+            << " m)";
 }
 
 }  // namespace rampmerge::reward

@@ -23,8 +23,8 @@ constexpr std::string_view to_string(CollisionKind k) { return kCollisionKindNam
 
 // One collision between two vehicles.
 struct Collision {
-  int first_slot = -1;   // the lower slot
-  int second_slot = -1;  // the higher slot
+  int first_slot = -1;     // the lower slot
+  int second_slot = -1;    // the higher slot
   int at_fault_slot = -1;  // the vehicle whose front was behind the other's front at contact
   CollisionKind kind = CollisionKind::kInLane;
   double overlap_m = 0.0;

@@ -14,7 +14,8 @@ bool merge_collided(const StepEvents& events, const TrafficSnapshot& after) {
   return false;
 }
 
-Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done, int max_steps) {
+Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done,
+                     int max_steps) {
   if (!events.collisions.empty()) {
     return merge_collided(events, after) ? Outcome::kCollision : Outcome::kTrafficCollision;
   }

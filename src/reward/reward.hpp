@@ -16,25 +16,28 @@ enum class Outcome {
   kTrafficCollision,  // a collision among traffic vehicles alone (it ends the episode too)
   kStall,             // max_steps without reaching the goal
 };
-inline constexpr NameTable<Outcome, 5> kOutcomeNames{{{{Outcome::kRunning, "running"},
-                                                       {Outcome::kSuccess, "success"},
-                                                       {Outcome::kCollision, "collision"},
-                                                       {Outcome::kTrafficCollision, "traffic_collision"},
-                                                       {Outcome::kStall, "stall"}}}};
+inline constexpr NameTable<Outcome, 5> kOutcomeNames{
+    {{{Outcome::kRunning, "running"},
+      {Outcome::kSuccess, "success"},
+      {Outcome::kCollision, "collision"},
+      {Outcome::kTrafficCollision, "traffic_collision"},
+      {Outcome::kStall, "stall"}}}};
 constexpr std::string_view to_string(Outcome o) { return kOutcomeNames.name(o); }
 
 // The episode-end rule after a step: any collision ends it (a merge collision if a merge vehicle
 // of `after` is in it); the ego's merge ends it; so does the step limit. `after` is the snapshot
 // the events were detected on: it gives each vehicle's role.
-Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done, int max_steps);
+Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done,
+                     int max_steps);
 
 // True if one of the step's collisions involves a merge vehicle of `after`.
 bool merge_collided(const StepEvents& events, const TrafficSnapshot& after);
 
 // One vehicle's reward for one step, as named terms in paper units.
 struct RewardTerms {
-  double action = 0.0;     // -action_weight * |a|
-  double success = 0.0;    // merge vehicles: their own merge; traffic: the episode ended without their collision
+  double action = 0.0;  // -action_weight * |a|
+  double success =
+      0.0;  // merge vehicles: their own merge; traffic: the episode ended without their collision
   double collision = 0.0;  // at fault or not
   double stall = 0.0;      // the ego, when the episode ends as a stall
 

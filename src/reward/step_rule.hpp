@@ -39,14 +39,15 @@ inline Command command_for(const VehicleState& v, double accel_mps2, const Limit
   c.accel_mps2 = clip_accel(accel_mps2, limits);
   c.speed_mps = next_speed(v.speed_mps, c.accel_mps2, limits);
   // the merge rule (SPEC section 2): the front reaches the goal line within the step
-  c.merges = v.lane == scenario::LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, c.speed_mps, limits.dt_s);
+  c.merges = v.lane == scenario::LaneGroup::kRamp &&
+             reaches_goal(v.x_m, v.speed_mps, c.speed_mps, limits.dt_s);
   return c;
 }
 
 // The commands of one step, one per vehicle of `now` and in its order, from one requested
 // acceleration per slot. Precondition: accel_by_slot covers every slot of `now`.
-void command_step(const TrafficSnapshot& now, std::span<const double> accel_by_slot, const Limits& limits,
-                  std::vector<Command>& out);
+void command_step(const TrafficSnapshot& now, std::span<const double> accel_by_slot,
+                  const Limits& limits, std::vector<Command>& out);
 
 // The vehicle at the step's end without SUMO: the ballistic update x' = x + (v + v') / 2 dt that
 // SUMO follows under speed mode 0 (SPEC section 2), and the lane change of a merging vehicle.
@@ -69,7 +70,7 @@ struct StepRules {
 StepRules step_rules(const config::SceneConfig& scene);
 
 // The step's merges and collisions (into `events`) and how the episode stands after it.
-Outcome judge_step(const TrafficSnapshot& before, const TrafficSnapshot& after, const StepRules& rules,
-                   StepEvents& events);
+Outcome judge_step(const TrafficSnapshot& before, const TrafficSnapshot& after,
+                   const StepRules& rules, StepEvents& events);
 
 }  // namespace rampmerge::reward

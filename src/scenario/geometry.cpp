@@ -17,11 +17,13 @@ std::vector<std::string> lane_list(const toml::table& t, const std::string& file
   std::vector<std::string> out;
   for (const toml::node& n : *a) {
     const auto s = n.value_exact<std::string>();
-    if (!s || s->empty()) throw NetworkError(file + ": key '" + key + "' must hold lane id strings");
+    if (!s || s->empty())
+      throw NetworkError(file + ": key '" + key + "' must hold lane id strings");
     if ((*s)[0] == ':') {
-      throw NetworkError(file + ": key '" + key + "' names junction lane '" + *s +
-                         "': list only the lanes of normal edges, the bridge finds the junction lanes "
-                         "between them");
+      throw NetworkError(
+          file + ": key '" + key + "' names junction lane '" + *s +
+          "': list only the lanes of normal edges, the bridge finds the junction lanes "
+          "between them");
     }
     if (std::find(out.begin(), out.end(), *s) != out.end()) {
       throw NetworkError(file + ": key '" + key + "' names lane '" + *s + "' twice");
@@ -56,7 +58,8 @@ std::vector<std::filesystem::path> route_list(const toml::table& t, const std::s
                          "' does not exist");
     }
     if (n.find(',') != std::string::npos) {
-      throw NetworkError(file + ": key 'routes' = \"" + n + "\": SUMO cannot load a file name with a comma");
+      throw NetworkError(file + ": key 'routes' = \"" + n +
+                         "\": SUMO cannot load a file name with a comma");
     }
     out.push_back(p);
   }
@@ -68,22 +71,24 @@ std::vector<std::filesystem::path> route_list(const toml::table& t, const std::s
 Geometry load_geometry(const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw NetworkError("network folder '" + dir.string() + "' does not exist");
+  if (!fs::is_directory(dir, ec))
+    throw NetworkError("network folder '" + dir.string() + "' does not exist");
   const fs::path meta = dir / "geometry.toml";
   const std::string file = meta.string();
   if (!fs::is_regular_file(meta, ec)) {
-    throw NetworkError("network folder '" + dir.string() +
-                       "' has no geometry.toml (it names the ramp lane, the traffic lane and the goal line)");
+    throw NetworkError(
+        "network folder '" + dir.string() +
+        "' has no geometry.toml (it names the ramp lane, the traffic lane and the goal line)");
   }
   toml::table t;
   try {
     t = toml::parse_file(file);
   } catch (const toml::parse_error& e) {
-    throw NetworkError(file + ":" + std::to_string(e.source().begin.line) + ": not valid TOML: " +
-                       std::string(e.description()));
+    throw NetworkError(file + ":" + std::to_string(e.source().begin.line) +
+                       ": not valid TOML: " + std::string(e.description()));
   }
-  static const char* kKeys[] = {"net", "merge_lanes", "traffic_lanes", "goal_lane", "goal_pos_m",
-                                "merge_target_lane", "description", "routes"};
+  static const char* kKeys[] = {"net",        "merge_lanes",       "traffic_lanes", "goal_lane",
+                                "goal_pos_m", "merge_target_lane", "description",   "routes"};
   for (const auto& [k, v] : t) {
     if (std::find(std::begin(kKeys), std::end(kKeys), k.str()) == std::end(kKeys)) {
       throw NetworkError(file + ": unknown key '" + std::string(k.str()) + "'");
@@ -97,8 +102,8 @@ Geometry load_geometry(const std::filesystem::path& dir) {
   if (!net) throw NetworkError(file + ": key 'net' (the .net.xml file name) is missing");
   g.net_file = (g.dir / *net).lexically_normal();
   if (!fs::is_regular_file(g.net_file, ec)) {
-    throw NetworkError(file + ": key 'net' = \"" + *net + "\": network file '" + g.net_file.string() +
-                       "' does not exist");
+    throw NetworkError(file + ": key 'net' = \"" + *net + "\": network file '" +
+                       g.net_file.string() + "' does not exist");
   }
   g.merge_lanes = lane_list(t, file, "merge_lanes");
   g.traffic_lanes = lane_list(t, file, "traffic_lanes");
@@ -117,13 +122,15 @@ Geometry load_geometry(const std::filesystem::path& dir) {
   if (g.merge_lanes.back() != g.goal_lane) {
     const auto& m = g.merge_lanes;
     const std::string why =
-        std::find(g.traffic_lanes.begin(), g.traffic_lanes.end(), g.goal_lane) != g.traffic_lanes.end()
+        std::find(g.traffic_lanes.begin(), g.traffic_lanes.end(), g.goal_lane) !=
+                g.traffic_lanes.end()
             ? "it is one of traffic_lanes"
         : std::find(m.begin(), m.end(), g.goal_lane) != m.end()
             ? "it comes before '" + m.back() + "' in merge_lanes, which must end at the goal lane"
             : "it is not in merge_lanes at all";
-    throw NetworkError(file + ": the goal is not on the ramp lane: goal_lane '" + g.goal_lane + "': " + why +
-                       "; the goal line sits on the last lane of merge_lanes ('" + m.back() + "')");
+    throw NetworkError(file + ": the goal is not on the ramp lane: goal_lane '" + g.goal_lane +
+                       "': " + why + "; the goal line sits on the last lane of merge_lanes ('" +
+                       m.back() + "')");
   }
   if (std::find(g.traffic_lanes.begin(), g.traffic_lanes.end(), g.merge_target_lane) ==
       g.traffic_lanes.end()) {

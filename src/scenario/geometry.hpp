@@ -9,16 +9,16 @@ namespace rampmerge::scenario {
 // Where things are in a network folder, read from its geometry.toml. Lane ids live only here
 // (and in the network), never in src/: another geometry is another folder.
 struct Geometry {
-  std::filesystem::path dir;       // the network folder
-  std::filesystem::path net_file;  // its .net.xml
-  std::string name;                // folder name, for messages and captures
+  std::filesystem::path dir;               // the network folder
+  std::filesystem::path net_file;          // its .net.xml
+  std::string name;                        // folder name, for messages and captures
   std::vector<std::string> merge_lanes;    // the ramp path up to the goal lane, upstream first
   std::vector<std::string> traffic_lanes;  // the traffic lane path, upstream first
-  std::string goal_lane;           // lane holding the goal line: the last of merge_lanes
-  double goal_pos_m = 0.0;         // goal line position along goal_lane
-  std::string merge_target_lane;   // traffic lane a merging vehicle moves to (beside the goal)
-  std::vector<std::filesystem::path> route_files;  // SUMO route files the session loads (SUMO-driven
-                                                   // background traffic); empty: none
+  std::string goal_lane;                   // lane holding the goal line: the last of merge_lanes
+  double goal_pos_m = 0.0;                 // goal line position along goal_lane
+  std::string merge_target_lane;  // traffic lane a merging vehicle moves to (beside the goal)
+  std::vector<std::filesystem::path> route_files;  // SUMO route files the session loads
+                                                   // (SUMO-driven background traffic); empty: none
 
   bool operator==(const Geometry&) const = default;
 };
@@ -35,10 +35,10 @@ std::vector<std::string> sumo_options(const Geometry& geometry);
 // One lane of a path, with where it sits along x.
 struct LaneSpan {
   std::string id;
-  bool traffic = false;   // in the traffic path (else the ramp path)
-  double x_start_m = 0;   // x of the lane's start (position 0)
+  bool traffic = false;  // in the traffic path (else the ramp path)
+  double x_start_m = 0;  // x of the lane's start (position 0)
   double length_m = 0;
-  int index = 0;          // lane index on its edge
+  int index = 0;  // lane index on its edge
 
   bool operator==(const LaneSpan&) const = default;
 };
@@ -51,7 +51,9 @@ struct Layout {
   int merge_target_index = 0;     // lane index of merge_target_lane on the goal edge
 
   double ramp_start_x() const { return ramp.empty() ? 0.0 : ramp.front().x_start_m; }
-  double ramp_end_x() const { return ramp.empty() ? 0.0 : ramp.back().x_start_m + ramp.back().length_m; }
+  double ramp_end_x() const {
+    return ramp.empty() ? 0.0 : ramp.back().x_start_m + ramp.back().length_m;
+  }
   double traffic_start_x() const { return traffic.empty() ? 0.0 : traffic.front().x_start_m; }
   double traffic_end_x() const {
     return traffic.empty() ? 0.0 : traffic.back().x_start_m + traffic.back().length_m;

@@ -29,8 +29,8 @@ VehicleSpec traffic(double x, const VehicleDraws& d, double length, Rng& rng) {
 }  // namespace
 
 Scenario build_scenario(SceneKind kind, double ramp_length_m, double differential_m, double gap_m,
-                        double front_merge_gap_m, double stream_extent_m,
-                        const VehicleDraws& draws, Rng& rng) {
+                        double front_merge_gap_m, double stream_extent_m, const VehicleDraws& draws,
+                        Rng& rng) {
   Scenario s;
   s.kind = kind;
   s.ramp_length_m = ramp_length_m;
@@ -154,7 +154,8 @@ VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mp
   return v;
 }
 
-std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream, const TrafficSnapshot& snap, Rng& rng) {
+std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream,
+                                               const TrafficSnapshot& snap, Rng& rng) {
   const VehicleState* rear = nullptr;
   for (const VehicleState& v : snap.vehicles) {
     if (v.role == Role::kTraffic && (rear == nullptr || v.x_m < rear->x_m)) rear = &v;

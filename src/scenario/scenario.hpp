@@ -73,8 +73,8 @@ struct VehicleDraws {
 // Builds the scene of SPEC section 3 for ramp length L, differential d, traffic gap and (full
 // scene) front-merge gap, drawing speeds, lengths, TIV thresholds and policies from `draws`.
 Scenario build_scenario(SceneKind kind, double ramp_length_m, double differential_m, double gap_m,
-                        double front_merge_gap_m, double stream_extent_m,
-                        const VehicleDraws& draws, Rng& rng);
+                        double front_merge_gap_m, double stream_extent_m, const VehicleDraws& draws,
+                        Rng& rng);
 
 // A training scenario, sampled as SPEC section 7 says (simulate uses the same).
 Scenario sample_training_scenario(const config::Config& config, Rng& rng);
@@ -92,6 +92,7 @@ VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mp
 // The stream's regeneration rule: once the spot a spacing (its length + gap) behind the rearmost
 // traffic vehicle has moved past the insertion line, a new vehicle enters there at that vehicle's
 // speed. nullopt while the spot is still upstream of the line (or there is no traffic).
-std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream, const TrafficSnapshot& snap, Rng& rng);
+std::optional<VehicleSpec> next_stream_vehicle(const StreamSpec& stream,
+                                               const TrafficSnapshot& snap, Rng& rng);
 
 }  // namespace rampmerge::scenario

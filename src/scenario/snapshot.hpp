@@ -21,7 +21,8 @@ constexpr std::string_view to_string(Role r) { return kRoleNames.name(r); }
 // Which lane a vehicle drives in: the ramp (acceleration) lane before the goal line, or the
 // traffic lane. A merge vehicle moves from kRamp to kTraffic in the step it crosses the goal.
 enum class LaneGroup : uint8_t { kRamp, kTraffic };
-inline constexpr NameTable<LaneGroup, 2> kLaneGroupNames{{{{LaneGroup::kRamp, "ramp"}, {LaneGroup::kTraffic, "traffic"}}}};
+inline constexpr NameTable<LaneGroup, 2> kLaneGroupNames{
+    {{{LaneGroup::kRamp, "ramp"}, {LaneGroup::kTraffic, "traffic"}}}};
 constexpr std::string_view to_string(LaneGroup l) { return kLaneGroupNames.name(l); }
 
 inline bool is_merge(Role r) { return r != Role::kTraffic; }

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <set>
 
-#include "core/format.hpp"
 #include "core/assert.hpp"
+#include "core/format.hpp"
 #include "sumo/guard.hpp"
 
 namespace rampmerge::sumo {
@@ -20,7 +20,8 @@ namespace {
 
 // A lane's index on its edge: SUMO names every lane "<edge>_<index>".
 int lane_index(const std::string& lane) {
-  const std::string edge = guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(lane); });
+  const std::string edge =
+      guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(lane); });
   int index = 0;
   if (lane.size() <= edge.size() + 1 || lane[edge.size()] != '_') return 0;
   for (size_t i = edge.size() + 1; i < lane.size(); ++i) index = index * 10 + (lane[i] - '0');
@@ -37,9 +38,10 @@ Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const L
     const auto want = scenario::sumo_options(geometry_);
     const auto it = std::search(args.begin(), args.end(), want.begin(), want.end());
     if (it == args.end()) {
-      throw NetworkError((geometry_.dir / "geometry.toml").string() + ": key 'routes' names " + want.back() +
-                         ", but SUMO was started without them: pass scenario::sumo_options(geometry) in "
-                         "SessionOptions::extra_args (app::make_world does)");
+      throw NetworkError(
+          (geometry_.dir / "geometry.toml").string() + ": key 'routes' names " + want.back() +
+          ", but SUMO was started without them: pass scenario::sumo_options(geometry) in "
+          "SessionOptions::extra_args (app::make_world does)");
     }
   }
   build_layout();
@@ -101,13 +103,15 @@ std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool t
     // the connection to the next lane, through any internal junction lanes
     const std::string& next = lanes[i + 1];
     const auto links = guarded("Lane::getLinks", "", [&] { return libsumo::Lane::getLinks(id); });
-    auto link = std::find_if(links.begin(), links.end(),
-                             [&](const libsumo::TraCIConnection& c) { return c.approachedLane == next; });
+    auto link = std::find_if(links.begin(), links.end(), [&](const libsumo::TraCIConnection& c) {
+      return c.approachedLane == next;
+    });
     if (link == links.end()) {
       std::string leads;
       for (const auto& c : links) leads += (leads.empty() ? "" : ", ") + c.approachedLane;
-      throw NetworkError(file + ": " + key + ": the lanes don't connect: '" + geometry_.net_file.filename().string() +
-                         "' has no connection from '" + id + "' to '" + next + "' (" +
+      throw NetworkError(file + ": " + key + ": the lanes don't connect: '" +
+                         geometry_.net_file.filename().string() + "' has no connection from '" +
+                         id + "' to '" + next + "' (" +
                          (leads.empty() ? "'" + id + "' leads nowhere: the lane ends"
                                         : "'" + id + "' leads to " + leads) +
                          "); list the lanes in driving order, upstream first");
@@ -122,9 +126,11 @@ std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool t
       in.index = lane_index(via);
       spans.push_back(in);
       x += in.length_m;
-      const auto inner = guarded("Lane::getLinks", "", [&] { return libsumo::Lane::getLinks(via); });
-      auto l2 = std::find_if(inner.begin(), inner.end(),
-                             [&](const libsumo::TraCIConnection& c) { return c.approachedLane == next; });
+      const auto inner =
+          guarded("Lane::getLinks", "", [&] { return libsumo::Lane::getLinks(via); });
+      auto l2 = std::find_if(inner.begin(), inner.end(), [&](const libsumo::TraCIConnection& c) {
+        return c.approachedLane == next;
+      });
       via = l2 == inner.end() ? std::string() : l2->approachedInternal;
     }
   }
@@ -142,8 +148,8 @@ void Bridge::build_layout() {
         const std::string edge = l.substr(0, l.rfind('_'));
         std::string siblings;
         for (const auto& k : ids) {
-          if (k.size() > edge.size() && k.compare(0, edge.size(), edge) == 0 && k[edge.size()] == '_' &&
-              k.find('_', edge.size() + 1) == std::string::npos) {
+          if (k.size() > edge.size() && k.compare(0, edge.size(), edge) == 0 &&
+              k[edge.size()] == '_' && k.find('_', edge.size() + 1) == std::string::npos) {
             siblings += (siblings.empty() ? "" : ", ") + k;
           }
         }
@@ -166,35 +172,41 @@ void Bridge::build_layout() {
   const double runout = goal.length_m - geometry_.goal_pos_m;
   const double need = limits_.v_max_mps * limits_.dt_s + 1.0;
   if (geometry_.goal_pos_m > goal.length_m) {
-    throw NetworkError(file + ": goal_pos_m = " + format::fixed3(geometry_.goal_pos_m) + " lies beyond the end of goal lane '" +
-                       goal.id + "' (" + format::fixed3(goal.length_m) + " m long)");
+    throw NetworkError(file + ": goal_pos_m = " + format::fixed3(geometry_.goal_pos_m) +
+                       " lies beyond the end of goal lane '" + goal.id + "' (" +
+                       format::fixed3(goal.length_m) + " m long)");
   }
   if (runout < need) {
-    throw NetworkError(file + ": the goal line leaves only " + format::fixed3(runout) + " m of lane '" + goal.id +
+    throw NetworkError(file + ": the goal line leaves only " + format::fixed3(runout) +
+                       " m of lane '" + goal.id +
                        "' after it; a vehicle crossing it in one step at v_max needs at least " +
                        format::fixed3(need) + " m, or SUMO stops it at the lane end");
   }
 
   // the merge target lane sits beside the goal lane, on the same edge, with the same length
-  const std::string goal_edge = guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(goal.id); });
-  const std::string target_edge =
-      guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(geometry_.merge_target_lane); });
+  const std::string goal_edge =
+      guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(goal.id); });
+  const std::string target_edge = guarded(
+      "Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(geometry_.merge_target_lane); });
   if (goal_edge != target_edge) {
-    throw NetworkError(file + ": merge_target_lane '" + geometry_.merge_target_lane + "' is on edge '" +
-                       target_edge + "', not beside the goal lane on edge '" + goal_edge + "'");
+    throw NetworkError(file + ": merge_target_lane '" + geometry_.merge_target_lane +
+                       "' is on edge '" + target_edge + "', not beside the goal lane on edge '" +
+                       goal_edge + "'");
   }
-  auto target = std::find_if(layout_.traffic.begin(), layout_.traffic.end(),
-                             [&](const LaneSpan& s) { return s.id == geometry_.merge_target_lane; });
+  auto target =
+      std::find_if(layout_.traffic.begin(), layout_.traffic.end(),
+                   [&](const LaneSpan& s) { return s.id == geometry_.merge_target_lane; });
   RM_ASSERT(target != layout_.traffic.end(), "merge target lane missing from the traffic path");
   if (std::abs(target->length_m - goal.length_m) > 1e-6) {
     throw NetworkError(file + ": goal lane '" + goal.id + "' (" + format::fixed3(goal.length_m) +
-                       " m) and merge_target_lane '" + target->id + "' (" + format::fixed3(target->length_m) +
+                       " m) and merge_target_lane '" + target->id + "' (" +
+                       format::fixed3(target->length_m) +
                        " m) differ in length, so x would jump at the merge; pin the edge length");
   }
   if (std::abs(target->index - goal.index) != 1) {
     throw NetworkError(file + ": merge_target_lane '" + target->id + "' (lane index " +
-                       std::to_string(target->index) + ") is not next to the goal lane '" + goal.id +
-                       "' (lane index " + std::to_string(goal.index) +
+                       std::to_string(target->index) + ") is not next to the goal lane '" +
+                       goal.id + "' (lane index " + std::to_string(goal.index) +
                        "): a merge moves exactly one lane, in the step the goal line is crossed");
   }
   layout_.merge_target_index = target->index;
@@ -234,11 +246,13 @@ void Bridge::begin_episode() {
   // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo slower);
   // vehicles may have left the network since the bridge last stepped, so ask SUMO who is there
   if (!present_slots_.empty()) {
-    const auto live = guarded("Vehicle::getIDList", "", [] { return libsumo::Vehicle::getIDList(); });
+    const auto live =
+        guarded("Vehicle::getIDList", "", [] { return libsumo::Vehicle::getIDList(); });
     for (int slot : present_slots_) {
       const std::string& id = slots_[slot].id;
       if (std::find(live.begin(), live.end(), id) == live.end()) continue;
-      guarded("Vehicle::remove", id, [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
+      guarded("Vehicle::remove", id,
+              [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
     }
   }
   present_slots_.clear();
@@ -261,8 +275,9 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   // validate before SUMO sees it: moveTo with a position off the lane aborts the process
   if (!std::isfinite(spec.x_m) || !std::isfinite(spec.speed_mps) || spec.speed_mps < 0.0 ||
       spec.speed_mps > limits_.v_max_mps) {
-    refuse("insert", slot, "position " + format::fixed3(spec.x_m) + " m or speed " + format::fixed3(spec.speed_mps) +
-                               " m/s is not valid");
+    refuse("insert", slot,
+           "position " + format::fixed3(spec.x_m) + " m or speed " +
+               format::fixed3(spec.speed_mps) + " m/s is not valid");
   }
   if (!(spec.length_m > 0.0) || spec.length_m > 50.0) {
     refuse("insert", slot, "length " + format::fixed3(spec.length_m) + " m is not valid");
@@ -273,19 +288,19 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   const scenario::LaneSpan* lane = layout_.locate(s.on_traffic, spec.x_m);
   if (lane == nullptr) {
     const bool t = s.on_traffic;
-    refuse("insert", slot, "x = " + format::fixed3(spec.x_m) + " m lies off the " + (t ? "traffic" : "ramp") +
-                               " path, which covers [" +
-                               format::fixed3(t ? layout_.traffic_start_x() : layout_.ramp_start_x()) + ", " +
-                               format::fixed3(t ? layout_.traffic_end_x() : layout_.ramp_end_x()) + "] m");
+    refuse("insert", slot,
+           "x = " + format::fixed3(spec.x_m) + " m lies off the " + (t ? "traffic" : "ramp") +
+               " path, which covers [" +
+               format::fixed3(t ? layout_.traffic_start_x() : layout_.ramp_start_x()) + ", " +
+               format::fixed3(t ? layout_.traffic_end_x() : layout_.ramp_end_x()) + "] m");
   }
   const double pos = std::clamp(spec.x_m - lane->x_start_m, 0.0, lane->length_m);
   const std::string& route = s.on_traffic && is_merge(spec.role) ? merge_route_
                              : s.on_traffic                      ? traffic_route_
                                                                  : merge_route_;
   const std::string& id = s.id;
-  guarded("Vehicle::add", id, [&] {
-    libsumo::Vehicle::add(id, route, vtype_, "now", "first", "base", "0");
-  });
+  guarded("Vehicle::add", id,
+          [&] { libsumo::Vehicle::add(id, route, vtype_, "now", "first", "base", "0"); });
   // the length before the placement: SUMO 1.15 aborts (getBackPositionOnLane) when a body placed
   // at the default length spans other lanes than at its own, e.g. across a 0.1 m junction lane
   if (spec.length_m != 5.0) {
@@ -313,10 +328,10 @@ void Bridge::command_speed(int slot, double speed_mps) {
 void Bridge::request_merge(int slot) {
   if (!present(slot)) refuse("changeLane", slot, "vehicle is not in the simulation");
   Slot& s = slots_[slot];
-  if (!is_merge(s.role) || s.on_traffic) refuse("changeLane", slot, "only a merge vehicle on the ramp merges");
-  guarded("Vehicle::changeLane", s.id, [&] {
-    libsumo::Vehicle::changeLane(s.id, layout_.merge_target_index, limits_.dt_s);
-  });
+  if (!is_merge(s.role) || s.on_traffic)
+    refuse("changeLane", slot, "only a merge vehicle on the ramp merges");
+  guarded("Vehicle::changeLane", s.id,
+          [&] { libsumo::Vehicle::changeLane(s.id, layout_.merge_target_index, limits_.dt_s); });
   s.merge_requested = true;
 }
 
@@ -361,12 +376,15 @@ scenario::VehicleState Bridge::read_slot(int slot) {
   v.slot = slot;
   v.role = s.role;
   v.length_m = s.length_m;
-  const std::string lane = guarded("Vehicle::getLaneID", id, [&] { return libsumo::Vehicle::getLaneID(id); });
+  const std::string lane =
+      guarded("Vehicle::getLaneID", id, [&] { return libsumo::Vehicle::getLaneID(id); });
   const auto it = lanes_.find(lane);
   if (it == lanes_.end()) {
-    refuse("getLaneID", slot, "SUMO reports lane '" + lane + "', which is on neither path of geometry.toml");
+    refuse("getLaneID", slot,
+           "SUMO reports lane '" + lane + "', which is on neither path of geometry.toml");
   }
-  const double pos = guarded("Vehicle::getLanePosition", id, [&] { return libsumo::Vehicle::getLanePosition(id); });
+  const double pos = guarded("Vehicle::getLanePosition", id,
+                             [&] { return libsumo::Vehicle::getLanePosition(id); });
   v.speed_mps = guarded("Vehicle::getSpeed", id, [&] { return libsumo::Vehicle::getSpeed(id); });
   v.x_m = it->second.x_start_m + pos;
   s.on_traffic = it->second.traffic;
@@ -386,7 +404,8 @@ scenario::VehicleState Bridge::read_one(int slot) {
 
 std::vector<SumoCollision> Bridge::sumo_collisions() const {
   std::vector<SumoCollision> out;
-  for (const auto& c : guarded("Simulation::getCollisions", "", [] { return libsumo::Simulation::getCollisions(); })) {
+  for (const auto& c : guarded("Simulation::getCollisions", "",
+                               [] { return libsumo::Simulation::getCollisions(); })) {
     out.push_back({slot_of(c.collider), slot_of(c.victim), c.type, c.lane});
   }
   return out;

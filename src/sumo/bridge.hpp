@@ -17,7 +17,7 @@ namespace rampmerge::sumo {
 struct SumoCollision {
   int collider_slot = -1;  // the follower, in SUMO's terms
   int victim_slot = -1;
-  std::string type;   // "collision", ...
+  std::string type;  // "collision", ...
   std::string lane;
 
   bool operator==(const SumoCollision&) const = default;
@@ -76,7 +76,9 @@ class Bridge {
   const std::string& vehicle_id(int slot) const;
 
   // Whether the slot's vehicle is in the simulation.
-  bool present(int slot) const { return slot >= 0 && slot < int(slots_.size()) && slots_[slot].present; }
+  bool present(int slot) const {
+    return slot >= 0 && slot < int(slots_.size()) && slots_[slot].present;
+  }
 
   // Episodes begun so far.
   uint64_t episodes() const { return episode_; }

@@ -19,14 +19,16 @@ bool gui_available() {
 GuiView::GuiView(SumoSession& session, std::string view_id)
     : session_(session), view_(std::move(view_id)) {
   if (!session_.options().gui) {
-    throw SumoError("sumo-gui view '" + view_ + "' asked for, but SUMO was started without the GUI");
+    throw SumoError("sumo-gui view '" + view_ +
+                    "' asked for, but SUMO was started without the GUI");
   }
 #ifdef HAVE_LIBSUMOGUI
   const auto views = guarded("GUI::getIDList", "", [] { return libsumo::GUI::getIDList(); });
   if (std::find(views.begin(), views.end(), view_) == views.end()) {
     std::string known;
     for (const auto& v : views) known += (known.empty() ? "'" : ", '") + v + "'";
-    throw SumoError("sumo-gui has no view '" + view_ + "' (views: " + (known.empty() ? "none" : known) + ")");
+    throw SumoError("sumo-gui has no view '" + view_ +
+                    "' (views: " + (known.empty() ? "none" : known) + ")");
   }
 #else
   throw SumoError("this build's libsumo has no GUI support (HAVE_LIBSUMOGUI is not defined)");
@@ -34,9 +36,8 @@ GuiView::GuiView(SumoSession& session, std::string view_id)
 }
 
 void GuiView::set_color(const std::string& vehicle_id, Color c) {
-  guarded("Vehicle::setColor", vehicle_id, [&] {
-    libsumo::Vehicle::setColor(vehicle_id, libsumo::TraCIColor(c.r, c.g, c.b, c.a));
-  });
+  guarded("Vehicle::setColor", vehicle_id,
+          [&] { libsumo::Vehicle::setColor(vehicle_id, libsumo::TraCIColor(c.r, c.g, c.b, c.a)); });
 }
 
 void GuiView::highlight(const std::string& vehicle_id, Color c) {
@@ -56,7 +57,8 @@ void GuiView::set_zoom(double percent) {
 }
 
 void GuiView::screenshot(const std::filesystem::path& file, int width, int height) {
-  guarded("GUI::screenshot", "", [&] { libsumo::GUI::screenshot(view_, file.string(), width, height); });
+  guarded("GUI::screenshot", "",
+          [&] { libsumo::GUI::screenshot(view_, file.string(), width, height); });
 }
 #else
 void GuiView::track(const std::string&) {}

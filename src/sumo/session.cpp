@@ -1,5 +1,5 @@
-#include "core/format.hpp"
 #include "sumo/session.hpp"
+#include "core/format.hpp"
 
 #include <atomic>
 #include <cstdio>
@@ -35,24 +35,36 @@ std::string describe_failure(std::string_view call, std::string_view vehicle, co
 std::vector<std::string> sumo_args(const SessionOptions& o) {
   std::vector<std::string> a = {
       o.gui ? "sumo-gui" : "sumo",
-      "--net-file", o.net_file.string(),
-      "--step-length", format::number(o.step_length_s),
-      "--seed", std::to_string(o.seed % 2147483647),
-      "--step-method.ballistic", "true",
-      "--no-step-log", "true",
-      "--no-warnings", "true",
-      "--duration-log.disable", "true",
-      "--collision.action", "warn",
-      "--collision.check-junctions", "true",
-      "--collision.mingap-factor", "0",
-      "--time-to-teleport", "-1",
+      "--net-file",
+      o.net_file.string(),
+      "--step-length",
+      format::number(o.step_length_s),
+      "--seed",
+      std::to_string(o.seed % 2147483647),
+      "--step-method.ballistic",
+      "true",
+      "--no-step-log",
+      "true",
+      "--no-warnings",
+      "true",
+      "--duration-log.disable",
+      "true",
+      "--collision.action",
+      "warn",
+      "--collision.check-junctions",
+      "true",
+      "--collision.mingap-factor",
+      "0",
+      "--time-to-teleport",
+      "-1",
   };
   if (!o.fcd_output.empty()) {
     a.insert(a.end(), {"--fcd-output", o.fcd_output.string(), "--fcd-output.acceleration", "true"});
   }
   if (o.gui) {
     a.insert(a.end(), {"--start", "true", "--quit-on-end", "true"});
-    if (!o.gui_settings.empty()) a.insert(a.end(), {"--gui-settings-file", o.gui_settings.string()});
+    if (!o.gui_settings.empty())
+      a.insert(a.end(), {"--gui-settings-file", o.gui_settings.string()});
   }
   a.insert(a.end(), o.extra_args.begin(), o.extra_args.end());
   // libsumo 1.15's GUI::start copies the arguments with no room for a terminator and FOX writes
@@ -66,8 +78,10 @@ SumoSession::SumoSession(const SessionOptions& options) : options_(options) {
   if (!std::filesystem::is_regular_file(options.net_file, ec)) {
     throw SumoError("SUMO network file '" + options.net_file.string() + "' does not exist");
   }
-  if (!options.gui_settings.empty() && !std::filesystem::is_regular_file(options.gui_settings, ec)) {
-    throw SumoError("sumo-gui settings file '" + options.gui_settings.string() + "' does not exist");
+  if (!options.gui_settings.empty() &&
+      !std::filesystem::is_regular_file(options.gui_settings, ec)) {
+    throw SumoError("sumo-gui settings file '" + options.gui_settings.string() +
+                    "' does not exist");
   }
   if (g_session_live.exchange(true)) {
     throw SumoError(

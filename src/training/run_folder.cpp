@@ -6,9 +6,9 @@
 #include <sstream>
 #include <vector>
 
-#include "core/format.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/format.hpp"
 #include "rampmerge/version.hpp"
 
 namespace rampmerge::training {
@@ -30,14 +30,19 @@ std::string json_string(const std::string& s) {
 
 std::string metrics_row(const EpisodeRecord& r) {
   std::string s;
-  s += std::to_string(r.episode) + "," + std::to_string(r.global_step) + "," + std::to_string(r.steps) + ",";
+  s += std::to_string(r.episode) + "," + std::to_string(r.global_step) + "," +
+       std::to_string(r.steps) + ",";
   s += std::string(reward::to_string(r.outcome)) + ",";
-  s += format::number(r.ego_return) + "," + format::number(r.front_return) + "," + format::number(r.traffic_return) + ",";
-  s += format::number(r.sigma) + "," + format::number(r.critic_loss) + "," + format::number(r.actor_loss) + ",";
-  s += format::number(r.traffic_sigma) + "," + format::number(r.traffic_critic_loss) + "," + format::number(r.traffic_actor_loss) + ",";
+  s += format::number(r.ego_return) + "," + format::number(r.front_return) + "," +
+       format::number(r.traffic_return) + ",";
+  s += format::number(r.sigma) + "," + format::number(r.critic_loss) + "," +
+       format::number(r.actor_loss) + ",";
+  s += format::number(r.traffic_sigma) + "," + format::number(r.traffic_critic_loss) + "," +
+       format::number(r.traffic_actor_loss) + ",";
   s += std::to_string(r.merge_updates) + "," + std::to_string(r.traffic_updates) + ",";
   s += std::to_string(r.reactive_vehicles) + ",";
-  s += format::number(r.ramp_length_m) + "," + format::number(r.differential_m) + "," + format::number(r.gap_m);
+  s += format::number(r.ramp_length_m) + "," + format::number(r.differential_m) + "," +
+       format::number(r.gap_m);
   return s;
 }
 
@@ -65,7 +70,8 @@ RunFolder RunFolder::create(const fs::path& dir, const config::Config& config,
                             const std::string& sumo_version) {
   std::error_code ec;
   if (fs::exists(dir / "config.toml", ec) || fs::exists(dir / "metrics.csv", ec)) {
-    throw IoError("'" + dir.string() + "' already holds a training run: pass --resume to continue it, "
+    throw IoError("'" + dir.string() +
+                  "' already holds a training run: pass --resume to continue it, "
                   "or choose another --out");
   }
   fs::create_directories(dir / "checkpoints", ec);
@@ -73,7 +79,8 @@ RunFolder RunFolder::create(const fs::path& dir, const config::Config& config,
   RunFolder f(dir);
   write_file_atomic(f.config_file(), config::to_toml(config));
   std::ostringstream run;
-  run << "{\n  \"rampmerge_version\": " << json_string(kVersion) << ",\n  \"git_sha\": " << json_string(kGitSha)
+  run << "{\n  \"rampmerge_version\": " << json_string(kVersion)
+      << ",\n  \"git_sha\": " << json_string(kGitSha)
       << ",\n  \"sumo_version\": " << json_string(sumo_version) << ",\n  \"seed\": " << config.seed
       << ",\n  \"scene\": " << json_string(std::string(config::to_string(config.scene.kind)))
       << ",\n  \"network\": " << json_string(config.scene.network_dir.string())
@@ -127,14 +134,17 @@ void RunFolder::open_metrics() {
   if (metrics_) std::fclose(metrics_);
   const fs::path p = dir_ / "metrics.csv";
   metrics_ = std::fopen(p.c_str(), "a");
-  if (!metrics_) throw IoError("cannot open '" + p.string() + "' for appending: " + std::strerror(errno));
+  if (!metrics_)
+    throw IoError("cannot open '" + p.string() + "' for appending: " + std::strerror(errno));
 }
 
 void RunFolder::append_metrics(const EpisodeRecord& r) {
   if (!metrics_) open_metrics();
   const std::string row = metrics_row(r) + "\n";
-  if (std::fwrite(row.data(), 1, row.size(), metrics_) != row.size() || std::fflush(metrics_) != 0) {
-    throw IoError("cannot write '" + (dir_ / "metrics.csv").string() + "': " + std::strerror(errno));
+  if (std::fwrite(row.data(), 1, row.size(), metrics_) != row.size() ||
+      std::fflush(metrics_) != 0) {
+    throw IoError("cannot write '" + (dir_ / "metrics.csv").string() +
+                  "': " + std::strerror(errno));
   }
 }
 
@@ -153,8 +163,8 @@ void RunFolder::truncate_metrics(int64_t episodes) {
   for (int64_t i = 0; i < episodes; ++i) {
     const size_t nl = text.find('\n', pos);
     if (nl == std::string::npos) {
-      throw IoError("'" + p.string() + "' holds only " + std::to_string(i) + " complete rows, the checkpoint " +
-                    std::to_string(episodes));
+      throw IoError("'" + p.string() + "' holds only " + std::to_string(i) +
+                    " complete rows, the checkpoint " + std::to_string(episodes));
     }
     pos = nl + 1;
   }

@@ -132,13 +132,14 @@ bool Trainer::step() {
     // too short for the front merge vehicle)
     const size_t s = size_t(p.slot);
     if (s >= returns_.size() || returns_[s].state_dim() != p.agent->state_dim()) {
-      const agent::NStepReturns fresh(config_.learner.n_step, config_.learner.gamma, p.agent->state_dim());
+      const agent::NStepReturns fresh(config_.learner.n_step, config_.learner.gamma,
+                                      p.agent->state_dim());
       if (s >= returns_.size()) returns_.resize(s + 1, fresh);
       returns_[s] = fresh;
     }
     returns_[s].add(p.obs.values(), p.action, r, next.values(), done || gone,
-                                 [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
-                                     bool terminal, int k) { p.agent->remember(s0, a0, ret, s1, terminal, k); });
+                    [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
+                        bool terminal, int k) { p.agent->remember(s0, a0, ret, s1, terminal, k); });
     if (const auto st = p.agent->learn()) {
       const bool merge = p.agent == merge_.get();
       ++(merge ? record_.merge_updates : record_.traffic_updates);
@@ -183,8 +184,10 @@ void Trainer::end_episode() {
   record_.traffic_sigma = traffic_->sigma();
   if (record_.merge_updates > 0) record_.critic_loss = merge_critic_sum_ / record_.merge_updates;
   if (merge_actor_updates_ > 0) record_.actor_loss = merge_actor_sum_ / merge_actor_updates_;
-  if (record_.traffic_updates > 0) record_.traffic_critic_loss = traffic_critic_sum_ / record_.traffic_updates;
-  if (traffic_actor_updates_ > 0) record_.traffic_actor_loss = traffic_actor_sum_ / traffic_actor_updates_;
+  if (record_.traffic_updates > 0)
+    record_.traffic_critic_loss = traffic_critic_sum_ / record_.traffic_updates;
+  if (traffic_actor_updates_ > 0)
+    record_.traffic_actor_loss = traffic_actor_sum_ / traffic_actor_updates_;
 }
 
 void Trainer::save(agent::CheckpointFile& file) const {
@@ -214,8 +217,9 @@ void Trainer::load(const agent::CheckpointFile& file) {
   }
   const std::string key = r.read_string("config key");
   if (key != resume_key(config_)) {
-    r.fail("the checkpoint was trained with another config (keys other than train.episodes "
-           "differ); resume with the run's own config.toml");
+    r.fail(
+        "the checkpoint was trained with another config (keys other than train.episodes "
+        "differ); resume with the run's own config.toml");
   }
   (void)r.read_u64("seed");
   const int64_t done = r.read_i64("episodes done");

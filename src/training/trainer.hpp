@@ -120,7 +120,8 @@ class Trainer {
   bool in_episode_ = false;
   bool episode_finished_ = false;
   EpisodeRecord record_;
-  double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0, traffic_actor_sum_ = 0;
+  double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0,
+         traffic_actor_sum_ = 0;
   double traffic_return_sum_ = 0;
   int merge_actor_updates_ = 0, traffic_actor_updates_ = 0;  // TD3 delays some
 

@@ -19,7 +19,8 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 // Installs the stop handlers for its lifetime and restores the previous ones.
 class StopSignals {
  public:
-  StopSignals() : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
+  StopSignals()
+      : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
     g_stop_signal = 0;
   }
   ~StopSignals() {
@@ -50,7 +51,8 @@ config::Config resolve_config(const TrainRequest& r) {
       config::Config given = config::load_config(*r.config);
       overrides(given);
       if (Trainer::resume_key(given) != Trainer::resume_key(cfg)) {
-        throw ConfigError(r.config->string() + ": differs from the run's config '" + run.config_file().string() +
+        throw ConfigError(r.config->string() + ": differs from the run's config '" +
+                          run.config_file().string() +
                           "' (only train.episodes may change on resume)");
       }
     }
@@ -65,7 +67,8 @@ config::Config resolve_config(const TrainRequest& r) {
   return cfg;
 }
 
-RunFolder open_run(const TrainRequest& r, const config::Config& config, const std::string& sumo_version) {
+RunFolder open_run(const TrainRequest& r, const config::Config& config,
+                   const std::string& sumo_version) {
   return r.resume ? RunFolder::open(r.out) : RunFolder::create(r.out, config, sumo_version);
 }
 
@@ -75,15 +78,16 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
   if (!warn.empty()) spdlog::warn("skipped unreadable checkpoints: {}", warn);
   if (ckpt) {
     trainer.load(agent::CheckpointFile::read(*ckpt));
-    spdlog::info("resuming '{}' from {} after episode {}", run.dir().string(), ckpt->filename().string(),
-                 trainer.episodes_done());
+    spdlog::info("resuming '{}' from {} after episode {}", run.dir().string(),
+                 ckpt->filename().string(), trainer.episodes_done());
   } else {
     spdlog::info("resuming '{}': no checkpoint yet, starting from episode 0", run.dir().string());
   }
   run.truncate_metrics(trainer.episodes_done());
 }
 
-LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train, const LoopHooks& hooks) {
+LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train,
+                   const LoopHooks& hooks) {
   const StopSignals stop;
   while (!trainer.step()) {
     if (!trainer.episode_finished()) continue;
@@ -99,7 +103,8 @@ LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& 
     }
     if (stop.raised()) {
       if (!periodic) run.write_checkpoint(trainer, false);
-      spdlog::info("interrupted after episode {}: checkpoint written; continue with --resume", done);
+      spdlog::info("interrupted after episode {}: checkpoint written; continue with --resume",
+                   done);
       return LoopEnd::kInterrupted;
     }
   }

@@ -14,8 +14,9 @@ namespace rampmerge::training {
 
 // What a `rampmerge train` call asks for.
 struct TrainRequest {
-  std::filesystem::path out;                   // the run folder
-  std::optional<std::filesystem::path> config;  // required unless resume (then checked against the run's)
+  std::filesystem::path out;  // the run folder
+  std::optional<std::filesystem::path>
+      config;  // required unless resume (then checked against the run's)
   bool resume = false;
   std::optional<int64_t> episodes;          // overrides train.episodes
   std::optional<int64_t> checkpoint_every;  // overrides train.checkpoint_every
@@ -28,7 +29,8 @@ struct TrainRequest {
 config::Config resolve_config(const TrainRequest& request);
 
 // Opens the run folder of a resumed request, or creates it. Throws: IoError.
-RunFolder open_run(const TrainRequest& request, const config::Config& config, const std::string& sumo_version);
+RunFolder open_run(const TrainRequest& request, const config::Config& config,
+                   const std::string& sumo_version);
 
 // Loads the newest readable checkpoint of `run` into `trainer` (unreadable ones are skipped and
 // named in the log) and cuts metrics.csv back to its episodes. Throws: IoError, CheckpointError.
@@ -36,8 +38,9 @@ void resume_from_latest(Trainer& trainer, RunFolder& run);
 
 // What the loop tells its caller.
 struct LoopHooks {
-  std::function<void(const EpisodeRecord&)> on_episode;                   // after its metrics row
-  std::function<void(const std::filesystem::path&)> on_checkpoint;        // a periodic checkpoint, written
+  std::function<void(const EpisodeRecord&)> on_episode;  // after its metrics row
+  std::function<void(const std::filesystem::path&)>
+      on_checkpoint;  // a periodic checkpoint, written
 };
 
 // How the loop ended.
@@ -47,6 +50,7 @@ enum class LoopEnd { kDone, kInterrupted };
 // checkpoint every train.checkpoint_every episodes and after the last one. SIGINT and SIGTERM
 // (handled while the loop runs) finish the current episode, write resume.ckpt and return
 // kInterrupted. Throws: IoError, SumoError.
-LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train, const LoopHooks& hooks);
+LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train,
+                   const LoopHooks& hooks);
 
 }  // namespace rampmerge::training

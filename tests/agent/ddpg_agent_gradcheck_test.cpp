@@ -20,7 +20,8 @@ constexpr double kTolerance = 1e-5;
 
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
-Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty, Algorithm algorithm) {
+Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty,
+                 Algorithm algorithm) {
   DdpgConfig cfg;
   cfg.algorithm = algorithm;
   cfg.critic_normalized_action = normalized_action;
@@ -49,7 +50,8 @@ void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
 
-  Agent::Net& net = which == Which::kActor ? agent.actor() : (critic == 1 ? agent.critic2() : agent.critic());
+  Agent::Net& net =
+      which == Which::kActor ? agent.actor() : (critic == 1 ? agent.critic2() : agent.critic());
   auto loss = [&] {
     return which == Which::kActor ? agent.actor_loss(batch) : agent.critic_loss(batch, critic);
   };
@@ -91,10 +93,18 @@ TEST(DdpgGradcheck, ActorGradientWithTheActionInPaperUnits) { check(Which::kActo
 // lambda large enough that the log-cosh term is a sizeable share of the loss
 TEST(DdpgGradcheck, ActorGradientWithTheSaturationPenalty) { check(Which::kActor, true, 2.0); }
 // TD3: each twin regresses on the clipped double-Q target; the actor follows the first critic
-TEST(Td3Gradcheck, FirstCriticGradientMatchesItsTdLoss) { check(Which::kCritic, true, 0.0, Algorithm::kTd3); }
-TEST(Td3Gradcheck, SecondCriticGradientMatchesItsTdLoss) { check(Which::kCritic2, true, 0.0, Algorithm::kTd3); }
-TEST(Td3Gradcheck, ActorGradientFollowsTheFirstCritic) { check(Which::kActor, true, 0.0, Algorithm::kTd3); }
-TEST(Td3Gradcheck, ActorGradientWithThePenaltyInPaperUnits) { check(Which::kActor, false, 2.0, Algorithm::kTd3); }
+TEST(Td3Gradcheck, FirstCriticGradientMatchesItsTdLoss) {
+  check(Which::kCritic, true, 0.0, Algorithm::kTd3);
+}
+TEST(Td3Gradcheck, SecondCriticGradientMatchesItsTdLoss) {
+  check(Which::kCritic2, true, 0.0, Algorithm::kTd3);
+}
+TEST(Td3Gradcheck, ActorGradientFollowsTheFirstCritic) {
+  check(Which::kActor, true, 0.0, Algorithm::kTd3);
+}
+TEST(Td3Gradcheck, ActorGradientWithThePenaltyInPaperUnits) {
+  check(Which::kActor, false, 2.0, Algorithm::kTd3);
+}
 
 }  // namespace
 }  // namespace rampmerge::agent

@@ -447,7 +447,8 @@ TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
   BinaryReader r3(v3, "format 3");
   EXPECT_EQ(DdpgAgent::restore(r3).config().actor_saturation_penalty, 0.5);
 
-  std::ifstream in(std::string(RAMPMERGE_SOURCE_DIR) + "/tests/agent/data/ddpg_format2.agent", std::ios::binary);
+  std::ifstream in(std::string(RAMPMERGE_SOURCE_DIR) + "/tests/agent/data/ddpg_format2.agent",
+                   std::ios::binary);
   const std::string v2((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   BinaryReader r2(v2, "format 2");
   const DdpgAgent two = DdpgAgent::restore(r2);

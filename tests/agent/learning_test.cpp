@@ -116,10 +116,12 @@ void learn_to_stop(Algorithm algorithm) {
     }
   }
   std::printf(
-      "[ info ] %s: after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return %.1f "
+      "[ info ] %s: after %d episodes, %llu updates: within %.3f m and %.3f m/s of rest, return "
+      "%.1f "
       "(untrained: %.3f m, %.3f m/s, return %.1f)\n",
-      std::string(to_string(algorithm)).c_str(), episodes, static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps,
-      trained.ret, untrained.x_m, untrained.v_mps, untrained.ret);
+      std::string(to_string(algorithm)).c_str(), episodes,
+      static_cast<unsigned long long>(agent.updates()), trained.x_m, trained.v_mps, trained.ret,
+      untrained.x_m, untrained.v_mps, untrained.ret);
   EXPECT_TRUE(reached) << "not at rest within " << kThreshold << " m and m/s after "
                        << agent.updates() << " updates";
   EXPECT_LE(agent.updates(), 60000u);

@@ -116,9 +116,8 @@ void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n
       const double a = agent.explore(s);
       sink += agent.act(s) + agent.q_value(s, a);
       returns.add(s, a, -std::abs(a), states[(i + 7) % 64], i % 50 == 49,
-                  [&](std::span<const float> s0, double a0, double r, std::span<const float> s1, bool done, int k) {
-                    agent.remember(s0, a0, r, s1, done, k);
-                  });
+                  [&](std::span<const float> s0, double a0, double r, std::span<const float> s1,
+                      bool done, int k) { agent.remember(s0, a0, r, s1, done, k); });
       const auto stats = agent.learn();
       if (stats) sink += stats->critic_loss;
       agent.decay_noise();
@@ -132,7 +131,9 @@ void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n
 
 TEST(NoAlloc, FloatAgentHotPathDoesNotAllocate) { check_hot_path<DdpgAgent>(6); }
 TEST(NoAlloc, DoubleAgentHotPathDoesNotAllocate) { check_hot_path<BasicDdpgAgent<double>>(5); }
-TEST(NoAlloc, Td3WithNStepReturnsDoesNotAllocate) { check_hot_path<DdpgAgent>(6, Algorithm::kTd3, 3); }
+TEST(NoAlloc, Td3WithNStepReturnsDoesNotAllocate) {
+  check_hot_path<DdpgAgent>(6, Algorithm::kTd3, 3);
+}
 
 }  // namespace
 }  // namespace rampmerge::agent

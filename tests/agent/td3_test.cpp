@@ -45,9 +45,9 @@ TEST(Td3, ClippedDoubleQTargetWithSmoothingByHand) {
   cfg.gamma = 0.9;
   cfg.target_noise_clip_mps2 = 2.25;  // m/s^2; the half range is 4.5, so +-0.5 in tanh units
   Agent agent(1, cfg, 1);
-  set_one_unit(agent.actor_target(), {1.0}, 0.0, 0.5, 0.0);              // u' = tanh(0.5 relu(s'))
-  set_one_unit(agent.critic_target(), {1.0, 1.0}, 0.0, 2.0, 0.1);        // Q1' = 2 relu(s' + u) + 0.1
-  set_one_unit(agent.critic2_target(), {0.5, 0.5}, 0.0, 1.0, 0.0);       // Q2' = relu(s'/2 + u/2)
+  set_one_unit(agent.actor_target(), {1.0}, 0.0, 0.5, 0.0);         // u' = tanh(0.5 relu(s'))
+  set_one_unit(agent.critic_target(), {1.0, 1.0}, 0.0, 2.0, 0.1);   // Q1' = 2 relu(s' + u) + 0.1
+  set_one_unit(agent.critic2_target(), {0.5, 0.5}, 0.0, 1.0, 0.0);  // Q2' = relu(s'/2 + u/2)
 
   Batch b;
   b.resize(3, 1);
@@ -56,7 +56,8 @@ TEST(Td3, ClippedDoubleQTargetWithSmoothingByHand) {
   b.actions = {0.0, 0.0, 0.0};
   b.rewards = {-2.0, 1000.0, -1e5};
   b.dones = {0, 0, 1};
-  // sample 0: noise 10 m/s^2 clips to +2.25; sample 1: -0.9 m/s^2 (-0.2 in tanh units); sample 2 is terminal
+  // sample 0: noise 10 m/s^2 clips to +2.25; sample 1: -0.9 m/s^2 (-0.2 in tanh units); sample 2 is
+  // terminal
   const std::vector<double> noise{10.0, -0.9, 3.0};
   const std::vector<double> y = agent.targets(b, noise);
 
@@ -138,7 +139,8 @@ TEST(Td3, CheckpointRoundTripIsBitExactAndContinuesIdentically) {
       agent.decay_noise();
     }
   };
-  drive(a, env, 301);  // an odd number of updates: the restored agent must know where it is in the delay
+  drive(a, env,
+        301);  // an odd number of updates: the restored agent must know where it is in the delay
   BinaryWriter w;
   a.save(w);
   const std::string bytes = w.bytes();
@@ -161,7 +163,9 @@ TEST(Td3, CheckpointRoundTripIsBitExactAndContinuesIdentically) {
     d.load(r2);
     FAIL();
   } catch (const CheckpointError& e) {
-    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("wrong algorithm: td3 in the file, ddpg here")) << e.what();
+    EXPECT_THAT(std::string(e.what()),
+                ::testing::HasSubstr("wrong algorithm: td3 in the file, ddpg here"))
+        << e.what();
   }
 }
 
@@ -202,7 +206,8 @@ TEST(Td3, AFormat2DdpgSectionStillReads) {
   }
   ASSERT_EQ(acts.size(), 3u);
   // (the build that wrote it may have rounded a float sum differently: 1e-6 m/s^2)
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a.act(std::span<const float>(states[i], 3)), acts[size_t(i)], 1e-6);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(a.act(std::span<const float>(states[i], 3)), acts[size_t(i)], 1e-6);
 
   // saved again, it is today's format and reads back equal
   BinaryWriter w;
@@ -245,7 +250,8 @@ std::vector<Emitted> feed(NStepReturns& n, const std::vector<double>& rewards, i
   for (int t = 0; t < int(rewards.size()); ++t) {
     const std::vector<float> s{float(t)}, sn{float(t + 1)};
     n.add(s, 10.0 + t, rewards[size_t(t)], sn, t == terminal_at,
-          [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1, bool done, int k) {
+          [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
+              bool done, int k) {
             out.push_back({{s0.begin(), s0.end()}, a0, ret, {s1.begin(), s1.end()}, done, k});
           });
   }

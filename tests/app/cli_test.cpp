@@ -29,11 +29,12 @@ TEST(Cli, EveryCommandHasHelp) {
 // The project's scripts answer --help with their usage, and do nothing else (a script that
 // ignored it would start installing, building or training and hit the timeout).
 TEST(Cli, EveryScriptHasHelp) {
-  for (const char* script : {"tools/install.sh", "tools/main_job.sh", "tools/test.sh", "tools/readme_keys.sh",
-                             "sumo_networks/build_net.sh", "sumo_networks/curved/make.sh",
-                             "sumo_networks/parallel/make.sh", "sumo_networks/taper_2lane/make.sh"}) {
-    const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && timeout 20 bash " + std::string(script) +
-                            " --help 2>&1";
+  for (const char* script :
+       {"tools/install.sh", "tools/main_job.sh", "tools/test.sh", "tools/readme_keys.sh",
+        "sumo_networks/build_net.sh", "sumo_networks/curved/make.sh",
+        "sumo_networks/parallel/make.sh", "sumo_networks/taper_2lane/make.sh"}) {
+    const std::string cmd =
+        "cd '" RAMPMERGE_SOURCE_DIR "' && timeout 20 bash " + std::string(script) + " --help 2>&1";
     std::string out;
     int status = -1;
     if (FILE* p = ::popen(cmd.c_str(), "r")) {
@@ -43,11 +44,13 @@ TEST(Cli, EveryScriptHasHelp) {
     }
     EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << script << ": " << out;
     EXPECT_GT(out.size(), 40u) << script << " printed no usage";
-    EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("Built target"))) << script << " built instead of printing its usage";
+    EXPECT_THAT(out, ::testing::Not(::testing::HasSubstr("Built target")))
+        << script << " built instead of printing its usage";
   }
 }
 
-// Run folders and summaries record the SHA; a commit must not leave the build reporting the old one.
+// Run folders and summaries record the SHA; a commit must not leave the build reporting the old
+// one.
 TEST(Cli, VersionNamesTheCheckedOutCommit) {
   const std::string git = "git -C '" RAMPMERGE_SOURCE_DIR "' rev-parse --short=12 HEAD 2>/dev/null";
   std::string sha;
@@ -64,7 +67,8 @@ TEST(Cli, VersionNamesTheCheckedOutCommit) {
 }
 
 TEST(Cli, SimulateJsonIsExactlyOneObjectWithTheCounts) {
-  const auto r = run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json");
+  const auto r =
+      run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);  // throws if stdout holds anything else
   ASSERT_TRUE(j.is_object());
@@ -78,7 +82,8 @@ TEST(Cli, SimulateJsonIsExactlyOneObjectWithTheCounts) {
   EXPECT_GT(j["steps"].get<int>(), 30);
   // the same seed gives the same counts
   const auto again = nlohmann::json::parse(
-      run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json").out);
+      run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 30 --seed 4 --json")
+          .out);
   EXPECT_EQ(again["steps"], j["steps"]);
   EXPECT_EQ(again["collision"], j["collision"]);
 }
@@ -92,7 +97,8 @@ TEST(Cli, SimulateRunsEveryShippedSceneAndPolicy) {
       EXPECT_EQ(nlohmann::json::parse(r.out)["episodes"], 5);
     }
   }
-  const auto r = run_rampmerge("simulate --config configs/three_vehicle.toml --episodes 3 --traffic-policy random");
+  const auto r = run_rampmerge(
+      "simulate --config configs/three_vehicle.toml --episodes 3 --traffic-policy random");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_THAT(r.out, ::testing::HasSubstr("success"));
 }
@@ -100,7 +106,8 @@ TEST(Cli, SimulateRunsEveryShippedSceneAndPolicy) {
 // A config in a temp folder whose network points at the shipped taper network.
 fs::path temp_config(const std::string& name, const std::string& body) {
   const fs::path p = fs::temp_directory_path() / ("rampmerge_cli_" + name + ".toml");
-  std::ofstream(p) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR "/sumo_networks/taper\"\n" << body;
+  std::ofstream(p) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR "/sumo_networks/taper\"\n"
+                   << body;
   return p;
 }
 
@@ -111,7 +118,8 @@ TEST(Cli, BadConfigValueIsRefusedNamingFileKeyAndValue) {
   EXPECT_THAT(r.err, ::testing::HasSubstr(p.string())) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("scene.dt_s")) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("7")) << r.err;
-  const auto u = run_rampmerge("simulate --config " + temp_config("unknown", "colour = \"red\"\n").string());
+  const auto u =
+      run_rampmerge("simulate --config " + temp_config("unknown", "colour = \"red\"\n").string());
   EXPECT_NE(u.exit_code, 0);
   EXPECT_THAT(u.err, ::testing::HasSubstr("unknown key 'scene.colour'")) << u.err;
 }
@@ -129,11 +137,13 @@ TEST(Cli, MissingNetworkIsReportedBeforeSumoStarts) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_THAT(r.err, ::testing::HasSubstr("gone.net.xml")) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("does not exist")) << r.err;
-  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("Process Error"))) << "SUMO was started: " << r.err;
+  EXPECT_THAT(r.err, ::testing::Not(::testing::HasSubstr("Process Error")))
+      << "SUMO was started: " << r.err;
 }
 
 TEST(Cli, UsageErrorsExitNonZero) {
-  EXPECT_NE(run_rampmerge("simulate --config configs/three_vehicle.toml --ego-policy fly").exit_code, 0);
+  EXPECT_NE(
+      run_rampmerge("simulate --config configs/three_vehicle.toml --ego-policy fly").exit_code, 0);
   EXPECT_NE(run_rampmerge("simulate").exit_code, 0);
   EXPECT_NE(run_rampmerge("no-such-command").exit_code, 0);
 }

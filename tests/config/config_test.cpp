@@ -101,8 +101,10 @@ TEST(Config, UnknownKeyNamesFileKeyAndValue) {
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:3")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("unknown key 'scene.dt'")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("0.2")) << e;
-  EXPECT_THAT(error_of(std::string(kHeader) + "[trainer]\nepisodes = 3\n"), ::testing::HasSubstr("unknown key 'trainer'"));
-  EXPECT_THAT(error_of(std::string("sed = 3\n") + kHeader), ::testing::HasSubstr("unknown key 'sed'"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[trainer]\nepisodes = 3\n"),
+              ::testing::HasSubstr("unknown key 'trainer'"));
+  EXPECT_THAT(error_of(std::string("sed = 3\n") + kHeader),
+              ::testing::HasSubstr("unknown key 'sed'"));
 }
 
 TEST(Config, WrongTypeNamesKeyAndValue) {
@@ -110,18 +112,25 @@ TEST(Config, WrongTypeNamesKeyAndValue) {
   EXPECT_THAT(e, ::testing::HasSubstr("'scene.max_steps'")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("many")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("integer")) << e;
-  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\nhidden = [30, 2.5]\n"), ::testing::HasSubstr("learner.hidden"));
-  EXPECT_THAT(error_of(std::string(kHeader) + "kind = \"four_vehicle\"\n"), ::testing::HasSubstr("must be one of"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\nhidden = [30, 2.5]\n"),
+              ::testing::HasSubstr("learner.hidden"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "kind = \"four_vehicle\"\n"),
+              ::testing::HasSubstr("must be one of"));
 }
 
 TEST(Config, OutOfRangeNamesKeyValueAndBounds) {
   const std::string e = error_of(std::string(kHeader) + "dt_s = -0.1\n");
   EXPECT_THAT(e, ::testing::HasSubstr("'scene.dt_s' = -0.1")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("must be in [0.01, 1.0]")) << e;
-  EXPECT_THAT(error_of(std::string(kHeader) + "[sampling]\ngap_m = [50, 5]\n"), ::testing::HasSubstr("lo <= hi"));
-  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\ngamma = 1.5\n"), ::testing::HasSubstr("learner.gamma"));
-  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"constant\", \"lazy\"]\n"), ::testing::HasSubstr("test.traffic_policies"));
-  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nspeed_mps = 45\n"), ::testing::HasSubstr("v_max"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[sampling]\ngap_m = [50, 5]\n"),
+              ::testing::HasSubstr("lo <= hi"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[learner]\ngamma = 1.5\n"),
+              ::testing::HasSubstr("learner.gamma"));
+  EXPECT_THAT(
+      error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"constant\", \"lazy\"]\n"),
+      ::testing::HasSubstr("test.traffic_policies"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nspeed_mps = 45\n"),
+              ::testing::HasSubstr("v_max"));
 }
 
 TEST(Config, MissingOrAbsentNetworkIsReported) {
@@ -144,7 +153,8 @@ TEST(Config, SchemaDocumentsEveryKeyWithItsOrigin) {
     EXPECT_FALSE(k.default_value.empty()) << k.key;
   }
   const std::string md = schema_markdown();
-  EXPECT_THAT(md, ::testing::HasSubstr("| `scene.dt_s` | `0.1` | s | [0.01, 1.0] | [paper] |")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| `scene.dt_s` | `0.1` | s | [0.01, 1.0] | [paper] |"))
+      << md;
   EXPECT_THAT(md, ::testing::HasSubstr("| `scene.v_max_mps` | `40.0` | m/s |"));
 }
 
@@ -153,7 +163,8 @@ TEST(Config, DocumentedKeyTableIsTheGeneratedOne) {
   ASSERT_TRUE(in) << "docs/config.md is missing";
   const std::string readme((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   for (const auto& k : schema()) {
-    EXPECT_THAT(readme, ::testing::HasSubstr("`" + k.key + "`")) << "docs/config.md does not document " << k.key;
+    EXPECT_THAT(readme, ::testing::HasSubstr("`" + k.key + "`"))
+        << "docs/config.md does not document " << k.key;
   }
   const std::string begin = "<!-- keys:begin -->\n", end = "<!-- keys:end -->";
   const auto b = readme.find(begin), e = readme.find(end);

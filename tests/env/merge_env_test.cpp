@@ -29,9 +29,11 @@ TEST(MergeEnv, StepsUntilTheEgoMergesAndReportsWhatItApplied) {
   env.step(accel);
   EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 4.0);
   EXPECT_EQ(env.steps(), 1);
-  EXPECT_NEAR(env.snapshot().vehicles[0].x_m - env.previous().vehicles[0].x_m, 0.5 * (25.0 + 25.4) * 0.1, 1e-9);
+  EXPECT_NEAR(env.snapshot().vehicles[0].x_m - env.previous().vehicles[0].x_m,
+              0.5 * (25.0 + 25.4) * 0.1, 1e-9);
   while (!env.done()) env.step(accel);
-  EXPECT_NE(env.outcome(), reward::Outcome::kStall);  // at +4 the ego crosses a 60 m ramp in about 2 s
+  EXPECT_NE(env.outcome(),
+            reward::Outcome::kStall);  // at +4 the ego crosses a 60 m ramp in about 2 s
   EXPECT_LT(env.steps(), 30);
   EXPECT_EQ(env.snapshot().vehicles[0].lane, scenario::LaneGroup::kTraffic);
 }
@@ -41,8 +43,10 @@ TEST(MergeEnv, StepsUntilTheEgoMergesAndReportsWhatItApplied) {
 TEST(MergeEnv, RandomTrafficDoesNotDependOnTheMergeController) {
   testing::SumoWorld w(testing::shipped_config("three_vehicle"));
   auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, w.config.scene.limits);
-  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
-  const auto sc = scenario::test_scenario(w.config, {50.0, 150.0, 0.0}, config::TrafficPolicy::kRandom);
+  auto constant =
+      policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
+  const auto sc =
+      scenario::test_scenario(w.config, {50.0, 150.0, 0.0}, config::TrafficPolicy::kRandom);
   std::vector<std::vector<double>> traffic_x;
   for (const char* ego_name : {"brake", "random"}) {
     auto ego = policy::make_fixed_ego_policy(ego_name, w.config.scene.limits);
@@ -66,9 +70,11 @@ TEST(MergeEnv, RandomTrafficDoesNotDependOnTheMergeController) {
 
 TEST(Simulate, TheSameSeedGivesTheSameTally) {
   testing::SumoWorld w(testing::shipped_config("three_vehicle"));
-  w.config.sampling.traffic_policies = {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom};
+  w.config.sampling.traffic_policies = {config::TrafficPolicy::kConstant,
+                                        config::TrafficPolicy::kRandom};
   auto ego = policy::make_fixed_ego_policy("random", w.config.scene.limits);
-  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
+  auto constant =
+      policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
   auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, w.config.scene.limits);
   const Controllers c{ego.get(), {constant.get(), random.get(), nullptr}};
   int calls = 0;

@@ -77,7 +77,8 @@ TEST_P(NoEgoBelowTheBound, OnTheFullGrid) {
 std::vector<Case> cases() {
   std::vector<Case> out;
   for (const char* scene : {"two_vehicle", "three_vehicle", "full_scene"}) {
-    for (const char* ego : {"constant", "accel", "brake", "random", "ideal"}) out.push_back({scene, ego});
+    for (const char* ego : {"constant", "accel", "brake", "random", "ideal"})
+      out.push_back({scene, ego});
   }
   return out;
 }

@@ -31,7 +31,8 @@ CellStats row(int64_t cell, TrafficPolicy p, double accel_sum) {
 
 TEST(ShardResults, RoundTripIsBitExact) {
   ShardResults s;
-  s.rows = {row(0, TrafficPolicy::kConstant, 1.0 / 3.0), row(4, TrafficPolicy::kRandom, std::nextafter(2.5, 3.0)),
+  s.rows = {row(0, TrafficPolicy::kConstant, 1.0 / 3.0),
+            row(4, TrafficPolicy::kRandom, std::nextafter(2.5, 3.0)),
             row(4, TrafficPolicy::kReactive, 0.0)};
   s.ideal = {{0, true, false, 0}, {4, false, true, 17}};
   const ShardResults back = parse_shard(serialize(s), "test");
@@ -45,14 +46,16 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   EXPECT_THROW(parse_shard(text.substr(0, text.size() - 4), "shard.txt"), IoError);
   EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
   try {
-    parse_shard("rampmerge-shard 3\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n", "shard.txt");
+    parse_shard("rampmerge-shard 3\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n",
+                "shard.txt");
     FAIL();
   } catch (const IoError& e) {
     EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("shard.txt:2")) << e.what();
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
-  for (const char* bad : {"rampmerge-shard 2\nend\n", "rampmerge-shard 3\nideal 0 1 2 0\nend\n",
-                          "rampmerge-shard 3\nideal 0 1 1 -3\nend\n", "rampmerge-shard 3\nideal 0 1\nend\n"}) {
+  for (const char* bad :
+       {"rampmerge-shard 2\nend\n", "rampmerge-shard 3\nideal 0 1 2 0\nend\n",
+        "rampmerge-shard 3\nideal 0 1 1 -3\nend\n", "rampmerge-shard 3\nideal 0 1\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;
   }
 }
@@ -63,8 +66,8 @@ TEST(EvalTable, AssembleOrdersShardsByCellAndPolicy) {
   t.policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
   ShardResults a, b;
   // worker 0 ran cells 0 and 2, worker 1 cell 1, each in its own order
-  a.rows = {row(2, TrafficPolicy::kRandom, 6), row(2, TrafficPolicy::kConstant, 5), row(0, TrafficPolicy::kConstant, 1),
-            row(0, TrafficPolicy::kRandom, 2)};
+  a.rows = {row(2, TrafficPolicy::kRandom, 6), row(2, TrafficPolicy::kConstant, 5),
+            row(0, TrafficPolicy::kConstant, 1), row(0, TrafficPolicy::kRandom, 2)};
   b.rows = {row(1, TrafficPolicy::kConstant, 3), row(1, TrafficPolicy::kRandom, 4)};
   a.ideal = {{2, false, true}, {0, false, false}};
   b.ideal = {{1, true, true}};

@@ -8,7 +8,8 @@
 namespace rampmerge::evaluation {
 namespace {
 
-SelectionRow row(int64_t episode, int64_t collisions, int64_t excess, int64_t excess_cells, int64_t stalls = 0) {
+SelectionRow row(int64_t episode, int64_t collisions, int64_t excess, int64_t excess_cells,
+                 int64_t stalls = 0) {
   SelectionRow r;
   r.checkpoint = "ckpt_" + std::to_string(episode) + ".ckpt";
   r.episode = episode;
@@ -39,7 +40,8 @@ TEST(Selection, StallsAboveTheCapDoNotCompeteOnCollisions) {
   EXPECT_TRUE(qualifies(row(25, 12, 0, 0, 10), kRule));
   EXPECT_FALSE(qualifies(row(25, 12, 0, 0, 11), kRule));
   // the fewest collisions stalls too often: the next one wins
-  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 12, 0, 0, 10), row(75, 30, 0, 0, 0)}, kRule), 1u);
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 12, 0, 0, 10), row(75, 30, 0, 0, 0)}, kRule),
+            1u);
   // a looser cap lets it compete again
   EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 12, 0, 0, 10)}, SelectionRule{0.5}), 0u);
   // at cap 0 only a stall-free row qualifies
@@ -48,14 +50,16 @@ TEST(Selection, StallsAboveTheCapDoNotCompeteOnCollisions) {
 
 TEST(Selection, WhenNoneQualifiesTheFewestCollisionsPlusStallsWins) {
   // 5 + 400 = 405, 30 + 60 = 90, 80 + 20 = 100
-  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 80, 0, 0, 20)}, kRule), 1u);
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 80, 0, 0, 20)}, kRule),
+            1u);
   // and a qualifying row beats them all, whatever its collisions
-  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 900, 0, 0, 0)}, kRule), 2u);
+  EXPECT_EQ(pick_best({row(25, 5, 0, 0, 400), row(50, 30, 0, 0, 60), row(75, 900, 0, 0, 0)}, kRule),
+            2u);
 }
 
 TEST(Selection, BestRowsAreTheFinalistsInPickOrder) {
-  const std::vector<SelectionRow> rows{row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 12, 7, 4), row(100, 30, 0, 0),
-                                       row(125, 1, 0, 0, 500)};
+  const std::vector<SelectionRow> rows{row(25, 40, 30, 9), row(50, 12, 10, 5), row(75, 12, 7, 4),
+                                       row(100, 30, 0, 0), row(125, 1, 0, 0, 500)};
   EXPECT_EQ(best_rows(rows, 3, kRule), (std::vector<size_t>{2, 1, 3}));
   EXPECT_EQ(best_rows(rows, 10, kRule), (std::vector<size_t>{2, 1, 3, 0, 4}));
   EXPECT_TRUE(best_rows(rows, 0, kRule).empty());

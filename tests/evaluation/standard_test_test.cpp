@@ -55,7 +55,8 @@ TEST(StandardTest, MissingCheckpointsFailNamingTheFile) {
 TEST(StandardTest, ReactiveIsSkippedWithAFixedEgoAndNoTrafficNetwork) {
   const config::Config c = small("three_vehicle");
   StandardTest t(c, EgoSpec::parse("accel"), std::nullopt);
-  EXPECT_EQ(t.policies(), (std::vector<TrafficPolicy>{TrafficPolicy::kConstant, TrafficPolicy::kRandom}));
+  EXPECT_EQ(t.policies(),
+            (std::vector<TrafficPolicy>{TrafficPolicy::kConstant, TrafficPolicy::kRandom}));
   ASSERT_EQ(t.skipped().size(), 1u);
   EXPECT_EQ(t.skipped()[0].policy, TrafficPolicy::kReactive);
   EXPECT_THAT(t.skipped()[0].reason, ::testing::HasSubstr("--traffic-checkpoint"));
@@ -88,7 +89,8 @@ TEST(StandardTest, RunsEveryCellUnderEachPolicyWithTheIdealVerdicts) {
   std::reverse(again.ideal.begin(), again.ideal.end());
   EXPECT_EQ(again.ideal, r.ideal);
   for (size_t i = 0; i < cells.size(); ++i) {
-    for (size_t p = 0; p < 2; ++p) EXPECT_EQ(again.rows[(cells.size() - 1 - i) * 2 + p], r.rows[i * 2 + p]);
+    for (size_t p = 0; p < 2; ++p)
+      EXPECT_EQ(again.rows[(cells.size() - 1 - i) * 2 + p], r.rows[i * 2 + p]);
   }
 }
 

@@ -28,10 +28,12 @@ fs::path temp_dir(const std::string& name) {
 // A small three-vehicle grid: 2 gaps x 3 ramp lengths x 3 differentials.
 fs::path small_config(const fs::path& dir, const std::string& extra = "") {
   const fs::path p = dir / "small.toml";
-  std::ofstream(p) << "seed = 7\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
-                      "/sumo_networks/taper\"\n[test]\ngaps_m = [5.0, 25.0]\nramp_lengths_m = [10.0, 30.0, 100.0]\n"
-                      "differentials_m = [-10.0, 0.0, 10.0]\nrandom_episodes = 3\n"
-                   << extra;
+  std::ofstream(p)
+      << "seed = 7\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+         "/sumo_networks/taper\"\n[test]\ngaps_m = [5.0, 25.0]\nramp_lengths_m = [10.0, 30.0, "
+         "100.0]\n"
+         "differentials_m = [-10.0, 0.0, 10.0]\nrandom_episodes = 3\n"
+      << extra;
   return p;
 }
 
@@ -54,10 +56,11 @@ TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
   const fs::path cfg = small_config(dir);
   for (const char* ego : {"random", "ideal"}) {
     const fs::path one = dir / (std::string(ego) + "_1"), two = dir / (std::string(ego) + "_2");
-    const auto r1 = run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + one.string());
+    const auto r1 =
+        run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + one.string());
     ASSERT_EQ(r1.exit_code, 0) << r1.err;
-    const auto r2 =
-        run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " + two.string() + " --jobs 2");
+    const auto r2 = run_rampmerge("test --config " + cfg.string() + " --ego " + ego + " --out " +
+                                  two.string() + " --jobs 2");
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
     for (const char* f : {"collisions.csv", "summary.json", "tables.md", "bounds.csv"}) {
       const std::string a = slurp(one / f);
@@ -66,7 +69,8 @@ TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
     }
     // no worker files are left behind
     for (const auto& e : fs::directory_iterator(two)) {
-      EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".shard"))) << e.path();
+      EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".shard")))
+          << e.path();
     }
   }
 }
@@ -75,18 +79,20 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   const fs::path dir = temp_dir("schema");
   const fs::path cfg = small_config(dir);
   const fs::path out = dir / "out";
-  const auto r = run_rampmerge("test --config " + cfg.string() + " --ego constant --out " + out.string());
+  const auto r =
+      run_rampmerge("test --config " + cfg.string() + " --ego constant --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("reactive traffic skipped")) << r.err;
 
   // collisions.csv: the exact header, one row per cell and run policy, grid order
   const auto rows = read_csv(out / "collisions.csv");
   ASSERT_EQ(rows.size(), 1u + 18u * 2u);
-  EXPECT_EQ(rows[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "policy", "episodes", "collisions",
-                                               "front_collisions", "stalls", "traffic_collisions", "mean_accel",
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "policy",
+                                               "episodes", "collisions", "front_collisions",
+                                               "stalls", "traffic_collisions", "mean_accel",
                                                "mean_decel", "accel_steps", "decel_steps"}));
-  EXPECT_EQ(rows[1], (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0", "0", rows[1][8], "0",
-                                               "0", "0", "0"}));
+  EXPECT_EQ(rows[1], (std::vector<std::string>{"5", "10", "-10", "constant", "1", rows[1][5], "0",
+                                               "0", rows[1][8], "0", "0", "0", "0"}));
   int64_t collisions = 0, episodes = 0, traffic_collisions = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), 13u) << i;
@@ -121,7 +127,8 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   EXPECT_TRUE(j["traffic_collisions"].is_number_integer());
   for (const char* t : {"cooperative", "ego_vs_constant", "ego_vs_random", "best_achievable"}) {
     ASSERT_TRUE(j["ideal"][t].is_object()) << t;
-    for (const char* k : {"excess", "excess_cells", "below_ideal_cells", "unavoidable_cells", "per_gap"}) {
+    for (const char* k :
+         {"excess", "excess_cells", "below_ideal_cells", "unavoidable_cells", "per_gap"}) {
       EXPECT_TRUE(j["ideal"][t].contains(k)) << t << " " << k;
     }
     EXPECT_TRUE(j["ideal"][t]["per_gap"].contains("5")) << t;
@@ -137,9 +144,10 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
   // column adds up to summary.json's
   const auto bounds = read_csv(out / "bounds.csv");
   ASSERT_EQ(bounds.size(), 1u + 18u);
-  EXPECT_EQ(bounds[0], (std::vector<std::string>{"gap", "ramp_length", "differential", "cooperative", "ego_vs_constant",
-                                                 "ego_vs_random", "episodes", "best_achievable", "collisions",
-                                                 "excess"}));
+  EXPECT_EQ(bounds[0],
+            (std::vector<std::string>{"gap", "ramp_length", "differential", "cooperative",
+                                      "ego_vs_constant", "ego_vs_random", "episodes",
+                                      "best_achievable", "collisions", "excess"}));
   int64_t excess = 0, bound_collisions = 0;
   for (size_t i = 1; i < bounds.size(); ++i) {
     ASSERT_EQ(bounds[i].size(), 10u) << i;
@@ -155,8 +163,9 @@ TEST(TestCommand, OutputFilesHaveTheirSchemas) {
 
   // tables.md: a mixed table and one per policy, for every gap
   const std::string md = slurp(out / "tables.md");
-  for (const char* s : {"## All policies mixed", "## Traffic policy constant", "## Traffic policy random",
-                        "### gap 5 m", "### gap 25 m", "| L \\ d | -10 | 0 | 10 |", "Not run: reactive"}) {
+  for (const char* s :
+       {"## All policies mixed", "## Traffic policy constant", "## Traffic policy random",
+        "### gap 5 m", "### gap 25 m", "| L \\ d | -10 | 0 | 10 |", "Not run: reactive"}) {
     EXPECT_THAT(md, ::testing::HasSubstr(s)) << s;
   }
   // run.json holds what differs between runs
@@ -171,11 +180,13 @@ TEST(TestCommand, BaselinesStandBesideTheEgo) {
   const fs::path dir = temp_dir("baselines");
   const fs::path cfg = small_config(dir);
   const fs::path out = dir / "out";
-  const auto r = run_rampmerge("test --config " + cfg.string() + " --ego accel --baselines brake,constant --out " +
-                               out.string() + " --jobs 2");
+  const auto r =
+      run_rampmerge("test --config " + cfg.string() +
+                    " --ego accel --baselines brake,constant --out " + out.string() + " --jobs 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto brake = nlohmann::json::parse(slurp(out / "baselines" / "brake" / "summary.json"));
-  const auto constant = nlohmann::json::parse(slurp(out / "baselines" / "constant" / "summary.json"));
+  const auto constant =
+      nlohmann::json::parse(slurp(out / "baselines" / "constant" / "summary.json"));
   EXPECT_EQ(brake["ego"], "brake");
   EXPECT_EQ(constant["ego"], "constant");
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
@@ -183,15 +194,21 @@ TEST(TestCommand, BaselinesStandBesideTheEgo) {
   EXPECT_EQ(j["standing"]["baselines"][1]["stalls"], constant["stalls"]);
   // the bound is the same episodes' whoever drives
   const int64_t bound = j["standing"]["best_achievable"];
-  EXPECT_EQ(bound, j["collisions"].get<int64_t>() - j["ideal"]["best_achievable"]["excess"].get<int64_t>());
-  EXPECT_EQ(bound, brake["collisions"].get<int64_t>() - brake["ideal"]["best_achievable"]["excess"].get<int64_t>());
+  EXPECT_EQ(bound, j["collisions"].get<int64_t>() -
+                       j["ideal"]["best_achievable"]["excess"].get<int64_t>());
+  EXPECT_EQ(bound, brake["collisions"].get<int64_t>() -
+                       brake["ideal"]["best_achievable"]["excess"].get<int64_t>());
   const std::string md = slurp(out / "tables.md");
   EXPECT_THAT(md, ::testing::HasSubstr("## Where it stands"));
-  EXPECT_THAT(md, ::testing::HasSubstr("| `brake` | " + std::to_string(brake["collisions"].get<int64_t>()) + " |")) << md;
-  EXPECT_THAT(r.out, ::testing::HasSubstr("| best achievable | " + std::to_string(bound) + " |")) << r.out;
+  EXPECT_THAT(md, ::testing::HasSubstr("| `brake` | " +
+                                       std::to_string(brake["collisions"].get<int64_t>()) + " |"))
+      << md;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("| best achievable | " + std::to_string(bound) + " |"))
+      << r.out;
   // a checkpoint is not a baseline
-  const auto bad = run_rampmerge("test --config " + cfg.string() + " --ego accel --baselines checkpoint:x.ckpt --out " +
-                                 (dir / "bad").string());
+  const auto bad =
+      run_rampmerge("test --config " + cfg.string() +
+                    " --ego accel --baselines checkpoint:x.ckpt --out " + (dir / "bad").string());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_THAT(bad.err, ::testing::HasSubstr("--baselines 'checkpoint:x.ckpt'")) << bad.err;
 }
@@ -199,11 +216,13 @@ TEST(TestCommand, BaselinesStandBesideTheEgo) {
 TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   const fs::path dir = temp_dir("ideal");
   const fs::path cfg = small_config(dir);
-  const auto r = run_rampmerge("ideal --config " + cfg.string() + " --out " + (dir / "ideal").string());
+  const auto r =
+      run_rampmerge("ideal --config " + cfg.string() + " --out " + (dir / "ideal").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = read_csv(dir / "ideal" / "ideal.csv");
   ASSERT_EQ(rows.size(), 1u + 2u * 18u);
-  EXPECT_EQ(rows[0], (std::vector<std::string>{"table", "gap", "ramp_length", "differential", "unavoidable"}));
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"table", "gap", "ramp_length", "differential",
+                                               "unavoidable"}));
   int coop = 0, evc = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), 5u);
@@ -216,7 +235,8 @@ TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   EXPECT_EQ(rows[1 + 18 + 2], (std::vector<std::string>{"ego_vs_constant", "5", "10", "10", "1"}));
   EXPECT_GE(evc, coop);
   const std::string md = slurp(dir / "ideal" / "ideal.md");
-  for (const char* s : {"## cooperative", "## ego_vs_constant", "### gap 5 m", "| 10 | . | X | X |"}) {
+  for (const char* s :
+       {"## cooperative", "## ego_vs_constant", "### gap 5 m", "| 10 | . | X | X |"}) {
     EXPECT_THAT(md, ::testing::HasSubstr(s)) << s << "\n" << md;
   }
   EXPECT_FALSE(slurp(dir / "ideal" / "ideal_plans.csv").empty());
@@ -233,17 +253,21 @@ TEST(TestCommand, BadInputFailsWithAClearMessage) {
 
   r = run_rampmerge(base + " --ego checkpoint:" + (dir / "missing.ckpt").string());
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_THAT(r.err, ::testing::HasSubstr((dir / "missing.ckpt").string() + "': no such file")) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr((dir / "missing.ckpt").string() + "': no such file"))
+      << r.err;
 
-  r = run_rampmerge(base + " --ego constant --traffic-checkpoint " + (dir / "traffic.ckpt").string());
+  r = run_rampmerge(base + " --ego constant --traffic-checkpoint " +
+                    (dir / "traffic.ckpt").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, ::testing::HasSubstr("traffic.ckpt")) << r.err;
 
   // an empty grid is refused, naming the file and the key
   const fs::path empty = dir / "empty.toml";
-  std::ofstream(empty) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR "/sumo_networks/taper\"\n[test]\ngaps_m = []\n";
+  std::ofstream(empty) << "[scene]\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+                          "/sumo_networks/taper\"\n[test]\ngaps_m = []\n";
   for (const char* cmd : {"test --ego constant", "ideal"}) {
-    r = run_rampmerge(std::string(cmd) + " --config " + empty.string() + " --out " + (dir / "y").string());
+    r = run_rampmerge(std::string(cmd) + " --config " + empty.string() + " --out " +
+                      (dir / "y").string());
     EXPECT_NE(r.exit_code, 0) << cmd;
     EXPECT_THAT(r.err, ::testing::HasSubstr(empty.string())) << r.err;
     EXPECT_THAT(r.err, ::testing::HasSubstr("test.gaps_m")) << r.err;
@@ -251,7 +275,8 @@ TEST(TestCommand, BadInputFailsWithAClearMessage) {
   EXPECT_FALSE(fs::exists(dir / "x" / "collisions.csv"));
 
   // a missing config is a usage error of both commands
-  r = run_rampmerge("ideal --config " + (dir / "nope.toml").string() + " --out " + (dir / "z").string());
+  r = run_rampmerge("ideal --config " + (dir / "nope.toml").string() + " --out " +
+                    (dir / "z").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, ::testing::HasSubstr("nope.toml")) << r.err;
 }

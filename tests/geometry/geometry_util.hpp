@@ -23,7 +23,9 @@ namespace rampmerge::testing {
 namespace fs = std::filesystem;
 
 inline fs::path networks_dir() { return fs::path(RAMPMERGE_SOURCE_DIR) / "sumo_networks"; }
-inline fs::path make_network_tool() { return fs::path(RAMPMERGE_SOURCE_DIR) / "tools" / "make_network"; }
+inline fs::path make_network_tool() {
+  return fs::path(RAMPMERGE_SOURCE_DIR) / "tools" / "make_network";
+}
 
 // The geometries shipped in sumo_networks/ (folder names).
 inline const std::vector<std::string>& shipped_geometries() {
@@ -66,8 +68,9 @@ struct ShellResult {
 // Runs a shell command and captures what it prints.
 inline ShellResult shell(const std::string& cmd) {
   static int counter = 0;
-  const fs::path log = fs::temp_directory_path() /
-                       ("rampmerge_geo_sh_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  const fs::path log =
+      fs::temp_directory_path() /
+      ("rampmerge_geo_sh_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const int status = std::system((cmd + " >'" + log.string() + "' 2>&1").c_str());
   ShellResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -78,7 +81,8 @@ inline ShellResult shell(const std::string& cmd) {
 
 // Runs tools/make_network into `folder` with `args`; the folder's name names the files.
 inline ShellResult make_network(const fs::path& folder, const std::string& args) {
-  return shell("/usr/bin/python3 '" + make_network_tool().string() + "' '" + folder.string() + "' " + args);
+  return shell("/usr/bin/python3 '" + make_network_tool().string() + "' '" + folder.string() +
+               "' " + args);
 }
 
 // A generated geometry unlike every shipped one: three highway lanes (two with SUMO-driven
@@ -87,10 +91,11 @@ inline ShellResult make_network(const fs::path& folder, const std::string& args)
 inline fs::path generated_geometry() {
   static const fs::path dir = [] {
     const fs::path d = fresh_dir("gen") / "generated";
-    const auto r = make_network(d,
-                                "--highway-lanes 3 --background-flow 1500 --ramp-length 120 --ramp-radius 90 "
-                                "--join-angle 40 --acceleration-length 120 --taper-length 90 --runout 40 "
-                                "--lane-width 3.6 --highway-speed 30 --ramp-speed 20 --highway-in-length 900");
+    const auto r =
+        make_network(d,
+                     "--highway-lanes 3 --background-flow 1500 --ramp-length 120 --ramp-radius 90 "
+                     "--join-angle 40 --acceleration-length 120 --taper-length 90 --runout 40 "
+                     "--lane-width 3.6 --highway-speed 30 --ramp-speed 20 --highway-in-length 900");
     if (r.exit_code != 0) throw Error("tools/make_network failed:\n" + r.out);
     return d;
   }();
@@ -105,7 +110,8 @@ inline fs::path geometry_dir(const std::string& name) {
 // The shipped three-vehicle config moved onto another network folder.
 inline config::Config config_on(const fs::path& network_dir,
                                 config::SceneKind kind = config::SceneKind::kThreeVehicle) {
-  config::Config c = config::load_config(fs::path(RAMPMERGE_SOURCE_DIR) / "configs" / "three_vehicle.toml");
+  config::Config c =
+      config::load_config(fs::path(RAMPMERGE_SOURCE_DIR) / "configs" / "three_vehicle.toml");
   c.scene.network_dir = network_dir;
   c.scene.kind = kind;
   return c;

@@ -46,8 +46,8 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
     const auto sc = scenario::test_scenario(c, cell, config::TrafficPolicy::kConstant);
     const env::EpisodeStats st = w.run(sc, 1);
     const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
-                              std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
-                              ", plan " + v.ego.describe();
+                              std::to_string(cell.ramp_length_m) + " d " +
+                              std::to_string(cell.differential_m) + ", plan " + v.ego.describe();
     // a merge collision (in the full scene the front merge vehicle's too) is what fails a cell
     EXPECT_EQ(st.outcome == reward::Outcome::kCollision, v.unavoidable) << where;
     EXPECT_EQ(reward::to_string(st.outcome), reward::to_string(v.outcome)) << where;
@@ -77,8 +77,9 @@ void expect_sumo_reproduces_random_episodes(const std::string& scene, int episod
       w.plan.set(v.ego, v.front_merge);
       const env::EpisodeStats st = w.run(sc, seed);
       const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
-                                std::to_string(cell.ramp_length_m) + " d " + std::to_string(cell.differential_m) +
-                                " seed " + std::to_string(seed) + ", plan " + v.ego.describe();
+                                std::to_string(cell.ramp_length_m) + " d " +
+                                std::to_string(cell.differential_m) + " seed " +
+                                std::to_string(seed) + ", plan " + v.ego.describe();
       EXPECT_EQ(st.outcome == reward::Outcome::kCollision, v.unavoidable) << where;
       EXPECT_EQ(reward::to_string(st.outcome), reward::to_string(v.outcome)) << where;
       EXPECT_EQ(st.steps, v.steps) << where;
@@ -90,20 +91,32 @@ void expect_sumo_reproduces_random_episodes(const std::string& scene, int episod
   EXPECT_LT(unavoidable, episodes / 4);
 }
 
-TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) { expect_sumo_reproduces_the_table("three_vehicle"); }
+TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) {
+  expect_sumo_reproduces_the_table("three_vehicle");
+}
 
-TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) { expect_sumo_reproduces_the_table("two_vehicle"); }
+TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) {
+  expect_sumo_reproduces_the_table("two_vehicle");
+}
 
 // Both merge vehicles play the oracle's plans against a regenerating constant stream; this held
 // only once the TIV rule got its tolerance (the stream settles exactly on the threshold).
-TEST(IdealEgoInSumo, ReproducesTheFullSceneTable) { expect_sumo_reproduces_the_table("full_scene"); }
+TEST(IdealEgoInSumo, ReproducesTheFullSceneTable) {
+  expect_sumo_reproduces_the_table("full_scene");
+}
 
-TEST(IdealEgoInSumo, ReproducesThreeVehicleRandomEpisodes) { expect_sumo_reproduces_random_episodes("three_vehicle", 3); }
+TEST(IdealEgoInSumo, ReproducesThreeVehicleRandomEpisodes) {
+  expect_sumo_reproduces_random_episodes("three_vehicle", 3);
+}
 
-TEST(IdealEgoInSumo, ReproducesTwoVehicleRandomEpisodes) { expect_sumo_reproduces_random_episodes("two_vehicle", 3); }
+TEST(IdealEgoInSumo, ReproducesTwoVehicleRandomEpisodes) {
+  expect_sumo_reproduces_random_episodes("two_vehicle", 3);
+}
 
 // Random streams regenerate too: every new vehicle draws from the same episode RNG.
-TEST(IdealEgoInSumo, ReproducesFullSceneRandomEpisodes) { expect_sumo_reproduces_random_episodes("full_scene", 1); }
+TEST(IdealEgoInSumo, ReproducesFullSceneRandomEpisodes) {
+  expect_sumo_reproduces_random_episodes("full_scene", 1);
+}
 
 }  // namespace
 }  // namespace rampmerge::ideal

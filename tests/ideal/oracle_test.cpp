@@ -41,7 +41,8 @@ CellSolution solve(const config::Config& c, double gap, double L, double d) {
 std::set<Cell> unavoidable(const std::vector<CellSolution>& cells, Table t) {
   std::set<Cell> s;
   for (const auto& c : cells) {
-    if (c.table(t).unavoidable) s.insert({c.cell.gap_m, c.cell.ramp_length_m, c.cell.differential_m});
+    if (c.table(t).unavoidable)
+      s.insert({c.cell.gap_m, c.cell.ramp_length_m, c.cell.differential_m});
   }
   return s;
 }
@@ -166,8 +167,8 @@ TEST(Oracle, RandomEpisodeVerdictAgreesWithAFineSweepOfWholeEpisodes) {
   const auto c = scene("three_vehicle");
   Oracle o(c);
   int unavoidable = 0, n = 0;
-  for (const Cell& cell : {Cell{15, 30, 0}, Cell{15, 40, 0}, Cell{15, 50, 15}, Cell{25, 30, 0}, Cell{5, 20, 5},
-                           Cell{10, 60, -10}}) {
+  for (const Cell& cell : {Cell{15, 30, 0}, Cell{15, 40, 0}, Cell{15, 50, 15}, Cell{25, 30, 0},
+                           Cell{5, 20, 5}, Cell{10, 60, -10}}) {
     const auto [g, L, d] = cell;
     const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
     for (uint64_t seed = 1; seed <= 6; ++seed) {
@@ -199,7 +200,8 @@ TEST(Oracle, CooperativeAvoidsWhateverTheEgoAvoidsAgainstConstantTraffic) {
     const auto cells = solve_grid(scene(name));
     const auto evc = unavoidable(cells, Table::kEgoVsConstant);
     for (const auto& cell : unavoidable(cells, Table::kCooperative)) {
-      EXPECT_TRUE(evc.count(cell)) << name << ": cooperative-unavoidable cell avoidable against constant traffic";
+      EXPECT_TRUE(evc.count(cell))
+          << name << ": cooperative-unavoidable cell avoidable against constant traffic";
     }
     // the tables are not trivial
     EXPECT_FALSE(evc.empty()) << name;
@@ -235,7 +237,8 @@ TEST(Oracle, ConstantTrafficNeverCollidesOnItsOwnInSmallScenes) {
       d.by_slot[0] = Driver::fixed(c.scene.limits.a_min_mps2);
       Rollout r(c, sc, d, /*include_ego=*/false);
       while (!r.done()) r.step();
-      EXPECT_EQ(r.outcome(), Outcome::kStall) << name << " gap " << cell.gap_m << " d " << cell.differential_m;
+      EXPECT_EQ(r.outcome(), Outcome::kStall)
+          << name << " gap " << cell.gap_m << " d " << cell.differential_m;
     }
   }
 }
@@ -251,7 +254,8 @@ TEST(Oracle, RefinementOnlyAddsAvoidableCells) {
   const auto with = unavoidable(solve_grid(c, refined), Table::kEgoVsConstant);
   for (const auto& cell : with) EXPECT_TRUE(without.count(cell));
   // and the full default search is at least as good as the coarse one
-  for (const auto& cell : unavoidable(solve_grid(c), Table::kEgoVsConstant)) EXPECT_TRUE(with.count(cell));
+  for (const auto& cell : unavoidable(solve_grid(c), Table::kEgoVsConstant))
+    EXPECT_TRUE(with.count(cell));
 }
 
 // The full scene judges plans on the vehicles near the ego; the full snapshots give the same
@@ -282,7 +286,8 @@ TEST(OracleFullScene, FrontMergeVehicleActsAndTheStreamRegenerates) {
   const auto s = solve(c, 25, 150, 0);
   ASSERT_TRUE(s.ego_vs_constant.front_merge.has_value());
   EXPECT_FALSE(s.ego_vs_constant.unavoidable);
-  const auto sc = scenario::test_scenario(c, GridCell{25, 150, 0}, config::TrafficPolicy::kConstant);
+  const auto sc =
+      scenario::test_scenario(c, GridCell{25, 150, 0}, config::TrafficPolicy::kConstant);
   Drivers d;
   d.by_slot.assign(sc.vehicles.size(), Driver::constant_rule());
   d.by_slot[0] = Driver::fixed(c.scene.limits.a_min_mps2);
@@ -307,7 +312,8 @@ TEST(Rollout, BatchConstantRuleEqualsTivConstant) {
       scenario::VehicleState v;
       v.slot = i;
       v.role = i == 0 ? scenario::Role::kEgo : scenario::Role::kTraffic;
-      v.lane = i == 0 || uniform01(rng) < 0.1 ? scenario::LaneGroup::kRamp : scenario::LaneGroup::kTraffic;
+      v.lane = i == 0 || uniform01(rng) < 0.1 ? scenario::LaneGroup::kRamp
+                                              : scenario::LaneGroup::kTraffic;
       v.x_m = std::round(uniform(rng, -60, 60) * 2.0) / 2.0;  // half metres: many ties
       v.speed_mps = uniform01(rng) < 0.15 ? 0.0 : std::round(uniform(rng, 0, 30));
       v.length_m = 5.0;

@@ -28,12 +28,12 @@ TEST(Observation, ThreeVehicleMergeStateMatchesTableOne) {
                 veh(2, Role::kTraffic, LaneGroup::kTraffic, -28.0, 22.0, 4.5)};
   const Observation o = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0]);
   ASSERT_EQ(o.size, 6);
-  EXPECT_DOUBLE_EQ(o.raw[0], 1.0);    // gap to rear: -40 - 5 - (-46)
-  EXPECT_DOUBLE_EQ(o.raw[1], 3.0);    // rear closing: 27 - 24
-  EXPECT_DOUBLE_EQ(o.raw[2], 7.5);    // gap to front: -28 - 4.5 - (-40)
-  EXPECT_DOUBLE_EQ(o.raw[3], 2.0);    // front closing: 24 - 22
-  EXPECT_DOUBLE_EQ(o.raw[4], 40.0);   // distance to goal
-  EXPECT_DOUBLE_EQ(o.raw[5], 24.0);   // speed
+  EXPECT_DOUBLE_EQ(o.raw[0], 1.0);   // gap to rear: -40 - 5 - (-46)
+  EXPECT_DOUBLE_EQ(o.raw[1], 3.0);   // rear closing: 27 - 24
+  EXPECT_DOUBLE_EQ(o.raw[2], 7.5);   // gap to front: -28 - 4.5 - (-40)
+  EXPECT_DOUBLE_EQ(o.raw[3], 2.0);   // front closing: 24 - 22
+  EXPECT_DOUBLE_EQ(o.raw[4], 40.0);  // distance to goal
+  EXPECT_DOUBLE_EQ(o.raw[5], 24.0);  // speed
   EXPECT_FLOAT_EQ(o.scaled[0], expect_scaled(1.0, -2.5, 30));
   EXPECT_FLOAT_EQ(o.scaled[1], expect_scaled(3.0, -10, 10));
   EXPECT_FLOAT_EQ(o.scaled[4], expect_scaled(40.0, -160, 150));
@@ -47,17 +47,17 @@ TEST(Observation, ThreeVehicleMergeStateMatchesTableOne) {
 TEST(Observation, ValuesAreClippedToTheirRanges) {
   TrafficSnapshot s;
   s.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -155.0, 39.0),
-                veh(1, Role::kTraffic, LaneGroup::kTraffic, -200.0, 10.0),  // gap 40 m: > 30
+                veh(1, Role::kTraffic, LaneGroup::kTraffic, -200.0, 10.0),   // gap 40 m: > 30
                 veh(2, Role::kTraffic, LaneGroup::kTraffic, -152.0, 25.0)};  // overlap 2 m
   s.vehicles[2].length_m = 8.0;  // gap -155 ... front rear at -160: gap = -160 - (-155) = -5 < -2.5
   const Observation o = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0]);
   EXPECT_DOUBLE_EQ(o.raw[0], 40.0);
-  EXPECT_FLOAT_EQ(o.scaled[0], 1.0f);    // clipped at 30
-  EXPECT_FLOAT_EQ(o.scaled[1], -1.0f);   // closing 10 - 39 = -29, clipped at -10
+  EXPECT_FLOAT_EQ(o.scaled[0], 1.0f);   // clipped at 30
+  EXPECT_FLOAT_EQ(o.scaled[1], -1.0f);  // closing 10 - 39 = -29, clipped at -10
   EXPECT_DOUBLE_EQ(o.raw[2], -5.0);
-  EXPECT_FLOAT_EQ(o.scaled[2], -1.0f);   // clipped at -2.5
-  EXPECT_FLOAT_EQ(o.scaled[3], 1.0f);    // 39 - 25 = 14, clipped at 10
-  EXPECT_FLOAT_EQ(o.scaled[4], 1.0f);    // goal gap 155, clipped at 150
+  EXPECT_FLOAT_EQ(o.scaled[2], -1.0f);  // clipped at -2.5
+  EXPECT_FLOAT_EQ(o.scaled[3], 1.0f);   // 39 - 25 = 14, clipped at 10
+  EXPECT_FLOAT_EQ(o.scaled[4], 1.0f);   // goal gap 155, clipped at 150
 }
 
 TEST(Observation, MissingVehicleReadsAsGap100AndNoClosing) {

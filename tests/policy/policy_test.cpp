@@ -36,7 +36,9 @@ TEST(TivRule, AZeroSpeedFollowerBrakesOnlyOnAnOverlap) {
   EXPECT_TRUE(tiv_rule_brakes(-0.1, 0.0, 0.8));  // overlapping
 }
 
-VehicleState car(int slot, double x, double v) { return {slot, Role::kTraffic, LaneGroup::kTraffic, x, v, 5.0}; }
+VehicleState car(int slot, double x, double v) {
+  return {slot, Role::kTraffic, LaneGroup::kTraffic, x, v, 5.0};
+}
 
 TEST(TivConstant, BrakesOnlyBehindACloseLeaderInItsOwnLane) {
   TrafficSnapshot snap;

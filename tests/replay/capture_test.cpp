@@ -26,8 +26,17 @@ Capture sample_capture() {
   c.source = "test";
   c.rampmerge_version = "0.1.0 (abc)";
   c.sumo_version = "SUMO v1_15_0";
-  c.network = {"taper", "/x/sumo_networks/taper", "taper.net.xml", "0123456789abcdef", {"ramp_0", "acc_0"},
-               {"hw_in_0", "acc_1", "hw_out_0"}, "acc_0", 200.0, "acc_1", {"bg.rou.xml"}, {"00000000000000ff"}};
+  c.network = {"taper",
+               "/x/sumo_networks/taper",
+               "taper.net.xml",
+               "0123456789abcdef",
+               {"ramp_0", "acc_0"},
+               {"hw_in_0", "acc_1", "hw_out_0"},
+               "acc_0",
+               200.0,
+               "acc_1",
+               {"bg.rou.xml"},
+               {"00000000000000ff"}};
   c.sumo_start_time_s = 1234.5;
   c.config_hash = "feedfacecafebeef";
   c.config_toml = "# rampmerge resolved config\nseed = 1\n[scene]\nkind = \"full_scene\"\n";
@@ -38,24 +47,35 @@ Capture sample_capture() {
   c.scenario.ramp_length_m = 30.0;
   c.scenario.differential_m = -10.0;
   c.scenario.gap_m = 5.0;
-  scenario::VehicleSpec ego{Role::kEgo, LaneGroup::kRamp, -30.0, 25.0, 5.0, config::TrafficPolicy::kConstant, 0.8};
-  scenario::VehicleSpec tr{Role::kTraffic, LaneGroup::kTraffic, -20.0, 24.123456789012345, 4.7,
-                           config::TrafficPolicy::kRandom, 1.2345678901234567};
+  scenario::VehicleSpec ego{
+      Role::kEgo, LaneGroup::kRamp, -30.0, 25.0, 5.0, config::TrafficPolicy::kConstant, 0.8};
+  scenario::VehicleSpec tr{Role::kTraffic,
+                           LaneGroup::kTraffic,
+                           -20.0,
+                           24.123456789012345,
+                           4.7,
+                           config::TrafficPolicy::kRandom,
+                           1.2345678901234567};
   c.scenario.vehicles = {ego, tr};
-  c.scenario.stream = {true, 5.0, -200.0, {4.5, 5.5}, {0.5, 2.5},
-                       {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom}};
+  c.scenario.stream = {
+      true,       5.0,        -200.0,
+      {4.5, 5.5}, {0.5, 2.5}, {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom}};
   StepRecord s0;
   s0.step = 0;
-  s0.vehicles = {{0, -30.0, LaneGroup::kRamp, 25.0, "ramp_0", 70.0}, {1, -20.0, LaneGroup::kTraffic, 24.1, "hw_in_0", 580.0}};
+  s0.vehicles = {{0, -30.0, LaneGroup::kRamp, 25.0, "ramp_0", 70.0},
+                 {1, -20.0, LaneGroup::kTraffic, 24.1, "hw_in_0", 580.0}};
   StepRecord s1;
   s1.step = 1;
   s1.actions = {{0, std::nan(""), 0.0}, {1, 0.1 + 0.2, 0.1 + 0.2}};
   s1.vehicles = {{0, -27.5 + 1e-13, LaneGroup::kRamp, 25.0, "ramp_0", 72.5 + 1e-13},
                  {1, 5e-324, LaneGroup::kTraffic, 24.13, "hw_in_0", std::nan("")},
                  {2, -60.0, LaneGroup::kTraffic, 24.13, "hw_in_0", 540.0}};
-  s1.inserted = {{2, {Role::kTraffic, LaneGroup::kTraffic, -60.0, 24.13, 5.1, config::TrafficPolicy::kRandom, 0.9}}};
+  s1.inserted = {{2,
+                  {Role::kTraffic, LaneGroup::kTraffic, -60.0, 24.13, 5.1,
+                   config::TrafficPolicy::kRandom, 0.9}}};
   s1.merges = {{0, 0.0123456789}};
-  s1.collisions = {{0, 1, 0, reward::CollisionKind::kMergePoint, 1.25}, {1, 2, 2, reward::CollisionKind::kInLane, 1e-5}};
+  s1.collisions = {{0, 1, 0, reward::CollisionKind::kMergePoint, 1.25},
+                   {1, 2, 2, reward::CollisionKind::kInLane, 1e-5}};
   c.steps = {s0, s1};
   c.outcome = reward::Outcome::kCollision;
   c.front_merged = false;
@@ -97,9 +117,11 @@ TEST(Capture, EveryTruncationIsRefusedAsTruncatedOrDamaged) {
   const std::string text = serialize(sample_capture());
   for (size_t n = 0; n < text.size(); ++n) {
     const std::string m = message_of(std::string_view(text).substr(0, n));
-    ASSERT_FALSE(m.empty()) << "a capture cut to " << n << " of " << text.size() << " bytes was accepted";
+    ASSERT_FALSE(m.empty()) << "a capture cut to " << n << " of " << text.size()
+                            << " bytes was accepted";
     EXPECT_THAT(m, ::testing::HasSubstr("x.capture")) << m;
-    const bool named = m.find("truncated") != std::string::npos || m.find("damaged") != std::string::npos ||
+    const bool named = m.find("truncated") != std::string::npos ||
+                       m.find("damaged") != std::string::npos ||
                        m.find("empty") != std::string::npos;
     EXPECT_TRUE(named) << "cut at " << n << ": " << m;
   }
@@ -128,8 +150,10 @@ TEST(Capture, AnotherVersionIsNamedAsSuch) {
 }
 
 TEST(Capture, OtherFilesAreNotCaptures) {
-  EXPECT_THAT(message_of("{\"format\":\"something\",\"version\":1}\n"), ::testing::HasSubstr("not a rampmerge capture"));
-  EXPECT_THAT(message_of("<?xml version=\"1.0\"?>\n<fcd-export/>\n"), ::testing::HasSubstr("not a rampmerge capture"));
+  EXPECT_THAT(message_of("{\"format\":\"something\",\"version\":1}\n"),
+              ::testing::HasSubstr("not a rampmerge capture"));
+  EXPECT_THAT(message_of("<?xml version=\"1.0\"?>\n<fcd-export/>\n"),
+              ::testing::HasSubstr("not a rampmerge capture"));
   EXPECT_THAT(message_of(""), ::testing::HasSubstr("empty"));
 }
 
@@ -143,7 +167,8 @@ TEST(Capture, LoadNamesAMissingFile) {
 }
 
 TEST(Capture, SaveAndLoadAgree) {
-  const fs::path f = fs::temp_directory_path() / ("rampmerge_capture_" + std::to_string(::getpid())) / "a.capture";
+  const fs::path f =
+      fs::temp_directory_path() / ("rampmerge_capture_" + std::to_string(::getpid())) / "a.capture";
   save_capture(f, sample_capture());
   EXPECT_EQ(load_capture(f), sample_capture());
   fs::remove_all(f.parent_path());
@@ -165,9 +190,12 @@ TEST(Capture, Fnv1a64MatchesKnownVectors) {
 }
 
 TEST(CaptureNames, LeadFromATableCellToItsFile) {
-  EXPECT_EQ(test_capture_name({5.0, 30.0, -10.0}, config::TrafficPolicy::kRandom, 7), "gap5_L30_d-10_random_07");
-  EXPECT_EQ(test_capture_name({100.0, 125.0, 0.0}, config::TrafficPolicy::kConstant, 0), "gap100_L125_d0_constant_00");
-  EXPECT_EQ(test_capture_name({12.5, 30.0, -0.0}, config::TrafficPolicy::kReactive, 123), "gap12.5_L30_d0_reactive_123");
+  EXPECT_EQ(test_capture_name({5.0, 30.0, -10.0}, config::TrafficPolicy::kRandom, 7),
+            "gap5_L30_d-10_random_07");
+  EXPECT_EQ(test_capture_name({100.0, 125.0, 0.0}, config::TrafficPolicy::kConstant, 0),
+            "gap100_L125_d0_constant_00");
+  EXPECT_EQ(test_capture_name({12.5, 30.0, -0.0}, config::TrafficPolicy::kReactive, 123),
+            "gap12.5_L30_d0_reactive_123");
   EXPECT_EQ(run_capture_name("simulate", 17), "simulate_000017");
   EXPECT_EQ(run_capture_name("train", 1234567), "train_1234567");
 }
@@ -187,11 +215,13 @@ TEST(CaptureRules, KeepAndDue) {
 }
 
 TEST(Frames, PngSizeReadsTheHeaderAndClearFramesTouchesOnlyFrames) {
-  const fs::path dir = fs::temp_directory_path() / ("rampmerge_frames_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("rampmerge_frames_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const unsigned char png[24] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
-                                 0, 0, 0x01, 0x40, 0, 0, 0, 0xb4};
-  std::ofstream(frame_path(dir, 1), std::ios::binary).write(reinterpret_cast<const char*>(png), sizeof png);
+  const unsigned char png[24] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13,
+                                 'I',  'H', 'D', 'R', 0,    0,    0x01, 0x40, 0, 0, 0, 0xb4};
+  std::ofstream(frame_path(dir, 1), std::ios::binary)
+      .write(reinterpret_cast<const char*>(png), sizeof png);
   std::ofstream(dir / "notes.txt") << "keep me";
   std::ofstream(dir / "frame_12.png") << "not a frame name";
   const auto size = png_size(frame_path(dir, 1));

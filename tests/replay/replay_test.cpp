@@ -20,11 +20,11 @@
 #include "replay/replayer.hpp"
 #include "replay/video.hpp"
 #include "run_command.hpp"
-#include "scenario/scenario.hpp"
-#include "sumo_world.hpp"
 #include "scenario/geometry.hpp"
+#include "scenario/scenario.hpp"
 #include "sumo/bridge.hpp"
 #include "sumo/session.hpp"
+#include "sumo_world.hpp"
 
 namespace rampmerge {
 namespace {
@@ -55,7 +55,8 @@ const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new TempCleanup
 
 // A fresh temp folder for one test.
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("rampmerge_replay_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("rampmerge_replay_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -64,8 +65,9 @@ fs::path temp_dir(const std::string& name) {
 // Runs `rampmerge <args>` from the source folder under an environment prefix ("env -u DISPLAY").
 CommandResult run_with_env(const std::string& env, const std::string& args) {
   const fs::path base = temp_dir("cmd");
-  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && " + env + " '" + rampmerge_bin() + "' " + args + " >'" +
-                          (base / "out").string() + "' 2>'" + (base / "err").string() + "'";
+  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && " + env + " '" + rampmerge_bin() +
+                          "' " + args + " >'" + (base / "out").string() + "' 2>'" +
+                          (base / "err").string() + "'";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -90,7 +92,8 @@ Captured capture_episodes(const std::string& scene, int episodes, const fs::path
                           replay::Keep keep = replay::Keep::kAll, bool fcd = false,
                           const std::string& ego_policy = "random") {
   config::Config cfg = shipped_config(scene);
-  cfg.sampling.traffic_policies = {config::TrafficPolicy::kConstant, config::TrafficPolicy::kRandom};
+  cfg.sampling.traffic_policies = {config::TrafficPolicy::kConstant,
+                                   config::TrafficPolicy::kRandom};
   World world(cfg);
   const Limits& lim = cfg.scene.limits;
   auto ego = policy::make_fixed_ego_policy(ego_policy, lim);
@@ -173,7 +176,8 @@ TEST(Replay, FullSceneEpisodesWithRegeneratingStreamsReplayToTheCapturedPosition
   for (const auto& f : c.files) {
     const auto cap = replay::load_capture(f);
     for (const auto& s : cap.steps) inserted += int(s.inserted.size());
-    for (const auto& v : cap.scenario.vehicles) random_traffic += v.policy == config::TrafficPolicy::kRandom;
+    for (const auto& v : cap.scenario.vehicles)
+      random_traffic += v.policy == config::TrafficPolicy::kRandom;
   }
   EXPECT_GT(inserted, 0);
   EXPECT_GT(random_traffic, 0);
@@ -188,7 +192,8 @@ TEST(Replay, EpisodesBesideSumoDrivenBackgroundTrafficReplayToTheCapturedPositio
   ASSERT_EQ(c.files.size(), 6u);
   const auto cap = replay::load_capture(c.files.back());
   EXPECT_EQ(cap.network.route_files, std::vector<std::string>{"taper_2lane.rou.xml"});
-  EXPECT_GT(cap.sumo_start_time_s, 1.0) << "the last episode should start well into the capturing session";
+  EXPECT_GT(cap.sumo_start_time_s, 1.0)
+      << "the last episode should start well into the capturing session";
   expect_headless_replays_match(c.files);
 }
 
@@ -203,7 +208,8 @@ TEST(Replay, InProcessReplayReportsZeroDeviationAndTheSameEvents) {
     const auto r = replay::replay_in_sumo(cap, f.string(), {});
     EXPECT_EQ(r.max_position_error_m, 0.0) << f;
     EXPECT_EQ(r.max_speed_error_mps, 0.0) << f;
-    EXPECT_EQ(r.mismatch_count, 0) << f << ": " << (r.mismatches.empty() ? "" : r.mismatches.front());
+    EXPECT_EQ(r.mismatch_count, 0)
+        << f << ": " << (r.mismatches.empty() ? "" : r.mismatches.front());
     EXPECT_EQ(r.outcome, cap.outcome) << f;
     EXPECT_EQ(r.steps, cap.num_steps());
   }
@@ -219,7 +225,8 @@ TEST(Replay, AMovedPositionIsCaughtAndExitsNonZero) {
   replay::save_capture(c.files[0], cap);
   const auto r = run_rampmerge("replay '" + c.files[0].string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
-  EXPECT_THAT(r.out, ::testing::HasSubstr("largest position deviation 0.001 m at step 2, slot 0")) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("largest position deviation 0.001 m at step 2, slot 0"))
+      << r.out;
   EXPECT_THAT(r.out, ::testing::HasSubstr("DEVIATES")) << r.out;
   // an action changed on disk (asked for and applied alike) changes the motion from that step on
   cap = replay::load_capture(c.files[0]);
@@ -264,7 +271,8 @@ TEST(Replay, AWrongFormatVersionIsRefusedNamingTheFile) {
   text.replace(text.find("\"version\":1"), 11, "\"version\":9");
   const fs::path future = dir / "future.capture";
   std::ofstream(future, std::ios::binary) << text;
-  const auto r = run_rampmerge("replay --gui '" + future.string() + "'");  // refused before any GUI starts
+  const auto r =
+      run_rampmerge("replay --gui '" + future.string() + "'");  // refused before any GUI starts
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr(future.string())) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("capture format version 9")) << r.err;
@@ -277,7 +285,8 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   const fs::path net = dir / "taper";
   fs::copy(testing::source_dir() / "sumo_networks" / "taper", net);
   std::ofstream(net / "taper.net.xml", std::ios::app) << "<!-- edited -->\n";
-  const auto r = run_rampmerge("replay --network '" + net.string() + "' '" + c.files.at(0).string() + "'");
+  const auto r =
+      run_rampmerge("replay --network '" + net.string() + "' '" + c.files.at(0).string() + "'");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr(c.files[0].string())) << r.err;
   EXPECT_THAT(r.err, ::testing::HasSubstr("does not match network")) << r.err;
@@ -288,7 +297,8 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   std::string g = slurp(net / "geometry.toml");
   g.replace(g.find("goal_pos_m = 200.0"), 18, "goal_pos_m = 190.0");
   std::ofstream(net / "geometry.toml") << g;
-  const auto geo = run_rampmerge("replay --network '" + net.string() + "' '" + c.files[0].string() + "'");
+  const auto geo =
+      run_rampmerge("replay --network '" + net.string() + "' '" + c.files[0].string() + "'");
   EXPECT_EQ(geo.exit_code, 1) << geo.out << geo.err;
   EXPECT_THAT(geo.err, ::testing::HasSubstr("goal_pos_m = 200")) << geo.err;
   // a capture whose network is nowhere
@@ -299,12 +309,15 @@ TEST(Replay, ANetworkThatDoesNotMatchTheCaptureIsRefused) {
   replay::save_capture(lost, cap);
   const auto l = run_rampmerge("replay '" + lost.string() + "'");
   EXPECT_EQ(l.exit_code, 1) << l.out << l.err;
-  EXPECT_THAT(l.err, ::testing::HasSubstr("ran on network 'no_such_network', which is not found here")) << l.err;
+  EXPECT_THAT(l.err,
+              ::testing::HasSubstr("ran on network 'no_such_network', which is not found here"))
+      << l.err;
 }
 
 TEST(Capture, KeepCollisionsWritesExactlyTheCollidingEpisodes) {
   const auto dir = temp_dir("keep");
-  const auto c = capture_episodes("three_vehicle", 20, dir, replay::Keep::kCollisions, false, "constant");
+  const auto c =
+      capture_episodes("three_vehicle", 20, dir, replay::Keep::kCollisions, false, "constant");
   int colliding = 0;
   for (auto o : c.outcomes) colliding += replay::should_keep(replay::Keep::kCollisions, o);
   ASSERT_GT(colliding, 0);
@@ -373,11 +386,13 @@ TEST(Capture, SumoFcdOfEachEpisodeIsWrittenBesideItAndAgreesStepByStep) {
     for (int k = 1; k <= cap.num_steps(); ++k) {
       const auto& s = cap.steps[size_t(k)];
       inserted += int(s.inserted.size());
-      EXPECT_EQ(seen_per_step[k], int(s.vehicles.size() - s.inserted.size())) << fcd << " step " << k;
+      EXPECT_EQ(seen_per_step[k], int(s.vehicles.size() - s.inserted.size()))
+          << fcd << " step " << k;
     }
     total_inserted += inserted;
   }
-  EXPECT_GT(total_inserted, 0) << "no stream vehicle entered: the FCD of inserted vehicles was not checked";
+  EXPECT_GT(total_inserted, 0)
+      << "no stream vehicle entered: the FCD of inserted vehicles was not checked";
 }
 
 TEST(Replay, FcdFlagWritesSumoFcdBesideTheCapture) {
@@ -394,9 +409,11 @@ TEST(Replay, FcdFlagWritesSumoFcdBesideTheCapture) {
 // Width and height from a PNG's IHDR, read here independently of the code under test.
 std::pair<int, int> png_header_size(const fs::path& f) {
   const std::string b = slurp(f);
-  if (b.size() < 24 || b.compare(1, 3, "PNG") != 0 || b.compare(12, 4, "IHDR") != 0) return {-1, -1};
+  if (b.size() < 24 || b.compare(1, 3, "PNG") != 0 || b.compare(12, 4, "IHDR") != 0)
+    return {-1, -1};
   auto be = [&](size_t i) {
-    return (int(uint8_t(b[i])) << 24) | (int(uint8_t(b[i + 1])) << 16) | (int(uint8_t(b[i + 2])) << 8) | int(uint8_t(b[i + 3]));
+    return (int(uint8_t(b[i])) << 24) | (int(uint8_t(b[i + 1])) << 16) |
+           (int(uint8_t(b[i + 2])) << 8) | int(uint8_t(b[i + 3]));
   };
   return {be(16), be(20)};
 }
@@ -407,15 +424,16 @@ bool have_program(const char* name) {
 
 TEST(Replay, FramesUnderXvfbArePngsOfTheRequestedSizeOnePerStep) {
   if (!have_program("xvfb-run")) {
-    GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb): sumo-gui frames cannot be rendered here";
+    GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb): sumo-gui frames cannot be "
+                    "rendered here";
   }
   const auto dir = temp_dir("frames");
   const auto c = capture_episodes("three_vehicle", 1, dir);
   const auto cap = replay::load_capture(c.files.at(0));
   const fs::path frames = dir / "frames";
   // no display: the command runs itself under xvfb-run
-  const auto r = run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --frames '" + frames.string() +
-                                                    "' --frame-size 320x180");
+  const auto r = run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --frames '" +
+                                                    frames.string() + "' --frame-size 320x180");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_THAT(r.out, ::testing::HasSubstr("the replay matches the capture")) << r.out;
   int n = 0;
@@ -439,24 +457,28 @@ TEST(Replay, VideoIsAssembledWithFfmpegOrRefusedSayingItIsMissing) {
   const auto dir = temp_dir("video");
   const auto c = capture_episodes("two_vehicle", 1, dir);
   // without ffmpeg on PATH the command says so before doing anything
-  const auto missing = run_with_env("PATH=/nonexistent", "replay '" + c.files.at(0).string() + "' --video '" +
-                                                            (dir / "a.mp4").string() + "'");
+  const auto missing =
+      run_with_env("PATH=/nonexistent", "replay '" + c.files.at(0).string() + "' --video '" +
+                                            (dir / "a.mp4").string() + "'");
   EXPECT_EQ(missing.exit_code, 1) << missing.out << missing.err;
-  EXPECT_THAT(missing.err, ::testing::HasSubstr("needs ffmpeg, which is not installed")) << missing.err;
+  EXPECT_THAT(missing.err, ::testing::HasSubstr("needs ffmpeg, which is not installed"))
+      << missing.err;
   EXPECT_FALSE(fs::exists(dir / "a.mp4"));
 
   if (!have_program("ffmpeg") || !have_program("xvfb-run")) {
     GTEST_SKIP() << "ffmpeg or xvfb-run is not installed: the video itself is not checked here";
   }
-  const auto r = run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --video '" +
-                                                    (dir / "a.mp4").string() + "' --frame-size 320x180");
+  const auto r =
+      run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --video '" +
+                                         (dir / "a.mp4").string() + "' --frame-size 320x180");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const std::string mp4 = slurp(dir / "a.mp4");
   ASSERT_GT(mp4.size(), 100u);
   EXPECT_EQ(mp4.compare(4, 4, "ftyp"), 0) << "not an MP4 file";
   // the frames went to a temp folder that is gone again
   for (const auto& e : fs::directory_iterator(dir)) {
-    EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".frames"))) << e.path();
+    EXPECT_THAT(e.path().filename().string(), ::testing::Not(::testing::HasSubstr(".frames")))
+        << e.path();
   }
 }
 

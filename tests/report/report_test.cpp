@@ -13,9 +13,9 @@
 namespace rampmerge::report {
 namespace {
 
+using config::TrafficPolicy;
 using evaluation::CellStats;
 using evaluation::EvalTable;
-using config::TrafficPolicy;
 
 // Two cells (gap 5 and 25, L 10, d 0) under constant (1 episode) and random (4 episodes).
 config::Config grid_config() {
@@ -44,8 +44,9 @@ EvalTable table(int64_t c0_const, int64_t c0_rand, int64_t c1_const, int64_t c1_
     r.decel_sum = 0.1;
     return r;
   };
-  t.rows = {row(0, TrafficPolicy::kConstant, 1, c0_const), row(0, TrafficPolicy::kRandom, 4, c0_rand),
-            row(1, TrafficPolicy::kConstant, 1, c1_const), row(1, TrafficPolicy::kRandom, 4, c1_rand)};
+  t.rows = {
+      row(0, TrafficPolicy::kConstant, 1, c0_const), row(0, TrafficPolicy::kRandom, 4, c0_rand),
+      row(1, TrafficPolicy::kConstant, 1, c1_const), row(1, TrafficPolicy::kRandom, 4, c1_rand)};
   return t;
 }
 
@@ -173,7 +174,8 @@ TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
 }
 
 TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
-  const auto dir = std::filesystem::temp_directory_path() / ("rampmerge_report_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rampmerge_report_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto good = dir / "ideal.csv";
   std::ofstream(good) << "table,gap,ramp_length,differential,unavoidable\ncooperative,5,10,0,1\n"
@@ -181,9 +183,10 @@ TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
   const IdealFlags f = read_ideal_csv(good);
   EXPECT_TRUE(f.cooperative.at({5, 10, 0}));
   EXPECT_FALSE(f.ego_vs_constant.at({5, 10, 5}));
-  for (const char* bad : {"gap,ramp\n", "table,gap,ramp_length,differential,unavoidable\nideal,5,10,0,1\n",
-                          "table,gap,ramp_length,differential,unavoidable\ncooperative,5,x,0,1\n",
-                          "table,gap,ramp_length,differential,unavoidable\ncooperative,5,10,0,2\n"}) {
+  for (const char* bad :
+       {"gap,ramp\n", "table,gap,ramp_length,differential,unavoidable\nideal,5,10,0,1\n",
+        "table,gap,ramp_length,differential,unavoidable\ncooperative,5,x,0,1\n",
+        "table,gap,ramp_length,differential,unavoidable\ncooperative,5,10,0,2\n"}) {
     std::ofstream(dir / "bad.csv") << bad;
     try {
       read_ideal_csv(dir / "bad.csv");

@@ -22,8 +22,9 @@ StepEvents crossing_next_to(double x_at_crossing, double traffic_speed = 20.0) {
   const double x0 = x_at_crossing - traffic_speed * 0.05;
   before.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -1.0, 20.0),
                      veh(1, Role::kTraffic, LaneGroup::kTraffic, x0, traffic_speed)};
-  after.vehicles = {veh(0, Role::kEgo, LaneGroup::kTraffic, 1.0, 20.0),
-                    veh(1, Role::kTraffic, LaneGroup::kTraffic, x0 + traffic_speed * kDt, traffic_speed)};
+  after.vehicles = {
+      veh(0, Role::kEgo, LaneGroup::kTraffic, 1.0, 20.0),
+      veh(1, Role::kTraffic, LaneGroup::kTraffic, x0 + traffic_speed * kDt, traffic_speed)};
   StepEvents ev;
   detect_events(before, after, kDt, kTol, ev);
   return ev;

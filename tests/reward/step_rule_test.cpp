@@ -16,8 +16,12 @@ using scenario::Role;
 
 const Limits kLim;  // dt 0.1 s, a in [-5, 4], v_max 40
 
-VehicleState ramp(int slot, double x, double v) { return {slot, Role::kEgo, LaneGroup::kRamp, x, v, 5.0}; }
-VehicleState lane(int slot, double x, double v) { return {slot, Role::kTraffic, LaneGroup::kTraffic, x, v, 5.0}; }
+VehicleState ramp(int slot, double x, double v) {
+  return {slot, Role::kEgo, LaneGroup::kRamp, x, v, 5.0};
+}
+VehicleState lane(int slot, double x, double v) {
+  return {slot, Role::kTraffic, LaneGroup::kTraffic, x, v, 5.0};
+}
 
 TEST(StepRule, CommandsClipTheActionAndTheSpeed) {
   const Command c = command_for(lane(1, -50, 25), 9.0, kLim);
@@ -25,7 +29,9 @@ TEST(StepRule, CommandsClipTheActionAndTheSpeed) {
   EXPECT_EQ(c.accel_mps2, 4.0);
   EXPECT_DOUBLE_EQ(c.speed_mps, 25.4);
   EXPECT_FALSE(c.merges);  // only ramp vehicles merge
-  EXPECT_EQ(command_for(lane(1, -50, 25), std::numeric_limits<double>::quiet_NaN(), kLim).accel_mps2, 0.0);
+  EXPECT_EQ(
+      command_for(lane(1, -50, 25), std::numeric_limits<double>::quiet_NaN(), kLim).accel_mps2,
+      0.0);
   // a stopping car does not go below 0, a fast one not above v_max
   EXPECT_EQ(command_for(lane(1, -50, 0.2), -5.0, kLim).speed_mps, 0.0);
   EXPECT_EQ(command_for(lane(1, -50, 39.9), 4.0, kLim).speed_mps, 40.0);
@@ -33,7 +39,7 @@ TEST(StepRule, CommandsClipTheActionAndTheSpeed) {
 
 TEST(StepRule, ARampVehicleMergesInTheStepItsFrontReachesTheGoalLine) {
   // at 20 m/s with a = 0 the front covers exactly 2 m in a step
-  EXPECT_TRUE(command_for(ramp(0, -2.0, 20), 0.0, kLim).merges);       // lands on the line
+  EXPECT_TRUE(command_for(ramp(0, -2.0, 20), 0.0, kLim).merges);          // lands on the line
   EXPECT_TRUE(command_for(ramp(0, -2.0 - 1e-10, 20), 0.0, kLim).merges);  // within the tolerance
   EXPECT_FALSE(command_for(ramp(0, -2.0 - 1e-6, 20), 0.0, kLim).merges);
   EXPECT_FALSE(command_for(ramp(0, -10.0, 20), 0.0, kLim).merges);

@@ -27,13 +27,16 @@ TEST(MakeNetwork, ShippedGeometriesAreWhatTheirMakeShBuilds) {
     const fs::path shipped = networks_dir() / name;
     ASSERT_TRUE(fs::is_regular_file(shipped / "make.sh"));
     const fs::path out = testing::fresh_dir("rebuild") / name;
-    const ShellResult r = testing::shell("bash '" + (shipped / "make.sh").string() + "' '" + out.string() + "'");
+    const ShellResult r =
+        testing::shell("bash '" + (shipped / "make.sh").string() + "' '" + out.string() + "'");
     ASSERT_EQ(r.exit_code, 0) << r.out;
     // the same files, byte for byte (the .net.xml without netconvert's dated header)
     std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(shipped)) files.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(shipped))
+      files.push_back(e.path().filename().string());
     std::vector<std::string> rebuilt;
-    for (const auto& e : fs::directory_iterator(out)) rebuilt.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(out))
+      rebuilt.push_back(e.path().filename().string());
     std::sort(files.begin(), files.end());
     std::sort(rebuilt.begin(), rebuilt.end());
     EXPECT_EQ(rebuilt, files);
@@ -42,8 +45,8 @@ TEST(MakeNetwork, ShippedGeometriesAreWhatTheirMakeShBuilds) {
       const std::string a = net ? testing::net_body(shipped / f) : testing::read_text(shipped / f);
       const std::string b = net ? testing::net_body(out / f) : testing::read_text(out / f);
       ASSERT_GT(a.size(), 50u) << f;
-      EXPECT_EQ(a, b) << "sumo_networks/" << name << "/" << f << " is stale: run sumo_networks/" << name
-                      << "/make.sh";
+      EXPECT_EQ(a, b) << "sumo_networks/" << name << "/" << f << " is stale: run sumo_networks/"
+                      << name << "/make.sh";
     }
   }
 }
@@ -52,7 +55,8 @@ TEST(MakeNetwork, DefaultsWithNetconvertsJunctionLengthsRebuildThePapersTaper) {
   const fs::path out = testing::fresh_dir("taper") / "taper";
   const ShellResult r = make_network(out, "--junction-grid 0");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  EXPECT_EQ(testing::net_body(out / "taper.net.xml"), testing::net_body(networks_dir() / "taper" / "taper.net.xml"));
+  EXPECT_EQ(testing::net_body(out / "taper.net.xml"),
+            testing::net_body(networks_dir() / "taper" / "taper.net.xml"));
   // and the metadata it writes describes the same goal line
   const Geometry mine = load_geometry(out), shipped = load_geometry(networks_dir() / "taper");
   EXPECT_EQ(mine.merge_lanes, shipped.merge_lanes);
@@ -67,9 +71,11 @@ TEST(MakeNetwork, PinsJunctionLanesToExactBinaryFractions) {
   const fs::path out = testing::fresh_dir("grid") / "grid";
   ASSERT_EQ(make_network(out, "--ramp-radius 150 --join-angle 30 --ramp-length 200").exit_code, 0);
   const std::string con = testing::read_text(out / "grid.con.xml");
-  EXPECT_THAT(con, ::testing::HasSubstr("from=\"ramp\" to=\"acc\" fromLane=\"0\" toLane=\"0\" length=\"3.75\""))
+  EXPECT_THAT(con, ::testing::HasSubstr(
+                       "from=\"ramp\" to=\"acc\" fromLane=\"0\" toLane=\"0\" length=\"3.75\""))
       << con;
-  EXPECT_THAT(element_of(testing::read_text(out / "grid.net.xml"), ":merge_in_0_0"), ::testing::HasSubstr("length=\"3.75\""));
+  EXPECT_THAT(element_of(testing::read_text(out / "grid.net.xml"), ":merge_in_0_0"),
+              ::testing::HasSubstr("length=\"3.75\""));
 }
 
 TEST(MakeNetwork, MultiLaneHighwayGetsBackgroundTrafficThatMayNotChangeIntoTheTrafficLane) {
@@ -85,7 +91,8 @@ TEST(MakeNetwork, MultiLaneHighwayGetsBackgroundTrafficThatMayNotChangeIntoTheTr
   for (const char* lane : {"hw_in_1", "par_2", "acc_2", "hw_out_1"}) {
     EXPECT_THAT(element_of(net, lane), ::testing::HasSubstr("changeRight=\"emergency\"")) << lane;
   }
-  for (const char* lane : {"hw_in_0", "acc_1", "hw_in_2"}) EXPECT_THAT(element_of(net, lane), ::testing::Not(::testing::HasSubstr("changeRight"))) << lane;
+  for (const char* lane : {"hw_in_0", "acc_1", "hw_in_2"})
+    EXPECT_THAT(element_of(net, lane), ::testing::Not(::testing::HasSubstr("changeRight"))) << lane;
   EXPECT_EQ(g.merge_lanes, (std::vector<std::string>{"ramp_0", "par_0", "acc_0"}));
   EXPECT_EQ(g.traffic_lanes, (std::vector<std::string>{"hw_in_0", "par_1", "acc_1", "hw_out_0"}));
   EXPECT_EQ(g.goal_pos_m, 50.0);  // taper 90 m, runout 40 m
@@ -95,10 +102,12 @@ TEST(MakeNetwork, RefusesARampPathShorterThanTheLargestL) {
   const fs::path out = testing::fresh_dir("short") / "short";
   const ShellResult r = make_network(out, "--ramp-length 40 --taper-length 90");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_THAT(r.out, ::testing::HasSubstr("the ramp path covers only 83.50 m before the goal line, less than --min-ramp-path 150.00 m"))
+  EXPECT_THAT(r.out, ::testing::HasSubstr("the ramp path covers only 83.50 m before the goal line, "
+                                          "less than --min-ramp-path 150.00 m"))
       << r.out;
   // allowed when asked for, e.g. for a config whose largest L is 80 m
-  EXPECT_EQ(make_network(out, "--ramp-length 40 --taper-length 90 --min-ramp-path 80").exit_code, 0);
+  EXPECT_EQ(make_network(out, "--ramp-length 40 --taper-length 90 --min-ramp-path 80").exit_code,
+            0);
 }
 
 TEST(MakeNetwork, RefusesParametersThatCannotMakeARoad) {
@@ -117,12 +126,13 @@ TEST(MakeNetwork, RefusesParametersThatCannotMakeARoad) {
 }
 
 TEST(MakeNetwork, HelpNamesEveryParameter) {
-  const ShellResult r = testing::shell("/usr/bin/python3 '" + testing::make_network_tool().string() + "' --help");
+  const ShellResult r =
+      testing::shell("/usr/bin/python3 '" + testing::make_network_tool().string() + "' --help");
   ASSERT_EQ(r.exit_code, 0) << r.out;
-  for (const char* opt : {"--ramp-length", "--highway-lanes", "--join-angle", "--ramp-radius",
-                          "--acceleration-length", "--taper-length", "--runout", "--lane-width",
-                          "--highway-speed", "--ramp-speed", "--background-flow", "--junction-grid",
-                          "--min-ramp-path"}) {
+  for (const char* opt :
+       {"--ramp-length", "--highway-lanes", "--join-angle", "--ramp-radius",
+        "--acceleration-length", "--taper-length", "--runout", "--lane-width", "--highway-speed",
+        "--ramp-speed", "--background-flow", "--junction-grid", "--min-ramp-path"}) {
     EXPECT_THAT(r.out, ::testing::HasSubstr(opt)) << opt;
   }
 }

@@ -35,7 +35,8 @@ std::string error_of(const fs::path& dir) {
 
 const std::string kGood =
     "net = \"taper_2lane.net.xml\"\nroutes = [\"taper_2lane.rou.xml\"]\n"
-    "merge_lanes = [\"ramp_0\", \"acc_0\"]\ntraffic_lanes = [\"hw_in_0\", \"acc_1\", \"hw_out_0\"]\n"
+    "merge_lanes = [\"ramp_0\", \"acc_0\"]\ntraffic_lanes = [\"hw_in_0\", \"acc_1\", "
+    "\"hw_out_0\"]\n"
     "goal_lane = \"acc_0\"\ngoal_pos_m = 200.0\nmerge_target_lane = \"acc_1\"\n";
 
 // `kGood` with one occurrence of `from` replaced by `to`.
@@ -62,9 +63,12 @@ TEST(GeometryMetadata, EveryShippedGeometryLoads) {
 }
 
 TEST(GeometryMetadata, EveryShippedGeometryHasAConfig) {
-  for (const auto& [config, network] : {std::pair{"three_vehicle", "taper"}, {"taper_2lane", "taper_2lane"},
-                                        {"parallel", "parallel"}, {"curved", "curved"}}) {
-    const auto c = config::load_config(fs::path(RAMPMERGE_SOURCE_DIR) / "configs" / (std::string(config) + ".toml"));
+  for (const auto& [config, network] : {std::pair{"three_vehicle", "taper"},
+                                        {"taper_2lane", "taper_2lane"},
+                                        {"parallel", "parallel"},
+                                        {"curved", "curved"}}) {
+    const auto c = config::load_config(fs::path(RAMPMERGE_SOURCE_DIR) / "configs" /
+                                       (std::string(config) + ".toml"));
     EXPECT_EQ(c.scene.network_dir.filename(), network) << config;
     EXPECT_EQ(c.scene.kind, config::SceneKind::kThreeVehicle) << config;
   }
@@ -78,20 +82,23 @@ TEST(GeometryMetadata, RouteFilesBecomeSumoOptions) {
   EXPECT_EQ(fs::path(o[1]), networks_dir() / "taper_2lane" / "taper_2lane.rou.xml");
   EXPECT_TRUE(sumo_options(load_geometry(networks_dir() / "taper")).empty());
   // one file name is accepted as well as a list
-  const Geometry one = load_geometry(folder_with("one", with("routes = [\"taper_2lane.rou.xml\"]",
-                                                                 "routes = \"taper_2lane.rou.xml\"")));
+  const Geometry one = load_geometry(folder_with(
+      "one", with("routes = [\"taper_2lane.rou.xml\"]", "routes = \"taper_2lane.rou.xml\"")));
   EXPECT_EQ(one.route_files, std::vector<fs::path>{one.dir / "taper_2lane.rou.xml"});
 }
 
 TEST(GeometryMetadata, GoalNotOnTheRampLaneIsRefusedWithTheReason) {
   EXPECT_EQ(error_of(folder_with("ok", kGood)), "");
-  const std::string traffic = error_of(folder_with("goal_traffic", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_1\"")));
+  const std::string traffic =
+      error_of(folder_with("goal_traffic", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_1\"")));
   EXPECT_THAT(traffic, ::testing::HasSubstr("the goal is not on the ramp lane")) << traffic;
   EXPECT_THAT(traffic, ::testing::HasSubstr("it is one of traffic_lanes")) << traffic;
-  const std::string early = error_of(folder_with("goal_early", with("goal_lane = \"acc_0\"", "goal_lane = \"ramp_0\"")));
+  const std::string early =
+      error_of(folder_with("goal_early", with("goal_lane = \"acc_0\"", "goal_lane = \"ramp_0\"")));
   EXPECT_THAT(early, ::testing::HasSubstr("the goal is not on the ramp lane")) << early;
   EXPECT_THAT(early, ::testing::HasSubstr("comes before 'acc_0' in merge_lanes")) << early;
-  const std::string elsewhere = error_of(folder_with("goal_else", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_2\"")));
+  const std::string elsewhere =
+      error_of(folder_with("goal_else", with("goal_lane = \"acc_0\"", "goal_lane = \"acc_2\"")));
   EXPECT_THAT(elsewhere, ::testing::HasSubstr("it is not in merge_lanes at all")) << elsewhere;
 }
 
@@ -100,18 +107,25 @@ TEST(GeometryMetadata, JunctionLanesAndRepeatedLanesAreRefused) {
       "junction", with("[\"ramp_0\", \"acc_0\"]", "[\"ramp_0\", \":merge_in_0_0\", \"acc_0\"]")));
   EXPECT_THAT(junction, ::testing::HasSubstr("names junction lane ':merge_in_0_0'")) << junction;
   EXPECT_THAT(junction, ::testing::HasSubstr("the bridge finds the junction lanes")) << junction;
-  const std::string twice = error_of(folder_with(
-      "twice", with("[\"hw_in_0\", \"acc_1\", \"hw_out_0\"]", "[\"hw_in_0\", \"acc_1\", \"acc_1\", \"hw_out_0\"]")));
+  const std::string twice =
+      error_of(folder_with("twice", with("[\"hw_in_0\", \"acc_1\", \"hw_out_0\"]",
+                                         "[\"hw_in_0\", \"acc_1\", \"acc_1\", \"hw_out_0\"]")));
   EXPECT_THAT(twice, ::testing::HasSubstr("names lane 'acc_1' twice")) << twice;
 }
 
 TEST(GeometryMetadata, MissingOrMalformedRouteFilesAreRefused) {
-  const std::string missing = error_of(folder_with("rou_missing", with("taper_2lane.rou.xml", "nothing.rou.xml")));
-  EXPECT_THAT(missing, ::testing::HasSubstr("key 'routes' = \"nothing.rou.xml\": route file")) << missing;
+  const std::string missing =
+      error_of(folder_with("rou_missing", with("taper_2lane.rou.xml", "nothing.rou.xml")));
+  EXPECT_THAT(missing, ::testing::HasSubstr("key 'routes' = \"nothing.rou.xml\": route file"))
+      << missing;
   EXPECT_THAT(missing, ::testing::HasSubstr("does not exist")) << missing;
-  const std::string type = error_of(folder_with("rou_type", with("routes = [\"taper_2lane.rou.xml\"]", "routes = 3")));
-  EXPECT_THAT(type, ::testing::HasSubstr("key 'routes' must be a route file name or a list of them")) << type;
-  const std::string inner = error_of(folder_with("rou_inner", with("[\"taper_2lane.rou.xml\"]", "[1]")));
+  const std::string type =
+      error_of(folder_with("rou_type", with("routes = [\"taper_2lane.rou.xml\"]", "routes = 3")));
+  EXPECT_THAT(type,
+              ::testing::HasSubstr("key 'routes' must be a route file name or a list of them"))
+      << type;
+  const std::string inner =
+      error_of(folder_with("rou_inner", with("[\"taper_2lane.rou.xml\"]", "[1]")));
   EXPECT_THAT(inner, ::testing::HasSubstr("key 'routes' must hold route file names")) << inner;
 }
 

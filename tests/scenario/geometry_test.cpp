@@ -53,7 +53,8 @@ TEST(Geometry, InconsistentMetadataIsRefusedWithTheReason) {
   {
     std::string bad = t;
     bad.replace(bad.find("goal_lane = \"acc_0\""), 19, "goal_lane = \"hw_in_0\"");
-    EXPECT_THAT(error_of(folder_with("goal_off_ramp", bad)), ::testing::HasSubstr("the goal is not on the ramp lane"));
+    EXPECT_THAT(error_of(folder_with("goal_off_ramp", bad)),
+                ::testing::HasSubstr("the goal is not on the ramp lane"));
   }
   {
     std::string bad = t;
@@ -63,9 +64,11 @@ TEST(Geometry, InconsistentMetadataIsRefusedWithTheReason) {
   {
     std::string bad = t;
     bad.replace(bad.find("merge_target_lane = \"acc_1\""), 27, "merge_target_lane = \"acc_7\"");
-    EXPECT_THAT(error_of(folder_with("target", bad)), ::testing::HasSubstr("not one of traffic_lanes"));
+    EXPECT_THAT(error_of(folder_with("target", bad)),
+                ::testing::HasSubstr("not one of traffic_lanes"));
   }
-  EXPECT_THAT(error_of(folder_with("unknown", t + "ramp = 3\n")), ::testing::HasSubstr("unknown key 'ramp'"));
+  EXPECT_THAT(error_of(folder_with("unknown", t + "ramp = 3\n")),
+              ::testing::HasSubstr("unknown key 'ramp'"));
   const fs::path empty = fs::temp_directory_path() / "rampmerge_geom_empty";
   fs::create_directories(empty);
   EXPECT_THAT(error_of(empty), ::testing::HasSubstr("has no geometry.toml"));

@@ -1,4 +1,5 @@
-// The checked-in taper network is exactly what its plain XML builds (SUMO's netconvert in the loop).
+// The checked-in taper network is exactly what its plain XML builds (SUMO's netconvert in the
+// loop).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -31,7 +32,8 @@ TEST(NetworkRebuild, CheckedInTaperMatchesARebuildFromPlainXml) {
   const std::string rebuilt = body(out);
   ASSERT_GT(rebuilt.size(), 1000u);
   EXPECT_EQ(rebuilt, body(kNetworks / "taper" / "taper.net.xml"))
-      << "sumo_networks/taper/taper.net.xml is stale: run sumo_networks/build_net.sh sumo_networks/taper";
+      << "sumo_networks/taper/taper.net.xml is stale: run sumo_networks/build_net.sh "
+         "sumo_networks/taper";
 }
 
 }  // namespace

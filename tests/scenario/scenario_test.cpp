@@ -14,15 +14,15 @@ config::Config base(SceneKind kind) {
 }
 
 TEST(Scenario, ThreeVehiclePlacementFollowsDifferentialAndGap) {
-  const auto s = test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0},
-                               TrafficPolicy::kRandom);
+  const auto s =
+      test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0}, TrafficPolicy::kRandom);
   ASSERT_EQ(s.vehicles.size(), 3u);
   const auto& ego = s.vehicles[0];
   const auto& rear = s.vehicles[1];
   const auto& front = s.vehicles[2];
   EXPECT_EQ(ego.role, Role::kEgo);
-  EXPECT_EQ(ego.x_m, -60.0);                         // L before the goal
-  EXPECT_EQ(ego.x_m - rear.x_m, -10.0);              // d = x_ego - x_R
+  EXPECT_EQ(ego.x_m, -60.0);                               // L before the goal
+  EXPECT_EQ(ego.x_m - rear.x_m, -10.0);                    // d = x_ego - x_R
   EXPECT_EQ(front.x_m - front.length_m - rear.x_m, 15.0);  // F's rear is `gap` ahead of R's front
   for (const auto& v : s.vehicles) {
     EXPECT_EQ(v.speed_mps, 25.0);
@@ -34,7 +34,8 @@ TEST(Scenario, ThreeVehiclePlacementFollowsDifferentialAndGap) {
 }
 
 TEST(Scenario, FullSceneStreamCoversBothSidesAtTheGap) {
-  const auto s = test_scenario(base(SceneKind::kFullScene), {10.0, 50.0, 5.0}, TrafficPolicy::kConstant);
+  const auto s =
+      test_scenario(base(SceneKind::kFullScene), {10.0, 50.0, 5.0}, TrafficPolicy::kConstant);
   ASSERT_GE(s.vehicles.size(), 4u);
   EXPECT_EQ(s.vehicles[1].role, Role::kFrontMerge);
   EXPECT_EQ(s.vehicles[1].x_m - s.vehicles[1].length_m - s.vehicles[0].x_m, 10.0);
@@ -45,7 +46,8 @@ TEST(Scenario, FullSceneStreamCoversBothSidesAtTheGap) {
   ASSERT_TRUE(std::is_sorted(xs.begin(), xs.end())) << "traffic slots run upstream first";
   for (size_t i = 1; i < xs.size(); ++i) EXPECT_NEAR(xs[i] - xs[i - 1], 15.0, 1e-9);
   const double x_ref = -50.0 - 5.0;
-  EXPECT_NE(std::find(xs.begin(), xs.end(), x_ref), xs.end()) << "the reference vehicle is in the stream";
+  EXPECT_NE(std::find(xs.begin(), xs.end(), x_ref), xs.end())
+      << "the reference vehicle is in the stream";
   EXPECT_LE(xs.front(), x_ref - (50.0 + 100.0));
   EXPECT_GE(xs.back(), x_ref + (50.0 + 100.0));
   EXPECT_TRUE(s.stream.regenerate);
@@ -53,7 +55,8 @@ TEST(Scenario, FullSceneStreamCoversBothSidesAtTheGap) {
 }
 
 TEST(Scenario, FrontMergeVehicleThatDoesNotFitOnTheRampIsLeftOut) {
-  const auto s = test_scenario(base(SceneKind::kFullScene), {100.0, 50.0, 0.0}, TrafficPolicy::kConstant);
+  const auto s =
+      test_scenario(base(SceneKind::kFullScene), {100.0, 50.0, 0.0}, TrafficPolicy::kConstant);
   EXPECT_EQ(std::count_if(s.vehicles.begin(), s.vehicles.end(),
                           [](const VehicleSpec& v) { return v.role == Role::kFrontMerge; }),
             0);
@@ -89,7 +92,8 @@ TEST(Scenario, TrainingPoliciesAreDrawnUniformly) {
   config::Config c = base(SceneKind::kTwoVehicle);
   Rng rng(11);
   int counts[3] = {0, 0, 0};
-  for (int i = 0; i < 3000; ++i) ++counts[static_cast<int>(sample_training_scenario(c, rng).vehicles[1].policy)];
+  for (int i = 0; i < 3000; ++i)
+    ++counts[static_cast<int>(sample_training_scenario(c, rng).vehicles[1].policy)];
   for (int n : counts) EXPECT_NEAR(n, 1000, 120);
 }
 

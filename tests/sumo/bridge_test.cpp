@@ -75,7 +75,7 @@ TEST(Bridge, CommandedAccelerationMatchesTheBallisticClosedForm) {
   w.bridge->insert(1, spec(Role::kTraffic, -600.0, 36.0));
   // raw commands: beyond the bounds, braking through zero, accelerating into v_max
   std::vector<std::pair<double, double>> plan;
-  for (int i = 0; i < 20; ++i) plan.push_back({-9.0, 9.0});   // clip to -5 / +4, hit 0 / 40
+  for (int i = 0; i < 20; ++i) plan.push_back({-9.0, 9.0});  // clip to -5 / +4, hit 0 / 40
   for (int i = 0; i < 30; ++i) plan.push_back({2.7, -3.3});
   for (int i = 0; i < 30; ++i) plan.push_back({-0.4, 1.1});
   Motion m0{-900.0, 3.0}, m1{-600.0, 36.0};
@@ -92,8 +92,10 @@ TEST(Bridge, CommandedAccelerationMatchesTheBallisticClosedForm) {
     hit_zero |= m0.v_mps == 0.0;
     hit_max |= m1.v_mps == lim.v_max_mps;
     ASSERT_EQ(s.vehicles.size(), 2u);
-    worst = std::max({worst, std::abs(s.vehicles[0].x_m - m0.x_m), std::abs(s.vehicles[1].x_m - m1.x_m),
-                      std::abs(s.vehicles[0].speed_mps - m0.v_mps), std::abs(s.vehicles[1].speed_mps - m1.v_mps)});
+    worst =
+        std::max({worst, std::abs(s.vehicles[0].x_m - m0.x_m), std::abs(s.vehicles[1].x_m - m1.x_m),
+                  std::abs(s.vehicles[0].speed_mps - m0.v_mps),
+                  std::abs(s.vehicles[1].speed_mps - m1.v_mps)});
   }
   EXPECT_TRUE(hit_zero);
   EXPECT_TRUE(hit_max);
@@ -135,7 +137,8 @@ TEST(Bridge, SumoNeverStopsAMergingVehicleAtTheLaneEnd) {
   for (int i = 0; i < 40; ++i) {
     const auto& v = s.vehicles[0];
     const double v1 = next_speed(v.speed_mps, 0.0, lim);
-    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s)) w.bridge->request_merge(0);
+    if (v.lane == LaneGroup::kRamp && reaches_goal(v.x_m, v.speed_mps, v1, lim.dt_s))
+      w.bridge->request_merge(0);
     w.bridge->command_speed(0, v1);
     w.bridge->step(s);
     ASSERT_EQ(s.vehicles.size(), 1u);
@@ -148,9 +151,11 @@ TEST(Bridge, SumoNeverStopsAMergingVehicleAtTheLaneEnd) {
 
 TEST(Bridge, EgoThatBrakesToAStopBeforeTheGoalStalls) {
   testing::SumoWorld w(testing::shipped_config("three_vehicle"));
-  const auto sc = scenario::test_scenario(w.config, {25.0, 100.0, 0.0}, config::TrafficPolicy::kConstant);
+  const auto sc =
+      scenario::test_scenario(w.config, {25.0, 100.0, 0.0}, config::TrafficPolicy::kConstant);
   auto brake = policy::make_fixed_ego_policy("brake", w.config.scene.limits);
-  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
+  auto constant =
+      policy::make_traffic_policy(config::TrafficPolicy::kConstant, w.config.scene.limits);
   env::Controllers c;
   c.merge = brake.get();
   c.traffic = {constant.get(), nullptr, nullptr};
@@ -202,7 +207,9 @@ std::vector<scenario::TrafficSnapshot> trajectories(uint64_t seed, int episodes)
   auto random = policy::make_traffic_policy(config::TrafficPolicy::kRandom, c.scene.limits);
   struct Recorder : env::StepObserver {
     std::vector<scenario::TrafficSnapshot> all;
-    void on_step(const env::MergeEnv& e, std::span<const double>) override { all.push_back(e.snapshot()); }
+    void on_step(const env::MergeEnv& e, std::span<const double>) override {
+      all.push_back(e.snapshot());
+    }
   } rec;
   env::Controllers ctl;
   ctl.merge = ego.get();
@@ -210,8 +217,8 @@ std::vector<scenario::TrafficSnapshot> trajectories(uint64_t seed, int episodes)
   env::EpisodeRunner runner;
   for (int i = 0; i < episodes; ++i) {
     Rng draw(derive_seed(seed, "scenario", uint64_t(i)));
-    runner.run(*w.env, scenario::sample_training_scenario(c, draw), derive_seed(seed, "episode", uint64_t(i)),
-               ctl, &rec);
+    runner.run(*w.env, scenario::sample_training_scenario(c, draw),
+               derive_seed(seed, "episode", uint64_t(i)), ctl, &rec);
   }
   return rec.all;
 }
@@ -234,7 +241,8 @@ long rss_kb() {
 
 TEST(Bridge, TenThousandResetsKeepMemoryFlat) {
   testing::SumoWorld w(testing::shipped_config("three_vehicle"));
-  const auto sc = scenario::test_scenario(w.config, {15.0, 50.0, 5.0}, config::TrafficPolicy::kConstant);
+  const auto sc =
+      scenario::test_scenario(w.config, {15.0, 50.0, 5.0}, config::TrafficPolicy::kConstant);
   std::vector<double> a(3, 0.0);
   auto episode = [&](int i) {
     w.env->reset(sc, uint64_t(i));
@@ -250,7 +258,8 @@ TEST(Bridge, TenThousandResetsKeepMemoryFlat) {
 
 TEST(Bridge, FullSceneStreamStaysAndRegenerates) {
   testing::SumoWorld w(testing::shipped_config("full_scene"));
-  const auto sc = scenario::test_scenario(w.config, {10.0, 100.0, 0.0}, config::TrafficPolicy::kConstant);
+  const auto sc =
+      scenario::test_scenario(w.config, {10.0, 100.0, 0.0}, config::TrafficPolicy::kConstant);
   w.env->reset(sc, 1);
   const int initial = w.env->num_slots();
   std::vector<double> a;

@@ -77,7 +77,8 @@ TEST_P(EveryGeometry, VehiclePlacedLBeforeTheGoalReadsGapToGoalL) {
       const double x = s.vehicles[size_t(slot)].x_m;
       EXPECT_NEAR(x, slot == 1 ? x_ref : x_ref + 60.0, 1e-9);
       if (x < 0.0) {
-        EXPECT_NEAR(sumo_distance_to(w.bridge->vehicle_id(slot), g.merge_target_lane, g.goal_pos_m), -x, 1e-6);
+        EXPECT_NEAR(sumo_distance_to(w.bridge->vehicle_id(slot), g.merge_target_lane, g.goal_pos_m),
+                    -x, 1e-6);
       }
     }
   }
@@ -89,8 +90,13 @@ TEST_P(EveryGeometry, ConstantSpeedEgoMergesInStepCeilLOverVdt) {
   GeometryWorld w(c);
   const double dt = c.scene.limits.dt_s;
   // (L, v): exact hits of the goal line at a step's end (L / (v dt) an integer) and others
-  for (const auto& [L, v] : std::vector<std::pair<double, double>>{
-           {150.0, 25.0}, {100.0, 40.0}, {60.0, 20.0}, {75.5, 20.0}, {37.0, 23.0}, {10.0, 30.0}, {143.25, 25.0}}) {
+  for (const auto& [L, v] : std::vector<std::pair<double, double>>{{150.0, 25.0},
+                                                                   {100.0, 40.0},
+                                                                   {60.0, 20.0},
+                                                                   {75.5, 20.0},
+                                                                   {37.0, 23.0},
+                                                                   {10.0, 30.0},
+                                                                   {143.25, 25.0}}) {
     SCOPED_TRACE("L = " + std::to_string(L) + ", v = " + std::to_string(v));
     scenario::Scenario sc;
     sc.kind = c.scene.kind;
@@ -136,7 +142,9 @@ TEST_P(EveryGeometry, ConstantSpeedTrafficCrossesTheGoalLineWhenKinematicsSays) 
 std::string name_of(const ::testing::TestParamInfo<std::string>& info) { return info.param; }
 
 INSTANTIATE_TEST_SUITE_P(Geometry, EveryGeometry,
-                         ::testing::Values("taper", "taper_2lane", "parallel", "curved", "generated"), name_of);
+                         ::testing::Values("taper", "taper_2lane", "parallel", "curved",
+                                           "generated"),
+                         name_of);
 
 // The vehicles SUMO has that are not the episode's (the network's background traffic): id, lane.
 std::vector<std::pair<std::string, std::string>> background(const Bridge& b, int slots) {
@@ -201,8 +209,8 @@ TEST_P(BackgroundTraffic, StaysOutOfTheBridgesLanesAndNothingBreaks) {
   int ended = 0;
   for (int i = 0; i < 300; ++i) {
     Rng draw(derive_seed(7, "scenario", uint64_t(i)));
-    const auto st = runner.run(*w.env, scenario::sample_training_scenario(c, draw), derive_seed(7, "episode", uint64_t(i)),
-                               ctl, &watch);
+    const auto st = runner.run(*w.env, scenario::sample_training_scenario(c, draw),
+                               derive_seed(7, "episode", uint64_t(i)), ctl, &watch);
     ended += st.outcome != reward::Outcome::kRunning;
   }
   EXPECT_EQ(ended, 300);
@@ -211,7 +219,8 @@ TEST_P(BackgroundTraffic, StaysOutOfTheBridgesLanesAndNothingBreaks) {
   EXPECT_GT(watch.ids.size(), 50u);         // and kept flowing
 }
 
-INSTANTIATE_TEST_SUITE_P(Geometry, BackgroundTraffic, ::testing::Values("taper_2lane", "generated"), name_of);
+INSTANTIATE_TEST_SUITE_P(Geometry, BackgroundTraffic, ::testing::Values("taper_2lane", "generated"),
+                         name_of);
 
 }  // namespace
 }  // namespace rampmerge::sumo

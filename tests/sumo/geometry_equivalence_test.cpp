@@ -48,8 +48,9 @@ std::vector<std::pair<std::string, fs::path>> others() {
 // its own) and returns what it returned. A child that fails or aborts fails the test.
 std::string in_child(const std::function<std::string()>& fn) {
   static int counter = 0;
-  const fs::path out = fs::temp_directory_path() /
-                       ("rampmerge_geo_child_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  const fs::path out =
+      fs::temp_directory_path() /
+      ("rampmerge_geo_child_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::fflush(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -68,13 +69,15 @@ std::string in_child(const std::function<std::string()>& fn) {
   ::waitpid(pid, &status, 0);
   const std::string text = testing::read_text(out);
   fs::remove(out);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child failed (status " << status << "): " << text;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
+      << "child failed (status " << status << "): " << text;
   return text;
 }
 
 // One line per episode of the constant-ego test grid on `network`: cell, policy, episode,
 // outcome, steps, the sum of every vehicle's x and speed over all steps, and the final state.
-std::string episodes(const fs::path& network, config::SceneKind kind, const config::TestConfig& grid) {
+std::string episodes(const fs::path& network, config::SceneKind kind,
+                     const config::TestConfig& grid) {
   auto c = testing::config_on(network, kind);
   c.test = grid;
   testing::GeometryWorld w(c);
@@ -101,13 +104,15 @@ std::string episodes(const fs::path& network, config::SceneKind kind, const conf
       for (int e = 0; e < n; ++e) {
         sum.sum = 0.0;
         const auto sc = scenario::test_scenario(c, cells[i], p);
-        const auto st = runner.run(*w.env, sc, derive_seed(c.seed, "geometry", uint64_t(i * 100 + size_t(e))), ctl, &sum);
-        out << i << ' ' << config::to_string(p) << ' ' << e << ' ' << reward::to_string(st.outcome) << ' '
-            << st.steps;
+        const auto st = runner.run(
+            *w.env, sc, derive_seed(c.seed, "geometry", uint64_t(i * 100 + size_t(e))), ctl, &sum);
+        out << i << ' ' << config::to_string(p) << ' ' << e << ' ' << reward::to_string(st.outcome)
+            << ' ' << st.steps;
         std::snprintf(buf, sizeof buf, " %.17g", sum.sum);
         out << buf;
         for (const auto& v : w.env->snapshot().vehicles) {
-          std::snprintf(buf, sizeof buf, " %d:%d:%.17g:%.17g", v.slot, int(v.lane), v.x_m, v.speed_mps);
+          std::snprintf(buf, sizeof buf, " %d:%d:%.17g:%.17g", v.slot, int(v.lane), v.x_m,
+                        v.speed_mps);
           out << buf;
         }
         out << '\n';
@@ -140,7 +145,8 @@ bool same_episode(const std::string& a, const std::string& b, double tol) {
     char* ea = nullptr;
     char* eb = nullptr;
     const double da = std::strtod(fa[i].c_str(), &ea), db = std::strtod(fb[i].c_str(), &eb);
-    if (*ea != '\0' || *eb != '\0' || !(std::abs(da - db) <= tol * std::max(1.0, std::abs(da)))) return false;
+    if (*ea != '\0' || *eb != '\0' || !(std::abs(da - db) <= tol * std::max(1.0, std::abs(da))))
+      return false;
   }
   return true;
 }
@@ -152,14 +158,17 @@ std::vector<std::string> lines(const std::string& text) {
   return out;
 }
 
-void expect_same_episodes(const std::string& reference, const std::string& other, const std::string& name) {
+void expect_same_episodes(const std::string& reference, const std::string& other,
+                          const std::string& name) {
   const auto ref = lines(reference), got = lines(other);
   ASSERT_GT(ref.size(), 10u) << reference;
   ASSERT_EQ(got.size(), ref.size()) << name << ": " << other.substr(0, 500);
   int differ = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
     if (!same_episode(ref[i], got[i], 1e-9)) {
-      if (++differ <= 5) ADD_FAILURE() << name << " differs from the taper:\n  taper: " << ref[i] << "\n  " << name << ": " << got[i];
+      if (++differ <= 5)
+        ADD_FAILURE() << name << " differs from the taper:\n  taper: " << ref[i] << "\n  " << name
+                      << ": " << got[i];
     }
   }
   EXPECT_EQ(differ, 0) << name << ": " << differ << " of " << ref.size() << " episodes differ";
@@ -169,11 +178,14 @@ TEST(GeometryEquivalence, ThreeVehicleEpisodesEqualTheTapersStepCountAndFinalSta
   config::TestConfig grid;  // the standard grid: 648 cells
   grid.random_episodes = 1;
   grid.traffic_policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
-  const std::string taper =
-      in_child([&] { return episodes(testing::geometry_dir("taper"), config::SceneKind::kThreeVehicle, grid); });
+  const std::string taper = in_child([&] {
+    return episodes(testing::geometry_dir("taper"), config::SceneKind::kThreeVehicle, grid);
+  });
   for (const auto& [name, dir] : others()) {
     SCOPED_TRACE(name);
-    expect_same_episodes(taper, in_child([&] { return episodes(dir, config::SceneKind::kThreeVehicle, grid); }), name);
+    expect_same_episodes(
+        taper, in_child([&] { return episodes(dir, config::SceneKind::kThreeVehicle, grid); }),
+        name);
   }
 }
 
@@ -185,23 +197,28 @@ TEST(GeometryEquivalence, FullSceneStreamsEqualTheTapers) {
   grid.gaps_m = {5.0, 25.0, 100.0};
   grid.random_episodes = 1;
   grid.traffic_policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
-  const std::string taper =
-      in_child([&] { return episodes(testing::geometry_dir("taper"), config::SceneKind::kFullScene, grid); });
+  const std::string taper = in_child([&] {
+    return episodes(testing::geometry_dir("taper"), config::SceneKind::kFullScene, grid);
+  });
   for (const auto& [name, dir] : others()) {
     SCOPED_TRACE(name);
-    expect_same_episodes(taper, in_child([&] { return episodes(dir, config::SceneKind::kFullScene, grid); }), name);
+    expect_same_episodes(
+        taper, in_child([&] { return episodes(dir, config::SceneKind::kFullScene, grid); }), name);
   }
 }
 
 // `rampmerge <command> --config FILE --out DIR`, FILE the standard three-vehicle test on
 // `network` with 2 random episodes per cell (reactive traffic needs a trained network). Returns
 // DIR, or "" with the reason in `why`.
-fs::path run_command(const std::string& command, const std::string& tag, const fs::path& network, std::string& why) {
+fs::path run_command(const std::string& command, const std::string& tag, const fs::path& network,
+                     std::string& why) {
   const fs::path dir = testing::fresh_dir(command + "_" + tag);
   const fs::path cfg = dir / "config.toml";
-  std::ofstream(cfg) << "seed = 1\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" << network.string()
-                     << "\"\n[test]\nrandom_episodes = 2\ntraffic_policies = [\"constant\", \"random\"]\n";
-  const std::string args = command + " --config '" + cfg.string() + "' --out '" + (dir / "out").string() + "'" +
+  std::ofstream(cfg)
+      << "seed = 1\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" << network.string()
+      << "\"\n[test]\nrandom_episodes = 2\ntraffic_policies = [\"constant\", \"random\"]\n";
+  const std::string args = command + " --config '" + cfg.string() + "' --out '" +
+                           (dir / "out").string() + "'" +
                            (command == "test" ? " --ego constant --jobs 2" : "");
   const auto r = testing::run_rampmerge(args);
   if (r.exit_code != 0) {
@@ -218,7 +235,8 @@ bool has_command(const std::string& command) {
 }
 
 TEST(GeometryEquivalence, StandardTestOfTheConstantEgoEqualsTheTapersCellForCell) {
-  if (!has_command("test")) GTEST_SKIP() << "rampmerge test is not built (rampmerge --help lists no 'test')";
+  if (!has_command("test"))
+    GTEST_SKIP() << "rampmerge test is not built (rampmerge --help lists no 'test')";
   std::string why;
   const fs::path taper = run_command("test", "taper", testing::geometry_dir("taper"), why);
   ASSERT_FALSE(taper.empty()) << why;
@@ -233,7 +251,8 @@ TEST(GeometryEquivalence, StandardTestOfTheConstantEgoEqualsTheTapersCellForCell
 }
 
 TEST(GeometryEquivalence, IdealTablesEqualTheTapersCellForCell) {
-  if (!has_command("ideal")) GTEST_SKIP() << "rampmerge ideal is not built (rampmerge --help lists no 'ideal')";
+  if (!has_command("ideal"))
+    GTEST_SKIP() << "rampmerge ideal is not built (rampmerge --help lists no 'ideal')";
   std::string why;
   const fs::path taper = run_command("ideal", "taper", testing::geometry_dir("taper"), why);
   ASSERT_FALSE(taper.empty()) << why;
@@ -250,8 +269,10 @@ TEST(GeometryEquivalence, IdealTablesEqualTheTapersCellForCell) {
 // The curved ramp again, with netconvert's own junction lengths (3.90 m, not pinned).
 fs::path unpinned_curved() {
   const fs::path dir = testing::fresh_dir("unpinned_curved") / "curved";
-  const auto r = testing::make_network(dir, "--ramp-length 200 --ramp-radius 150 --join-angle 30 --taper-length 120 "
-                                            "--lane-width 3.5 --ramp-speed 22.22 --junction-grid 0");
+  const auto r = testing::make_network(
+      dir,
+      "--ramp-length 200 --ramp-radius 150 --join-angle 30 --taper-length 120 "
+      "--lane-width 3.5 --ramp-speed 22.22 --junction-grid 0");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   return dir;
 }
@@ -295,7 +316,8 @@ TEST(GeometryEquivalence, InexactJunctionLengthsStillMergeAnExactArrivalOnTime) 
   const std::string inexact = arrival(unpinned);
   double x60 = 1.0;
   int lane60 = -1, merged = -1;
-  ASSERT_EQ(std::sscanf(inexact.c_str(), "x60=%lg lane60=%d merged=%d", &x60, &lane60, &merged), 3) << inexact;
+  ASSERT_EQ(std::sscanf(inexact.c_str(), "x60=%lg lane60=%d merged=%d", &x60, &lane60, &merged), 3)
+      << inexact;
   EXPECT_NE(x60, 0.0) << "the unpinned lengths should leave rounding in the position: " << inexact;
   EXPECT_LT(std::abs(x60), 1e-12) << inexact;
   EXPECT_EQ(lane60, 1) << "merged in the step the front reached the line: " << inexact;
@@ -303,13 +325,15 @@ TEST(GeometryEquivalence, InexactJunctionLengthsStillMergeAnExactArrivalOnTime) 
 }
 
 TEST(GeometryEquivalence, InexactJunctionLengthsGiveTheTapersStandardTest) {
-  if (!has_command("test")) GTEST_SKIP() << "rampmerge test is not built (rampmerge --help lists no 'test')";
+  if (!has_command("test"))
+    GTEST_SKIP() << "rampmerge test is not built (rampmerge --help lists no 'test')";
   std::string why;
   const fs::path taper = run_command("test", "taper", testing::geometry_dir("taper"), why);
   ASSERT_FALSE(taper.empty()) << why;
   const fs::path unpinned = run_command("test", "unpinned", unpinned_curved(), why);
   ASSERT_FALSE(unpinned.empty()) << why;
-  EXPECT_EQ(testing::read_text(taper / "collisions.csv"), testing::read_text(unpinned / "collisions.csv"));
+  EXPECT_EQ(testing::read_text(taper / "collisions.csv"),
+            testing::read_text(unpinned / "collisions.csv"));
 }
 
 }  // namespace

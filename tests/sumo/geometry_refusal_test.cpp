@@ -35,7 +35,8 @@ std::string refusal(const std::string& network, const std::function<void(Geometr
 }
 
 TEST(GeometryRefusal, EveryShippedGeometryFits) {
-  for (const auto& name : testing::shipped_geometries()) EXPECT_EQ(refusal(name, [](Geometry&) {}), "") << name;
+  for (const auto& name : testing::shipped_geometries())
+    EXPECT_EQ(refusal(name, [](Geometry&) {}), "") << name;
 }
 
 TEST(GeometryRefusal, BadLaneId) {
@@ -43,7 +44,8 @@ TEST(GeometryRefusal, BadLaneId) {
     g.merge_lanes = {"ramp_0", "acc_5"};
     g.goal_lane = "acc_5";
   });
-  EXPECT_THAT(lane, ::testing::HasSubstr("geometry.toml: merge_lanes names lane 'acc_5', which is not in"));
+  EXPECT_THAT(
+      lane, ::testing::HasSubstr("geometry.toml: merge_lanes names lane 'acc_5', which is not in"));
   EXPECT_THAT(lane, ::testing::HasSubstr("(edge 'acc' has acc_0, acc_1)"));
   const std::string edge = refusal("taper", [](Geometry& g) { g.traffic_lanes[0] = "highway_0"; });
   EXPECT_THAT(edge, ::testing::HasSubstr("traffic_lanes names lane 'highway_0'"));
@@ -51,18 +53,26 @@ TEST(GeometryRefusal, BadLaneId) {
 }
 
 TEST(GeometryRefusal, LanesThatDontConnect) {
-  const std::string order = refusal("taper", [](Geometry& g) { g.traffic_lanes = {"acc_1", "hw_in_0", "hw_out_0"}; });
-  EXPECT_THAT(order, ::testing::HasSubstr("traffic_lanes: the lanes don't connect: 'taper.net.xml' has no connection from 'acc_1' to 'hw_in_0'"));
+  const std::string order = refusal("taper", [](Geometry& g) {
+    g.traffic_lanes = {"acc_1", "hw_in_0", "hw_out_0"};
+  });
+  EXPECT_THAT(order, ::testing::HasSubstr("traffic_lanes: the lanes don't connect: 'taper.net.xml' "
+                                          "has no connection from 'acc_1' to 'hw_in_0'"));
   EXPECT_THAT(order, ::testing::HasSubstr("'acc_1' leads to hw_out_0"));
   // a lane left out: the ramp leads to the acceleration lane first
-  const std::string skipped = refusal("parallel", [](Geometry& g) { g.merge_lanes = {"ramp_0", "acc_0"}; });
-  EXPECT_THAT(skipped, ::testing::HasSubstr("no connection from 'ramp_0' to 'acc_0' ('ramp_0' leads to par_0)"));
+  const std::string skipped = refusal("parallel", [](Geometry& g) {
+    g.merge_lanes = {"ramp_0", "acc_0"};
+  });
+  EXPECT_THAT(skipped, ::testing::HasSubstr(
+                           "no connection from 'ramp_0' to 'acc_0' ('ramp_0' leads to par_0)"));
   // the acceleration lane ends: nothing follows it
   const std::string end = refusal("parallel", [](Geometry& g) {
     g.merge_lanes = {"ramp_0", "par_0", "acc_0", "hw_out_0"};
     g.goal_lane = "hw_out_0";
   });
-  EXPECT_THAT(end, ::testing::HasSubstr("no connection from 'acc_0' to 'hw_out_0' ('acc_0' leads nowhere: the lane ends)"));
+  EXPECT_THAT(
+      end, ::testing::HasSubstr(
+               "no connection from 'acc_0' to 'hw_out_0' ('acc_0' leads nowhere: the lane ends)"));
 }
 
 TEST(GeometryRefusal, GoalNotOnTheRampLane) {
@@ -72,7 +82,10 @@ TEST(GeometryRefusal, GoalNotOnTheRampLane) {
     g.goal_lane = "ramp_0";
     g.goal_pos_m = 150.0;
   });
-  EXPECT_THAT(ramp, ::testing::HasSubstr("merge_target_lane 'acc_1' is on edge 'acc', not beside the goal lane on edge 'ramp'"));
+  EXPECT_THAT(
+      ramp,
+      ::testing::HasSubstr(
+          "merge_target_lane 'acc_1' is on edge 'acc', not beside the goal lane on edge 'ramp'"));
   // metadata that puts it in the traffic lane is refused before SUMO starts
   const fs::path dir = testing::fresh_dir("goal_traffic");
   fs::copy_file(testing::networks_dir() / "taper" / "taper.net.xml", dir / "taper.net.xml");
@@ -83,14 +96,18 @@ TEST(GeometryRefusal, GoalNotOnTheRampLane) {
     (void)scenario::load_geometry(dir);
     ADD_FAILURE() << "accepted";
   } catch (const NetworkError& e) {
-    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("the goal is not on the ramp lane: goal_lane 'acc_1': it is one of traffic_lanes"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        ::testing::HasSubstr(
+            "the goal is not on the ramp lane: goal_lane 'acc_1': it is one of traffic_lanes"));
   }
 }
 
 TEST(GeometryRefusal, RampShorterThanTheLargestLOfTheGrid) {
   // a generated taper whose ramp path holds 83.5 m before the goal line
   const fs::path dir = testing::fresh_dir("short") / "short";
-  const auto r = testing::make_network(dir, "--ramp-length 40 --taper-length 90 --min-ramp-path 80");
+  const auto r =
+      testing::make_network(dir, "--ramp-length 40 --taper-length 90 --min-ramp-path 80");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   auto config = testing::config_on(dir);
   const Geometry g = scenario::load_geometry(dir);
@@ -115,10 +132,14 @@ TEST(GeometryRefusal, RampShorterThanTheLargestLOfTheGrid) {
 
 TEST(GeometryRefusal, GoalTooCloseToTheLaneEnd) {
   const std::string close = refusal("parallel", [](Geometry& g) { g.goal_pos_m = 72.0; });
-  EXPECT_THAT(close, ::testing::HasSubstr("the goal line leaves only 3.000 m of lane 'acc_0' after it"));
-  EXPECT_THAT(close, ::testing::HasSubstr("needs at least 5.000 m, or SUMO stops it at the lane end"));
+  EXPECT_THAT(close,
+              ::testing::HasSubstr("the goal line leaves only 3.000 m of lane 'acc_0' after it"));
+  EXPECT_THAT(close,
+              ::testing::HasSubstr("needs at least 5.000 m, or SUMO stops it at the lane end"));
   const std::string beyond = refusal("parallel", [](Geometry& g) { g.goal_pos_m = 80.0; });
-  EXPECT_THAT(beyond, ::testing::HasSubstr("goal_pos_m = 80.000 lies beyond the end of goal lane 'acc_0' (75.000 m long)"));
+  EXPECT_THAT(beyond,
+              ::testing::HasSubstr(
+                  "goal_pos_m = 80.000 lies beyond the end of goal lane 'acc_0' (75.000 m long)"));
 }
 
 TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
@@ -130,7 +151,8 @@ TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
   std::string net = testing::read_text(taper / "taper.net.xml");
   const std::string lane = "<lane id=\"acc_0\" index=\"0\" speed=\"40.00\" length=\"250.00\"";
   ASSERT_THAT(net, ::testing::HasSubstr(lane));
-  net.replace(net.find(lane), lane.size(), "<lane id=\"acc_0\" index=\"0\" speed=\"40.00\" length=\"247.50\"");
+  net.replace(net.find(lane), lane.size(),
+              "<lane id=\"acc_0\" index=\"0\" speed=\"40.00\" length=\"247.50\"");
   std::ofstream(dir / "taper.net.xml") << net;
   fs::copy_file(taper / "geometry.toml", dir / "geometry.toml");
 
@@ -143,8 +165,11 @@ TEST(GeometryRefusal, GoalAndTargetLanesDifferInLength) {
     Bridge bridge(session, g, config.scene.limits);
     ADD_FAILURE() << "accepted";
   } catch (const NetworkError& e) {
-    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("goal lane 'acc_0' (247.500 m) and merge_target_lane 'acc_1' (250.000 m) differ "
-                                      "in length, so x would jump at the merge; pin the edge length"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        ::testing::HasSubstr(
+            "goal lane 'acc_0' (247.500 m) and merge_target_lane 'acc_1' (250.000 m) differ "
+            "in length, so x would jump at the merge; pin the edge length"));
   }
 }
 
@@ -153,16 +178,21 @@ TEST(GeometryRefusal, MergeTargetNotNextToTheGoalLane) {
     g.traffic_lanes = {"hw_in_1", "acc_2", "hw_out_1"};
     g.merge_target_lane = "acc_2";
   });
-  EXPECT_THAT(far, ::testing::HasSubstr("merge_target_lane 'acc_2' (lane index 2) is not next to the goal lane 'acc_0' (lane index 0)"));
-  const std::string elsewhere = refusal("taper", [](Geometry& g) { g.merge_target_lane = "hw_out_0"; });
-  EXPECT_THAT(elsewhere, ::testing::HasSubstr("merge_target_lane 'hw_out_0' is on edge 'hw_out', not beside the goal lane on edge 'acc'"));
+  EXPECT_THAT(far, ::testing::HasSubstr("merge_target_lane 'acc_2' (lane index 2) is not next to "
+                                        "the goal lane 'acc_0' (lane index 0)"));
+  const std::string elsewhere =
+      refusal("taper", [](Geometry& g) { g.merge_target_lane = "hw_out_0"; });
+  EXPECT_THAT(elsewhere, ::testing::HasSubstr("merge_target_lane 'hw_out_0' is on edge 'hw_out', "
+                                              "not beside the goal lane on edge 'acc'"));
 }
 
 TEST(GeometryRefusal, RouteFilesTheSessionDidNotLoad) {
-  const std::string m = refusal("taper_2lane", [](Geometry&) {}, /*with_routes=*/false);
+  const std::string m = refusal(
+      "taper_2lane", [](Geometry&) {}, /*with_routes=*/false);
   EXPECT_THAT(m, ::testing::HasSubstr("key 'routes' names"));
   EXPECT_THAT(m, ::testing::HasSubstr("taper_2lane.rou.xml, but SUMO was started without them"));
-  EXPECT_THAT(m, ::testing::HasSubstr("pass scenario::sumo_options(geometry) in SessionOptions::extra_args"));
+  EXPECT_THAT(m, ::testing::HasSubstr(
+                     "pass scenario::sumo_options(geometry) in SessionOptions::extra_args"));
 }
 
 }  // namespace

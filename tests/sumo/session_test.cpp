@@ -58,7 +58,8 @@ TEST(SumoSession, MissingNetworkIsReportedBeforeSumoStarts) {
     SumoSession s(o);
     FAIL() << "expected SumoError";
   } catch (const SumoError& e) {
-    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("/nonexistent/taper.net.xml")) << e.what();
+    EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("/nonexistent/taper.net.xml"))
+        << e.what();
   }
   SumoSession ok(taper());  // the failed attempt left no live session behind
 }
@@ -67,7 +68,8 @@ TEST(SumoSession, LibsumoExceptionsBecomeSumoErrorWithCallVehicleAndTime) {
   SumoSession s(taper());
   s.step();
   try {
-    detail::guarded("Vehicle::getSpeed", "ghost", [] { return libsumo::Vehicle::getSpeed("ghost"); });
+    detail::guarded("Vehicle::getSpeed", "ghost",
+                    [] { return libsumo::Vehicle::getSpeed("ghost"); });
     FAIL() << "expected SumoError";
   } catch (const SumoError& e) {
     const std::string m = e.what();

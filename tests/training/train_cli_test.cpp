@@ -31,9 +31,10 @@ fs::path quick_config(const std::string& extra = "") {
   static int n = 0;
   const fs::path p = temp("config" + std::to_string(n++) + ".toml");
   const bool scored = extra.find("eval_grid_fraction") != std::string::npos;
-  std::ofstream(p) << "seed = 3\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
-                      "/sumo_networks/taper\"\n[train]\nprogress_interval_s = 0.0\n"
-                   << (scored ? "" : "eval_grid_fraction = 0.0\n") << extra;
+  std::ofstream(p)
+      << "seed = 3\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+         "/sumo_networks/taper\"\n[train]\nprogress_interval_s = 0.0\n"
+      << (scored ? "" : "eval_grid_fraction = 0.0\n") << extra;
   return p;
 }
 
@@ -41,11 +42,12 @@ int count_lines(const std::string& s) { return int(std::count(s.begin(), s.end()
 
 TEST(TrainCli, ShortRunWritesEveryFile) {
   const fs::path out = temp("short");
-  const auto r = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
-                               " --episodes 300 --checkpoint-every 100");
+  const auto r = run_rampmerge("train --config " + quick_config().string() + " --out " +
+                               out.string() + " --episodes 300 --checkpoint-every 100");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"config.toml", "run.json", "metrics.csv", "resume.ckpt", "checkpoints/ckpt_0000000100.ckpt",
-                        "checkpoints/ckpt_0000000200.ckpt", "checkpoints/ckpt_0000000300.ckpt"}) {
+  for (const char* f :
+       {"config.toml", "run.json", "metrics.csv", "resume.ckpt", "checkpoints/ckpt_0000000100.ckpt",
+        "checkpoints/ckpt_0000000200.ckpt", "checkpoints/ckpt_0000000300.ckpt"}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   }
   const std::string metrics = slurp(out / "metrics.csv");
@@ -57,8 +59,8 @@ TEST(TrainCli, ShortRunWritesEveryFile) {
   // the resolved config loads back
   EXPECT_EQ(run_rampmerge("config --check " + (out / "config.toml").string()).exit_code, 0);
   // a second fresh run into the same folder is refused
-  const auto again = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
-                                   " --episodes 10");
+  const auto again = run_rampmerge("train --config " + quick_config().string() + " --out " +
+                                   out.string() + " --episodes 10");
   EXPECT_NE(again.exit_code, 0);
   EXPECT_THAT(again.err, ::testing::HasSubstr("--resume")) << again.err;
 }
@@ -66,9 +68,16 @@ TEST(TrainCli, ShortRunWritesEveryFile) {
 TEST(TrainCli, SameSeedSameMetrics) {
   const fs::path a = temp("seed_a"), b = temp("seed_b"), c = temp("seed_c");
   const std::string cfg = quick_config().string();
-  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + a.string() + " --episodes 150").exit_code, 0);
-  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + b.string() + " --episodes 150").exit_code, 0);
-  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + c.string() + " --episodes 150 --seed 4").exit_code, 0);
+  ASSERT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + a.string() + " --episodes 150").exit_code,
+      0);
+  ASSERT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + b.string() + " --episodes 150").exit_code,
+      0);
+  ASSERT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + c.string() + " --episodes 150 --seed 4")
+          .exit_code,
+      0);
   EXPECT_EQ(slurp(a / "metrics.csv"), slurp(b / "metrics.csv"));
   EXPECT_EQ(slurp(a / "resume.ckpt"), slurp(b / "resume.ckpt"));
   EXPECT_NE(slurp(a / "metrics.csv"), slurp(c / "metrics.csv"));
@@ -98,7 +107,8 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
   const std::string cfg = quick_config().string();
   const fs::path straight = temp("straight"), killed = temp("killed");
   const std::string common = " --episodes 3000 --checkpoint-every 500";
-  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
+  ASSERT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
 
   const pid_t pid = spawn("train --config " + cfg + " --out " + killed.string() + common);
   ASSERT_TRUE(wait_for(killed / "checkpoints" / "ckpt_0000001000.ckpt", 120.0));
@@ -121,7 +131,8 @@ TEST(TrainCli, CtrlCWritesACheckpointAndResumeContinues) {
   const std::string cfg = quick_config().string();
   const fs::path straight = temp("int_straight"), stopped = temp("int_stopped");
   const std::string common = " --episodes 3000 --checkpoint-every 1000";
-  ASSERT_EQ(run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
+  ASSERT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
   const pid_t pid = spawn("train --config " + cfg + " --out " + stopped.string() + common);
   ASSERT_TRUE(wait_for(stopped / "metrics.csv", 60.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
@@ -140,28 +151,31 @@ TEST(TrainCli, CtrlCWritesACheckpointAndResumeContinues) {
 
 TEST(TrainCli, BadValuesAreRefusedBeforeTrainingStarts) {
   const fs::path out = temp("bad");
-  const auto r = run_rampmerge("train --config " + quick_config("[learner]\nbatch_size = 0\n").string() +
-                               " --out " + out.string());
+  const auto r =
+      run_rampmerge("train --config " + quick_config("[learner]\nbatch_size = 0\n").string() +
+                    " --out " + out.string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.err, ::testing::HasSubstr("learner.batch_size")) << r.err;
   EXPECT_FALSE(fs::exists(out / "metrics.csv"));
-  const auto h = run_rampmerge("train --config " + quick_config("[learner]\nhidden = []\n").string() + " --out " +
-                               out.string());
+  const auto h =
+      run_rampmerge("train --config " + quick_config("[learner]\nhidden = []\n").string() +
+                    " --out " + out.string());
   EXPECT_NE(h.exit_code, 0);
   EXPECT_THAT(h.err, ::testing::HasSubstr("learner.hidden")) << h.err;
   const auto n = run_rampmerge("train --out " + temp("nothing").string() + " --resume");
   EXPECT_NE(n.exit_code, 0);
   EXPECT_THAT(n.err, ::testing::HasSubstr("no training run")) << n.err;
-  const auto e = run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
-                               " --episodes 0");
+  const auto e = run_rampmerge("train --config " + quick_config().string() + " --out " +
+                               out.string() + " --episodes 0");
   EXPECT_NE(e.exit_code, 0);
 }
 
 TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
   // a run that scores each checkpoint on 3% of the grid as it trains
   const fs::path out = temp("scored");
-  const auto r = run_rampmerge("train --config " + quick_config("eval_grid_fraction = 0.03\n").string() +
-                               " --out " + out.string() + " --episodes 300 --checkpoint-every 100");
+  const auto r =
+      run_rampmerge("train --config " + quick_config("eval_grid_fraction = 0.03\n").string() +
+                    " --out " + out.string() + " --episodes 300 --checkpoint-every 100");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(fs::exists(out / "selection.csv")) << r.err;
   ASSERT_TRUE(fs::exists(out / "best.ckpt"));
@@ -180,8 +194,9 @@ TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
   EXPECT_TRUE(found);
   // the best controller runs in the standard test, with its own traffic network as reactive traffic
   const fs::path test_dir = temp("best_test");
-  const auto t = run_rampmerge("test --config " + (out / "config.toml").string() + " --ego checkpoint:" +
-                               (out / "best.ckpt").string() + " --out " + test_dir.string());
+  const auto t = run_rampmerge("test --config " + (out / "config.toml").string() +
+                               " --ego checkpoint:" + (out / "best.ckpt").string() + " --out " +
+                               test_dir.string());
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_THAT(slurp(test_dir / "collisions.csv"), ::testing::HasSubstr(",reactive,"));
 }
@@ -189,7 +204,9 @@ TEST(TrainCli, ScoresCheckpointsAndSelectPicksTheBest) {
 TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   const fs::path out = temp("unscored");
   ASSERT_EQ(run_rampmerge("train --config " + quick_config().string() + " --out " + out.string() +
-                          " --episodes 200 --checkpoint-every 100").exit_code, 0);
+                          " --episodes 200 --checkpoint-every 100")
+                .exit_code,
+            0);
   EXPECT_FALSE(fs::exists(out / "selection.csv"));
   const auto s = run_rampmerge("select " + out.string() + " --fraction 0.02");
   ASSERT_EQ(s.exit_code, 0) << s.err;
@@ -209,7 +226,8 @@ TEST(TrainCli, SelectTestsCheckpointsOfAnUnscoredRun) {
   EXPECT_THAT(row, ::testing::HasSubstr(",648,14256,")) << row;
   const auto again = run_rampmerge("select " + out.string() + " --fraction 0.02 --finalists 1");
   ASSERT_EQ(again.exit_code, 0) << again.err;
-  EXPECT_THAT(again.err, ::testing::HasSubstr("0 to re-test on the full standard test")) << again.err;
+  EXPECT_THAT(again.err, ::testing::HasSubstr("0 to re-test on the full standard test"))
+      << again.err;
   EXPECT_EQ(slurp(out / "finalists.csv"), fin);
   EXPECT_NE(run_rampmerge("select " + out.string() + " --finalists -1").exit_code, 0);
   // bad input
@@ -225,12 +243,13 @@ TEST(TrainCli, FinalistsRunInsideTrainAndTheTwoProcessRunReproducesItself) {
   const std::string extra = "eval_grid_fraction = 0.03\nfinalists = 2\nkeep_checkpoints = 2\n";
   std::vector<fs::path> runs{temp("twocore_a"), temp("twocore_b")};
   for (const auto& out : runs) {
-    const auto r = run_rampmerge("train --config " + quick_config(extra).string() + " --out " + out.string() +
-                                 " --episodes 400 --checkpoint-every 100");
+    const auto r = run_rampmerge("train --config " + quick_config(extra).string() + " --out " +
+                                 out.string() + " --episodes 400 --checkpoint-every 100");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_THAT(r.err, ::testing::HasSubstr("finalists: 2 of the best, 2 to re-test")) << r.err;
   }
-  for (const char* f : {"metrics.csv", "selection.csv", "finalists.csv", "best.ckpt", "resume.ckpt"}) {
+  for (const char* f :
+       {"metrics.csv", "selection.csv", "finalists.csv", "best.ckpt", "resume.ckpt"}) {
     ASSERT_TRUE(fs::exists(runs[0] / f)) << f;
     EXPECT_EQ(slurp(runs[0] / f), slurp(runs[1] / f)) << f;
   }
@@ -239,21 +258,24 @@ TEST(TrainCli, FinalistsRunInsideTrainAndTheTwoProcessRunReproducesItself) {
   const std::string fin = slurp(runs[0] / "finalists.csv");
   ASSERT_EQ(count_lines(fin), 3) << fin;
   int kept = 0;
-  for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints")) kept += e.path().extension() == ".ckpt";
+  for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints"))
+    kept += e.path().extension() == ".ckpt";
   EXPECT_LE(kept, 3);
   EXPECT_TRUE(fs::exists(runs[0] / "checkpoints" / "ckpt_0000000400.ckpt"));
   // the winner is the finalist the finalists.csv rule picks, and best.ckpt is its file
   bool found = false;
   for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints")) {
-    found |= slurp(e.path()) == slurp(runs[0] / "best.ckpt") && fin.find(e.path().filename().string()) != std::string::npos;
+    found |= slurp(e.path()) == slurp(runs[0] / "best.ckpt") &&
+             fin.find(e.path().filename().string()) != std::string::npos;
   }
   EXPECT_TRUE(found);
 }
 
 TEST(TrainCli, CapturesEveryNthEpisode) {
   const fs::path out = temp("captured"), caps = temp("captures");
-  const auto r = run_rampmerge("train --config " + quick_config("capture_every = 40\n").string() + " --out " +
-                               out.string() + " --episodes 120 --capture " + caps.string() + " --no-fcd");
+  const auto r =
+      run_rampmerge("train --config " + quick_config("capture_every = 40\n").string() + " --out " +
+                    out.string() + " --episodes 120 --capture " + caps.string() + " --no-fcd");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"train_000039.capture", "train_000079.capture", "train_000119.capture"}) {
     EXPECT_TRUE(fs::exists(caps / f)) << f;

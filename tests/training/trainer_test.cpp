@@ -63,7 +63,8 @@ TEST(Trainer, CheckpointBetweenEpisodesContinuesBitExactly) {
   {
     testing::SumoWorld w(c);
     Trainer t(w.config, *w.env);
-    while (!t.step()) {}
+    while (!t.step()) {
+    }
     agent::CheckpointFile f;
     t.save(f);
     straight = f.serialize();
@@ -74,14 +75,16 @@ TEST(Trainer, CheckpointBetweenEpisodesContinuesBitExactly) {
     {
       Trainer t(w.config, *w.env);
       t.set_episodes_total(35);
-      while (!t.step()) {}
+      while (!t.step()) {
+      }
       t.save(mid);
     }
     Trainer t2(w.config, *w.env);
     t2.load(agent::CheckpointFile::parse(mid.serialize(), "mid"));
     EXPECT_EQ(t2.episodes_done(), 35);
     t2.set_episodes_total(80);
-    while (!t2.step()) {}
+    while (!t2.step()) {
+    }
     agent::CheckpointFile f;
     t2.save(f);
     resumed = f.serialize();
@@ -95,7 +98,8 @@ TEST(Trainer, RefusesACheckpointOfAnotherSceneOrConfig) {
   {
     testing::SumoWorld w(c);
     Trainer t(w.config, *w.env);
-    while (!t.step()) {}
+    while (!t.step()) {
+    }
     t.save(f);
   }
   auto other = c;
