@@ -32,7 +32,7 @@ packages=(
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib
-  xvfb
+  xvfb clang-format
 )
 if [ "$with_bench" = 1 ]; then
   packages+=(libbenchmark-dev libtorch-dev python3-torch ffmpeg)

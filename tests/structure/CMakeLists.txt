@@ -6,3 +6,15 @@ if(EXISTS /usr/bin/python3)
                    ${PROJECT_SOURCE_DIR}/tools/check_layers.py ${PROJECT_SOURCE_DIR}/src)
   set_tests_properties(Structure.IncludesPointDownThePipeline PROPERTIES LABELS unit TIMEOUT 60)
 endif()
+
+# every C++ source is clang-formatted (.clang-format)
+find_program(RAMPMERGE_CLANG_FORMAT clang-format)
+if(RAMPMERGE_CLANG_FORMAT)
+  file(GLOB_RECURSE formatted CONFIGURE_DEPENDS
+       ${PROJECT_SOURCE_DIR}/src/*.cpp ${PROJECT_SOURCE_DIR}/src/*.hpp
+       ${PROJECT_SOURCE_DIR}/tests/*.cpp ${PROJECT_SOURCE_DIR}/tests/*.hpp
+       ${PROJECT_SOURCE_DIR}/bench/*.cpp ${PROJECT_SOURCE_DIR}/bench/*.hpp)
+  add_test(NAME Structure.SourcesAreClangFormatted
+           COMMAND ${RAMPMERGE_CLANG_FORMAT} --dry-run --Werror ${formatted})
+  set_tests_properties(Structure.SourcesAreClangFormatted PROPERTIES LABELS unit TIMEOUT 120)
+endif()
