@@ -6,3 +6,4 @@ rampmerge_add_module(app_commands
 add_executable(rampmerge main.cpp)
 target_link_libraries(rampmerge PRIVATE rampmerge_app_commands rampmerge_warnings rampmerge_options)
 set_target_properties(rampmerge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+install(TARGETS rampmerge RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,3 +18,9 @@ if(RAMPMERGE_CLANG_FORMAT)
            COMMAND ${RAMPMERGE_CLANG_FORMAT} --dry-run --Werror ${formatted})
   set_tests_properties(Structure.SourcesAreClangFormatted PROPERTIES LABELS unit TIMEOUT 120)
 endif()
+
+# cmake --install gives a package another project finds, links and runs (it steps an episode)
+add_test(NAME Structure.AnInstalledPackageBuildsAConsumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Structure.AnInstalledPackageBuildsAConsumer PROPERTIES
+                     LABELS sumo TIMEOUT 300 ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
