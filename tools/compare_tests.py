@@ -3,7 +3,7 @@
 
 Reads DIR/summary.json (written by `rampmerge test`) for each NAME=DIR argument and prints:
   1. per ego: collisions, their share of the episodes, collisions under each traffic policy,
-     stalls, and the cells with excess over each ideal table (SPEC section 8) and over the best
+     stalls, and the cells with excess over each ideal table (docs/model.md §8) and over the best
      achievable (the fewest collisions any controller can have; "—" in older summaries);
   2. per gap: the collision frequency (%, policies mixed) of every ego, the cooperatively
      unavoidable cells, the collisions no controller avoids, and the first ego's excess over the

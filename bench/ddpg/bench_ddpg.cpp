@@ -144,7 +144,7 @@ void time_contenders(ArchResult& res, int repeats, double ms_per_repeat) {
 }
 
 ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
-  const agent::DdpgConfig cfg;  // SPEC 7: 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
+  const agent::DdpgConfig cfg;  // docs/model.md §7: 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
   const uint64_t seed = derive_seed(7, arch);
   const agent::DdpgAgent fresh(state_dim, cfg, seed);
   const std::vector<agent::Batch> batches =

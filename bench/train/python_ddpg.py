@@ -6,12 +6,12 @@ torch.optim.Adam, a numpy replay buffer, soft target updates under torch.no_grad
 SUMO through SUMO's own in-process `libsumo` Python module and mirrors `rampmerge train` for the
 three_vehicle scene step for step:
 
-- the scene, scenario distribution and SUMO options of configs/three_vehicle.toml (SPEC 3, 7);
+- the scene, scenario distribution and SUMO options of configs/three_vehicle.toml (docs/model.md §3, 7);
 - vehicles placed with Vehicle.add + moveTo + setSpeedMode 0 + setLaneChangeMode 0 +
   setPreviousSpeed; each step setSpeed(clip(v + a dt, 0, v_max)); changeLane into the traffic
   lane in the step the front reaches the goal; reset = remove all + one empty step + re-add;
 - the state vectors of paper Table 1, merge-point and in-lane collisions, fault, rewards and
-  episode ends (SPEC 5, 6);
+  episode ends (docs/model.md §5, 6);
 - two DDPG learners (merge network for the ego, traffic network shared by the reactive traffic
   vehicles), 30-30 actor and critic, Adam 1e-3, gamma 0.9, tau 1e-3, replay 10,000, batch 32,
   critic target on reward * 1e-3, Gaussian noise sigma0 2.25 decaying x0.999995 per vehicle-step,
@@ -37,7 +37,7 @@ import torch.nn.functional as F
 
 import libsumo
 
-# SPEC 2: step, action range, speed cap; SPEC 6: episode length, overlap tolerance, rewards
+# docs/model.md §2: step, action range, speed cap; docs/model.md §6: episode length, overlap tolerance, rewards
 DT = 0.1
 A_MIN, A_MAX = -5.0, 4.0
 V_MAX = 40.0
@@ -47,7 +47,7 @@ GOAL_TOL = 1e-9
 TIV_TOL = 1e-6
 R_SUCCESS, R_AT_FAULT, R_NOT_AT_FAULT = 1e3, -1e5, -1e6
 
-# SPEC 7 / configs/three_vehicle.toml defaults
+# docs/model.md §7 / configs/three_vehicle.toml defaults
 HIDDEN = 30
 LR = 1e-3
 GAMMA = 0.9
@@ -58,7 +58,7 @@ SIGMA0 = 2.25
 SIGMA_DECAY = 0.999995
 REWARD_SCALE = 1e-3
 
-# training scenario ranges (SPEC 7)
+# training scenario ranges (docs/model.md §7)
 L_RANGE = (10.0, 150.0)
 D_RANGE = (-30.0, 30.0)
 GAP_RANGE = (5.0, 100.0)
@@ -356,7 +356,7 @@ class Sumo:
 
 
 # ---------------------------------------------------------------------------------------------
-# the environment: observations, events, outcome, rewards (SPEC 5, 6)
+# the environment: observations, events, outcome, rewards (docs/model.md §5, 6)
 
 
 def nearest(snap, me, lane, ahead):
@@ -473,7 +473,7 @@ def reward(slot, accel, merges, hits, outcome):
 
 
 def sample_scenario(rng):
-    """(specs, traffic policies, TIV thresholds) of one training episode (SPEC 3, 7)."""
+    """(specs, traffic policies, TIV thresholds) of one training episode (docs/model.md §3, 7)."""
     L = rng.uniform(*L_RANGE)
     d = rng.uniform(*D_RANGE)
     gap = rng.uniform(*GAP_RANGE)
@@ -546,7 +546,7 @@ def train(sumo, episodes, seed, adam_foreach):
             outcome = outcome_of(merges, hits, steps)
             done = outcome is not None
 
-            # one transition and one update per controlled vehicle-step (SPEC 7)
+            # one transition and one update per controlled vehicle-step (docs/model.md §7)
             present = {v.slot: v for v in snap}
             learners = ([(EGO, merge_net)] if EGO in obs else []) + [(s, traffic_net) for s in reactive]
             for slot, net in learners:

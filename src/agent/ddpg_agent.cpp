@@ -152,7 +152,7 @@ double BasicDdpgAgent<S>::act(std::span<const float> state) const {
 
 template <class S>
 double BasicDdpgAgent<S>::explore(std::span<const float> state) {
-  // Gaussian exploration on the action, then clipped (SPEC 7)
+  // Gaussian exploration on the action, then clipped (docs/model.md §7)
   return std::clamp(act(state) + noise_.sample(), cfg_.a_min, cfg_.a_max);
 }
 

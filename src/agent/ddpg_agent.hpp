@@ -20,7 +20,7 @@ namespace rampmerge::agent {
 using config::Algorithm;
 
 // Every DDPG/TD3 hyperparameter: the config file's [learner] table (config::LearnerConfig, whose
-// defaults are SPEC 7's), and what the trainer adds for one network.
+// defaults are docs/model.md §7's), and what the trainer adds for one network.
 struct DdpgConfig : config::LearnerConfig {
   double a_min = -5.0;  // action range, m/s^2 [paper]
   double a_max = 4.0;

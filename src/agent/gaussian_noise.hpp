@@ -8,7 +8,7 @@
 namespace rampmerge::agent {
 
 // Gaussian exploration noise N(0, sigma^2) whose sigma decays geometrically: sigma <- max(sigma *
-// decay, sigma_min) per decay() call (SPEC 7: sigma0 = 2.25 m/s^2, decay 0.999995 per
+// decay, sigma_min) per decay() call (docs/model.md §7: sigma0 = 2.25 m/s^2, decay 0.999995 per
 // vehicle-step; the floor sigma_min is 0 in the paper).
 class GaussianNoise {
  public:

@@ -29,7 +29,7 @@ struct Batch {
 };
 
 // The replay memory: a ring buffer of transitions that overwrites the oldest when full
-// (capacity 10,000 in SPEC 7). Storage is allocated once, in the constructor.
+// (capacity 10,000 in docs/model.md §7). Storage is allocated once, in the constructor.
 class ReplayBuffer {
  public:
   // An empty buffer. Precondition: capacity >= 1, state_dim >= 1.

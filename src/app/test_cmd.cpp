@@ -186,7 +186,8 @@ void add_test(CLI::App& app, std::function<int()>& run) {
   auto a = std::make_shared<TestArgs>();
   CLI::App* cmd = app.add_subcommand(
       "test",
-      "Run the standard test (SPEC section 8): every grid cell under each traffic policy in SUMO; "
+      "Run the standard test (docs/model.md §8): every grid cell under each traffic policy in "
+      "SUMO; "
       "writes "
       "DIR/collisions.csv, DIR/summary.json, DIR/tables.md, DIR/bounds.csv (and DIR/run.json)");
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")

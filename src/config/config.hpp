@@ -11,7 +11,7 @@
 
 namespace rampmerge::config {
 
-// The three scenes of SPEC section 3.
+// The three scenes of docs/model.md §3.
 enum class SceneKind { kTwoVehicle, kThreeVehicle, kFullScene };
 inline constexpr NameTable<SceneKind, 3> kSceneKindNames{
     {{{SceneKind::kTwoVehicle, "two_vehicle"},
@@ -19,7 +19,7 @@ inline constexpr NameTable<SceneKind, 3> kSceneKindNames{
       {SceneKind::kFullScene, "full_scene"}}}};
 constexpr std::string_view to_string(SceneKind kind) { return kSceneKindNames.name(kind); }
 
-// A traffic vehicle's policy, picked at episode start and kept (SPEC section 4).
+// A traffic vehicle's policy, picked at episode start and kept (docs/model.md §4).
 enum class TrafficPolicy { kConstant, kRandom, kReactive };
 inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{
     {{{TrafficPolicy::kConstant, "constant"},
@@ -37,7 +37,7 @@ struct Range {
   bool operator==(const Range&) const = default;
 };
 
-// The road, the vehicles' limits and the episode rules (SPEC sections 1, 2, 6).
+// The road, the vehicles' limits and the episode rules (docs/model.md §1, §2, §6).
 struct SceneConfig {
   SceneKind kind = SceneKind::kThreeVehicle;
   std::filesystem::path network_dir;    // folder with geometry.toml and the .net.xml
@@ -49,7 +49,7 @@ struct SceneConfig {
   bool operator==(const SceneConfig&) const = default;
 };
 
-// How training scenarios are drawn (SPEC section 7); simulate uses the same draws.
+// How training scenarios are drawn (docs/model.md §7); simulate uses the same draws.
 struct SamplingConfig {
   Range ramp_length_m{10.0, 150.0};
   Range differential_m{-30.0, 30.0};
@@ -65,7 +65,7 @@ struct SamplingConfig {
   bool operator==(const SamplingConfig&) const = default;
 };
 
-// The standard test grid and its conditions (SPEC section 8).
+// The standard test grid and its conditions (docs/model.md §8).
 struct TestConfig {
   std::vector<double> ramp_lengths_m{10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 125, 150};
   std::vector<double> differentials_m{-20, -15, -10, -5, 0, 5, 10, 15, 20};
@@ -80,7 +80,7 @@ struct TestConfig {
   bool operator==(const TestConfig&) const = default;
 };
 
-// Rewards in paper units (SPEC section 6).
+// Rewards in paper units (docs/model.md §6).
 struct RewardConfig {
   double success = 1e3;
   double collision_at_fault = -1e5;
@@ -91,13 +91,13 @@ struct RewardConfig {
   bool operator==(const RewardConfig&) const = default;
 };
 
-// The learning algorithm (SPEC section 7: the paper's DDPG; TD3 (Fujimoto et al. 2018) is ours).
+// The learning algorithm (docs/model.md §7: the paper's DDPG; TD3 (Fujimoto et al. 2018) is ours).
 enum class Algorithm { kDdpg, kTd3 };
 inline constexpr NameTable<Algorithm, 2> kAlgorithmNames{
     {{{Algorithm::kDdpg, "ddpg"}, {Algorithm::kTd3, "td3"}}}};
 constexpr std::string_view to_string(Algorithm a) { return kAlgorithmNames.name(a); }
 
-// DDPG hyperparameters (SPEC section 7), one set shared by the merge and traffic networks.
+// DDPG hyperparameters (docs/model.md §7), one set shared by the merge and traffic networks.
 struct LearnerConfig {
   Algorithm algorithm = Algorithm::kDdpg;
   std::vector<int> hidden{30, 30};
@@ -134,7 +134,7 @@ struct TrainConfig {
   bool operator==(const TrainConfig&) const = default;
 };
 
-// Best-controller selection (SPEC section 7).
+// Best-controller selection (docs/model.md §7).
 struct SelectConfig {
   double max_stall_fraction = 0.01;  // only checkpoints stalling at most this share compete
 

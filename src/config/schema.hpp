@@ -7,7 +7,7 @@
 
 namespace rampmerge::config {
 
-// Where a key's default comes from, as SPEC marks it.
+// Where a key's default comes from, as docs/model.md marks it.
 enum class Origin { kPaper, kDefault };
 
 // One documented key of the config schema.

@@ -6,7 +6,7 @@
 
 namespace rampmerge {
 
-// Longitudinal limits shared by every vehicle (SPEC section 2).
+// Longitudinal limits shared by every vehicle (docs/model.md §2).
 struct Limits {
   double dt_s = 0.1;         // simulation step [paper]
   double a_min_mps2 = -5.0;  // strongest braking [paper]
@@ -38,7 +38,7 @@ inline double step_distance(double v_mps, double v_next_mps, double dt_s) {
 // short of the line and merge one step late.
 inline constexpr double kGoalTolerance_m = 1e-9;
 
-// The merge rule (SPEC section 2): a vehicle on the ramp at x moves into the traffic lane in the
+// The merge rule (docs/model.md §2): a vehicle on the ramp at x moves into the traffic lane in the
 // step that takes its front from v to v_next across (or onto) the goal line x = 0.
 inline bool reaches_goal(double x_m, double v_mps, double v_next_mps, double dt_s) {
   return x_m + step_distance(v_mps, v_next_mps, dt_s) >= -kGoalTolerance_m;

@@ -16,7 +16,7 @@ struct CellStats {
   int64_t cell = 0;  // index into the grid (scenario::test_grid order)
   TrafficPolicy policy = TrafficPolicy::kConstant;
   int64_t episodes = 0;
-  int64_t collisions = 0;          // episodes that ended in a merge collision (SPEC section 6):
+  int64_t collisions = 0;          // episodes that ended in a merge collision (docs/model.md §6):
                                    // the ego's, or the full scene's front merge vehicle's
   int64_t front_collisions = 0;    // of those, the front merge vehicle's alone (ego not in it)
   int64_t stalls = 0;              // episodes in which the ego did not reach the goal in time
@@ -49,7 +49,7 @@ struct CellIdeal {
 };
 
 // The fewest merge collisions any merge controller can have in `episodes` episodes of one cell
-// under traffic policy `p` (SPEC section 8, best achievable): ego_vs_constant against constant
+// under traffic policy `p` (docs/model.md §8, best achievable): ego_vs_constant against constant
 // traffic, ego_vs_random (the unavoidable episodes, knowing their draws) against random traffic,
 // the cooperative table against reactive traffic (a learned controller that could make room).
 int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);

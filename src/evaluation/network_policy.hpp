@@ -25,7 +25,7 @@ class ActorPolicy final : public policy::Policy {
   ActFn act_;
 };
 
-// Which of a checkpoint's two networks to drive with (SPEC section 7: they are separate).
+// Which of a checkpoint's two networks to drive with (docs/model.md §7: they are separate).
 enum class Network { kMerge, kTraffic };
 
 // Loads one network of a training checkpoint (its merge_agent or traffic_agent section) as a

@@ -13,7 +13,7 @@
 
 namespace rampmerge::evaluation {
 
-// The best-controller selection of one training run folder (SPEC section 7): every periodic
+// The best-controller selection of one training run folder (docs/model.md §7): every periodic
 // checkpoint in RUN_DIR/checkpoints scored on the same cells of the standard grid, kept in
 // RUN_DIR/selection.csv, with RUN_DIR/best.ckpt the best of them by `rule`.
 //
@@ -57,7 +57,7 @@ class RunSelection {
 // The selection rule of a config (select.max_stall_fraction).
 SelectionRule selection_rule(const config::Config& config);
 
-// The finalists (SPEC section 7): the k best rows by `rule`, each re-tested on the full standard
+// The finalists (docs/model.md §7): the k best rows by `rule`, each re-tested on the full standard
 // test (every cell, test.random_episodes random episodes) in `jobs` worker processes unless its
 // row already is one (scored on every cell with as many random episodes). Keeps
 // RUN_DIR/finalists.csv (rows tested before are not tested again) and copies the best finalist to

@@ -51,7 +51,7 @@ SelectionRow score_checkpoint(const config::Config& config, env::MergeEnv& env,
                               const std::filesystem::path& checkpoint, int64_t episode,
                               const std::vector<size_t>& cells, int random_episodes);
 
-// How the best controller is chosen (SPEC section 7).
+// How the best controller is chosen (docs/model.md §7).
 struct SelectionRule {
   double max_stall_fraction = 0.01;  // select.max_stall_fraction
 

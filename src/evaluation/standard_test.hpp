@@ -17,7 +17,7 @@
 
 namespace rampmerge::evaluation {
 
-// The standard test of SPEC section 8: every cell of the config's grid under each traffic
+// The standard test of docs/model.md §8: every cell of the config's grid under each traffic
 // policy of test.traffic_policies (constant and reactive: one deterministic episode; random:
 // test.random_episodes seeded episodes), the ego driven by `ego` without exploration noise.
 //

@@ -12,7 +12,7 @@
 
 namespace rampmerge::ideal {
 
-// The two ideal tables of SPEC section 8.
+// The two ideal tables of docs/model.md §8.
 enum class Table { kCooperative, kEgoVsConstant };
 std::string_view to_string(Table t);
 
@@ -124,7 +124,7 @@ class Oracle {
   Track make_track(const Plan& plan, const scenario::VehicleSpec& ego) const;
   Judgement judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego);
   // What fails a plan: a merge collision (the ego's, or the front merge vehicle's), exactly what
-  // the standard test counts (SPEC section 6). A collision among traffic alone ends the episode
+  // the standard test counts (docs/model.md §6). A collision among traffic alone ends the episode
   // without one, as a stall does.
   static bool avoids(Outcome o) { return o != Outcome::kCollision; }
   // The ego's (and front merge vehicle's) best plan against each traffic strategy in turn.

@@ -57,7 +57,7 @@ struct Drivers {
 };
 
 // The oracle's world: the same discrete-time step as MergeEnv::step, with SUMO replaced by the
-// closed-form ballistic update it was checked against (SPEC section 2). Per step: every present
+// closed-form ballistic update it was checked against (docs/model.md §2). Per step: every present
 // vehicle picks a (clipped), v' = next_speed, x' = x + step_distance; a ramp vehicle that
 // reaches_goal moves to the traffic lane; reward::detect_events and reward::step_outcome judge
 // the step; a running full-scene episode regenerates its stream exactly as MergeEnv does.

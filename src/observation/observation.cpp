@@ -35,7 +35,7 @@ const VehicleState* find_role(const TrafficSnapshot& snap, Role role) {
   return nullptr;
 }
 
-// Bumper gap and closing speed from rear to front (SPEC section 5).
+// Bumper gap and closing speed from rear to front (docs/model.md §5).
 struct Pair {
   double gap_m;
   double closing_mps;

@@ -41,13 +41,13 @@ class FixedAccel final : public Policy {
   double accel_;
 };
 
-// The `random` policy's draw (SPEC section 4): a ~ U[a_min, a_max], one uniform from rng. The
+// The `random` policy's draw (docs/model.md §4): a ~ U[a_min, a_max], one uniform from rng. The
 // oracle's random drivers draw with it too, so they replay a SUMO episode's traffic exactly.
 inline double random_accel(Rng& rng, const Limits& lim) {
   return uniform(rng, lim.a_min_mps2, lim.a_max_mps2);
 }
 
-// a ~ U[a_min, a_max] every step (SPEC section 4's `random`).
+// a ~ U[a_min, a_max] every step (docs/model.md §4's `random`).
 class UniformRandom final : public Policy {
  public:
   explicit UniformRandom(const Limits& lim) : lim_(lim) {}
@@ -70,7 +70,7 @@ inline bool tiv_rule_brakes(double gap_m, double speed_mps, double threshold_s) 
 }
 
 // Traffic `constant`: a = 0, except a = a_min while the TIV to the vehicle ahead in its own lane
-// is below the vehicle's threshold (SPEC section 4).
+// is below the vehicle's threshold (docs/model.md §4).
 class TivConstant final : public Policy {
  public:
   explicit TivConstant(const Limits& lim) : brake_(lim.a_min_mps2) {}

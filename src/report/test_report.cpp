@@ -42,7 +42,7 @@ struct Totals {
     decel_sum += r.decel_sum;
   }
   // The merge-collision rate over the episodes not ended by a collision among traffic alone
-  // (SPEC section 6: those end before the ego has acted, and would flatter a waiting ego).
+  // (docs/model.md §6: those end before the ego has acted, and would flatter a waiting ego).
   double uncensored_rate() const {
     const int64_t n = episodes - traffic_collisions;
     return n > 0 ? double(collisions) / double(n) : 0.0;
@@ -280,7 +280,7 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
   for (const auto& [gap, tot] : per_gap) pg[format::number(gap)] = tot.to_json();
   j["per_gap"] = pg;
 
-  // excess over the ideal tables (SPEC section 8): controller collisions minus the ideal's, per
+  // excess over the ideal tables (docs/model.md §8): controller collisions minus the ideal's, per
   // cell
   if (!t.ideal.empty()) {
     const IdealExcess x = ideal_excess(t);

@@ -11,7 +11,7 @@ namespace rampmerge::reward {
 using scenario::TrafficSnapshot;
 using scenario::VehicleState;
 
-// Where a collision happened (SPEC section 6).
+// Where a collision happened (docs/model.md §6).
 enum class CollisionKind {
   kMergePoint,  // a merge vehicle's front crossed the goal line while its body overlapped a
                 // traffic-lane vehicle's body (checked at the interpolated crossing instant)

@@ -7,12 +7,12 @@
 
 namespace rampmerge::reward {
 
-// How an episode ended (SPEC section 6).
+// How an episode ended (docs/model.md §6).
 enum class Outcome {
   kRunning,
-  kSuccess,           // the ego crossed the goal line without a collision
-  kCollision,         // a collision involving a merge vehicle: the ego, or in the full scene the
-                      // front merge vehicle, which the same merge network drives (SPEC section 6)
+  kSuccess,    // the ego crossed the goal line without a collision
+  kCollision,  // a collision involving a merge vehicle: the ego, or in the full scene the
+               // front merge vehicle, which the same merge network drives (docs/model.md §6)
   kTrafficCollision,  // a collision among traffic vehicles alone (it ends the episode too)
   kStall,             // max_steps without reaching the goal
 };

@@ -1,6 +1,6 @@
 #pragma once
 
-// What one step means, in one place (SPEC sections 2 and 6). MergeEnv (SUMO in the loop), the
+// What one step means, in one place (docs/model.md §2 and §6). MergeEnv (SUMO in the loop), the
 // replayer (which compares a capture with what SUMO does again) and the ideal-table oracle's
 // rollout (SUMO-free) all call these; only how a vehicle gets from one snapshot to the next
 // differs between them: SUMO, or advance() below, which SUMO's ballistic update was checked to
@@ -38,7 +38,7 @@ inline Command command_for(const VehicleState& v, double accel_mps2, const Limit
   c.slot = v.slot;
   c.accel_mps2 = clip_accel(accel_mps2, limits);
   c.speed_mps = next_speed(v.speed_mps, c.accel_mps2, limits);
-  // the merge rule (SPEC section 2): the front reaches the goal line within the step
+  // the merge rule (docs/model.md §2): the front reaches the goal line within the step
   c.merges = v.lane == scenario::LaneGroup::kRamp &&
              reaches_goal(v.x_m, v.speed_mps, c.speed_mps, limits.dt_s);
   return c;
@@ -50,7 +50,7 @@ void command_step(const TrafficSnapshot& now, std::span<const double> accel_by_s
                   const Limits& limits, std::vector<Command>& out);
 
 // The vehicle at the step's end without SUMO: the ballistic update x' = x + (v + v') / 2 dt that
-// SUMO follows under speed mode 0 (SPEC section 2), and the lane change of a merging vehicle.
+// SUMO follows under speed mode 0 (docs/model.md §2), and the lane change of a merging vehicle.
 inline VehicleState advance(const VehicleState& v, const Command& c, double dt_s) {
   VehicleState n = v;
   if (c.merges) n.lane = scenario::LaneGroup::kTraffic;
@@ -59,7 +59,7 @@ inline VehicleState advance(const VehicleState& v, const Command& c, double dt_s
   return n;
 }
 
-// What judges a step (SPEC section 6).
+// What judges a step (docs/model.md §6).
 struct StepRules {
   double dt_s = 0.1;
   double collision_tolerance_m = 1e-6;

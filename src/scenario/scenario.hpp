@@ -70,17 +70,17 @@ struct VehicleDraws {
   std::vector<TrafficPolicy> policies{TrafficPolicy::kConstant};
 };
 
-// Builds the scene of SPEC section 3 for ramp length L, differential d, traffic gap and (full
+// Builds the scene of docs/model.md §3 for ramp length L, differential d, traffic gap and (full
 // scene) front-merge gap, drawing speeds, lengths, TIV thresholds and policies from `draws`.
 Scenario build_scenario(SceneKind kind, double ramp_length_m, double differential_m, double gap_m,
                         double front_merge_gap_m, double stream_extent_m, const VehicleDraws& draws,
                         Rng& rng);
 
-// A training scenario, sampled as SPEC section 7 says (simulate uses the same).
+// A training scenario, sampled as docs/model.md §7 says (simulate uses the same).
 Scenario sample_training_scenario(const config::Config& config, Rng& rng);
 
 // A standard-test scenario: test speed, length and TIV threshold; every traffic vehicle uses
-// `policy` (SPEC section 8).
+// `policy` (docs/model.md §8).
 Scenario test_scenario(const config::Config& config, const GridCell& cell, TrafficPolicy policy);
 
 // The grid of the standard test, gap-major, then ramp length, then differential.

@@ -123,7 +123,7 @@ bool Trainer::step() {
   }
 
   // one transition (n-step: once its window is complete) and one update per controlled
-  // vehicle-step (SPEC section 7)
+  // vehicle-step (docs/model.md §7)
   for (const Pending& p : pending_) {
     const double r = env_.reward(p.slot).total();
     const bool gone = !has_obs_[size_t(p.slot)];  // drove off the network: terminal for it

@@ -44,7 +44,7 @@ struct EpisodeRecord {
 // The DDPG hyperparameters of the config, for one network's action range.
 agent::DdpgConfig ddpg_config(const config::LearnerConfig& learner, const Limits& limits);
 
-// Multi-agent DDPG self-play (SPEC section 7). The merge network drives every merge vehicle and
+// Multi-agent DDPG self-play (docs/model.md §7). The merge network drives every merge vehicle and
 // learns from each of their steps; the traffic network drives every reactive traffic vehicle and
 // learns from each of theirs; the two networks are separate. Constant and random traffic follow
 // their rules. Every controlled vehicle-step adds one transition to its network's replay and

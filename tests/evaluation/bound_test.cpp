@@ -1,5 +1,5 @@
 // No controller scores below the best achievable: on the full standard grid of every scene, every
-// fixed ego and the `ideal` ego have no cell below any ideal table (SPEC sections 6 and 8: the
+// fixed ego and the `ideal` ego have no cell below any ideal table (docs/model.md §6 and §8: the
 // tables, the bound and the test count exactly the same events, merge collisions). The `ideal`
 // ego reaches the bound exactly against constant and random traffic.
 #include <gtest/gtest.h>

@@ -34,8 +34,8 @@ TEST(Selection, PicksFewestCollisionsThenLowestExcessThenEarliest) {
   EXPECT_EQ(pick_best({row(75, 12, 7, 4), row(25, 12, 7, 4), row(50, 12, 7, 4)}, kRule), 1u);
 }
 
-// SPEC 7: a controller that waits on the ramp has not merged. Of 1,000 episodes, 10 stalls are
-// within the 1 % cap and 11 are not.
+// docs/model.md §7: a controller that waits on the ramp has not merged. Of 1,000 episodes, 10
+// stalls are within the 1 % cap and 11 are not.
 TEST(Selection, StallsAboveTheCapDoNotCompeteOnCollisions) {
   EXPECT_TRUE(qualifies(row(25, 12, 0, 0, 10), kRule));
   EXPECT_FALSE(qualifies(row(25, 12, 0, 0, 11), kRule));

@@ -16,7 +16,7 @@ using scenario::VehicleState;
 
 const Limits kLim;
 
-// The TIV rule (SPEC section 4): brake while gap / speed < threshold, by more than 1e-6 m of gap.
+// The TIV rule (docs/model.md §4): brake while gap / speed < threshold, by more than 1e-6 m of gap.
 TEST(TivRule, ExactlyAtTheThresholdDoesNotBrake) {
   // 0.8 s at 25 m/s is 20 m
   EXPECT_FALSE(tiv_rule_brakes(20.0, 25.0, 0.8));

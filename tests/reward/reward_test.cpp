@@ -39,7 +39,7 @@ TEST(Outcome, EpisodeEndRules) {
   EXPECT_EQ(step_outcome(front, snap, 5, 300), Outcome::kRunning);
 }
 
-// SPEC section 6: the merge network drives both merge vehicles, so the front merge vehicle's
+// docs/model.md §6: the merge network drives both merge vehicles, so the front merge vehicle's
 // collision with traffic (or with the ego) is a merge collision, not a traffic collision.
 TEST(Outcome, FrontMergeCollisionIsAMergeCollision) {
   const TrafficSnapshot snap = full_scene_snapshot();

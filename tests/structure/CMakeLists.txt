@@ -24,3 +24,11 @@ add_test(NAME Structure.AnInstalledPackageBuildsAConsumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Structure.AnInstalledPackageBuildsAConsumer PROPERTIES
                      LABELS sumo TIMEOUT 300 ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
+
+if(EXISTS /usr/bin/python3)
+  # every relative link of README.md and docs/ resolves, and the check catches a broken one
+  add_test(NAME Structure.DocLinksResolve
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/links_test.py
+                   ${PROJECT_SOURCE_DIR}/tools/check_links.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Structure.DocLinksResolve PROPERTIES LABELS unit TIMEOUT 60)
+endif()
