@@ -66,6 +66,15 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// The paper's DDPG update (docs/model.md §7): no saturation penalty, a 10,000-transition replay,
+// as libtorch's baseline computes it.
+agent::DdpgConfig paper_config() {
+  agent::DdpgConfig cfg;
+  cfg.replay_capacity = 10000;
+  cfg.actor_saturation_penalty = 0.0;
+  return cfg;
+}
+
 // Random minibatches with the paper's reward terms.
 std::vector<agent::Batch> make_batches(int state_dim, int count, int size, uint64_t seed) {
   Rng rng(seed);
@@ -144,7 +153,7 @@ void time_contenders(ArchResult& res, int repeats, double ms_per_repeat) {
 }
 
 ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
-  const agent::DdpgConfig cfg;  // docs/model.md §7: 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
+  const agent::DdpgConfig cfg = paper_config();  // 30-30, batch 32, Adam 1e-3, gamma 0.9, tau 1e-3
   const uint64_t seed = derive_seed(7, arch);
   const agent::DdpgAgent fresh(state_dim, cfg, seed);
   const std::vector<agent::Batch> batches =
@@ -276,7 +285,7 @@ ArchResult run_arch(const std::string& arch, int state_dim, int repeats, double 
 // ours and libtorch. The check runs without target noise, so both compute the same numbers; the
 // timed updates draw it (each from its own generator).
 ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double ms_per_repeat) {
-  agent::DdpgConfig cfg;
+  agent::DdpgConfig cfg = paper_config();
   cfg.algorithm = config::Algorithm::kTd3;
   const uint64_t seed = derive_seed(8, arch);
   const std::vector<agent::Batch> batches =
@@ -449,7 +458,7 @@ int main(int argc, char** argv) {
 
   // the trainer's other call per vehicle-step: one greedy action for one state
   {
-    const rampmerge::agent::DdpgAgent agent(6, rampmerge::agent::DdpgConfig{}, 1);
+    const rampmerge::agent::DdpgAgent agent(6, paper_config(), 1);
     std::vector<float> s(6, 0.25f);
     std::vector<double> us;
     double sink = 0.0;

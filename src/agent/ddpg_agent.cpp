@@ -16,8 +16,10 @@ namespace {
 constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
 // 2 adds actor_saturation_penalty (1 reads it as 0); 3 adds the algorithm and TD3's keys, the
 // noise floor, TD3's second critic and engine, and the replay's step counts (1 and 2: DDPG,
-// every transition one step)
-constexpr uint32_t kAgentFormat = 3;
+// every transition one step); 4 adds n_step, which the trainer uses to build the returns the replay
+// holds (1 to 3 read it as 1, the only value those files' runs could have had before 4 except a
+// format-3 run with learner.n_step set, whose run config still says so)
+constexpr uint32_t kAgentFormat = 4;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("learner config: " + field + " " + why);
@@ -509,6 +511,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   w.write_f64(cfg_.target_noise_clip_mps2);
   w.write_i32(cfg_.policy_delay);
   w.write_f64(cfg_.sigma_min_mps2);
+  w.write_i32(cfg_.n_step);
 
   // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
@@ -577,6 +580,8 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
     h.cfg.policy_delay = r.read_i32("policy delay");
     h.cfg.sigma_min_mps2 = r.read_f64("noise floor");
   }
+  h.cfg.n_step = format >= 4 ? r.read_i32("n-step") : 1;
+  if (h.cfg.n_step < 1 || h.cfg.n_step > 255) r.fail("bad n-step " + std::to_string(h.cfg.n_step));
   if (format_out) *format_out = format;
   return h;
 }

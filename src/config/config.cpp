@@ -489,7 +489,7 @@ class Documenter {
   void add(const char* key, std::string type, std::string def, const char* unit,
            std::string allowed, Origin o, const char* doc) {
     docs.push_back({name_.empty() ? key : name_ + "." + key, std::move(type), std::move(def), unit,
-                    std::move(allowed), o, doc});
+                    std::move(allowed), o, doc, ""});
   }
   std::string name_;
 };
@@ -569,10 +569,26 @@ std::string config_hash(const Config& config) {
   return buf;
 }
 
+const std::vector<PaperValue>& paper_departures() {
+  // the recipe measured on the full standard test, 3 and 5 seeds (docs/results.md)
+  static const std::vector<PaperValue> departures = {
+      {"learner.replay_capacity", "10000"},
+      {"learner.n_step", "1"},
+      {"learner.actor_saturation_penalty", "0.0"},
+      {"train.checkpoint_every", "25000"},
+  };
+  return departures;
+}
+
 std::vector<KeyDoc> schema() {
   Config c;
   Documenter d;
   visit_schema(c, d);
+  for (KeyDoc& k : d.docs) {
+    for (const PaperValue& p : paper_departures()) {
+      if (k.key == p.key) k.paper_value = std::string(p.value);
+    }
+  }
   return std::move(d.docs);
 }
 
@@ -589,7 +605,10 @@ std::string schema_markdown() {
       out += "|---|---|---|---|---|---|\n";
     }
     out += "| `" + k.key + "` | `" + k.default_value + "` | " + k.unit + " | " + k.allowed + " | " +
-           (k.origin == Origin::kPaper ? "[paper]" : "[default]") + " | " + k.description + " |\n";
+           (!k.paper_value.empty()       ? "[default; paper: " + k.paper_value + "]"
+            : k.origin == Origin::kPaper ? "[paper]"
+                                         : "[default]") +
+           " | " + k.description + " |\n";
   }
   return out;
 }

@@ -105,17 +105,17 @@ struct LearnerConfig {
   double critic_lr = 1e-3;
   double gamma = 0.9;
   double tau = 1e-3;
-  int replay_capacity = 10000;
+  int replay_capacity = 200000;  // [default; paper: 10,000]
   int batch_size = 32;
   double sigma0_mps2 = 2.25;
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
-  double actor_saturation_penalty = 0.0;
-  double target_noise_mps2 = 0.9;        // TD3 target-policy smoothing std
-  double target_noise_clip_mps2 = 2.25;  // and its clip
-  int policy_delay = 2;                  // TD3: critic updates per actor and target update
-  int n_step = 1;                        // transitions carry n-step returns
-  double sigma_min_mps2 = 0.0;           // exploration std floor
+  double actor_saturation_penalty = 1e-3;  // [default; paper: 0]
+  double target_noise_mps2 = 0.9;          // TD3 target-policy smoothing std
+  double target_noise_clip_mps2 = 2.25;    // and its clip
+  int policy_delay = 2;                    // TD3: critic updates per actor and target update
+  int n_step = 3;                          // transitions carry n-step returns [default; paper: 1]
+  double sigma_min_mps2 = 0.0;             // exploration std floor
 
   bool operator==(const LearnerConfig&) const = default;
 };
@@ -123,13 +123,13 @@ struct LearnerConfig {
 // The training run (issue: self-play training).
 struct TrainConfig {
   int64_t episodes = 2000;
-  int64_t checkpoint_every = 25000;
-  int eval_random_episodes = 2;     // random-policy episodes per grid cell when scoring checkpoints
+  int64_t checkpoint_every = 5000;  // [default; paper: 25,000]
+  int eval_random_episodes = 20;    // random-policy episodes per grid cell when scoring checkpoints
   double eval_grid_fraction = 1.0;  // share of the standard grid used to score checkpoints
   int64_t capture_every = 0;        // capture one training episode every N (0: none)
   double progress_interval_s = 2.0;  // progress line period
-  int finalists = 0;                 // at the end, re-test the K best on the full standard test
-  int keep_checkpoints = 0;  // keep only the K best scored checkpoints and the newest (0: all)
+  int finalists = 3;                 // at the end, re-test the K best on the full standard test
+  int keep_checkpoints = 10;  // keep only the K best scored checkpoints and the newest (0: all)
 
   bool operator==(const TrainConfig&) const = default;
 };

@@ -191,6 +191,7 @@ SelectionRow publish_selection(const std::filesystem::path& run_dir, std::vector
   write_file_atomic(run_dir / file, selection_csv(rows));
   const SelectionRow best = rows[pick_best(rows, rule)];
   write_file_atomic(run_dir / "best.ckpt", read_file(run_dir / "checkpoints" / best.checkpoint));
+  write_file_atomic(run_dir / "best.csv", selection_csv({best}));  // which one it is, and its score
   return best;
 }
 

@@ -5,11 +5,22 @@
 #include <cmath>
 #include <vector>
 
+#include "agent/ddpg_agent.hpp"
 #include "agent/mlp.hpp"
 #include "agent/replay_buffer.hpp"
 #include "core/rng.hpp"
 
 namespace rampmerge::agent::testing {
+
+// The paper's DDPG (docs/model.md §7): the learner defaults with the project's departures (a larger
+// replay, the saturation penalty) set back, as the agent's tests and benchmarks assume.
+inline DdpgConfig paper_config() {
+  DdpgConfig cfg;
+  cfg.replay_capacity = 10000;
+  cfg.actor_saturation_penalty = 0.0;
+  cfg.n_step = 1;
+  return cfg;
+}
 
 // A batch of n random transitions: states in [-1, 1], actions in [a_min, a_max], rewards -|a|
 // plus (if paper_terms) the paper's terminal terms on every third, every fifth one terminal.

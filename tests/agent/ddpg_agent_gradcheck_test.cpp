@@ -22,7 +22,7 @@ constexpr double kTolerance = 1e-5;
 // gradients well above rounding.
 Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty,
                  Algorithm algorithm) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.algorithm = algorithm;
   cfg.critic_normalized_action = normalized_action;
   cfg.actor_saturation_penalty = saturation_penalty;

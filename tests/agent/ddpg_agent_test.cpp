@@ -45,7 +45,7 @@ void drive(Agent& agent, Rng& env_rng, int steps) {
 }
 
 TEST(DdpgAgent, ActIsDeterministicAndInsideTheActionRange) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   DdpgAgent agent(6, cfg, 1);
   Rng rng(2);
   for (int i = 0; i < 100; ++i) {
@@ -60,7 +60,7 @@ TEST(DdpgAgent, ActIsDeterministicAndInsideTheActionRange) {
 }
 
 TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.sigma0_mps2 = 100.0;
   DdpgAgent agent(4, cfg, 3);
   Rng rng(4);
@@ -80,7 +80,7 @@ TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
   EXPECT_EQ(agent.sigma(), 100.0 * cfg.sigma_decay);
 
   // the noise has sigma's spread around act()
-  DdpgConfig small;
+  DdpgConfig small = testing::paper_config();
   small.sigma0_mps2 = 0.5;
   DdpgAgent b(4, small, 3);
   double sum = 0.0, sum2 = 0.0;
@@ -94,7 +94,7 @@ TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
 }
 
 TEST(DdpgAgent, LearnWaitsForAFullBatch) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   DdpgAgent agent(5, cfg, 5);
   Rng rng(6);
   for (int i = 0; i < cfg.batch_size - 1; ++i) {
@@ -115,7 +115,7 @@ TEST(DdpgAgent, LearnWaitsForAFullBatch) {
 TEST(DdpgAgent, CriticLossUsesTargetNetworksRewardScaleAndDone) {
   using Agent = BasicDdpgAgent<double>;
   for (bool normalized : {true, false}) {
-    DdpgConfig cfg;
+    DdpgConfig cfg = testing::paper_config();
     cfg.reward_scale = 2e-3;
     cfg.critic_normalized_action = normalized;
     Agent agent(6, cfg, 7);
@@ -157,7 +157,7 @@ TEST(DdpgAgent, CriticLossUsesTargetNetworksRewardScaleAndDone) {
 
 TEST(DdpgAgent, ActorLossIsMinusMeanQOfTheGreedyAction) {
   using Agent = BasicDdpgAgent<double>;
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   Agent agent(5, cfg, 9);
   Rng rng(10);
   testing::randomize(agent.actor(), rng, 0.5);
@@ -175,8 +175,8 @@ TEST(DdpgAgent, ActorLossIsMinusMeanQOfTheGreedyAction) {
 // gets exactly zero gradient from the critic and never moves again; with the penalty it comes
 // back inside the range, driven by the same batches.
 TEST(DdpgAgent, SaturationPenaltyBringsAPinnedActorBack) {
-  DdpgConfig plain;
-  DdpgConfig penalized;
+  DdpgConfig plain = testing::paper_config();
+  DdpgConfig penalized = testing::paper_config();
   penalized.actor_saturation_penalty = 1e-3;
   DdpgAgent frozen(6, plain, 21);
   DdpgAgent recovering(6, penalized, 21);
@@ -203,7 +203,7 @@ TEST(DdpgAgent, SaturationPenaltyBringsAPinnedActorBack) {
 // With the penalty, the actor loss adds lambda * mean(log cosh z) to -mean Q.
 TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
   using Agent = BasicDdpgAgent<double>;
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   Agent plain(5, cfg, 9);
   cfg.actor_saturation_penalty = 0.25;
   Agent penalized(5, cfg, 9);
@@ -227,7 +227,7 @@ TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
 // parameter is -lr g / (|g| + eps).
 TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
   using Agent = BasicDdpgAgent<double>;
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.tau = 0.05;
   Agent agent(6, cfg, 11);
   Rng rng(12);
@@ -271,7 +271,7 @@ TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
 // A smaller batch pads its rows; a later full batch must not see anything of it.
 TEST(DdpgAgent, BatchesOfDifferentSizesDoNotInterfere) {
   using Agent = BasicDdpgAgent<double>;
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   Agent a(6, cfg, 13);
   Rng rng(14);
   testing::randomize(a.actor(), rng, 0.3);
@@ -295,7 +295,7 @@ TEST(DdpgAgent, BatchesOfDifferentSizesDoNotInterfere) {
 // learn() reads its minibatch straight from the replay buffer; it must equal update() on the
 // batch that ReplayBuffer::sample() draws with the same engine state.
 TEST(DdpgAgent, LearnEqualsUpdateOnTheSampledBatch) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   DdpgAgent a(6, cfg, 15);
   Rng env(16);
   drive(a, env, 100);
@@ -312,7 +312,7 @@ TEST(DdpgAgent, LearnEqualsUpdateOnTheSampledBatch) {
 }
 
 TEST(DdpgAgent, SameSeedSameInputsGiveBitIdenticalAgents) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   DdpgAgent a(6, cfg, 42), b(6, cfg, 42), c(6, cfg, 43);
   Rng ea(1), eb(1), ec(1);
   drive(a, ea, 300);
@@ -327,13 +327,13 @@ TEST(DdpgAgent, SameSeedSameInputsGiveBitIdenticalAgents) {
 }
 
 TEST(DdpgAgent, BadConfigIsAConfigError) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.a_min = 4.0;
   EXPECT_THROW(DdpgAgent(6, cfg, 1), ConfigError);
-  DdpgConfig cfg2;
+  DdpgConfig cfg2 = testing::paper_config();
   cfg2.hidden = {};
   EXPECT_THROW(DdpgAgent(6, cfg2, 1), ConfigError);
-  DdpgConfig cfg3;
+  DdpgConfig cfg3 = testing::paper_config();
   cfg3.replay_capacity = 8;
   EXPECT_THROW(DdpgAgent(6, cfg3, 1), ConfigError);
 }
@@ -387,7 +387,7 @@ void expect_refused(F&& f, const fs::path& file, const std::vector<std::string>&
 }
 
 TEST_F(DdpgAgentCheckpoint, RoundTripIsBitExactAndContinuesIdentically) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
   Rng env(3);
   drive(merge, env, 200);
@@ -414,11 +414,11 @@ TEST_F(DdpgAgentCheckpoint, RoundTripIsBitExactAndContinuesIdentically) {
 }
 
 TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.hidden = {20, 10};
   cfg.replay_capacity = 300;
   cfg.gamma = 0.95;
-  DdpgAgent merge(7, cfg, 1), traffic(8, DdpgConfig{}, 2);
+  DdpgAgent merge(7, cfg, 1), traffic(8, testing::paper_config(), 2);
   Rng env(3);
   drive(merge, env, 80);
   const fs::path path = write(merge, traffic);
@@ -434,18 +434,55 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
   expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
 }
 
+// Format 4 stores n_step; a format-3 section (the same bytes without it) restores with n_step 1.
+TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
+  DdpgConfig cfg = testing::paper_config();
+  cfg.n_step = 5;
+  DdpgAgent agent(6, cfg, 1);
+  BinaryWriter w;
+  agent.save(w);
+  const std::string v4 = w.bytes();
+  BinaryReader r4(v4, "format 4");
+  EXPECT_EQ(DdpgAgent::restore(r4).config().n_step, 5);
+
+  std::string v3 = v4;
+  uint64_t tag_len = 0;
+  std::memcpy(&tag_len, v3.data(), 8);
+  const size_t format_at = 8 + tag_len;
+  uint32_t format = 0;
+  std::memcpy(&format, v3.data() + format_at, 4);
+  ASSERT_EQ(format, 4u);
+  const uint32_t three = 3;
+  std::memcpy(v3.data() + format_at, &three, 4);
+  const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
+  uint32_t layers = 0;
+  std::memcpy(&layers, v3.data() + hidden_at, 4);
+  // capacity, batch, 13 doubles, the critic-input flag, penalty, algorithm, 2 noises, delay, floor
+  const size_t n_step_at = hidden_at + 4 + 4 * layers + 4 + 4 + 13 * 8 + 1 + 8 + 4 + 16 + 4 + 8;
+  int32_t stored = 0;
+  std::memcpy(&stored, v3.data() + n_step_at, 4);
+  ASSERT_EQ(stored, 5);
+  v3.erase(n_step_at, 4);
+  BinaryReader r3(v3, "format 3");
+  const DdpgAgent back = DdpgAgent::restore(r3);
+  EXPECT_EQ(back.config().n_step, 1);
+  DdpgConfig expect = cfg;
+  expect.n_step = 1;
+  EXPECT_EQ(back.config(), expect);
+}
+
 // Format 2 added the saturation penalty after the critic-input flag; a format-1 section (every
 // checkpoint written before it) still restores, with the penalty off. The format-1 bytes are
 // the format-2 fixture (tests/agent/data, written by the build before TD3) without the penalty.
 TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.actor_saturation_penalty = 0.5;
   DdpgAgent with(6, cfg, 1);
   BinaryWriter w;
   with.save(w);
-  const std::string v3 = w.bytes();
-  BinaryReader r3(v3, "format 3");
-  EXPECT_EQ(DdpgAgent::restore(r3).config().actor_saturation_penalty, 0.5);
+  const std::string current = w.bytes();
+  BinaryReader rc(current, "current format");
+  EXPECT_EQ(DdpgAgent::restore(rc).config().actor_saturation_penalty, 0.5);
 
   std::ifstream in(std::string(RAMPMERGE_SOURCE_DIR) + "/tests/agent/data/ddpg_format2.agent",
                    std::ios::binary);
@@ -479,7 +516,7 @@ TEST_F(DdpgAgentCheckpoint, SaturationPenaltyRoundTripsAndFormat1StillReads) {
 }
 
 TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.replay_capacity = 200;
   DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
   Rng env(3);
@@ -494,7 +531,7 @@ TEST_F(DdpgAgentCheckpoint, TruncatedFilesAreRefused) {
 }
 
 TEST_F(DdpgAgentCheckpoint, AnyFlippedByteIsRefusedAndLeavesTheAgentUnchanged) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.replay_capacity = 100;
   DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
   Rng env(3);
@@ -515,7 +552,7 @@ TEST_F(DdpgAgentCheckpoint, AnyFlippedByteIsRefusedAndLeavesTheAgentUnchanged) {
 }
 
 TEST_F(DdpgAgentCheckpoint, WrongShapesAreRefusedAndLeaveTheAgentUnchanged) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.replay_capacity = 100;
   DdpgAgent merge(6, cfg, 1), traffic(5, cfg, 2);
   Rng env(3);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "agent/ddpg_agent.hpp"
+#include "agent_test_util.hpp"
 
 namespace rampmerge::agent {
 namespace {
@@ -77,8 +78,8 @@ Evaluation evaluate(Policy&& policy) {
 
 // Trains until the greedy policy holds the mass at rest, or the budget runs out.
 void learn_to_stop(Algorithm algorithm) {
-  DdpgConfig
-      cfg;  // docs/model.md §7 defaults (30-30 nets, Adam 1e-3, batch 32, replay 10,000) except:
+  // the paper's DDPG (docs/model.md §7: 30-30 nets, Adam 1e-3, batch 32, replay 10,000) except:
+  DdpgConfig cfg = testing::paper_config();
   cfg.a_min = -1.0;  // the task's action range
   cfg.a_max = 1.0;
   cfg.reward_scale = 1.0;  // rewards of order 1 already

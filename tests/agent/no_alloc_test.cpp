@@ -92,7 +92,7 @@ void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n
 #ifndef RAMPMERGE_COUNT_MALLOC
   GTEST_SKIP() << "needs glibc without sanitizers";
 #else
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.algorithm = algorithm;
   Agent agent(state_dim, cfg, 1);
   NStepReturns returns(n_step, cfg.gamma, state_dim);

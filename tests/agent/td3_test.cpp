@@ -20,7 +20,7 @@ namespace {
 using Agent = BasicDdpgAgent<double>;
 
 DdpgConfig td3_config() {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.algorithm = Algorithm::kTd3;
   return cfg;
 }
@@ -116,7 +116,7 @@ TEST(Td3, TwinCriticsDifferAndDdpgEnginesAreUntouched) {
   EXPECT_FALSE(td3.critic() == td3.critic2());
   // DDPG with the same seed builds the same actor and critic as TD3: the second critic draws
   // from an engine of its own
-  const Agent ddpg(4, DdpgConfig{}, 5);
+  const Agent ddpg(4, testing::paper_config(), 5);
   EXPECT_TRUE(ddpg.actor() == td3.actor());
   EXPECT_TRUE(ddpg.critic() == td3.critic());
 }
@@ -219,7 +219,7 @@ TEST(Td3, AFormat2DdpgSectionStillReads) {
 
 // A k-step transition bootstraps with gamma^k.
 TEST(NStep, TargetsBootstrapWithGammaToTheK) {
-  DdpgConfig cfg;
+  DdpgConfig cfg = testing::paper_config();
   cfg.gamma = 0.9;
   Agent agent(3, cfg, 4);
   Rng rng(5);

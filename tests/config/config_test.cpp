@@ -45,18 +45,7 @@ TEST(Config, ShippedConfigsLoadWithTheirScenes) {
   EXPECT_GE(n, 7);
 }
 
-TEST(Config, TunedThreeVehicleDepartsFromTheDefaultsInItsThreeKeysOnly) {
-  Config tuned = load_config(kConfigs / "three_vehicle_tuned.toml");
-  const Config base = load_config(kConfigs / "three_vehicle.toml");
-  EXPECT_EQ(tuned.learner.replay_capacity, 200000);
-  EXPECT_DOUBLE_EQ(tuned.learner.actor_saturation_penalty, 1e-3);
-  EXPECT_EQ(tuned.train.checkpoint_every, 5000);
-  tuned.learner.replay_capacity = base.learner.replay_capacity;
-  tuned.learner.actor_saturation_penalty = base.learner.actor_saturation_penalty;
-  tuned.train.checkpoint_every = base.train.checkpoint_every;
-  EXPECT_EQ(config_hash(tuned), config_hash(base));
-}
-
+// The defaults are the SPEC's values, but for the departures (tests/config/paper_config_test.cpp).
 TEST(Config, DefaultsAreTheSpecValues) {
   const Config c = parse_config(kHeader, "x.toml", kConfigs);
   EXPECT_EQ(c.scene.limits.dt_s, 0.1);
@@ -78,10 +67,13 @@ TEST(Config, DefaultsAreTheSpecValues) {
   EXPECT_EQ(c.reward.collision_not_at_fault, -1e6);
   EXPECT_EQ(c.learner.hidden, (std::vector<int>{30, 30}));
   EXPECT_EQ(c.learner.gamma, 0.9);
-  EXPECT_EQ(c.learner.replay_capacity, 10000);
+  EXPECT_EQ(c.learner.replay_capacity, 200000);  // [default; paper: 10,000]
   EXPECT_EQ(c.learner.batch_size, 32);
   EXPECT_EQ(c.learner.sigma_decay, 0.999995);
-  EXPECT_EQ(c.train.checkpoint_every, 25000);
+  EXPECT_EQ(c.learner.n_step, 3);             // [default; paper: 1]
+  EXPECT_EQ(c.train.checkpoint_every, 5000);  // [default; paper: 25,000]
+  EXPECT_EQ(c.train.eval_random_episodes,
+            c.test.random_episodes);  // each checkpoint: the full test
 }
 
 TEST(Config, ResolvedTomlReadsBackToTheSameConfig) {

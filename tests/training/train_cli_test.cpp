@@ -25,16 +25,21 @@ using testing::slurp;
 
 fs::path temp(const std::string& name) { return testing::scratch_path("rampmerge_train", name); }
 
-// A three-vehicle config without checkpoint scoring (unless `extra` sets it), so runs are quick;
-// `extra` goes into its [train] table, or opens other tables.
+// A three-vehicle config that trains quickly: no checkpoint scoring, cheap scoring and no
+// finalists or pruning unless `extra` sets them; `extra` goes into its [train] table, or opens
+// other tables.
 fs::path quick_config(const std::string& extra = "") {
   static int n = 0;
   const fs::path p = temp("config" + std::to_string(n++) + ".toml");
-  const bool scored = extra.find("eval_grid_fraction") != std::string::npos;
+  std::string train = "progress_interval_s = 0.0\n";
+  for (const std::string d : {"eval_grid_fraction = 0.0", "eval_random_episodes = 2",
+                              "finalists = 0", "keep_checkpoints = 0"}) {
+    if (extra.find(d.substr(0, d.find(' ')) + " =") == std::string::npos) train += d + "\n";
+  }
   std::ofstream(p)
       << "seed = 3\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
-         "/sumo_networks/taper\"\n[train]\nprogress_interval_s = 0.0\n"
-      << (scored ? "" : "eval_grid_fraction = 0.0\n") << extra;
+         "/sumo_networks/taper\"\n[train]\n"
+      << train << extra;
   return p;
 }
 
@@ -262,13 +267,20 @@ TEST(TrainCli, FinalistsRunInsideTrainAndTheTwoProcessRunReproducesItself) {
     kept += e.path().extension() == ".ckpt";
   EXPECT_LE(kept, 3);
   EXPECT_TRUE(fs::exists(runs[0] / "checkpoints" / "ckpt_0000000400.ckpt"));
-  // the winner is the finalist the finalists.csv rule picks, and best.ckpt is its file
+  // the winner is the finalist the finalists.csv rule picks, and best.ckpt is its file; best.csv
+  // is its finalists.csv row
   bool found = false;
   for (const auto& e : fs::directory_iterator(runs[0] / "checkpoints")) {
     found |= slurp(e.path()) == slurp(runs[0] / "best.ckpt") &&
              fin.find(e.path().filename().string()) != std::string::npos;
   }
   EXPECT_TRUE(found);
+  const std::string best = slurp(runs[0] / "best.csv");
+  ASSERT_EQ(count_lines(best), 2) << best;
+  const std::string best_row = best.substr(best.find('\n') + 1);
+  EXPECT_NE(fin.find(best_row), std::string::npos) << best_row;
+  EXPECT_EQ(slurp(runs[0] / "checkpoints" / best_row.substr(0, best_row.find(','))),
+            slurp(runs[0] / "best.ckpt"));
 }
 
 TEST(TrainCli, CapturesEveryNthEpisode) {

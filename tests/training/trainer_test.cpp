@@ -19,7 +19,9 @@ config::Config small(const std::string& scene, int64_t episodes) {
 }
 
 TEST(Trainer, EveryControlledVehicleStepMakesOneUpdate) {
-  testing::SumoWorld w(small("three_vehicle", 60));
+  auto c = small("three_vehicle", 60);
+  c.learner.n_step = 1;  // the paper's: a transition enters the replay the step it happens
+  testing::SumoWorld w(c);
   Trainer t(w.config, *w.env);
   int64_t merge_updates = 0, traffic_updates = 0, reactive = 0;
   while (!t.step()) {
@@ -39,6 +41,28 @@ TEST(Trainer, EveryControlledVehicleStepMakesOneUpdate) {
   EXPECT_GT(reactive, 0);
   EXPECT_GT(traffic_updates, 0);
   EXPECT_LT(t.merge_agent().sigma(), w.config.learner.sigma0_mps2);
+}
+
+// With n-step returns (the default n = 3) a transition waits until its window is complete, and
+// an episode's end flushes the rest: after whole episodes the replays hold one transition per
+// controlled vehicle-step, as with n = 1, and the updates still come one per vehicle-step.
+TEST(Trainer, NStepReturnsKeepOneTransitionPerVehicleStep) {
+  auto c = small("three_vehicle", 40);
+  ASSERT_EQ(c.learner.n_step, 3);
+  c.learner.replay_capacity = 100000;
+  testing::SumoWorld w(c);
+  Trainer t(w.config, *w.env);
+  int64_t merge_updates = 0, traffic_updates = 0;
+  while (!t.step()) {
+    if (!t.episode_finished()) continue;
+    merge_updates += t.last_episode().merge_updates;
+    traffic_updates += t.last_episode().traffic_updates;
+  }
+  EXPECT_EQ(int64_t(t.merge_agent().replay().size()), t.global_steps());
+  EXPECT_GT(merge_updates, t.global_steps() - c.learner.batch_size - c.learner.n_step);
+  EXPECT_LE(merge_updates, t.global_steps() - (c.learner.batch_size - 1));
+  EXPECT_GT(t.traffic_agent().replay().size(), 0);
+  EXPECT_EQ(t.traffic_agent().updates(), uint64_t(traffic_updates));
 }
 
 TEST(Trainer, FullSceneFeedsBothMergeVehiclesToTheMergeNetwork) {
