@@ -24,6 +24,8 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API, from C++ (the MPI C++ bindings are deprecated)
+find_package(MPI REQUIRED COMPONENTS CXX)  # Debian libopenmpi-dev; only src/dist/ calls it
 
 # Warnings live in one interface target that every project target links.
 add_library(rampmerge_warnings INTERFACE)
@@ -66,7 +68,7 @@ endforeach()
 configure_file(src/core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/rampmerge/version.hpp @ONLY)
 
 # Pipeline stages, upstream first. A stage folder joins the build once it has a CMakeLists.txt.
-set(RAMPMERGE_MODULES core config scenario sumo observation agent policy reward env ideal
+set(RAMPMERGE_MODULES core dist config scenario sumo observation agent policy reward env ideal
     training evaluation report replay app)
 add_subdirectory(src)
 

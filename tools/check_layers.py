@@ -8,7 +8,8 @@ SOURCES ... DEPS ... PRIVATE_DEPS ...)). A file of a module may include its own 
 and those of the modules it depends on, directly or through others. A folder may define several
 modules; a file belongs to the module that lists it (a header to the module that lists its .cpp),
 else to the module named after the folder. libsumo's headers may be included only by the sumo
-stage. Prints one line per wrong-way include, "file:line: ...", and exits 1 if there is any.
+stage, and MPI's only by the dist stage. Prints one line per wrong-way include,
+"file:line: ...", and exits 1 if there is any.
 Runs with the standard library only (Debian's /usr/bin/python3).
 """
 import os
@@ -101,6 +102,9 @@ def check(src):
                     where = f"{os.path.relpath(file, os.path.dirname(src))}:{lineno}"
                     if target.startswith("libsumo/") and me != "sumo":
                         problems.append(f"{where}: includes <{target}>, but only src/sumo/ may include libsumo")
+                        continue
+                    if target in ("mpi.h", "mpi.hpp") and me != "dist":
+                        problems.append(f"{where}: includes <{target}>, but only src/dist/ may call MPI")
                         continue
                     if m.group(1) != '"' or "/" not in target:
                         continue

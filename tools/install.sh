@@ -33,6 +33,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib
   xvfb clang-format
+  libopenmpi-dev openmpi-bin
 )
 if [ "$with_bench" = 1 ]; then
   packages+=(libbenchmark-dev libtorch-dev python3-torch ffmpeg)

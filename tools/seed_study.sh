@@ -7,6 +7,7 @@
 #   defaults: configs/three_vehicle.toml, seeds 1..5, the config's train.episodes, runs/seed_study
 # A seed whose run folder already holds best.ckpt is kept; one that was cut short resumes.
 # The published 3V study (docs/results.md) is: tools/seed_study.sh --episodes 450000
+# Set RAMPMERGE_BIN to run another build than build/rampmerge (a frozen copy, say).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 config=$here/configs/three_vehicle.toml
@@ -23,7 +24,7 @@ while [ $# -gt 0 ]; do
     *) echo "seed_study.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-bin=$here/build/rampmerge
+bin=${RAMPMERGE_BIN:-$here/build/rampmerge}  # RAMPMERGE_BIN: another build, e.g. a frozen copy
 [ -x "$bin" ] || { echo "seed_study.sh: $bin not built (run tools/install.sh)" >&2; exit 1; }
 [ -f "$config" ] || { echo "seed_study.sh: no config file '$config'" >&2; exit 1; }
 mkdir -p "$out"

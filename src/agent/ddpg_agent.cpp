@@ -395,7 +395,8 @@ std::vector<double> BasicDdpgAgent<S>::targets(const Batch& batch,
 template <class S>
 UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   UpdateStats stats;
-  auto step = [](Adam<S>& adam, Net& net, const Vector& grad) {
+  auto step = [this](Adam<S>& adam, Net& net, Vector& grad) {
+    if (gradient_hook_) gradient_hook_(std::span<S>(grad.data(), static_cast<size_t>(grad.size())));
     adam.step(std::span<S>(net.flat().data(), static_cast<size_t>(net.flat().size())),
               std::span<const S>(grad.data(), static_cast<size_t>(grad.size())));
   };
@@ -428,6 +429,13 @@ UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   RM_ASSERT(std::isfinite(stats.critic_loss) && std::isfinite(stats.actor_loss),
             "DDPG: non-finite loss");
   return stats;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::reseed_streams(uint64_t seed) {
+  replay_rng_ = Rng(derive_seed(seed, "replay"));
+  noise_.reseed(derive_seed(seed, "noise"));
+  target_noise_rng_ = Rng(derive_seed(seed, "target_noise"));
 }
 
 template <class S>

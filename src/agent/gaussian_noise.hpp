@@ -24,6 +24,8 @@ class GaussianNoise {
   double decay_factor() const { return decay_; }
   // How many times decay() has been called.
   uint64_t decays() const { return decays_; }
+  // A new engine from `seed`; sigma and the decay count stay.
+  void reseed(uint64_t seed) { rng_ = Rng(seed); }
 
   // Writes sigma, the decay count and the engine state.
   void save(BinaryWriter& w) const;

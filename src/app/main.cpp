@@ -6,9 +6,11 @@
 
 #include <exception>
 #include <functional>
+#include <optional>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "dist/ranks.hpp"
 #include "rampmerge/version.hpp"
 #include "sumo/session.hpp"
 
@@ -17,6 +19,22 @@ int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("rampmerge");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+
+  // one rank of an MPI job when started by mpirun or srun, else a single process without MPI
+  std::optional<rampmerge::dist::Ranks> ranks;
+  try {
+    ranks.emplace();
+  } catch (const rampmerge::Error& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+  if (ranks->size() > 1) {
+    // rank 0 reports; the others say only what goes wrong, prefixed with their rank
+    spdlog::set_pattern(ranks->root()
+                            ? "[%H:%M:%S] %^%l%$ %v"
+                            : "[%H:%M:%S] %^%l%$ [rank " + std::to_string(ranks->rank()) + "] %v");
+    if (!ranks->root()) spdlog::set_level(spdlog::level::warn);
+  }
 
   CLI::App app{"rampmerge: multi-agent DDPG for highway on-ramp merging, with SUMO in the loop"};
   app.require_subcommand(1);
@@ -27,10 +45,10 @@ int main(int argc, char** argv) {
 
   std::function<int()> run;
   rampmerge::app::add_simulate(app, run);
-  rampmerge::app::add_train(app, run);
+  rampmerge::app::add_train(app, run, *ranks);
   rampmerge::app::add_config(app, run);
   rampmerge::app::add_ideal(app, run);
-  rampmerge::app::add_test(app, run);
+  rampmerge::app::add_test(app, run, *ranks);
   rampmerge::app::add_select(app, run);
   rampmerge::app::add_replay(app, run);
 
@@ -39,14 +57,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  if (verbose) spdlog::set_level(spdlog::level::debug);
+  if (verbose && ranks->root()) spdlog::set_level(spdlog::level::debug);
+  // an error on one rank of several ends them all (the others may wait in a collective)
+  auto fail = [&](int code) {
+    if (ranks->size() > 1) ranks->abort(code);
+    return code;
+  };
   try {
     return run ? run() : 2;
   } catch (const rampmerge::Error& e) {
     spdlog::critical("{}", e.what());
-    return 1;
+    return fail(1);
   } catch (const std::exception& e) {
     spdlog::critical("internal error: {}", e.what());
-    return 3;
+    return fail(3);
   }
 }

@@ -80,8 +80,8 @@ std::pair<int, int> parse_shard(const std::string& s) {
 // The test of `ego` (captures for the ego's own test only), with a progress line.
 evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
                                 const evaluation::EgoSpec& ego, const std::string& traffic,
-                                bool capture, std::string& sumo_version) {
-  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.out, {}, {}};
+                                bool capture, std::string& sumo_version, const dist::Ranks& ranks) {
+  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.out, {}, {}, &ranks};
   if (!traffic.empty()) run.traffic_checkpoint = traffic;
   std::unique_ptr<replay::CaptureObserver> observer;
   if (capture && !a.capture.empty()) {
@@ -124,7 +124,7 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
   return 0;
 }
 
-int run_test(const TestArgs& a) {
+int run_test(const TestArgs& a, const dist::Ranks& ranks) {
   const config::Config cfg = load(a.config, std::nullopt);
   if (!a.shard.empty()) return run_shard(cfg, a);
   const evaluation::EgoSpec ego = evaluation::EgoSpec::parse(a.ego);
@@ -145,25 +145,28 @@ int run_test(const TestArgs& a) {
   std::string sumo_version;
   const auto start = std::chrono::steady_clock::now();
   const evaluation::EvalTable table =
-      run_table(cfg, a, ego, a.traffic_checkpoint, true, sumo_version);
+      run_table(cfg, a, ego, a.traffic_checkpoint, true, sumo_version, ranks);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   // the same test for each baseline ego, in DIR/baselines/<name>/, against the same traffic
   std::vector<report::Standing> standing;
   for (const auto& b : baselines) {
-    const evaluation::EvalTable bt = run_table(cfg, a, b, traffic, false, sumo_version);
+    const evaluation::EvalTable bt = run_table(cfg, a, b, traffic, false, sumo_version, ranks);
+    if (!ranks.root()) continue;  // rank 0 writes
     const auto dir = std::filesystem::path(a.out) / "baselines" / b.name;
     std::filesystem::create_directories(dir);
     report::write_test_report(dir, cfg, bt);
     standing.push_back(report::standing_of(bt));
   }
+  if (!ranks.root()) return 0;
   report::write_test_report(a.out, cfg, table, standing);
   // run facts that differ between runs of the same test stay out of the results files
   const nlohmann::json run = {
       {"command", "test"},
       {"ego", ego.text()},
       {"jobs", a.jobs},
+      {"ranks", ranks.size()},
       {"wall_s", wall},
       {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
       {"sumo", sumo_version.empty() ? nlohmann::json(nullptr) : nlohmann::json(sumo_version)}};
@@ -182,7 +185,7 @@ int run_test(const TestArgs& a) {
 
 }  // namespace
 
-void add_test(CLI::App& app, std::function<int()>& run) {
+void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks) {
   auto a = std::make_shared<TestArgs>();
   CLI::App* cmd = app.add_subcommand(
       "test",
@@ -220,7 +223,7 @@ void add_test(CLI::App& app, std::function<int()>& run) {
       ->delimiter(',');
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");
   cmd->add_option("--shard-file", a->shard_file, "internal: the worker's results file")->group("");
-  cmd->callback([&run, a] { run = [a] { return run_test(*a); }; });
+  cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_test(*a, ranks); }; });
 }
 
 }  // namespace rampmerge::app

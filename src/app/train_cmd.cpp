@@ -9,8 +9,10 @@
 #include "app/commands.hpp"
 #include "app/common.hpp"
 #include "core/error.hpp"
+#include "dist/ranks.hpp"
 #include "evaluation/workers.hpp"
 #include "replay/capture_observer.hpp"
+#include "training/parallel_loop.hpp"
 #include "training/run_folder.hpp"
 #include "training/trainer.hpp"
 #include "training/training_loop.hpp"
@@ -26,6 +28,7 @@ struct TrainArgs {
   std::string config;
   std::string capture;
   bool no_fcd = false;
+  int round_steps = training::ParallelOptions{}.round_steps;
 };
 
 // Moving statistics over the last `n` episodes, for the progress line.
@@ -77,67 +80,101 @@ std::unique_ptr<replay::CaptureObserver> arm_capture(const TrainArgs& a, const c
   return capture;
 }
 
-int run_train(TrainArgs a) {
+int run_train(TrainArgs a, const dist::Ranks& ranks) {
   if (!a.config.empty()) a.request.config = a.config;
   const config::Config cfg = training::resolve_config(a.request);
-  training::RunFolder run = training::open_run(a.request, cfg, sumo::SumoSession::version());
+  const bool parallel = ranks.size() > 1;
+  if (parallel && !a.capture.empty())
+    throw ConfigError("train --capture: not under mpirun (capture from a single-process run)");
+  // rank 0 owns the run folder; the others learn whether it could open it
+  std::optional<training::RunFolder> run;
+  std::string error;
+  if (ranks.root()) {
+    try {
+      run.emplace(training::open_run(a.request, cfg, sumo::SumoSession::version()));
+    } catch (const Error& e) {
+      if (!parallel) throw;
+      error = e.what();
+    }
+  }
+  if (parallel) {
+    error = ranks.broadcast(error);
+    if (!error.empty()) {
+      if (ranks.root()) throw IoError(error);
+      return 1;
+    }
+  }
   // the checkpoint scorer works beside training, on the other core, in a process of its own with
   // its own SUMO (`rampmerge select --follow`): it scores each periodic checkpoint as its name
   // arrives, keeps selection.csv and best.ckpt, and at the end runs the finalists
   std::unique_ptr<evaluation::BackgroundWorker> scorer;
-  if (cfg.train.eval_grid_fraction > 0.0) {
+  if (cfg.train.eval_grid_fraction > 0.0 && ranks.root()) {
     scorer = std::make_unique<evaluation::BackgroundWorker>(
-        std::vector<std::string>{"select", run.dir().string(), "--follow", "--jobs",
+        std::vector<std::string>{"select", run->dir().string(), "--follow", "--jobs",
                                  std::to_string(host_cores())},
         "checkpoint scorer");
   }
   World world = make_world(cfg);
   training::Trainer trainer(cfg, *world.env);
-  if (a.request.resume) training::resume_from_latest(trainer, run);
+  if (a.request.resume && !parallel) training::resume_from_latest(trainer, *run);
   trainer.set_episodes_total(cfg.train.episodes);
   const auto capture = arm_capture(a, cfg, trainer, *world.env);
-  spdlog::info("train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'",
-               cfg.train.episodes, config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed,
-               cfg.train.checkpoint_every, run.dir().string());
+  spdlog::info(
+      "train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'{}",
+      cfg.train.episodes, config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed,
+      cfg.train.checkpoint_every, run ? run->dir().string() : a.request.out.string(),
+      parallel ? fmt::format(" ({} ranks, rounds of {} steps each)", ranks.size(), a.round_steps)
+               : "");
 
   Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s);
   Recent recent(1000);
-  const int64_t start = trainer.episodes_done();
-  const auto end = training::train_loop(
-      trainer, run, cfg.train,
-      {.on_episode =
-           [&](const training::EpisodeRecord& r) {
-             recent.add(r.ego_return, r.outcome == reward::Outcome::kCollision);
-             progress.update(
-                 trainer.episodes_done() - start,
-                 fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}",
-                             recent.mean(), 100.0 * recent.collision_rate(), r.sigma));
-           },
-       .on_checkpoint =
-           [&](const fs::path& c) {
-             if (scorer) scorer->send(c.filename().string());
-           }});
+  int64_t start = trainer.episodes_done(), done = start, steps = 0;
+  const training::LoopHooks hooks{
+      .on_episode =
+          [&](const training::EpisodeRecord& r) {
+            done = r.episode;
+            steps = r.global_step;
+            recent.add(r.ego_return, r.outcome == reward::Outcome::kCollision);
+            progress.update(
+                done - start,
+                fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}",
+                            recent.mean(), 100.0 * recent.collision_rate(), r.sigma));
+          },
+      .on_checkpoint =
+          [&](const fs::path& c) {
+            if (scorer) scorer->send(c.filename().string());
+          }};
+  training::LoopEnd end;
+  if (parallel) {
+    end =
+        training::train_parallel(trainer, run ? &*run : nullptr, cfg, ranks,
+                                 {.round_steps = a.round_steps, .resume = a.request.resume}, hooks);
+  } else {
+    end = training::train_loop(trainer, *run, cfg.train, hooks);
+    done = trainer.episodes_done();
+    steps = trainer.global_steps();
+  }
+  if (!ranks.root()) return end == training::LoopEnd::kInterrupted ? 130 : 0;
   progress.finish();
   if (end == training::LoopEnd::kInterrupted) return 130;
   if (capture && capture->finish() != 0) {
     throw CaptureError("the FCD helper failed for some captures in '" + a.capture +
                        "' (see above)");
   }
-  spdlog::info("trained {} episodes ({} env steps) in {:.3f} s; run folder '{}'",
-               trainer.episodes_done() - start, trainer.global_steps(), progress.elapsed_s(),
-               run.dir().string());
+  spdlog::info("trained {} episodes ({} env steps{}) in {:.3f} s; run folder '{}'", done - start,
+               steps, parallel ? " over all ranks" : "", progress.elapsed_s(), run->dir().string());
   if (!scorer) return 0;
   spdlog::info("train: waiting for the checkpoint scorer{}",
                cfg.train.finalists > 0 ? " and the finalists" : "");
   world.close();  // both cores for the finalists
   scorer->finish();
-  spdlog::info("best controller: '{}'", (run.dir() / "best.ckpt").string());
+  spdlog::info("best controller: '{}'", (run->dir() / "best.ckpt").string());
   return 0;
 }
 
 }  // namespace
 
-void add_train(CLI::App& app, std::function<int()>& run) {
+void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks) {
   auto a = std::make_shared<TrainArgs>();
   auto& r = a->request;
   CLI::App* cmd = app.add_subcommand(
@@ -156,7 +193,11 @@ void add_train(CLI::App& app, std::function<int()>& run) {
                   "Capture one episode every train.capture_every into this folder");
   cmd->add_flag("--no-fcd", a->no_fcd,
                 "With --capture: skip SUMO's FCD output beside each capture");
-  cmd->callback([&run, a] { run = [a] { return run_train(*a); }; });
+  cmd->add_option("--round-steps", a->round_steps,
+                  "Under mpirun: env steps each rank takes per round of data-parallel training "
+                  "(docs/training.md)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_train(*a, ranks); }; });
 }
 
 }  // namespace rampmerge::app

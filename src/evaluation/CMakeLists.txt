@@ -4,4 +4,4 @@ rampmerge_add_module(eval_table
   DEPS rampmerge_scenario)
 rampmerge_add_module(evaluation
   SOURCES network_policy.cpp standard_test.cpp workers.cpp selection.cpp run_selection.cpp test_run.cpp
-  DEPS rampmerge_eval_table rampmerge_env rampmerge_ideal rampmerge_agent)
+  DEPS rampmerge_eval_table rampmerge_env rampmerge_ideal rampmerge_agent rampmerge_dist)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "core/error.hpp"
 #include "core/format.hpp"
 #include "env/world.hpp"
 #include "evaluation/workers.hpp"
@@ -16,16 +17,45 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
   StandardTest test(config, run.ego, run.traffic_checkpoint);
   const size_t n_cells = test.grid().size();
   for (const auto& s : test.skipped()) {
+    if (run.ranks && !run.ranks->root()) break;  // rank 0 says it
     spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
   }
+  const int ranks = run.ranks ? run.ranks->size() : 1;
+  if (ranks > 1 && run.jobs > 1)
+    throw ConfigError("test: --jobs " + std::to_string(run.jobs) +
+                      " under mpirun; give each rank one SUMO (--jobs 1) and use more ranks");
   const int jobs = std::max(1, std::min<int>(run.jobs, int(n_cells)));
   std::vector<std::string> policies;
   for (auto p : test.policies()) policies.emplace_back(config::to_string(p));
-  spdlog::info("test: ego {} on {} cells of {}, policies {}, {} job{}", run.ego.text(), n_cells,
-               config::to_string(config.scene.kind), format::join(policies, ","), jobs,
-               jobs == 1 ? "" : "s");
+  spdlog::info("test: ego {} on {} cells of {}, policies {}, {} {}{}", run.ego.text(), n_cells,
+               config::to_string(config.scene.kind), format::join(policies, ","),
+               ranks > 1 ? ranks : jobs, ranks > 1 ? "rank" : "job",
+               std::max(ranks, jobs) == 1 ? "" : "s");
 
   EvalTable table = test.empty_table();
+  if (ranks > 1) {
+    // this rank's share, as worker `rank` of `ranks` would run it; rank 0 assembles them all
+    const dist::Ranks& r = *run.ranks;
+    env::World world = env::make_world(config);
+    if (sumo_version) *sumo_version = sumo::SumoSession::version();
+    const auto hook = run.arm ? run.arm(*world.env) : StandardTest::EpisodeHook{};
+    int64_t done = 0;
+    const auto mine = test.run(
+        *world.env, shard_cells(n_cells, r.rank(), ranks),
+        [&] {
+          if (on_progress) on_progress(++done);
+        },
+        hook);
+    const auto all = r.gather(serialize(mine));
+    if (!r.root()) return table;
+    std::vector<ShardResults> shards;
+    for (int i = 0; i < ranks; ++i) {
+      shards.push_back(parse_shard(all[size_t(i)], "results of " + std::to_string(i) + " of " +
+                                                       std::to_string(ranks) + " ranks"));
+    }
+    assemble(table, shards);
+    return table;
+  }
   if (jobs == 1) {
     env::World world = env::make_world(config);
     if (sumo_version) *sumo_version = sumo::SumoSession::version();

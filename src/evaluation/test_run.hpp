@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "dist/ranks.hpp"
 #include "env/merge_env.hpp"
 #include "evaluation/ego_spec.hpp"
 #include "evaluation/eval_table.hpp"
@@ -14,9 +15,10 @@
 
 namespace rampmerge::evaluation {
 
-// How one standard test runs: in this process with its own SUMO (jobs 1), or split over `jobs`
-// worker processes (`rampmerge test` in its hidden --shard mode, one SUMO each). The results do
-// not depend on how.
+// How one standard test runs: in this process with its own SUMO (jobs 1), split over `jobs`
+// worker processes (`rampmerge test` in its hidden --shard mode, one SUMO each), or split over
+// the ranks of an MPI job (each rank its share of the cells in its own SUMO; rank 0 gathers). The
+// results do not depend on how.
 struct TestRun {
   std::filesystem::path config_file;  // the config as a file, for the workers
   EgoSpec ego;
@@ -26,11 +28,14 @@ struct TestRun {
   std::vector<std::string> worker_args;  // more arguments for every worker (captures)
   // In this process: the observer hook of every episode (captures), made once SUMO runs.
   std::function<StandardTest::EpisodeHook(env::MergeEnv&)> arm;
+  // The job's ranks when it runs under mpirun (every rank calls run_test), else nullptr.
+  const dist::Ranks* ranks = nullptr;
 };
 
-// Runs the test of `config` (read from run.config_file) and returns its table; `on_progress` gets
-// the cells done so far. Sets *sumo_version when this process ran SUMO. Throws: ConfigError,
-// CheckpointError, SumoError, Error (a worker failed).
+// Runs the test of `config` (read from run.config_file) and returns its table (under MPI: on rank
+// 0; the others get an empty one); `on_progress` gets the cells done so far (by this rank). Sets
+// *sumo_version when this process ran SUMO. Throws: ConfigError, CheckpointError, SumoError, Error
+// (a worker failed).
 EvalTable run_test(const config::Config& config, const TestRun& run,
                    const std::function<void(int64_t)>& on_progress,
                    std::string* sumo_version = nullptr);

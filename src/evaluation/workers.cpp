@@ -15,6 +15,9 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "dist/ranks.hpp"
+
+extern char** environ;
 
 namespace rampmerge::evaluation {
 
@@ -25,6 +28,23 @@ struct Child {
   int fd = -1;  // read end of its stdout
   bool running = true;
   int status = 0;
+};
+
+// This process's environment without the MPI launcher's variables: a worker is a plain process,
+// never one more rank of the job (it would try to join it). Built before fork.
+class WorkerEnvironment {
+ public:
+  WorkerEnvironment() {
+    for (char** e = environ; e && *e; ++e) {
+      const std::string_view v(*e);
+      if (!dist::Ranks::is_launcher_variable(v.substr(0, v.find('=')))) keep_.push_back(*e);
+    }
+    keep_.push_back(nullptr);
+  }
+  char** envp() { return keep_.data(); }
+
+ private:
+  std::vector<char*> keep_;
 };
 
 std::string describe(int status) {
@@ -56,6 +76,7 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
   std::fflush(stderr);
   const pid_t parent = ::getpid();
   std::vector<Child> children(args.size());
+  WorkerEnvironment env;
   char self[] = "/proc/self/exe";
   for (size_t i = 0; i < args.size(); ++i) {
     int fds[2];
@@ -81,7 +102,7 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);
       if (::getppid() != parent) ::_exit(126);
       ::dup2(fds[1], 1);
-      ::execv(self, argv.data());
+      ::execve(self, argv.data(), env.envp());
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -149,6 +170,7 @@ BackgroundWorker::BackgroundWorker(const std::vector<std::string>& args, std::st
   argv.push_back(self);
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  WorkerEnvironment env;
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
@@ -161,7 +183,7 @@ BackgroundWorker::BackgroundWorker(const std::vector<std::string>& args, std::st
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(126);
     ::dup2(fds[1], 0);
-    ::execv(self, argv.data());
+    ::execve(self, argv.data(), env.envp());
     ::_exit(127);
   }
   ::close(fds[1]);

@@ -175,8 +175,11 @@ void RunFolder::truncate_metrics(int64_t episodes) {
 void RunFolder::write_checkpoint(const Trainer& trainer, bool periodic) {
   agent::CheckpointFile file;
   trainer.save(file);
-  const std::string bytes = file.serialize();
-  if (periodic) write_file_atomic(checkpoint_file(trainer.episodes_done()), bytes);
+  write_checkpoint(file.serialize(), trainer.episodes_done(), periodic);
+}
+
+void RunFolder::write_checkpoint(const std::string& bytes, int64_t episodes, bool periodic) {
+  if (periodic) write_file_atomic(checkpoint_file(episodes), bytes);
   write_file_atomic(resume_file(), bytes);
 }
 

@@ -34,7 +34,10 @@ std::string Trainer::resume_key(const config::Config& config) {
 }
 
 Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
-    : config_(config), env_(env), episodes_total_(config.train.episodes) {
+    : config_(config),
+      env_(env),
+      stream_seed_(config.seed),
+      episodes_total_(config.train.episodes) {
   const auto kind = config.scene.kind;
   const auto dcfg = ddpg_config(config.learner, config.scene.limits);
   merge_ = std::make_unique<agent::DdpgAgent>(observation::merge_size(kind), dcfg,
@@ -45,11 +48,36 @@ Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
   random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, config.scene.limits);
 }
 
+void Trainer::set_rank_stream(int rank) {
+  RM_ASSERT(rank >= 0 && episodes_done_ == 0 && !in_episode_,
+            "set_rank_stream: a rank, before the first step");
+  if (rank == 0) return;
+  stream_seed_ = derive_seed(config_.seed, "train/rank", uint64_t(rank));
+  merge_->reseed_streams(derive_seed(stream_seed_, "merge_agent"));
+  traffic_->reseed_streams(derive_seed(stream_seed_, "traffic_agent"));
+}
+
+void Trainer::learn(int64_t merge, int64_t traffic) {
+  for (int64_t i = 0; i < merge; ++i) {
+    const bool learned = merge_->learn().has_value();
+    RM_ASSERT(learned, "learn: the merge replay holds less than a batch");
+  }
+  for (int64_t i = 0; i < traffic; ++i) {
+    const bool learned = traffic_->learn().has_value();
+    RM_ASSERT(learned, "learn: the traffic replay holds less than a batch");
+  }
+}
+
+void Trainer::set_gradient_hook(const agent::DdpgAgent::GradientHook& hook) {
+  merge_->set_gradient_hook(hook);
+  traffic_->set_gradient_hook(hook);
+}
+
 void Trainer::begin_episode() {
   const uint64_t ep = uint64_t(episodes_done_);
-  Rng draw(derive_seed(config_.seed, "train/scenario", ep));
+  Rng draw(derive_seed(stream_seed_, "train/scenario", ep));
   const auto sc = scenario::sample_training_scenario(config_, draw);
-  const uint64_t seed = derive_seed(config_.seed, "train/episode", ep);
+  const uint64_t seed = derive_seed(stream_seed_, "train/episode", ep);
   observer_ = hook_ ? hook_(int64_t(ep), seed) : nullptr;
   env_.reset(sc, seed);
   if (observer_) observer_->on_reset(env_);
@@ -140,7 +168,9 @@ bool Trainer::step() {
     returns_[s].add(p.obs.values(), p.action, r, next.values(), done || gone,
                     [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
                         bool terminal, int k) { p.agent->remember(s0, a0, ret, s1, terminal, k); });
-    if (const auto st = p.agent->learn()) {
+    if (deferred_) {
+      ++(p.agent == merge_.get() ? owed_.merge : owed_.traffic);
+    } else if (const auto st = p.agent->learn()) {
       const bool merge = p.agent == merge_.get();
       ++(merge ? record_.merge_updates : record_.traffic_updates);
       (merge ? merge_critic_sum_ : traffic_critic_sum_) += st->critic_loss;

@@ -5,38 +5,31 @@
 #include <csignal>
 
 #include "core/error.hpp"
+#include "training/stop_signals.hpp"
 
 namespace rampmerge::training {
 
 namespace {
 
-// Set by SIGINT/SIGTERM while train_loop runs: the one mutable global of the training stage, as
-// a signal handler can reach nothing else.
+// Set by SIGINT/SIGTERM while a StopSignals lives: the one mutable global of the training stage,
+// as a signal handler can reach nothing else.
 volatile std::sig_atomic_t g_stop_signal = 0;
 
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
-// Installs the stop handlers for its lifetime and restores the previous ones.
-class StopSignals {
- public:
-  StopSignals()
-      : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
-    g_stop_signal = 0;
-  }
-  ~StopSignals() {
-    std::signal(SIGINT, int_);
-    std::signal(SIGTERM, term_);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  bool raised() const { return g_stop_signal != 0; }
-
- private:
-  void (*int_)(int);
-  void (*term_)(int);
-};
-
 }  // namespace
+
+StopSignals::StopSignals()
+    : int_(std::signal(SIGINT, on_stop_signal)), term_(std::signal(SIGTERM, on_stop_signal)) {
+  g_stop_signal = 0;
+}
+
+StopSignals::~StopSignals() {
+  std::signal(SIGINT, int_);
+  std::signal(SIGTERM, term_);
+}
+
+bool StopSignals::raised() const { return g_stop_signal != 0; }
 
 config::Config resolve_config(const TrainRequest& r) {
   config::Config cfg;
@@ -77,7 +70,13 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
   const auto ckpt = run.latest_checkpoint(&warn);
   if (!warn.empty()) spdlog::warn("skipped unreadable checkpoints: {}", warn);
   if (ckpt) {
-    trainer.load(agent::CheckpointFile::read(*ckpt));
+    const auto file = agent::CheckpointFile::read(*ckpt);
+    if (file.has_section("data_parallel")) {
+      throw CheckpointError(file.source() +
+                            ": written by a data-parallel run; resume it under mpirun with the "
+                            "same number of ranks");
+    }
+    trainer.load(file);
     spdlog::info("resuming '{}' from {} after episode {}", run.dir().string(),
                  ckpt->filename().string(), trainer.episodes_done());
   } else {

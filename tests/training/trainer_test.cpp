@@ -65,6 +65,42 @@ TEST(Trainer, NStepReturnsKeepOneTransitionPerVehicleStep) {
   EXPECT_EQ(t.traffic_agent().updates(), uint64_t(traffic_updates));
 }
 
+// Data-parallel training defers the updates: the steps owe them, learn() makes them, and a rank's
+// stream gives other scenarios around the same networks.
+TEST(Trainer, DeferredUpdatesAreOwedPerVehicleStepAndRankStreamsDiffer) {
+  auto c = small("three_vehicle", 20);
+  c.learner.n_step = 1;
+  testing::SumoWorld w(c);
+  Trainer t(w.config, *w.env);
+  t.set_deferred_updates(true);
+  std::vector<double> ramps;
+  while (!t.step()) {
+    if (t.episode_finished()) ramps.push_back(t.last_episode().ramp_length_m);
+  }
+  EXPECT_EQ(t.merge_agent().updates(), 0u);
+  const auto owed = t.take_owed_updates();
+  EXPECT_EQ(owed.merge, t.global_steps());  // the ego: one per step
+  EXPECT_GT(owed.traffic, 0);
+  EXPECT_EQ(t.take_owed_updates().merge, 0);
+  t.learn(7, 3);
+  EXPECT_EQ(t.merge_agent().updates(), 7u);
+  EXPECT_EQ(t.traffic_agent().updates(), 3u);
+
+  Trainer r1(w.config, *w.env);
+  r1.set_rank_stream(1);
+  Trainer r0(w.config, *w.env);
+  r0.set_rank_stream(0);
+  EXPECT_EQ(r1.merge_agent().actor().flat(), r0.merge_agent().actor().flat());
+  r1.set_episodes_total(1);
+  while (!r1.step()) {
+  }
+  r0.set_episodes_total(1);
+  while (!r0.step()) {
+  }
+  EXPECT_EQ(r0.last_episode().ramp_length_m, ramps[0]);  // rank 0: the single-process stream
+  EXPECT_NE(r1.last_episode().ramp_length_m, ramps[0]);
+}
+
 TEST(Trainer, FullSceneFeedsBothMergeVehiclesToTheMergeNetwork) {
   auto c = small("full_scene", 30);
   c.sampling.ramp_length_m = {120.0, 150.0};  // long ramps: the front merge vehicle fits

@@ -1,0 +1,181 @@
+#include "dist/ranks.hpp"
+
+#include <mpi.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "core/error.hpp"
+
+namespace rampmerge::dist {
+
+namespace {
+
+void check(int rc, const char* what) {
+  if (rc == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int len = 0;
+  MPI_Error_string(rc, text, &len);
+  // a failed collective leaves the job unusable: every rank must stop
+  std::fprintf(stderr, "rampmerge: MPI %s failed: %.*s\n", what, len, text);
+  MPI_Abort(MPI_COMM_WORLD, 1);
+  std::abort();
+}
+
+// One byte string per rank from one each (allgather or gather to rank 0).
+std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank, bool to_all) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> lengths(size_t(size), 0);
+  if (to_all) {
+    check(MPI_Allgather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
+  } else {
+    check(MPI_Gather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "gather");
+  }
+  std::vector<int> offsets(size_t(size), 0);
+  int64_t total = 0;
+  for (int r = 0; r < size; ++r) {
+    offsets[size_t(r)] = static_cast<int>(total);
+    total += lengths[size_t(r)];
+  }
+  if (total > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to gather in one call");
+  std::string all(to_all || rank == 0 ? size_t(total) : 0, '\0');
+  if (to_all) {
+    check(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
+                         MPI_BYTE, MPI_COMM_WORLD),
+          "allgatherv");
+  } else {
+    check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
+                      MPI_BYTE, 0, MPI_COMM_WORLD),
+          "gatherv");
+  }
+  std::vector<std::string> out;
+  if (!to_all && rank != 0) return out;
+  for (int r = 0; r < size; ++r)
+    out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
+  return out;
+}
+
+}  // namespace
+
+bool Ranks::is_launcher_variable(std::string_view name) {
+  for (std::string_view p : {"OMPI_", "PMIX_", "PMI_", "OPAL_", "HYDRA_", "MPI_LOCALRANKID"}) {
+    if (name.substr(0, p.size()) == p) return true;
+  }
+  return false;
+}
+
+bool Ranks::launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"}) {
+    if (std::getenv(v) != nullptr) return true;
+  }
+  return false;
+}
+
+Ranks::Ranks() {
+  if (!launched_by_mpi()) return;
+  int flag = 0;
+  MPI_Initialized(&flag);
+  if (!flag && MPI_Init(nullptr, nullptr) != MPI_SUCCESS)
+    throw Error("cannot initialise MPI (started by mpirun?)");
+  // errors come back to check(), which says what failed before it aborts the job
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+  MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  mpi_ = true;
+}
+
+Ranks::~Ranks() {
+  if (!mpi_) return;
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized) MPI_Finalize();
+}
+
+std::string Ranks::describe() const {
+  return "rank " + std::to_string(rank_) + " of " + std::to_string(size_);
+}
+
+std::vector<std::string> Ranks::allgather(std::string_view mine) const {
+  if (!mpi_) return {std::string(mine)};
+  return gather_bytes(mine, size_, rank_, true);
+}
+
+std::vector<std::string> Ranks::gather(std::string_view mine) const {
+  if (!mpi_) return {std::string(mine)};
+  return gather_bytes(mine, size_, rank_, false);
+}
+
+std::string Ranks::broadcast(std::string_view mine) const {
+  if (!mpi_) return std::string(mine);
+  int64_t n = rank_ == 0 ? int64_t(mine.size()) : 0;
+  check(MPI_Bcast(&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD), "broadcast");
+  if (n > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to broadcast in one call");
+  std::string out = rank_ == 0 ? std::string(mine) : std::string(size_t(n), '\0');
+  check(MPI_Bcast(out.data(), static_cast<int>(n), MPI_BYTE, 0, MPI_COMM_WORLD), "broadcast");
+  return out;
+}
+
+std::string Ranks::scatter(const std::vector<std::string>& parts) const {
+  if (!mpi_) return parts.empty() ? std::string() : parts[0];
+  if (rank_ == 0 && int(parts.size()) != size_) throw Error("MPI scatter: one part per rank");
+  // small and rare (resume): rank 0 sends each rank its part
+  if (rank_ == 0) {
+    for (int r = 1; r < size_; ++r) {
+      const int64_t n = int64_t(parts[size_t(r)].size());
+      check(MPI_Send(&n, 1, MPI_INT64_T, r, 1, MPI_COMM_WORLD), "send");
+      check(MPI_Send(parts[size_t(r)].data(), static_cast<int>(n), MPI_BYTE, r, 2, MPI_COMM_WORLD),
+            "send");
+    }
+    return parts[0];
+  }
+  int64_t n = 0;
+  check(MPI_Recv(&n, 1, MPI_INT64_T, 0, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE), "receive");
+  std::string out(size_t(n), '\0');
+  check(
+      MPI_Recv(out.data(), static_cast<int>(n), MPI_BYTE, 0, 2, MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+      "receive");
+  return out;
+}
+
+template <class T>
+void Ranks::mean_impl(std::span<T> values) const {
+  if (!mpi_ || size_ == 1) return;
+  const size_t bytes = values.size() * sizeof(T);
+  if (scratch_.size() < bytes * size_t(size_)) scratch_.resize(bytes * size_t(size_));
+  check(MPI_Allgather(values.data(), static_cast<int>(bytes), MPI_BYTE, scratch_.data(),
+                      static_cast<int>(bytes), MPI_BYTE, MPI_COMM_WORLD),
+        "allgather");
+  const T* all = reinterpret_cast<const T*>(scratch_.data());
+  const T inv = T(1) / T(size_);
+  for (size_t i = 0; i < values.size(); ++i) {
+    T s = all[i];
+    for (int r = 1; r < size_; ++r) s += all[size_t(r) * values.size() + i];
+    values[i] = s * inv;
+  }
+}
+
+void Ranks::mean_in_rank_order(std::span<float> values) const { mean_impl(values); }
+void Ranks::mean_in_rank_order(std::span<double> values) const { mean_impl(values); }
+
+int64_t Ranks::sum(int64_t mine) const {
+  if (!mpi_) return mine;
+  std::vector<int64_t> all(size_t(size_), 0);
+  check(MPI_Allgather(&mine, 1, MPI_INT64_T, all.data(), 1, MPI_INT64_T, MPI_COMM_WORLD),
+        "allgather");
+  int64_t s = 0;
+  for (int64_t v : all) s += v;
+  return s;
+}
+
+void Ranks::barrier() const {
+  if (mpi_) check(MPI_Barrier(MPI_COMM_WORLD), "barrier");
+}
+
+void Ranks::abort(int code) const {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  if (mpi_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, code);
+  std::exit(code);
+}
+
+}  // namespace rampmerge::dist
