@@ -539,6 +539,35 @@ Config parse_config(std::string_view text, const std::string& name,
   return c;
 }
 
+Config with_override(const Config& config, const std::string& assignment, const std::string& what) {
+  const size_t eq = assignment.find('=');
+  const std::string key = assignment.substr(0, eq);
+  const size_t dot = key.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot == 0 || dot + 1 == key.size() ||
+      key.find('.', dot + 1) != std::string::npos) {
+    throw ConfigError(what + " '" + assignment + "': expected table.key=value");
+  }
+  const std::string table = key.substr(0, dot), name = key.substr(dot + 1);
+  std::string value = assignment.substr(eq + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value);
+  } catch (const toml::parse_error&) {
+    toml::table t;
+    t.insert("v", value);  // a bare word: a string
+    parsed = std::move(t);
+  }
+  toml::table root = toml::parse(to_toml(config));
+  toml::table* t = root[table].as_table();
+  if (!t) throw ConfigError(what + " '" + assignment + "': unknown table '" + table + "'");
+  if (!t->contains(name))
+    throw ConfigError(what + " '" + assignment + "': unknown key '" + key + "'");
+  t->insert_or_assign(name, *parsed.get("v"));
+  std::ostringstream out;
+  out << root;
+  return parse_config(out.str(), what + " '" + assignment + "'", config.scene.network_dir);
+}
+
 Config load_config(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {

@@ -171,6 +171,11 @@ Config parse_config(std::string_view text, const std::string& name,
 // The config as TOML text with every key written out; loading it again gives the same Config.
 std::string to_toml(const Config& config);
 
+// `config` with one key set from text "table.key=value" (the value in TOML syntax, e.g. 0.5,
+// "td3", [64, 64]; a bare word is read as a string), checked as a config file's key would be.
+// `what` names the override in messages. Throws: ConfigError (unknown key, bad value).
+Config with_override(const Config& config, const std::string& assignment, const std::string& what);
+
 // A stable hash of the resolved config (hex), for run folders and captures.
 std::string config_hash(const Config& config);
 

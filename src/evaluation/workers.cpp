@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -153,6 +154,70 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
       }
     }
   }
+}
+
+int run_jobs(const std::vector<std::vector<std::string>>& args,
+             const std::vector<std::filesystem::path>& logs, int parallel,
+             const std::function<void(size_t)>& on_start,
+             const std::function<void(size_t, bool)>& on_done) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t parent = ::getpid();
+  char self[] = "/proc/self/exe";
+  std::vector<std::pair<pid_t, size_t>> running;
+  size_t next = 0;
+  int failed = 0;
+  auto reap = [&] {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) return;
+      throw Error(std::string("waiting for jobs: ") + std::strerror(errno));
+    }
+    for (size_t k = 0; k < running.size(); ++k) {
+      if (running[k].first != pid) continue;
+      const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      failed += ok ? 0 : 1;
+      const size_t i = running[k].second;
+      running.erase(running.begin() + long(k));
+      if (on_done) on_done(i, ok);
+      return;
+    }
+  };
+  while (next < args.size() || !running.empty()) {
+    if (next < args.size() && int(running.size()) < std::max(1, parallel)) {
+      const int log = ::open(logs[next].c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+      if (log < 0) {
+        throw IoError("cannot open the job log '" + logs[next].string() +
+                      "': " + std::strerror(errno));
+      }
+      std::vector<char*> argv;
+      argv.push_back(self);
+      for (const std::string& a : args[next]) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      WorkerEnvironment env;
+      const pid_t pid = ::fork();
+      if (pid < 0) {
+        ::close(log);
+        throw Error(std::string("cannot start a job: ") + std::strerror(errno));
+      }
+      if (pid == 0) {
+        ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+        if (::getppid() != parent) ::_exit(126);
+        ::dup2(log, 1);
+        ::dup2(log, 2);
+        ::execve(self, argv.data(), env.envp());
+        ::_exit(127);
+      }
+      ::close(log);
+      running.push_back({pid, next});
+      if (on_start) on_start(next);
+      ++next;
+      continue;
+    }
+    reap();
+  }
+  return failed;
 }
 
 BackgroundWorker::BackgroundWorker(const std::vector<std::string>& args, std::string what)

@@ -20,6 +20,16 @@ namespace rampmerge::evaluation {
 void run_workers(const std::vector<std::vector<std::string>>& args,
                  const std::function<void(int64_t)>& on_progress);
 
+// Runs the running binary once per entry of `args`, at most `parallel` at a time, each child's
+// stdout and stderr appended to its entry of `logs`; `on_start(i)` as each starts and
+// `on_done(i, ok)` as it ends. Children
+// are plain processes (never MPI ranks) and die with this one. Returns how many failed.
+// Throws: Error if a child cannot be started.
+int run_jobs(const std::vector<std::vector<std::string>>& args,
+             const std::vector<std::filesystem::path>& logs, int parallel,
+             const std::function<void(size_t)>& on_start,
+             const std::function<void(size_t, bool)>& on_done);
+
 // One child process (the running binary with `args`) that works beside this one and reads
 // lines from its stdin: the training run's checkpoint scorer. It inherits stdout and stderr and
 // dies with this process. Not copyable.

@@ -4,3 +4,8 @@ rampmerge_add_test(cli_test
   LIBS nlohmann_json::nlohmann_json
   LABELS sumo
   NEEDS_BIN)
+rampmerge_add_test(sweep_cmd_test
+  SOURCES sweep_cmd_test.cpp
+  LABELS smoke
+  TIMEOUT 300
+  NEEDS_BIN)

@@ -99,6 +99,33 @@ TEST(Config, UnknownKeyNamesFileKeyAndValue) {
               ::testing::HasSubstr("unknown key 'sed'"));
 }
 
+// rampmerge sweep --set: one key of a loaded config, checked as the file's key would be.
+TEST(Config, WithOverrideSetsOneKeyAndRefusesBadOnes) {
+  const Config base = load_config(kConfigs / "three_vehicle.toml");
+  const Config td3 = with_override(base, "learner.algorithm=td3", "--set");
+  EXPECT_EQ(td3.learner.algorithm, Algorithm::kTd3);
+  EXPECT_EQ(with_override(base, "learner.algorithm=\"td3\"", "--set"), td3);
+  Config expect = base;
+  expect.learner.algorithm = Algorithm::kTd3;
+  EXPECT_EQ(td3, expect);  // nothing else moved
+  EXPECT_EQ(with_override(base, "learner.hidden=[64, 64]", "--set").learner.hidden,
+            (std::vector<int>{64, 64}));
+  EXPECT_EQ(with_override(base, "learner.gamma=0.95", "--set").learner.gamma, 0.95);
+  auto refusal = [&](const std::string& a) {
+    try {
+      (void)with_override(base, a, "--set");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(refusal("seed=7"), ::testing::HasSubstr("expected table.key=value"));
+  EXPECT_THAT(refusal("learner.gama=0.9"), ::testing::HasSubstr("unknown key 'learner.gama'"));
+  EXPECT_THAT(refusal("lerner.gamma=0.9"), ::testing::HasSubstr("unknown table 'lerner'"));
+  EXPECT_THAT(refusal("learner.gamma=7"), ::testing::HasSubstr("learner.gamma"));
+  EXPECT_THAT(refusal("learner.algorithm=sac"), ::testing::HasSubstr("sac"));
+}
+
 TEST(Config, WrongTypeNamesKeyAndValue) {
   const std::string e = error_of(std::string(kHeader) + "max_steps = \"many\"\n");
   EXPECT_THAT(e, ::testing::HasSubstr("'scene.max_steps'")) << e;

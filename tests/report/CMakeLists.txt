@@ -1,5 +1,5 @@
 rampmerge_add_test(report_test
-  SOURCES report_test.cpp
+  SOURCES report_test.cpp sweep_report_test.cpp
   LIBS rampmerge_report
   LABELS unit)
 # tools/plot_tables.py on small fixtures, with Debian's python3 (matplotlib, numpy).
