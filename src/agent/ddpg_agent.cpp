@@ -395,8 +395,7 @@ std::vector<double> BasicDdpgAgent<S>::targets(const Batch& batch,
 template <class S>
 UpdateStats BasicDdpgAgent<S>::update_loaded(bool with_target_noise) {
   UpdateStats stats;
-  auto step = [this](Adam<S>& adam, Net& net, Vector& grad) {
-    if (gradient_hook_) gradient_hook_(std::span<S>(grad.data(), static_cast<size_t>(grad.size())));
+  auto step = [](Adam<S>& adam, Net& net, const Vector& grad) {
     adam.step(std::span<S>(net.flat().data(), static_cast<size_t>(net.flat().size())),
               std::span<const S>(grad.data(), static_cast<size_t>(grad.size())));
   };

@@ -110,14 +110,9 @@ class BasicDdpgAgent {
   // The number of update() calls so far (including those from learn()).
   uint64_t updates() const { return updates_; }
 
-  // Called with each gradient just before its Adam step (the critic's, TD3's second critic's,
-  // the actor's), in the networks' flat() layout: data-parallel training replaces it there by
-  // its mean over ranks. Not part of the agent's value (neither saved nor compared); empty: none.
-  using GradientHook = std::function<void(std::span<S>)>;
-  void set_gradient_hook(GradientHook hook) { gradient_hook_ = std::move(hook); }
   // Re-derives the engines that explore and sample ("replay", "noise" keeping its sigma, and
-  // "target_noise") from `seed` as the constructor does, networks untouched: the ranks of a
-  // data-parallel run explore and sample with their own engines around the same networks.
+  // "target_noise") from `seed` as the constructor does, networks untouched: each collector rank
+  // of a parallel run explores with engines of its own around the learner's networks.
   void reseed_streams(uint64_t seed);
 
   // Diagnostics on a batch without changing the agent (they use its scratch): the losses and
@@ -214,7 +209,6 @@ class BasicDdpgAgent {
   ReplayBuffer replay_;
   uint64_t updates_ = 0;
   std::vector<S> gamma_pow_;  // gamma^k for k = 0 .. kMaxSteps
-  GradientHook gradient_hook_;
 
   // preallocated scratch of the batched passes
   typename Net::Workspace ws_actor_;           // input s

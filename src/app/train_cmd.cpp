@@ -193,9 +193,10 @@ void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
                   "Capture one episode every train.capture_every into this folder");
   cmd->add_flag("--no-fcd", a->no_fcd,
                 "With --capture: skip SUMO's FCD output beside each capture");
-  cmd->add_option("--round-steps", a->round_steps,
-                  "Under mpirun: env steps each rank takes per round of data-parallel training "
-                  "(docs/training.md)")
+  cmd->add_option(
+         "--round-steps", a->round_steps,
+         "Under mpirun: env steps each collector rank takes per round of parallel training "
+         "(docs/training.md)")
       ->check(CLI::Range(1, 1000000));
   cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_train(*a, ranks); }; });
 }

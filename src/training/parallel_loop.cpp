@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstring>
 #include <limits>
 
 #include "core/error.hpp"
@@ -20,8 +21,8 @@ struct Shared {
   int64_t episodes = 0;  // over all ranks
   int64_t steps = 0;     // env steps over all ranks
   int64_t rounds = 0;
-  int64_t merge_carry = 0;  // vehicle-steps whose update is not made yet (fewer than N)
-  int64_t traffic_carry = 0;
+  int64_t merge_owed = 0;  // the learner's updates for the last round's transitions, not made yet
+  int64_t traffic_owed = 0;
 };
 
 std::string encode(const Shared& s) {
@@ -29,33 +30,30 @@ std::string encode(const Shared& s) {
   w.write_u32(kParallelFormat);
   w.write_i32(s.ranks);
   w.write_i32(s.round_steps);
-  for (int64_t v : {s.episodes, s.steps, s.rounds, s.merge_carry, s.traffic_carry}) w.write_i64(v);
+  for (int64_t v : {s.episodes, s.steps, s.rounds, s.merge_owed, s.traffic_owed}) w.write_i64(v);
   return std::move(w).take();
 }
 
 Shared decode(agent::BinaryReader r) {
-  if (r.read_u32("data-parallel section format") != kParallelFormat)
-    r.fail("unknown data-parallel section format");
+  if (r.read_u32("parallel-training section format") != kParallelFormat)
+    r.fail("unknown parallel-training section format");
   Shared s;
   s.ranks = r.read_i32("ranks");
   s.round_steps = r.read_i32("round steps");
   s.episodes = r.read_i64("episodes");
   s.steps = r.read_i64("steps");
   s.rounds = r.read_i64("rounds");
-  s.merge_carry = r.read_i64("merge carry");
-  s.traffic_carry = r.read_i64("traffic carry");
+  s.merge_owed = r.read_i64("merge updates owed");
+  s.traffic_owed = r.read_i64("traffic updates owed");
   r.expect_end();
   return s;
 }
 
-// One rank's report of a round.
+// One rank's report of a round: a collector's episodes and transitions; everyone's stop flag.
 struct Report {
-  Trainer::Owed owed;
-  int64_t steps = 0;
-  bool merge_ready = false;  // its replay holds a batch
-  bool traffic_ready = false;
   bool stop = false;
   std::vector<EpisodeRecord> records;
+  std::string transitions;  // encoded by a collector's sink, in the order they were made
 };
 
 void write_record(agent::BinaryWriter& w, const EpisodeRecord& r) {
@@ -92,30 +90,61 @@ EpisodeRecord read_record(agent::BinaryReader& rd) {
 
 std::string encode(const Report& rep) {
   agent::BinaryWriter w;
-  w.write_i64(rep.owed.merge);
-  w.write_i64(rep.owed.traffic);
-  w.write_i64(rep.steps);
-  w.write_bool(rep.merge_ready);
-  w.write_bool(rep.traffic_ready);
   w.write_bool(rep.stop);
   w.write_u64(rep.records.size());
   for (const auto& r : rep.records) write_record(w, r);
+  w.write_string(rep.transitions);
   return std::move(w).take();
 }
 
 Report decode_report(const std::string& bytes, int rank) {
   agent::BinaryReader rd(bytes, "round report of rank " + std::to_string(rank));
   Report rep;
-  rep.owed.merge = rd.read_i64("merge updates owed");
-  rep.owed.traffic = rd.read_i64("traffic updates owed");
-  rep.steps = rd.read_i64("steps");
-  rep.merge_ready = rd.read_bool("merge ready");
-  rep.traffic_ready = rd.read_bool("traffic ready");
   rep.stop = rd.read_bool("stop");
   const uint64_t n = rd.read_u64("records");
   for (uint64_t i = 0; i < n; ++i) rep.records.push_back(read_record(rd));
+  rep.transitions = rd.read_string("transitions");
   rd.expect_end();
   return rep;
+}
+
+// A collector's transitions, as bytes: merge flag, state, action, return, next state, done, steps.
+void write_transition(std::string& out, bool merge, std::span<const float> s, double a, double r,
+                      std::span<const float> s1, bool done, int steps) {
+  auto put = [&out](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  const uint8_t head[4] = {uint8_t(merge), uint8_t(done), uint8_t(steps), uint8_t(s.size())};
+  put(head, 4);
+  put(&a, 8);
+  put(&r, 8);
+  put(s.data(), s.size() * sizeof(float));
+  put(s1.data(), s1.size() * sizeof(float));
+}
+
+// Stores every transition of `bytes` in the learner's replays, in order; the updates they owe.
+void insert_transitions(Trainer& learner, const std::string& bytes, int rank, int64_t& merge_owed,
+                        int64_t& traffic_owed) {
+  std::vector<float> s, s1;
+  size_t at = 0;
+  while (at < bytes.size()) {
+    if (bytes.size() - at < 20)
+      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
+    const auto* head = reinterpret_cast<const uint8_t*>(bytes.data() + at);
+    const bool merge = head[0] != 0, done = head[1] != 0;
+    const int steps = head[2], dim = head[3];
+    double a = 0, r = 0;
+    std::memcpy(&a, bytes.data() + at + 4, 8);
+    std::memcpy(&r, bytes.data() + at + 12, 8);
+    at += 20;
+    const size_t n = size_t(dim) * sizeof(float);
+    if (bytes.size() - at < 2 * n)
+      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
+    s.resize(size_t(dim));
+    s1.resize(size_t(dim));
+    std::memcpy(s.data(), bytes.data() + at, n);
+    std::memcpy(s1.data(), bytes.data() + at + n, n);
+    at += 2 * n;
+    if (learner.remember(merge, s, a, r, s1, done, steps)) ++(merge ? merge_owed : traffic_owed);
+  }
 }
 
 std::string rank_section(int r) { return "rank" + std::to_string(r); }
@@ -177,7 +206,7 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
     trainer.load(agent::CheckpointFile::parse(mine, "checkpoint of " + ranks.describe()));
   }
   shared = decode(agent::BinaryReader(ranks.broadcast(found ? encode(shared) : encode(Shared{})),
-                                      "data-parallel state"));
+                                      "parallel-training state"));
   if (ranks.root()) run->truncate_metrics(shared.episodes);
   return shared;
 }
@@ -205,10 +234,18 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
                        const dist::Ranks& ranks, const ParallelOptions& options,
                        const LoopHooks& hooks) {
   if (options.round_steps < 1) throw ConfigError("train --round-steps: must be at least 1");
+  if (ranks.size() < 2) throw ConfigError("train: parallel training needs at least 2 ranks");
   const int n = ranks.size();
+  const bool learner = ranks.root();
   trainer.set_rank_stream(ranks.rank());
-  trainer.set_deferred_updates(true);
-  trainer.set_gradient_hook([&ranks](std::span<float> g) { ranks.mean_in_rank_order(g); });
+  std::string transitions;
+  if (!learner) {
+    trainer.set_transition_sink([&transitions](bool merge, std::span<const float> s, double a,
+                                               double r, std::span<const float> s1, bool done,
+                                               int steps) {
+      write_transition(transitions, merge, s, a, r, s1, done, steps);
+    });
+  }
   Shared shared;
   shared.ranks = n;
   shared.round_steps = options.round_steps;
@@ -217,62 +254,74 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   const int64_t total = config.train.episodes;
   const int64_t every = config.train.checkpoint_every;
   const StopSignals stop;
+  // the collectors act with the learner's actors
+  trainer.set_actor_parameters(ranks.broadcast(learner ? trainer.actor_parameters() : ""));
   while (shared.episodes < total) {
-    // this rank's share of the round, with the networks of the round's start
+    // the round: collectors step their environments while the learner makes the updates the
+    // previous round's transitions owe
     Report mine;
-    while (mine.steps < options.round_steps || trainer.in_episode()) {
-      trainer.step();
-      ++mine.steps;
-      if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
+    if (learner) {
+      trainer.learn(shared.merge_owed, shared.traffic_owed);
+      shared.merge_owed = shared.traffic_owed = 0;
+    } else {
+      transitions.clear();
+      int64_t steps = 0;
+      while (steps < options.round_steps || trainer.in_episode()) {
+        trainer.step();
+        ++steps;
+        if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
+      }
+      mine.transitions = std::move(transitions);
     }
-    mine.owed = trainer.take_owed_updates();
-    const int batch = config.learner.batch_size;
-    mine.merge_ready = trainer.replay_size(true) >= batch;
-    mine.traffic_ready = trainer.replay_size(false) >= batch;
     mine.stop = stop.raised();
-    const auto all = ranks.allgather(encode(mine));
+    const auto all = ranks.gather(encode(mine));
 
-    // the round's updates, the same on every rank
-    std::vector<Report> reports;
-    for (int r = 0; r < n; ++r) reports.push_back(decode_report(all[size_t(r)], r));
-    bool merge_ready = true, traffic_ready = true, stop_now = false;
-    int64_t merge_owed = shared.merge_carry, traffic_owed = shared.traffic_carry;
-    for (const auto& rep : reports) {
-      merge_ready &= rep.merge_ready;
-      traffic_ready &= rep.traffic_ready;
-      stop_now |= rep.stop;
-      merge_owed += rep.owed.merge;
-      traffic_owed += rep.owed.traffic;
-    }
-    // vehicle-steps before every replay holds a batch make no update, as in one process
-    if (!merge_ready) merge_owed = 0;
-    if (!traffic_ready) traffic_owed = 0;
-    trainer.learn(merge_owed / n, traffic_owed / n);
-    shared.merge_carry = merge_owed % n;
-    shared.traffic_carry = traffic_owed % n;
-
-    // the round's episodes, in rank order
-    const int64_t before = shared.episodes;
-    for (auto& rep : reports) {
-      for (auto& r : rep.records) {
-        shared.steps += r.steps;
-        r.episode = ++shared.episodes;
-        r.global_step = shared.steps;
-        if (ranks.root()) {
-          run->append_metrics(r);
-          if (hooks.on_episode) hooks.on_episode(r);
+    // the learner stores the round's transitions and episodes in rank order
+    std::string state;
+    if (learner) {
+      bool stop_now = false;
+      const int64_t before = shared.episodes;
+      for (int r = 0; r < n; ++r) {
+        Report rep = decode_report(all[size_t(r)], r);
+        stop_now |= rep.stop;
+        insert_transitions(trainer, rep.transitions, r, shared.merge_owed, shared.traffic_owed);
+        for (auto& e : rep.records) {
+          shared.steps += e.steps;
+          e.episode = ++shared.episodes;
+          e.global_step = shared.steps;
+          run->append_metrics(e);
+          if (hooks.on_episode) hooks.on_episode(e);
         }
       }
+      ++shared.rounds;
+      const bool finished = shared.episodes >= total;
+      if (finished) {  // the last round's updates, before the last checkpoint
+        trainer.learn(shared.merge_owed, shared.traffic_owed);
+        shared.merge_owed = shared.traffic_owed = 0;
+      }
+      const bool periodic = shared.episodes / every != before / every || finished;
+      agent::BinaryWriter w;
+      w.write_string(encode(shared));
+      w.write_bool(periodic);
+      w.write_bool(stop_now);
+      w.write_string(trainer.actor_parameters());
+      state = std::move(w).take();
     }
-    ++shared.rounds;
-    const bool periodic = shared.episodes / every != before / every || shared.episodes >= total;
+    // everyone learns the round's outcome and the learner's actors
+    const std::string got = ranks.broadcast(state);
+    agent::BinaryReader rd(got, "round state");
+    shared = decode(agent::BinaryReader(rd.read_string("shared"), "parallel-training state"));
+    const bool periodic = rd.read_bool("periodic");
+    const bool stop_now = rd.read_bool("stop");
+    const std::string actors = rd.read_string("actors");
+    if (!learner) trainer.set_actor_parameters(actors);
     if (periodic || stop_now) {
       checkpoint(trainer, run, ranks, shared, periodic);
-      if (periodic && ranks.root() && hooks.on_checkpoint)
+      if (periodic && learner && hooks.on_checkpoint)
         hooks.on_checkpoint(run->checkpoint_file(shared.episodes));
     }
     if (stop_now && shared.episodes < total) {
-      if (ranks.root()) {
+      if (learner) {
         spdlog::info("interrupted after episode {}: checkpoint written; continue with --resume",
                      shared.episodes);
       }

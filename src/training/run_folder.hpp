@@ -58,7 +58,7 @@ class RunFolder {
 
   // Writes a trainer checkpoint as checkpoints/ckpt_<episode>.ckpt (periodic) and resume.ckpt.
   void write_checkpoint(const Trainer& trainer, bool periodic);
-  // The same for a checkpoint's bytes after `episodes` episodes (data-parallel runs).
+  // The same for a checkpoint's bytes after `episodes` episodes (parallel runs).
   void write_checkpoint(const std::string& bytes, int64_t episodes, bool periodic);
 
  private:

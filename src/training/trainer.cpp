@@ -1,6 +1,7 @@
 #include "training/trainer.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "core/assert.hpp"
 #include "core/error.hpp"
@@ -68,9 +69,34 @@ void Trainer::learn(int64_t merge, int64_t traffic) {
   }
 }
 
-void Trainer::set_gradient_hook(const agent::DdpgAgent::GradientHook& hook) {
-  merge_->set_gradient_hook(hook);
-  traffic_->set_gradient_hook(hook);
+bool Trainer::remember(bool merge, std::span<const float> s, double a, double r,
+                       std::span<const float> s_next, bool done, int steps) {
+  agent::DdpgAgent& agent = merge ? *merge_ : *traffic_;
+  RM_ASSERT(int(s.size()) == agent.state_dim() && int(s_next.size()) == agent.state_dim(),
+            "remember: a transition of another state size");
+  agent.remember(s, a, r, s_next, done, steps);
+  return agent.replay().size() >= config_.learner.batch_size;
+}
+
+std::string Trainer::actor_parameters() const {
+  std::string out;
+  for (const auto* a : {merge_.get(), traffic_.get()}) {
+    const auto& flat = a->actor().flat();
+    out.append(reinterpret_cast<const char*>(flat.data()), size_t(flat.size()) * sizeof(float));
+  }
+  return out;
+}
+
+void Trainer::set_actor_parameters(const std::string& bytes) {
+  size_t at = 0;
+  for (auto* a : {merge_.get(), traffic_.get()}) {
+    auto& flat = a->actor().flat();
+    const size_t n = size_t(flat.size()) * sizeof(float);
+    RM_ASSERT(at + n <= bytes.size(), "set_actor_parameters: too few bytes");
+    std::memcpy(flat.data(), bytes.data() + at, n);
+    at += n;
+  }
+  RM_ASSERT(at == bytes.size(), "set_actor_parameters: too many bytes");
 }
 
 void Trainer::begin_episode() {
@@ -165,13 +191,18 @@ bool Trainer::step() {
       if (s >= returns_.size()) returns_.resize(s + 1, fresh);
       returns_[s] = fresh;
     }
+    const bool merge = p.agent == merge_.get();
     returns_[s].add(p.obs.values(), p.action, r, next.values(), done || gone,
                     [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
-                        bool terminal, int k) { p.agent->remember(s0, a0, ret, s1, terminal, k); });
-    if (deferred_) {
-      ++(p.agent == merge_.get() ? owed_.merge : owed_.traffic);
-    } else if (const auto st = p.agent->learn()) {
-      const bool merge = p.agent == merge_.get();
+                        bool terminal, int k) {
+                      if (sink_) {
+                        sink_(merge, s0, a0, ret, s1, terminal, k);
+                      } else {
+                        p.agent->remember(s0, a0, ret, s1, terminal, k);
+                      }
+                    });
+    if (sink_) continue;  // the learner makes the update
+    if (const auto st = p.agent->learn()) {
       ++(merge ? record_.merge_updates : record_.traffic_updates);
       (merge ? merge_critic_sum_ : traffic_critic_sum_) += st->critic_loss;
       if (st->actor_updated) {

@@ -85,27 +85,27 @@ class Trainer {
   using EpisodeHook = std::function<env::StepObserver*(int64_t episode, uint64_t seed)>;
   void set_episode_hook(EpisodeHook hook) { hook_ = std::move(hook); }
 
-  // Data-parallel training (training/parallel_loop.hpp) runs one Trainer per rank.
+  // Parallel training (training/parallel_loop.hpp) runs one Trainer per rank.
   // Rank r > 0 draws its scenarios, SUMO seeds and its agents' exploration and replay engines
   // from streams of its own (derived from the seed and "train/rank" r); rank 0 keeps those of a
-  // single-process run. The networks start the same on every rank. Call before the first step().
+  // single-process run. Call before the first step().
   void set_rank_stream(int rank);
-  // With deferred updates, step() stores each transition but does not learn; the updates owed
-  // (one per controlled vehicle-step, per network) accumulate until take_owed_updates(), and
-  // learn() makes them. The update columns of the episode records stay 0.
-  void set_deferred_updates(bool on) { deferred_ = on; }
-  struct Owed {
-    int64_t merge = 0;
-    int64_t traffic = 0;
-  };
-  Owed take_owed_updates() { return std::exchange(owed_, Owed{}); }
+  // A collector's trainer: each transition goes to `sink` (merge: the merge network's, else the
+  // traffic network's) instead of its own replay, and no update is made.
+  using TransitionSink =
+      std::function<void(bool merge, std::span<const float> s, double a, double r,
+                         std::span<const float> s_next, bool done, int steps)>;
+  void set_transition_sink(TransitionSink sink) { sink_ = std::move(sink); }
+  // A learner's trainer: stores a collector's transition in its network's replay. Returns true
+  // if the replay then holds a batch (the single-process rule: that transition owes an update).
+  bool remember(bool merge, std::span<const float> s, double a, double r,
+                std::span<const float> s_next, bool done, int steps);
   // `merge` updates of the merge network, then `traffic` of the traffic network (each a
   // minibatch from its replay). Precondition: both replays hold a batch if asked to update.
   void learn(int64_t merge, int64_t traffic);
-  // Both networks' gradients pass through `hook` before each Adam step (DdpgAgent).
-  void set_gradient_hook(const agent::DdpgAgent::GradientHook& hook);
-  // The smaller of the two replays' sizes, and the minibatch size.
-  int replay_size(bool merge) const { return (merge ? merge_ : traffic_)->replay().size(); }
+  // The actors' parameters (merge, then traffic, flat()), to send to collectors, and to set.
+  std::string actor_parameters() const;
+  void set_actor_parameters(const std::string& bytes);
 
   // Adds the trainer's and both agents' sections. Precondition: !in_episode().
   void save(agent::CheckpointFile& file) const;
@@ -138,8 +138,7 @@ class Trainer {
   env::StepObserver* observer_ = nullptr;  // of the current episode
 
   uint64_t stream_seed_;  // the seed episodes derive theirs from (set_rank_stream)
-  bool deferred_ = false;
-  Owed owed_;
+  TransitionSink sink_;
   int64_t episodes_total_;
   int64_t episodes_done_ = 0;
   int64_t global_steps_ = 0;

@@ -73,7 +73,7 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
     const auto file = agent::CheckpointFile::read(*ckpt);
     if (file.has_section("data_parallel")) {
       throw CheckpointError(file.source() +
-                            ": written by a data-parallel run; resume it under mpirun with the "
+                            ": written by a parallel run; resume it under mpirun with the "
                             "same number of ranks");
     }
     trainer.load(file);

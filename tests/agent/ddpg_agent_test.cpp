@@ -225,46 +225,6 @@ TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
 // update() is: one Adam step on the critic gradient, one Adam step on the actor gradient taken
 // through the updated critic, then soft target updates. On Adam's first step the change of each
 // parameter is -lr g / (|g| + eps).
-// Data-parallel training replaces each gradient by its mean over ranks in the hook: the hook sees
-// the critic's gradient, then the actor's, before their Adam steps, and what it leaves is what
-// Adam uses.
-TEST(DdpgAgent, GradientHookSeesEachGradientBeforeItsAdamStep) {
-  using Agent = BasicDdpgAgent<double>;
-  DdpgConfig cfg = testing::paper_config();
-  Agent agent(6, cfg, 11);
-  Rng rng(12);
-  testing::randomize(agent.actor(), rng, 0.3);
-  testing::randomize(agent.critic(), rng, 0.3);
-  const Batch batch = testing::random_batch(rng, 32, 6);
-  const Agent before = agent;
-  Agent::Vector gc;
-  Agent(before).critic_gradient(batch, gc);
-
-  std::vector<size_t> sizes;
-  std::vector<double> first;
-  agent.set_gradient_hook([&](std::span<double> g) {
-    sizes.push_back(g.size());
-    if (first.empty()) first.assign(g.begin(), g.end());
-  });
-  Agent plain = before;
-  agent.update(batch);
-  plain.update(batch);
-  ASSERT_EQ(sizes.size(), 2u);
-  EXPECT_EQ(sizes[0], size_t(before.critic().flat().size()));
-  EXPECT_EQ(sizes[1], size_t(before.actor().flat().size()));
-  ASSERT_EQ(first.size(), size_t(gc.size()));
-  for (size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i], gc(Eigen::Index(i))) << i;
-  EXPECT_TRUE(agent == plain);  // a hook that changes nothing changes nothing
-
-  // a hook that zeroes the gradients: Adam's first step then moves no weight
-  Agent zeroed = before;
-  zeroed.set_gradient_hook([](std::span<double> g) { std::fill(g.begin(), g.end(), 0.0); });
-  zeroed.update(batch);
-  EXPECT_EQ(zeroed.critic().flat(), before.critic().flat());
-  EXPECT_EQ(zeroed.actor().flat(), before.actor().flat());
-  EXPECT_NE(plain.critic().flat(), before.critic().flat());
-}
-
 // reseed_streams gives a rank its own exploration and sampling around the same networks.
 TEST(DdpgAgent, ReseedStreamsChangesTheDrawsNotTheNetworks) {
   DdpgConfig cfg = testing::paper_config();

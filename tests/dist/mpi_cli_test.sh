@@ -4,7 +4,7 @@
 #   2. `mpirun -n 2 rampmerge train` run twice gives the same metrics.csv and checkpoints;
 #   3. kill -9 of one rank stops the job within seconds, and --resume under mpirun continues
 #      bit-exactly (the finished run equals the uninterrupted one);
-#   4. a data-parallel checkpoint is refused by a single-process --resume, and the wrong rank
+#   4. a parallel-training checkpoint is refused by a single-process --resume, and the wrong rank
 #      count is refused, each with a message naming the file.
 # usage: mpi_cli_test.sh RAMPMERGE_BIN MPIEXEC SOURCE_DIR
 set -euo pipefail
@@ -46,7 +46,7 @@ grep -q '"ranks": 3' m3/run.json || fail "run.json does not record 3 ranks"
 grep -q ',reactive,' j1/collisions.csv || fail "no reactive traffic in the test"
 echo "ok: mpirun -n 3 test == --jobs 1"
 
-# 2. data-parallel training reproduces itself
+# 2. parallel training reproduces itself
 for d in a b; do
   "${mpirun[@]}" -n 2 "$bin" train --config small.toml --out "t$d" --round-steps 40 > "t$d.log" 2>&1 || { cat "t$d.log"; fail "mpirun train $d"; }
 done
@@ -83,8 +83,8 @@ same ta/resume.ckpt tk/resume.ckpt
 echo "ok: kill -9 of a rank stopped the job in $elapsed_ms ms; --resume is bit-exact"
 
 # 4. refusals
-if "$bin" train --out ta --resume > r1.log 2>&1; then fail "single-process resume of a data-parallel run"; fi
-grep -q "ta/resume.ckpt.*data-parallel" r1.log || { cat r1.log; fail "message does not name the file"; }
+if "$bin" train --out ta --resume > r1.log 2>&1; then fail "single-process resume of a parallel run"; fi
+grep -q "ta/resume.ckpt.*parallel run" r1.log || { cat r1.log; fail "message does not name the file"; }
 if "${mpirun[@]}" -n 3 "$bin" train --out ta --resume --round-steps 40 > r2.log 2>&1; then fail "resume with 3 ranks"; fi
 grep -q "written by 2 ranks; resume with mpirun -n 2" r2.log || { cat r2.log; fail "rank count message"; }
 if "${mpirun[@]}" -n 2 "$bin" test --config small.toml --ego constant --out m2 --jobs 2 > r3.log 2>&1; then fail "--jobs under mpirun"; fi

@@ -65,26 +65,54 @@ TEST(Trainer, NStepReturnsKeepOneTransitionPerVehicleStep) {
   EXPECT_EQ(t.traffic_agent().updates(), uint64_t(traffic_updates));
 }
 
-// Data-parallel training defers the updates: the steps owe them, learn() makes them, and a rank's
-// stream gives other scenarios around the same networks.
-TEST(Trainer, DeferredUpdatesAreOwedPerVehicleStepAndRankStreamsDiffer) {
+// Parallel training: a collector's transitions go to a sink and it makes no update; a learner
+// stores them and owes an update per transition once its replay holds a batch; the actors travel
+// as bytes; a rank's stream gives other scenarios around the same networks.
+TEST(Trainer, CollectorSinksTransitionsAndALearnerStoresThem) {
   auto c = small("three_vehicle", 20);
   c.learner.n_step = 1;
   testing::SumoWorld w(c);
-  Trainer t(w.config, *w.env);
-  t.set_deferred_updates(true);
+  Trainer collector(w.config, *w.env);
+  struct T {
+    bool merge;
+    std::vector<float> s, s1;
+    double a, r;
+    bool done;
+    int k;
+  };
+  std::vector<T> got;
+  collector.set_transition_sink([&](bool merge, std::span<const float> s, double a, double r,
+                                    std::span<const float> s1, bool done, int k) {
+    got.push_back({merge, {s.begin(), s.end()}, {s1.begin(), s1.end()}, a, r, done, k});
+  });
   std::vector<double> ramps;
-  while (!t.step()) {
-    if (t.episode_finished()) ramps.push_back(t.last_episode().ramp_length_m);
+  while (!collector.step()) {
+    if (collector.episode_finished()) ramps.push_back(collector.last_episode().ramp_length_m);
   }
-  EXPECT_EQ(t.merge_agent().updates(), 0u);
-  const auto owed = t.take_owed_updates();
-  EXPECT_EQ(owed.merge, t.global_steps());  // the ego: one per step
-  EXPECT_GT(owed.traffic, 0);
-  EXPECT_EQ(t.take_owed_updates().merge, 0);
-  t.learn(7, 3);
-  EXPECT_EQ(t.merge_agent().updates(), 7u);
-  EXPECT_EQ(t.traffic_agent().updates(), 3u);
+  EXPECT_EQ(collector.merge_agent().updates(), 0u);
+  EXPECT_EQ(collector.merge_agent().replay().size(), 0);
+  int64_t merge = 0;
+  for (const auto& t : got) merge += t.merge;
+  EXPECT_EQ(merge, collector.global_steps());  // the ego: one transition per step
+  EXPECT_GT(int64_t(got.size()), merge);       // and reactive traffic's
+
+  Trainer learner(w.config, *w.env);
+  int64_t owed = 0;
+  for (const auto& t : got) {
+    const bool ready = learner.remember(t.merge, t.s, t.a, t.r, t.s1, t.done, t.k);
+    const auto& agent = t.merge ? learner.merge_agent() : learner.traffic_agent();
+    EXPECT_EQ(ready, agent.replay().size() >= c.learner.batch_size);
+    owed += ready && t.merge;
+  }
+  EXPECT_EQ(learner.merge_agent().replay().size(), merge);
+  EXPECT_EQ(owed, merge - (c.learner.batch_size - 1));
+  learner.learn(7, 3);
+  EXPECT_EQ(learner.merge_agent().updates(), 7u);
+  EXPECT_EQ(learner.traffic_agent().updates(), 3u);
+  EXPECT_NE(learner.merge_agent().actor().flat(), collector.merge_agent().actor().flat());
+  collector.set_actor_parameters(learner.actor_parameters());
+  EXPECT_EQ(learner.merge_agent().actor().flat(), collector.merge_agent().actor().flat());
+  EXPECT_EQ(learner.traffic_agent().actor().flat(), collector.traffic_agent().actor().flat());
 
   Trainer r1(w.config, *w.env);
   r1.set_rank_stream(1);
