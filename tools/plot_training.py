@@ -1,11 +1,15 @@
 #!/usr/bin/python3
-"""Draws the paper's training graph for a rampmerge run folder.
+"""Draws the paper's training graph for one rampmerge run folder, or several overlaid.
 
 For each agent (the ego on the merge network, the front merge vehicle in the full scene, and
 the traffic vehicles on the traffic network) it plots the episode returns' moving mean and
 cumulative average against the episode, from RUN_DIR/metrics.csv, into RUN_DIR/training.png.
+With several run folders (an exploration study, seeds) every run gets its colour and a legend
+entry (its folder name, or --labels), moving mean solid and cumulative average dashed, in one
+PNG given by --out. Every folder must hold a metrics.csv; none is drawn otherwise.
 
 Usage: tools/plot_training.py RUN_DIR [--out FILE] [--window N]
+       tools/plot_training.py RUN_DIR RUN_DIR... --out FILE [--labels A,B,...] [--window N]
 
 Runs with Debian's python3 (python3-matplotlib, python3-numpy).
 """
@@ -33,48 +37,68 @@ def read_metrics(path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run_dir", help="training run folder (holds metrics.csv)")
-    ap.add_argument("--out", help="PNG to write (default RUN_DIR/training.png)")
+    ap.add_argument("run_dirs", nargs="+", metavar="RUN_DIR", help="training run folder (holds metrics.csv)")
+    ap.add_argument("--out", help="PNG to write (default RUN_DIR/training.png; required for several runs)")
+    ap.add_argument("--labels", help="comma-separated legend names, one per run (default: folder names)")
     ap.add_argument("--window", type=int, default=0,
                     help="moving-mean window in episodes (default: 1%% of the run, at least 10)")
     args = ap.parse_args()
-
-    metrics = os.path.join(args.run_dir, "metrics.csv")
-    if not os.path.isfile(metrics):
-        sys.exit(f"plot_training: {metrics} does not exist")
+    if len(args.run_dirs) > 1 and not args.out:
+        sys.exit("plot_training: several runs need --out FILE")
+    labels = [os.path.basename(os.path.abspath(d)) for d in args.run_dirs]
+    if args.labels:
+        labels = args.labels.split(",")
+        if len(labels) != len(args.run_dirs):
+            sys.exit(f"plot_training: --labels has {len(labels)} names for {len(args.run_dirs)} runs")
+    runs = []
+    for d in args.run_dirs:
+        metrics = os.path.join(d, "metrics.csv")
+        if not os.path.isfile(metrics):
+            sys.exit(f"plot_training: {metrics} does not exist")
+        cols = read_metrics(metrics)
+        if not cols.get("episode"):
+            sys.exit(f"plot_training: {metrics} has no episodes yet")
+        runs.append(cols)
     import numpy as np
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cols = read_metrics(metrics)
-    if not cols.get("episode"):
-        sys.exit(f"plot_training: {metrics} has no episodes yet")
-    ep = np.array(cols["episode"], dtype=float)
-    n = len(ep)
-    window = args.window or max(10, n // 100)
     series = [("merge network: ego", "ego_return"), ("traffic network: traffic vehicles", "traffic_return")]
-    if "front_return" in cols and any(float(v) != 0.0 for v in cols["front_return"]):
+    if any("front_return" in c and any(float(v) != 0.0 for v in c["front_return"]) for c in runs):
         series.insert(1, ("merge network: front merge vehicle", "front_return"))
-
     fig, axes = plt.subplots(len(series), 1, figsize=(10, 3.2 * len(series)), sharex=True, squeeze=False)
+    several = len(runs) > 1
+    titles = []
+    for i, (cols, label) in enumerate(zip(runs, labels)):
+        ep = np.array(cols["episode"], dtype=float)
+        n = len(ep)
+        window = args.window or max(10, n // 100)
+        w = min(window, n)
+        color = f"C{i % 10}"
+        for ax, (title, key) in zip(axes[:, 0], series):
+            if key not in cols:
+                continue
+            r = np.array(cols[key], dtype=float)
+            cum = np.cumsum(r) / np.arange(1, n + 1)
+            mov = np.convolve(r, np.ones(w) / w, mode="valid")
+            if several:
+                ax.plot(ep[n - len(mov):], mov, lw=1.0, color=color, label=f"{label}: moving mean ({w})")
+                ax.plot(ep, cum, lw=1.6, ls="--", color=color, label=f"{label}: cumulative average")
+            else:
+                ax.plot(ep[n - len(mov):], mov, lw=1.0, label=f"moving mean ({w} episodes)")
+                ax.plot(ep, cum, lw=1.6, label="cumulative average")
+        coll = 100.0 * sum(o == "collision" for o in cols["outcome"]) / n
+        titles.append(f"{label}: {n} episodes, {coll:.1f}% ego collisions")
     for ax, (title, key) in zip(axes[:, 0], series):
-        r = np.array(cols[key], dtype=float)
-        cum = np.cumsum(r) / np.arange(1, n + 1)
-        kernel = np.ones(min(window, n)) / min(window, n)
-        mov = np.convolve(r, kernel, mode="valid")
-        ax.plot(ep[len(ep) - len(mov):], mov, lw=1.0, label=f"moving mean ({min(window, n)} episodes)")
-        ax.plot(ep, cum, lw=1.6, label="cumulative average")
         ax.set_title(title)
         ax.set_ylabel("return (paper units)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=8)
+        ax.legend(loc="lower right", fontsize=7 if several else 8)
     axes[-1, 0].set_xlabel("episode")
-    outcomes = cols["outcome"]
-    coll = 100.0 * sum(o == "collision" for o in outcomes) / n
-    fig.suptitle(f"{os.path.basename(os.path.abspath(args.run_dir))}: {n} episodes, {coll:.1f}% ego collisions")
+    fig.suptitle("; ".join(titles) if len(titles) <= 2 else f"{len(titles)} runs")
     fig.tight_layout()
-    out = args.out or os.path.join(args.run_dir, "training.png")
+    out = args.out or os.path.join(args.run_dirs[0], "training.png")
     tmp = out + ".tmp.png"
     fig.savefig(tmp, dpi=110)
     os.replace(tmp, out)
