@@ -22,15 +22,11 @@ void check(int rc, const char* what) {
   std::abort();
 }
 
-// One byte string per rank from one each (allgather or gather to rank 0).
-std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank, bool to_all) {
+// Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
+std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank) {
   const int n = static_cast<int>(mine.size());
   std::vector<int> lengths(size_t(size), 0);
-  if (to_all) {
-    check(MPI_Allgather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
-  } else {
-    check(MPI_Gather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "gather");
-  }
+  check(MPI_Gather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "gather");
   std::vector<int> offsets(size_t(size), 0);
   int64_t total = 0;
   for (int r = 0; r < size; ++r) {
@@ -38,18 +34,12 @@ std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank,
     total += lengths[size_t(r)];
   }
   if (total > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to gather in one call");
-  std::string all(to_all || rank == 0 ? size_t(total) : 0, '\0');
-  if (to_all) {
-    check(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
-                         MPI_BYTE, MPI_COMM_WORLD),
-          "allgatherv");
-  } else {
-    check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
-                      MPI_BYTE, 0, MPI_COMM_WORLD),
-          "gatherv");
-  }
+  std::string all(rank == 0 ? size_t(total) : 0, '\0');
+  check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(), MPI_BYTE,
+                    0, MPI_COMM_WORLD),
+        "gatherv");
   std::vector<std::string> out;
-  if (!to_all && rank != 0) return out;
+  if (rank != 0) return out;
   for (int r = 0; r < size; ++r)
     out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
   return out;
@@ -95,14 +85,9 @@ std::string Ranks::describe() const {
   return "rank " + std::to_string(rank_) + " of " + std::to_string(size_);
 }
 
-std::vector<std::string> Ranks::allgather(std::string_view mine) const {
-  if (!mpi_) return {std::string(mine)};
-  return gather_bytes(mine, size_, rank_, true);
-}
-
 std::vector<std::string> Ranks::gather(std::string_view mine) const {
   if (!mpi_) return {std::string(mine)};
-  return gather_bytes(mine, size_, rank_, false);
+  return gather_bytes(mine, size_, rank_);
 }
 
 std::string Ranks::broadcast(std::string_view mine) const {
@@ -137,33 +122,10 @@ std::string Ranks::scatter(const std::vector<std::string>& parts) const {
   return out;
 }
 
-template <class T>
-void Ranks::mean_impl(std::span<T> values) const {
-  if (!mpi_ || size_ == 1) return;
-  const size_t bytes = values.size() * sizeof(T);
-  if (scratch_.size() < bytes * size_t(size_)) scratch_.resize(bytes * size_t(size_));
-  check(MPI_Allgather(values.data(), static_cast<int>(bytes), MPI_BYTE, scratch_.data(),
-                      static_cast<int>(bytes), MPI_BYTE, MPI_COMM_WORLD),
-        "allgather");
-  const T* all = reinterpret_cast<const T*>(scratch_.data());
-  const T inv = T(1) / T(size_);
-  for (size_t i = 0; i < values.size(); ++i) {
-    T s = all[i];
-    for (int r = 1; r < size_; ++r) s += all[size_t(r) * values.size() + i];
-    values[i] = s * inv;
-  }
-}
-
-void Ranks::mean_in_rank_order(std::span<float> values) const { mean_impl(values); }
-void Ranks::mean_in_rank_order(std::span<double> values) const { mean_impl(values); }
-
 int64_t Ranks::sum(int64_t mine) const {
   if (!mpi_) return mine;
-  std::vector<int64_t> all(size_t(size_), 0);
-  check(MPI_Allgather(&mine, 1, MPI_INT64_T, all.data(), 1, MPI_INT64_T, MPI_COMM_WORLD),
-        "allgather");
-  int64_t s = 0;
-  for (int64_t v : all) s += v;
+  int64_t s = 0;  // integers: exact in any order
+  check(MPI_Allreduce(&mine, &s, 1, MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD), "allreduce");
   return s;
 }
 

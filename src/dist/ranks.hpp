@@ -1,7 +1,6 @@
 #pragma once
 
 #include <cstdint>
-#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,20 +32,12 @@ class Ranks {
   // "rank 2 of 3", for messages.
   std::string describe() const;
 
-  // Every rank's bytes, in rank order, on every rank.
-  std::vector<std::string> allgather(std::string_view mine) const;
   // Every rank's bytes, in rank order, on rank 0; an empty vector elsewhere.
   std::vector<std::string> gather(std::string_view mine) const;
   // Rank 0's bytes on every rank (`mine` is ignored elsewhere).
   std::string broadcast(std::string_view mine) const;
   // Rank 0 hands each rank its element of `parts` (size() of them, ignored elsewhere).
   std::string scatter(const std::vector<std::string>& parts) const;
-  // The element-wise mean over ranks of `values`, in place on every rank: every rank's vector is
-  // gathered and added in rank order, then divided by size(), so every rank gets the same bits
-  // whatever MPI's reduction algorithm would do. `values` has the same length on every rank.
-  // Allocates only when the length grows.
-  void mean_in_rank_order(std::span<float> values) const;
-  void mean_in_rank_order(std::span<double> values) const;
   // The sum over ranks of one integer, on every rank.
   int64_t sum(int64_t mine) const;
   void barrier() const;
@@ -61,13 +52,9 @@ class Ranks {
   static bool is_launcher_variable(std::string_view name);
 
  private:
-  template <class T>
-  void mean_impl(std::span<T> values) const;
-
   bool mpi_ = false;
   int rank_ = 0;
   int size_ = 1;
-  mutable std::vector<char> scratch_;  // the gathered vectors of mean_in_rank_order
 };
 
 }  // namespace rampmerge::dist
