@@ -168,11 +168,11 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
       if (!warn.empty()) spdlog::warn("skipped unreadable checkpoints: {}", warn);
       if (ckpt) {
         const auto file = agent::CheckpointFile::read(*ckpt);
-        if (!file.has_section("data_parallel")) {
+        if (!file.has_section(kParallelSection)) {
           throw CheckpointError(file.source() +
                                 ": written by a single-process run; resume it without mpirun");
         }
-        shared = decode(file.section("data_parallel"));
+        shared = decode(file.section(kParallelSection));
         if (shared.ranks != ranks.size()) {
           throw CheckpointError(file.source() + ": written by " + std::to_string(shared.ranks) +
                                 " ranks; resume with mpirun -n " + std::to_string(shared.ranks));
@@ -213,13 +213,17 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
 
 void checkpoint(const Trainer& trainer, RunFolder* run, const dist::Ranks& ranks,
                 const Shared& shared, bool periodic) {
-  agent::CheckpointFile mine;
-  trainer.save(mine);
-  const auto all = ranks.gather(ranks.root() ? std::string() : mine.serialize());
+  std::string mine;  // a collector's whole checkpoint; the learner's sections go in the file itself
+  if (!ranks.root()) {
+    agent::CheckpointFile file;
+    trainer.save(file);
+    mine = file.serialize();
+  }
+  const auto all = ranks.gather(mine);
   if (!ranks.root()) return;
   agent::CheckpointFile file;
   trainer.save(file);
-  file.add_section("data_parallel", encode(shared));
+  file.add_section(std::string(kParallelSection), encode(shared));
   for (int r = 1; r < ranks.size(); ++r) {
     agent::BinaryWriter w;
     w.write_string(all[size_t(r)]);

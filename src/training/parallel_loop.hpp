@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string_view>
 
 #include "dist/ranks.hpp"
 #include "training/run_folder.hpp"
@@ -29,6 +30,9 @@ namespace rampmerge::training {
 // learner's sections as a single-process run's (so test, select and replay read it as any
 // other), one section per collector and the round state; a run resumes only with the same N.
 // Deterministic for a given N, round_steps and seed.
+// The checkpoint section that marks a parallel run (and holds its round state).
+inline constexpr std::string_view kParallelSection = "parallel_training";
+
 struct ParallelOptions {
   int round_steps =
       250;  // env steps per collector per round (at least; rounds end between episodes)

@@ -5,6 +5,7 @@
 #include <csignal>
 
 #include "core/error.hpp"
+#include "training/parallel_loop.hpp"
 #include "training/stop_signals.hpp"
 
 namespace rampmerge::training {
@@ -71,7 +72,7 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
   if (!warn.empty()) spdlog::warn("skipped unreadable checkpoints: {}", warn);
   if (ckpt) {
     const auto file = agent::CheckpointFile::read(*ckpt);
-    if (file.has_section("data_parallel")) {
+    if (file.has_section(kParallelSection)) {
       throw CheckpointError(file.source() +
                             ": written by a parallel run; resume it under mpirun with the "
                             "same number of ranks");
