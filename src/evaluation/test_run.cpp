@@ -33,40 +33,32 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
                std::max(ranks, jobs) == 1 ? "" : "s");
 
   EvalTable table = test.empty_table();
-  if (ranks > 1) {
-    // this rank's share, as worker `rank` of `ranks` would run it; rank 0 assembles them all
-    const dist::Ranks& r = *run.ranks;
+  if (ranks > 1 || jobs == 1) {
+    // in this process: every cell, or under MPI this rank's share as worker `rank` of `ranks`
+    // would run it, rank 0 assembling them all
+    const int index = ranks > 1 ? run.ranks->rank() : 0;
     env::World world = env::make_world(config);
     if (sumo_version) *sumo_version = sumo::SumoSession::version();
     const auto hook = run.arm ? run.arm(*world.env) : StandardTest::EpisodeHook{};
     int64_t done = 0;
-    const auto mine = test.run(
-        *world.env, shard_cells(n_cells, r.rank(), ranks),
+    ShardResults mine = test.run(
+        *world.env, shard_cells(n_cells, index, ranks),
         [&] {
           if (on_progress) on_progress(++done);
         },
         hook);
-    const auto all = r.gather(serialize(mine));
-    if (!r.root()) return table;
+    if (ranks == 1) {
+      assemble(table, {std::move(mine)});
+      return table;
+    }
+    const auto all = run.ranks->gather(serialize(mine));
+    if (!run.ranks->root()) return table;
     std::vector<ShardResults> shards;
     for (int i = 0; i < ranks; ++i) {
       shards.push_back(parse_shard(all[size_t(i)], "results of " + std::to_string(i) + " of " +
                                                        std::to_string(ranks) + " ranks"));
     }
     assemble(table, shards);
-    return table;
-  }
-  if (jobs == 1) {
-    env::World world = env::make_world(config);
-    if (sumo_version) *sumo_version = sumo::SumoSession::version();
-    const auto hook = run.arm ? run.arm(*world.env) : StandardTest::EpisodeHook{};
-    int64_t done = 0;
-    assemble(table, {test.run(
-                        *world.env, shard_cells(n_cells, 0, 1),
-                        [&] {
-                          if (on_progress) on_progress(++done);
-                        },
-                        hook)});
     return table;
   }
   // this process starts no SUMO, but checks the network folder first so that a bad one is

@@ -48,6 +48,29 @@ class WorkerEnvironment {
   std::vector<char*> keep_;
 };
 
+// Starts the running binary (/proc/self/exe) with `args` as a child that dies with this process
+// and does not inherit the launcher's variables; `to_stdin`, `to_stdout`, `to_stderr` replace
+// its standard descriptors (-1: inherited). Returns its pid, or -1 with errno if fork failed.
+pid_t spawn_self(const std::vector<std::string>& args, int to_stdin, int to_stdout, int to_stderr) {
+  // everything built before fork: the child only calls async-signal-safe functions
+  char self[] = "/proc/self/exe";
+  std::vector<char*> argv;
+  argv.push_back(self);
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  WorkerEnvironment env;
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (::getppid() != parent) ::_exit(126);
+  if (to_stdin >= 0) ::dup2(to_stdin, 0);
+  if (to_stdout >= 0) ::dup2(to_stdout, 1);
+  if (to_stderr >= 0) ::dup2(to_stderr, 2);
+  ::execve(self, argv.data(), env.envp());
+  ::_exit(127);
+}
+
 std::string describe(int status) {
   if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status))
@@ -75,10 +98,7 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
                  const std::function<void(int64_t)>& on_progress) {
   std::fflush(stdout);
   std::fflush(stderr);
-  const pid_t parent = ::getpid();
   std::vector<Child> children(args.size());
-  WorkerEnvironment env;
-  char self[] = "/proc/self/exe";
   for (size_t i = 0; i < args.size(); ++i) {
     int fds[2];
     if (::pipe2(fds, O_CLOEXEC) != 0) {
@@ -86,25 +106,12 @@ void run_workers(const std::vector<std::vector<std::string>>& args,
       throw Error(std::string("cannot create a pipe for worker processes: ") +
                   std::strerror(errno));
     }
-    // the argument vector, built before fork: the child only calls async-signal-safe functions
-    std::vector<char*> argv;
-    argv.push_back(self);
-    for (const std::string& a : args[i]) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    const pid_t pid = ::fork();
+    const pid_t pid = spawn_self(args[i], -1, fds[1], -1);  // stdout: the progress pipe
     if (pid < 0) {
       ::close(fds[0]);
       ::close(fds[1]);
       stop_all(children);
       throw Error(std::string("cannot start a worker process: ") + std::strerror(errno));
-    }
-    if (pid == 0) {
-      // child: stdout is the progress pipe; die with the parent
-      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (::getppid() != parent) ::_exit(126);
-      ::dup2(fds[1], 1);
-      ::execve(self, argv.data(), env.envp());
-      ::_exit(127);
     }
     ::close(fds[1]);
     children[i].pid = pid;
@@ -162,8 +169,6 @@ int run_jobs(const std::vector<std::vector<std::string>>& args,
              const std::function<void(size_t, bool)>& on_done) {
   std::fflush(stdout);
   std::fflush(stderr);
-  const pid_t parent = ::getpid();
-  char self[] = "/proc/self/exe";
   std::vector<std::pair<pid_t, size_t>> running;
   size_t next = 0;
   int failed = 0;
@@ -191,25 +196,10 @@ int run_jobs(const std::vector<std::vector<std::string>>& args,
         throw IoError("cannot open the job log '" + logs[next].string() +
                       "': " + std::strerror(errno));
       }
-      std::vector<char*> argv;
-      argv.push_back(self);
-      for (const std::string& a : args[next]) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      WorkerEnvironment env;
-      const pid_t pid = ::fork();
-      if (pid < 0) {
-        ::close(log);
-        throw Error(std::string("cannot start a job: ") + std::strerror(errno));
-      }
-      if (pid == 0) {
-        ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-        if (::getppid() != parent) ::_exit(126);
-        ::dup2(log, 1);
-        ::dup2(log, 2);
-        ::execve(self, argv.data(), env.envp());
-        ::_exit(127);
-      }
+      const pid_t pid = spawn_self(args[next], -1, log, log);
+      const int err = errno;
       ::close(log);
+      if (pid < 0) throw Error(std::string("cannot start a job: ") + std::strerror(err));
       running.push_back({pid, next});
       if (on_start) on_start(next);
       ++next;
@@ -230,26 +220,11 @@ BackgroundWorker::BackgroundWorker(const std::vector<std::string>& args, std::st
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) {
     throw Error("cannot create a socket for the " + what_ + ": " + std::strerror(errno));
   }
-  char self[] = "/proc/self/exe";
-  std::vector<char*> argv;
-  argv.push_back(self);
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  WorkerEnvironment env;
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn_self(args, fds[1], -1, -1);  // stdin: its end of the socket
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
     throw Error("cannot start the " + what_ + ": " + std::strerror(errno));
-  }
-  if (pid == 0) {
-    // child: stdin is its end of the socket; die with the parent
-    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (::getppid() != parent) ::_exit(126);
-    ::dup2(fds[1], 0);
-    ::execve(self, argv.data(), env.envp());
-    ::_exit(127);
   }
   ::close(fds[1]);
   pid_ = pid;
