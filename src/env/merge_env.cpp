@@ -32,6 +32,25 @@ MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
                   (bridge.geometry().dir / "geometry.toml").c_str(), ramp, key, need);
     throw NetworkError(buf);
   }
+  // the traffic path must hold every traffic vehicle's start (the full scene's stream covers
+  // L + scene.stream_extent_m on both sides of the reference vehicle)
+  const auto& layout = bridge.layout();
+  const scenario::TrafficSpan span = scenario::traffic_span_needed(config);
+  if (span.lo_m < layout.traffic_start_x() || span.hi_m > layout.traffic_end_x()) {
+    const bool rear = span.lo_m < layout.traffic_start_x();
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "%s: the traffic path is too short for the traffic the config places: it covers "
+                  "[%.1f, %.1f] m, but %s.* puts a traffic vehicle at x = %.1f m%s",
+                  (bridge.geometry().dir / "geometry.toml").c_str(), layout.traffic_start_x(),
+                  layout.traffic_end_x(), rear ? span.lo_from : span.hi_from,
+                  rear ? span.lo_m : span.hi_m,
+                  config.scene.kind == config::SceneKind::kFullScene
+                      ? " (the full scene's stream covers L + scene.stream_extent_m on both sides "
+                        "of the reference vehicle)"
+                      : "");
+    throw NetworkError(buf);
+  }
 }
 
 void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {

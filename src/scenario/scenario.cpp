@@ -1,6 +1,7 @@
 #include "scenario/scenario.hpp"
 
 #include <algorithm>
+#include <limits>
 
 #include "core/assert.hpp"
 
@@ -130,6 +131,37 @@ Scenario test_scenario(const config::Config& c, const GridCell& cell, TrafficPol
   Rng unused(0);  // every draw is degenerate
   return build_scenario(c.scene.kind, cell.ramp_length_m, cell.differential_m, cell.gap_m,
                         cell.gap_m, c.scene.stream_extent_m, draws, unused);
+}
+
+TrafficSpan traffic_span_needed(const config::Config& c) {
+  TrafficSpan span{std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity()};
+  const auto widen = [&span](const Scenario& s, const char* from) {
+    for (const VehicleSpec& v : s.vehicles) {
+      if (v.role != Role::kTraffic) continue;
+      if (v.x_m < span.lo_m) span = {v.x_m, span.hi_m, from, span.hi_from};
+      if (v.x_m > span.hi_m) span = {span.lo_m, v.x_m, span.lo_from, from};
+    }
+  };
+  // training: the ranges' ends with the longest vehicles (spacing grows with length and gap)
+  const auto& sm = c.sampling;
+  VehicleDraws longest;
+  longest.traffic_length_m = {sm.traffic_length_m.hi, sm.traffic_length_m.hi};
+  longest.merge_length_m = sm.merge_length_m;
+  Rng unused(0);  // every draw is degenerate
+  for (double L : {sm.ramp_length_m.lo, sm.ramp_length_m.hi}) {
+    for (double d : {sm.differential_m.lo, sm.differential_m.hi}) {
+      for (double g : {sm.gap_m.lo, sm.gap_m.hi}) {
+        widen(build_scenario(c.scene.kind, L, d, g, sm.front_merge_gap_m.lo,
+                             c.scene.stream_extent_m, longest, unused),
+              "sampling");
+      }
+    }
+  }
+  for (const GridCell& cell : test_grid(c.test)) {
+    widen(test_scenario(c, cell, TrafficPolicy::kConstant), "test");
+  }
+  return span;
 }
 
 std::vector<GridCell> test_grid(const config::TestConfig& t) {

@@ -86,6 +86,19 @@ Scenario test_scenario(const config::Config& config, const GridCell& cell, Traff
 // The grid of the standard test, gap-major, then ramp length, then differential.
 std::vector<GridCell> test_grid(const config::TestConfig& test);
 
+// The stretch of x the traffic path must hold at episode start: the rearmost and frontmost
+// traffic vehicle (front bumper) over every scenario the config can ask for, training's sampling
+// ranges at their ends and every cell of the standard test, with the key family deciding each
+// end ("sampling" or "test"). Pure. In the full scene the stream covers L + scene.stream_extent_m
+// on both sides of the reference vehicle, so this is what a network must hold for it.
+struct TrafficSpan {
+  double lo_m = 0.0;
+  double hi_m = 0.0;
+  const char* lo_from = "sampling";
+  const char* hi_from = "sampling";
+};
+TrafficSpan traffic_span_needed(const config::Config& config);
+
 // A spec for a new stream vehicle entering at x (full scene).
 VehicleSpec stream_vehicle(const StreamSpec& stream, double x_m, double speed_mps, Rng& rng);
 

@@ -54,6 +54,34 @@ TEST(Scenario, FullSceneStreamCoversBothSidesAtTheGap) {
   EXPECT_EQ(s.stream.insert_x_m, xs.front());
 }
 
+TEST(Scenario, TrafficSpanNeededCoversTheStreamOfSamplingAndTest) {
+  // hand-computed: sampling L = 100, d = 10 puts the reference at -110 and the stream at spacing
+  // 25 over [-110 - 150, -110 + 150] = [-260, 40]; the test cell L = 50, d = 0 puts it at -50
+  // with spacing 15 over [-50 - 100, -50 + 100], the last one at -50 + 7 * 15 = 55
+  config::Config c = base(SceneKind::kFullScene);
+  c.scene.stream_extent_m = 50.0;
+  c.sampling.ramp_length_m = {100.0, 100.0};
+  c.sampling.differential_m = {10.0, 10.0};
+  c.sampling.gap_m = {20.0, 20.0};
+  c.sampling.traffic_length_m = {5.0, 5.0};
+  c.test.ramp_lengths_m = {50.0};
+  c.test.differentials_m = {0.0};
+  c.test.gaps_m = {10.0};
+  c.test.length_m = 5.0;
+  const TrafficSpan span = traffic_span_needed(c);
+  EXPECT_DOUBLE_EQ(span.lo_m, -260.0);
+  EXPECT_STREQ(span.lo_from, "sampling");
+  EXPECT_DOUBLE_EQ(span.hi_m, 55.0);
+  EXPECT_STREQ(span.hi_from, "test");
+
+  // the three-vehicle scene places R at the reference and F gap + length ahead
+  c.scene.kind = SceneKind::kThreeVehicle;
+  const TrafficSpan three = traffic_span_needed(c);
+  EXPECT_DOUBLE_EQ(three.lo_m, -110.0);  // sampling's R
+  EXPECT_DOUBLE_EQ(three.hi_m, -35.0);   // test's F: -50 + 10 + 5
+  EXPECT_STREQ(three.hi_from, "test");
+}
+
 TEST(Scenario, FrontMergeVehicleThatDoesNotFitOnTheRampIsLeftOut) {
   const auto s =
       test_scenario(base(SceneKind::kFullScene), {100.0, 50.0, 0.0}, TrafficPolicy::kConstant);

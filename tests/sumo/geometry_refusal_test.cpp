@@ -130,6 +130,32 @@ TEST(GeometryRefusal, RampShorterThanTheLargestLOfTheGrid) {
   EXPECT_NO_THROW({ env::MergeEnv env(config, bridge); });
 }
 
+TEST(GeometryRefusal, FullSceneStreamLongerThanTheTrafficPath) {
+  // the taper's traffic path covers [-1003.5, 1558] m (junction lanes included); a 900 m stream
+  // extent asks for 1270 m behind the goal line in the test cell L = 150 m, d = 20 m
+  auto config = testing::config_on(testing::networks_dir() / "taper");
+  config.scene.kind = config::SceneKind::kFullScene;
+  config.scene.stream_extent_m = 900.0;
+  const Geometry g = scenario::load_geometry(testing::networks_dir() / "taper");
+  SessionOptions o;
+  o.net_file = g.net_file;
+  SumoSession session(o);
+  Bridge bridge(session, g, config.scene.limits);
+  try {
+    env::MergeEnv env(config, bridge);
+    ADD_FAILURE() << "accepted";
+  } catch (const NetworkError& e) {
+    const std::string m = e.what();
+    EXPECT_THAT(m, ::testing::HasSubstr("taper/geometry.toml: the traffic path is too short"));
+    EXPECT_THAT(m, ::testing::HasSubstr("it covers [-1003.5, 1558.0] m, but test.* puts a "
+                                        "traffic vehicle at x = -1270.0 m"));
+    EXPECT_THAT(m, ::testing::HasSubstr("L + scene.stream_extent_m on both sides"));
+  }
+  // the default extent fits
+  config.scene.stream_extent_m = 100.0;
+  EXPECT_NO_THROW({ env::MergeEnv env(config, bridge); });
+}
+
 TEST(GeometryRefusal, GoalTooCloseToTheLaneEnd) {
   const std::string close = refusal("parallel", [](Geometry& g) { g.goal_pos_m = 72.0; });
   EXPECT_THAT(close,
