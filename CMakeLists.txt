@@ -12,6 +12,7 @@ endif()
 
 option(RAMPMERGE_NATIVE "Compile with -march=native (2x faster DDPG updates; binaries are not portable)" ON)
 option(RAMPMERGE_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(RAMPMERGE_BUILD_PYTHON "Build the Python package rampmerge (pybind11; docs/python.md)" ON)
 option(RAMPMERGE_BUILD_BENCH "Build the benchmarks in bench/ (libtorch baselines are optional)" OFF)
 option(RAMPMERGE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 set(RAMPMERGE_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined (empty: none)")

@@ -29,6 +29,11 @@ foreach(module IN LISTS RAMPMERGE_MODULES)
   endif()
 endforeach()
 
+# The Python package (not a pipeline stage: it wires stages, as app/ does).
+if(RAMPMERGE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
 # The CMake package: find_package(rampmerge) gives rampmerge::<stage> for every stage.
 include(CMakePackageConfigHelpers)
 set(RAMPMERGE_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/rampmerge)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/assert.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "env/runner.hpp"
@@ -10,7 +11,8 @@
 namespace rampmerge::evaluation {
 
 StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
-                           const std::optional<std::filesystem::path>& traffic_checkpoint)
+                           const std::optional<std::filesystem::path>& traffic_checkpoint,
+                           std::unique_ptr<policy::Policy> custom_ego)
     : config_(config), ego_spec_(ego), grid_(scenario::test_grid(config.test)), oracle_(config) {
   const std::string where = config.source_file.empty() ? "the config" : config.source_file.string();
   if (grid_.empty())
@@ -20,8 +22,11 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
   const Limits& lim = config.scene.limits;
 
   // the merge controller; checkpoints are opened now, before any SUMO starts
+  RM_ASSERT(!custom_ego || ego.kind == EgoSpec::Kind::kFixed, "a custom ego has a fixed spec");
   switch (ego.kind) {
-    case EgoSpec::Kind::kFixed: ego_ = policy::make_fixed_ego_policy(ego.name, lim); break;
+    case EgoSpec::Kind::kFixed:
+      ego_ = custom_ego ? std::move(custom_ego) : policy::make_fixed_ego_policy(ego.name, lim);
+      break;
     case EgoSpec::Kind::kIdeal: break;
     case EgoSpec::Kind::kCheckpoint:
       ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config);

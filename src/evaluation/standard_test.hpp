@@ -29,11 +29,14 @@ namespace rampmerge::evaluation {
 class StandardTest {
  public:
   // Resolves the controllers; reactive traffic needs a traffic network (the ego's checkpoint, or
-  // `traffic_checkpoint`), else it is skipped (see skipped()). Starts no SUMO.
-  // Throws: ConfigError (empty grid, no policy left to run), CheckpointError (a checkpoint file
-  // that is missing or cannot be read).
+  // `traffic_checkpoint`), else it is skipped (see skipped()). Starts no SUMO. `custom_ego`, if
+  // given, drives the merge vehicles instead of the fixed policy `ego` names (a controller made
+  // in code, such as a Python callable); `ego` must then be a fixed spec, whose name the table
+  // carries. Throws: ConfigError (empty grid, no policy left to run), CheckpointError (a
+  // checkpoint file that is missing or cannot be read).
   StandardTest(const config::Config& config, const EgoSpec& ego,
-               const std::optional<std::filesystem::path>& traffic_checkpoint);
+               const std::optional<std::filesystem::path>& traffic_checkpoint,
+               std::unique_ptr<policy::Policy> custom_ego = nullptr);
 
   StandardTest(const StandardTest&) = delete;
   StandardTest& operator=(const StandardTest&) = delete;
