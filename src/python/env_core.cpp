@@ -78,8 +78,12 @@ double action_value(const py::handle& value, const std::string& who) {
   double a = 0.0;
   if (PyFloat_Check(value.ptr())) {
     a = PyFloat_AS_DOUBLE(value.ptr());
-  } else if (py::isinstance<py::array>(value)) {
-    const auto arr = py::reinterpret_borrow<py::array>(value);
+  } else if (py::isinstance<py::array>(value) || PyList_Check(value.ptr()) ||
+             PyTuple_Check(value.ptr())) {
+    // an array, or a list like [0.5]
+    py::array arr = py::isinstance<py::array>(value)
+                        ? py::reinterpret_borrow<py::array>(value)
+                        : py::array(py::reinterpret_borrow<py::object>(value));
     if (arr.ndim() > 1 || arr.size() != 1) {
       std::string shape = "(";
       for (py::ssize_t i = 0; i < arr.ndim(); ++i)

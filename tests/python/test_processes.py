@@ -1,0 +1,153 @@
+"""Several environments in one process (the extra ones in worker processes) and the vector env
+give the same episodes as single ones; bad input is a Python exception, never a crash."""
+import numpy as np
+import pytest
+
+import rampmerge
+from conftest import THREE_VEHICLE
+
+
+def ego_episode(step, reset, action):
+    obs, info = reset()
+    xs, done = [info["x"]], False
+    while not done:
+        obs, r, te, tr, info = step(action)
+        xs.append(info["x"])
+        done = te or tr
+    return xs, info["outcome"]
+
+
+def test_two_envs_in_one_process_equal_single_ones():
+    first = rampmerge.gym_env(config=THREE_VEHICLE, seed=10)
+    second = rampmerge.gym_env(config=THREE_VEHICLE, seed=11)  # SUMO taken: a worker process
+    try:
+        assert not first.in_worker and second.in_worker
+        a = [ego_episode(first.step, first.reset, [1.0]) for _ in range(2)]
+        b = [ego_episode(second.step, second.reset, [1.0]) for _ in range(2)]
+    finally:
+        second.close()
+        first.close()
+    # alone, in this process, each gives the same
+    for seed, want in ((10, a), (11, b)):
+        env = rampmerge.gym_env(config=THREE_VEHICLE, seed=seed)
+        try:
+            assert not env.in_worker
+            assert [ego_episode(env.step, env.reset, [1.0]) for _ in range(2)] == want
+        finally:
+            env.close()
+
+
+def test_an_evaluation_env_beside_a_training_env(checkpoint):
+    train = rampmerge.parallel_env(config=THREE_VEHICLE, seed=1, traffic_policy="reactive")
+    evaluate = rampmerge.parallel_env(config=THREE_VEHICLE, seed=1, traffic_policy="reactive")
+    try:
+        o1, _ = train.reset()
+        o2, _ = evaluate.reset()
+        assert o1.keys() == o2.keys()
+        for k in o1:
+            np.testing.assert_array_equal(o1[k], o2[k])
+        s1 = train.step({a: 0.5 for a in train.agents})
+        s2 = evaluate.step({a: 0.5 for a in evaluate.agents})
+        assert s1[1] == s2[1] and s1[4] == s2[4]
+    finally:
+        evaluate.close()
+        train.close()
+
+
+def test_vector_env_equals_single_envs():
+    n, steps = 2, 60
+    actions = np.random.default_rng(0).uniform(-5, 4, (steps, n))
+    with rampmerge.vector_env(n, config=THREE_VEHICLE, seed=20) as venv:
+        obs, infos = venv.reset()
+        assert obs.shape == (n, 6) and obs.dtype == np.float32
+        rows = [(obs.copy(), None, None, None, infos["x"].copy())]
+        for t in range(steps):
+            obs, rew, te, tr, infos = venv.step(actions[t])
+            assert rew.shape == te.shape == tr.shape == (n,)
+            rows.append((obs.copy(), rew, te, tr, infos))
+    for i in range(n):
+        env = rampmerge.gym_env(config=THREE_VEHICLE, seed=20 + i)
+        try:
+            obs, info = env.reset()
+            np.testing.assert_array_equal(obs, rows[0][0][i])
+            assert info["x"] == rows[0][4][i]
+            for t in range(steps):
+                obs, r, te, tr, info = env.step([actions[t, i]])
+                _, vr, vte, vtr, vinfo = rows[t + 1]
+                assert (r, te, tr) == (vr[i], vte[i], vtr[i])
+                if te or tr:  # same-step autoreset: the ended episode is in final_*
+                    assert vinfo["_final_obs"][i]
+                    np.testing.assert_array_equal(vinfo["final_obs"][i], obs)
+                    assert vinfo["final_info"][i]["x"] == info["x"]
+                    obs, info = env.reset()
+                np.testing.assert_array_equal(obs, rows[t + 1][0][i])
+        finally:
+            env.close()
+
+
+def test_bad_input_is_a_clear_exception(penv):
+    penv.reset(seed=1)
+    with pytest.raises(ValueError, match="unknown agent 'bogus'.*live agents: ego"):
+        penv.step({"ego": 0.0, "bogus": 0.0})
+    with pytest.raises(ValueError, match="not a finite acceleration"):
+        penv.step({"ego": float("nan")})
+    with pytest.raises(ValueError, match="shape \\(2,\\)"):
+        penv.step({"ego": np.zeros(2)})
+    with pytest.raises(ValueError, match="expected a number"):
+        penv.step({"ego": "fast"})
+    with pytest.raises(ValueError, match="no action for live agent 'ego'"):
+        penv.step({})
+    with pytest.raises(TypeError, match="dict"):
+        penv.step([0.0])
+    with pytest.raises(ValueError, match="unknown key 'ramp'"):
+        penv.reset(options={"ramp": 10.0})
+    with pytest.raises(ValueError, match="does not fit the ramp"):
+        penv.reset(options={"ramp_length": 5000.0})
+    with pytest.raises(ValueError, match="seed"):
+        penv.reset(seed=-1)
+    # none of that broke the environment
+    obs, _ = penv.reset(seed=1)
+    penv.step({"ego": np.array([1.0], np.float32)})
+    penv.step({"ego": np.float32(1.0)})
+
+
+def test_bad_arguments_are_clear_exceptions(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no_such.toml"):
+        rampmerge.parallel_env(config=tmp_path / "no_such.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("seed = 1\n[scene]\nkind = \"nine_vehicle\"\n")
+    with pytest.raises(rampmerge.ConfigError, match="nine_vehicle"):
+        rampmerge.gym_env(config=bad)
+    with pytest.raises(ValueError, match="unknown policy 'smart'"):
+        rampmerge.parallel_env(config=THREE_VEHICLE, traffic_policy="smart")
+    with pytest.raises(rampmerge.ConfigError, match="nope"):
+        rampmerge.gym_env(config=THREE_VEHICLE, overrides={"scene.nope": 1})
+    with pytest.raises(FileNotFoundError, match="missing.ckpt"):
+        rampmerge.load_policy(tmp_path / "missing.ckpt")
+    with pytest.raises(ValueError, match="'merge' or 'traffic'"):
+        rampmerge.load_policy(bad, network="both")
+    with pytest.raises(rampmerge.CheckpointError):
+        rampmerge.load_policy(bad)  # not a checkpoint
+    with pytest.raises(rampmerge.ConfigError, match="unknown ego 'hero'"):
+        rampmerge.standard_test(config=THREE_VEHICLE, ego="hero")
+    with pytest.raises(ValueError, match="n must be"):
+        rampmerge.vector_env(0, config=THREE_VEHICLE)
+    # the failed constructions left this process's SUMO free
+    env = rampmerge.gym_env(config=THREE_VEHICLE)
+    try:
+        assert not env.in_worker
+    finally:
+        env.close()
+
+
+def test_policy_input_checks(checkpoint):
+    p = rampmerge.load_policy(checkpoint)
+    with pytest.raises(ValueError, match="shape \\(6,\\)"):
+        p.act(np.zeros(5))
+    with pytest.raises(ValueError, match="NaN"):
+        p.act(np.full(6, np.nan))
+    with pytest.raises(ValueError, match="\\(n, 6\\)"):
+        p.act_batch(np.zeros(6))
+    import pickle
+    q = pickle.loads(pickle.dumps(p))
+    assert q.act(np.zeros(6)) == p.act(np.zeros(6))
