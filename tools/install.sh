@@ -31,7 +31,7 @@ packages=(
   sumo sumo-tools
   libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-dev pybind11-dev python3-pytest
   xvfb clang-format
   libopenmpi-dev openmpi-bin
 )
