@@ -70,13 +70,16 @@ def test_standard_test_equals_the_command(small_config, checkpoint, tmp_path):
     want = json.loads((tmp_path / "cli" / "summary.json").read_text())
     got = rampmerge.standard_test(config=small_config, ego=f"checkpoint:{checkpoint}", jobs=2,
                                   out=tmp_path / "py")
+    # equal but for the build's git SHA, which differs when only one of the two was rebuilt
+    assert got.pop("git_sha") and want.pop("git_sha")
     assert got == want
     assert got["grid"]["cells"] == 8 and got["collisions"] >= 0
-    for f in ("summary.json", "collisions.csv", "tables.md", "bounds.csv"):
+    for f in ("collisions.csv", "tables.md", "bounds.csv"):
         assert (tmp_path / "py" / f).read_text() == (tmp_path / "cli" / f).read_text(), f
     # the Policy object is the same ego; jobs do not change results
     again = rampmerge.standard_test(config=small_config, ego=rampmerge.load_policy(checkpoint),
                                     jobs=1)
+    again.pop("git_sha")
     assert again == want
 
 
@@ -92,6 +95,7 @@ def test_a_python_callable_ego_runs_the_standard_grid(small_config, tmp_path):
     with pytest.warns(UserWarning, match="callable"):
         got = rampmerge.standard_test(config=small_config, ego=always_brake, jobs=2)
     assert calls and calls[0] == (6,)
+    assert got.pop("git_sha") and want.pop("git_sha")
     assert got["ego"] == "python:always_brake"
     # the same test but for the ego's name (also in the reason reactive traffic was skipped)
     want = json.loads(json.dumps(want).replace("brake", "python:always_brake"))

@@ -3,6 +3,9 @@ import os
 import re
 import subprocess
 import sys
+from pathlib import Path
+
+import rampmerge
 
 from conftest import SOURCE_DIR
 
@@ -10,8 +13,10 @@ EXAMPLES = SOURCE_DIR / "examples" / "python"
 
 
 def run(script, *args):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(Path(rampmerge.__file__).resolve().parents[1])  # this package
     r = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True,
-                       text=True, cwd=SOURCE_DIR, env=dict(os.environ), timeout=120)
+                       text=True, cwd=SOURCE_DIR, env=env, timeout=120)
     assert r.returncode == 0, r.stderr
     return r.stdout
 
