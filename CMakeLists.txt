@@ -69,7 +69,7 @@ endforeach()
 configure_file(src/core/version.hpp.in ${PROJECT_BINARY_DIR}/generated/rampmerge/version.hpp @ONLY)
 
 # Pipeline stages, upstream first. A stage folder joins the build once it has a CMakeLists.txt.
-set(RAMPMERGE_MODULES core dist config scenario sumo observation agent policy reward env ideal
+set(RAMPMERGE_MODULES core dist config scenario sumo observation agent policy safety reward env ideal
     training evaluation report replay app)
 add_subdirectory(src)
 

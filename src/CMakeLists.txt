@@ -1,6 +1,6 @@
 # One library per pipeline stage; each lists only upstream stages as dependencies, and
 # tools/check_layers.py (a test) fails on an include that points the wrong way.
-#   core -> config -> scenario -> sumo -> observation -> agent -> policy -> reward
+#   core -> config -> scenario -> sumo -> observation -> agent -> policy -> safety -> reward
 #        -> env -> training -> evaluation (+ ideal) -> report ; replay ; app wires them.
 
 include(GNUInstallDirs)

@@ -36,6 +36,7 @@ struct TestArgs {
   bool capture_all = false;
   bool no_fcd = false;
   std::vector<std::string> baselines;  // fixed egos tested beside, for the standing table
+  std::string shield = "none";         // "rss": the ego acts through the RSS shield
 };
 
 // The capture observer of a process that runs episodes, if --capture was given.
@@ -81,7 +82,8 @@ std::pair<int, int> parse_shard(const std::string& s) {
 evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
                                 const evaluation::EgoSpec& ego, const std::string& traffic,
                                 bool capture, std::string& sumo_version, const dist::Ranks& ranks) {
-  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.out, {}, {}, &ranks};
+  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.shield == "rss",
+                          a.out,    {},  {},           &ranks};
   if (!traffic.empty()) run.traffic_checkpoint = traffic;
   std::unique_ptr<replay::CaptureObserver> observer;
   if (capture && !a.capture.empty()) {
@@ -109,6 +111,7 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
   std::optional<std::filesystem::path> traffic_ckpt;
   if (!a.traffic_checkpoint.empty()) traffic_ckpt = a.traffic_checkpoint;
   evaluation::StandardTest test(cfg, evaluation::EgoSpec::parse(a.ego), traffic_ckpt);
+  test.set_rss_shield(a.shield == "rss");
   World world = make_world(cfg);
   auto capture = make_capture(a, *world.env);
   const auto results = test.run(
@@ -166,6 +169,7 @@ int run_test(const TestArgs& a, const dist::Ranks& ranks) {
       {"command", "test"},
       {"ego", ego.text()},
       {"jobs", a.jobs},
+      {"shield", a.shield},
       {"ranks", ranks.size()},
       {"wall_s", wall},
       {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
@@ -221,6 +225,11 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
                   "stalls next to "
                   "the best achievable and each baseline) to tables.md, summary.json and stdout")
       ->delimiter(',');
+  cmd->add_option("--shield", a->shield,
+                  "none, or rss: the ego acts through the RSS shield, which replaces an action "
+                  "predicted to merge in RSS violation by the closest RSS-safe one (docs/model.md "
+                  "§8, Safety); safety.csv counts its interventions")
+      ->check(CLI::IsMember({"none", "rss"}));
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");
   cmd->add_option("--shard-file", a->shard_file, "internal: the worker's results file")->group("");
   cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_test(*a, ranks); }; });

@@ -97,6 +97,9 @@ void visit_schema(Config& c, V& v) {
   v.integer("random_episodes", c.test.random_episodes, 1, 10000, "episodes", D,
             "seeded episodes per cell under the random policy");
   v.policies("traffic_policies", c.test.traffic_policies, P, "policies every cell is run under");
+  v.number("post_merge_s", c.test.post_merge_s, 0.0, 60.0, "s", D,
+           "run on this long after the ego merges, counting post-merge collisions apart (0: end "
+           "at the merge, as the paper)");
 
   v.table("reward");
   v.number("success", c.reward.success, -1e9, 1e9, "", P, "successful merge");
@@ -165,6 +168,21 @@ void visit_schema(Config& c, V& v) {
   v.number("max_stall_fraction", c.select.max_stall_fraction, 0.0, 1.0, "", D,
            "only checkpoints that stall in at most this share of the test's episodes compete on "
            "collisions; if none does, the fewest collisions + stalls wins");
+
+  v.table("safety");
+  v.number("rss_rho_s", c.safety.rss_rho_s, 0.0, 10.0, "s", D,
+           "RSS response time (ad-rss-lib default)");
+  v.number("rss_a_max_mps2", c.safety.rss_a_max_mps2, 0.0, 20.0, "m/s^2", D,
+           "RSS: the rear car's worst acceleration during the response time (ad-rss-lib default)");
+  v.number("rss_b_min_mps2", c.safety.rss_b_min_mps2, 0.1, 20.0, "m/s^2", D,
+           "RSS: the rear car's least braking after the response time (ad-rss-lib default)");
+  v.number("rss_b_max_mps2", c.safety.rss_b_max_mps2, 0.1, 20.0, "m/s^2", D,
+           "RSS: the front car's strongest braking (ad-rss-lib default)");
+  v.number("shield_rho_s", c.safety.shield_rho_s, 0.0, 10.0, "s", D,
+           "the RSS shield's response time (--shield rss; its other parameters are rss_*)");
+  v.choice("shield_fallback", c.safety.shield_fallback, kShieldFallbackNames, D,
+           "RSS shield, when no action is predicted RSS-safe: keep the controller's action, or "
+           "take the least violating one");
 }
 
 // ---------------------------------------------------------------------------------------------

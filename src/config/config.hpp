@@ -76,6 +76,7 @@ struct TestConfig {
   int random_episodes = 20;
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
+  double post_merge_s = 0.0;  // run on this long after the ego merges (0: the paper's protocol)
 
   bool operator==(const TestConfig&) const = default;
 };
@@ -141,6 +142,26 @@ struct SelectConfig {
   bool operator==(const SelectConfig&) const = default;
 };
 
+// What the RSS shield does when no action of its grid is predicted to merge RSS-safe: leave the
+// controller's action [default], or take the least violating one.
+enum class ShieldFallback { kKeep, kLeastViolating };
+inline constexpr NameTable<ShieldFallback, 2> kShieldFallbackNames{
+    {{{ShieldFallback::kKeep, "keep"}, {ShieldFallback::kLeastViolating, "least_violating"}}}};
+constexpr std::string_view to_string(ShieldFallback f) { return kShieldFallbackNames.name(f); }
+
+// RSS safety evaluation (docs/model.md §8, "Safety"): the longitudinal safe distance's
+// parameters, Intel ad-rss-lib's defaults.
+struct SafetyConfig {
+  double rss_rho_s = 1.0;       // response time
+  double rss_a_max_mps2 = 3.5;  // rear car's worst acceleration during the response time
+  double rss_b_min_mps2 = 4.0;  // rear car's least braking after it
+  double rss_b_max_mps2 = 8.0;  // front car's strongest braking
+  double shield_rho_s = 1.0;    // the RSS shield's response time (its other parameters: rss_*)
+  ShieldFallback shield_fallback = ShieldFallback::kKeep;
+
+  bool operator==(const SafetyConfig&) const = default;
+};
+
 // A whole resolved config file.
 struct Config {
   std::filesystem::path source_file;  // where it was read from (empty for the built-in default)
@@ -152,10 +173,12 @@ struct Config {
   LearnerConfig learner;
   TrainConfig train;
   SelectConfig select;
+  SafetyConfig safety;
 
   bool operator==(const Config& o) const {
     return seed == o.seed && scene == o.scene && sampling == o.sampling && test == o.test &&
-           reward == o.reward && learner == o.learner && train == o.train && select == o.select;
+           reward == o.reward && learner == o.learner && train == o.train && select == o.select &&
+           safety == o.safety;
   }
 };
 

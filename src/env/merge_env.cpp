@@ -60,6 +60,8 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   merge_rng_.seed(derive_seed(seed, "merge"));
   seed_ = seed;
   outcome_ = Outcome::kRunning;
+  post_left_ = 0;
+  post_collision_ = false;
   front_merged_ = false;
   events_.clear();
   bridge_.begin_episode();
@@ -88,7 +90,19 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   std::swap(before_, now_);
   bridge_.step(now_);
   now_.step = before_.step + 1;
-  outcome_ = reward::judge_step(before_, now_, rules_, events_);
+  const Outcome judged = reward::judge_step(before_, now_, rules_, events_);
+  if (post_left_ > 0) {
+    // the post-merge horizon: the outcome stays a success; a collision ends the horizon, and
+    // one involving a merge vehicle is a post-merge collision
+    --post_left_;
+    if (!events_.collisions.empty()) {
+      post_collision_ = reward::merge_collided(events_, now_);
+      post_left_ = 0;
+    }
+  } else {
+    outcome_ = judged;
+    if (outcome_ == Outcome::kSuccess) post_left_ = post_merge_steps_;
+  }
   for (const auto& m : events_.merges) {
     if (specs_[m.slot].role == Role::kFrontMerge) front_merged_ = true;
   }

@@ -51,7 +51,16 @@ class MergeEnv {
   // The events, outcome and rewards of the last step.
   const reward::StepEvents& events() const { return events_; }
   Outcome outcome() const { return outcome_; }
-  bool done() const { return outcome_ != Outcome::kRunning; }
+  bool done() const { return outcome_ != Outcome::kRunning && post_left_ == 0; }
+
+  // The post-merge horizon (test.post_merge_s; docs/model.md §8, "Safety"): once the ego has
+  // merged, the episode runs on `steps` more steps with every controller still acting; the
+  // outcome stays a success. A collision ends the horizon early; one involving a merge vehicle
+  // is a post-merge collision. 0 (the default) ends the episode at the merge, as the paper.
+  void set_post_merge_steps(int steps) { post_merge_steps_ = steps; }
+  // Whether the ego has merged and the episode runs on in its post-merge horizon.
+  bool in_post_merge() const { return post_left_ > 0; }
+  bool post_merge_collision() const { return post_collision_; }
   reward::RewardTerms reward(int slot) const;
 
   // The clipped acceleration slot applied in the last step (0 if it did not act).
@@ -99,6 +108,9 @@ class MergeEnv {
   Rng merge_rng_;
   uint64_t seed_ = 0;
   bool front_merged_ = false;
+  int post_merge_steps_ = 0;
+  int post_left_ = 0;  // steps left in the post-merge horizon
+  bool post_collision_ = false;
 };
 
 }  // namespace rampmerge::env

@@ -19,6 +19,8 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
   if (observer) observer->on_reset(env);
 
   EpisodeStats st;
+  const safety::RssParams rss = safety::rss_params(env.config().safety);
+  const double dt = env.config().scene.limits.dt_s;
   while (!env.done()) {
     // every present vehicle picks its acceleration from what it sees
     accel_.assign(size_t(env.num_slots()), 0.0);
@@ -33,8 +35,20 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
       Rng& rng = scenario::is_merge(v.role) ? env.merge_rng() : env.rng();
       accel_[size_t(v.slot)] = p->act({obs, env.snapshot(), v, spec, env.steps()}, rng);
     }
+    const bool post = env.in_post_merge();  // this step is in the post-merge horizon
     env.step(accel_);
     if (observer) observer->on_step(env, accel_);
+    safety::observe_ego(env.snapshot(), MergeEnv::kEgoSlot, dt, rss, st.safety);
+    if (post) continue;  // the paper's tallies end at the merge
+
+    // the step that decides the outcome
+    if (env.outcome() != Outcome::kRunning) {
+      st.outcome = env.outcome();
+      st.steps = env.steps();
+      st.front_merged = env.front_merged();
+      st.front_collision =
+          st.outcome == Outcome::kCollision && !env.events().collided(MergeEnv::kEgoSlot);
+    }
 
     // tally the step
     for (const auto& v : env.previous().vehicles) {
@@ -55,11 +69,7 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
       }
     }
   }
-  st.outcome = env.outcome();
-  st.steps = env.steps();
-  st.front_merged = env.front_merged();
-  st.front_collision =
-      st.outcome == Outcome::kCollision && !env.events().collided(MergeEnv::kEgoSlot);
+  st.post_merge_collision = env.post_merge_collision();
   return st;
 }
 

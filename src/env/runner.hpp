@@ -6,6 +6,7 @@
 
 #include "env/merge_env.hpp"
 #include "policy/policy.hpp"
+#include "safety/rss.hpp"
 
 namespace rampmerge::env {
 
@@ -21,6 +22,8 @@ struct Controllers {
 };
 
 // What one episode came to.
+// Everything but the safety figures is counted up to the step that decides the outcome (the merge),
+// so that a post-merge horizon changes none of them.
 struct EpisodeStats {
   Outcome outcome = Outcome::kRunning;
   int steps = 0;
@@ -33,6 +36,8 @@ struct EpisodeStats {
   bool front_merged = false;    // full scene: the front merge vehicle merged
   bool front_collision =
       false;  // full scene: a merge collision of the front merge vehicle, without the ego
+  bool post_merge_collision = false;  // a merge vehicle's collision in the post-merge horizon
+  safety::EpisodeSafety safety;       // RSS and TTC from the ego's merge on
 
   bool operator==(const EpisodeStats&) const = default;
 };

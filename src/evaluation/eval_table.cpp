@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <utility>
 
 #include "core/assert.hpp"
 #include "core/error.hpp"
@@ -21,7 +22,7 @@ int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episode
 
 std::string serialize(const ShardResults& shard) {
   std::ostringstream os;
-  os << "rampmerge-shard 3\n";
+  os << "rampmerge-shard 4\n";
   for (const CellIdeal& c : shard.ideal) {
     os << "ideal " << c.cell << " " << int(c.cooperative) << " " << int(c.ego_vs_constant) << " "
        << c.ego_vs_random << "\n";
@@ -31,7 +32,9 @@ std::string serialize(const ShardResults& shard) {
        << r.collisions << " " << r.front_collisions << " " << r.stalls << " "
        << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
        << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum)
-       << "\n";
+       << " " << r.post_merge_collisions << " " << r.merges << " " << r.rss_violations << " "
+       << format::hex(r.rss_violation_time_s) << " " << format::hex(r.rss_min_margin_m) << " "
+       << format::hex(r.min_ttc_s) << " " << r.shield_interventions << "\n";
   }
   os << "end\n";
   return os.str();
@@ -54,7 +57,7 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
     if (lineno == 1) {
       int version = 0;
       ls >> version;
-      if (tag != "rampmerge-shard" || version != 3) fail("not a shard results file of this build");
+      if (tag != "rampmerge-shard" || version != 4) fail("not a shard results file of this build");
       continue;
     }
     if (tag == "end") {
@@ -72,10 +75,11 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
       out.ideal.push_back(c);
     } else if (tag == "row") {
       CellStats r;
-      std::string policy, a, d;
+      std::string policy, a, d, vt, mm, ttc;
       ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >>
           r.traffic_collisions >> r.successes >> r.steps >> r.accel_steps >> r.decel_steps >> a >>
-          d;
+          d >> r.post_merge_collisions >> r.merges >> r.rss_violations >> vt >> mm >> ttc >>
+          r.shield_interventions;
       if (!ls) fail("malformed row line");
       if (policy == "constant") {
         r.policy = TrafficPolicy::kConstant;
@@ -89,8 +93,12 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
       char* end = nullptr;
       r.accel_sum = std::strtod(a.c_str(), &end);
       if (*end != '\0') fail("bad number '" + a + "'");
-      r.decel_sum = std::strtod(d.c_str(), &end);
-      if (*end != '\0') fail("bad number '" + d + "'");
+      for (auto [field, value] :
+           {std::pair{&d, &r.decel_sum}, std::pair{&vt, &r.rss_violation_time_s},
+            std::pair{&mm, &r.rss_min_margin_m}, std::pair{&ttc, &r.min_ttc_s}}) {
+        *value = std::strtod(field->c_str(), &end);
+        if (*end != '\0') fail("bad number '" + *field + "'");
+      }
       out.rows.push_back(r);
     } else {
       fail("unknown line '" + line + "'");

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,15 @@ struct CellStats {
   int64_t decel_steps = 0;  // ego steps with a < 0
   double accel_sum = 0.0;   // sum of a over the accel steps (m/s^2)
   double decel_sum = 0.0;   // sum of |a| over the decel steps (m/s^2)
+  // safety (docs/model.md §8, "Safety"), over the episodes in which the ego reached the traffic
+  // lane (merged, with or without a collision)
+  int64_t post_merge_collisions = 0;  // merge-vehicle collisions in the post-merge horizon
+  int64_t merges = 0;                 // episodes in which the ego reached the traffic lane
+  int64_t rss_violations = 0;         // of those, RSS violated right after the merge
+  double rss_violation_time_s = 0.0;  // summed time in RSS violation from the merge on
+  double rss_min_margin_m = std::numeric_limits<double>::infinity();  // smallest RSS margin
+  double min_ttc_s = std::numeric_limits<double>::infinity();         // smallest TTC
+  int64_t shield_interventions = 0;  // steps the RSS shield replaced the ego's action
 
   // Mean acceleration over the accel steps, mean deceleration (a positive magnitude) over the
   // decel steps; 0 without such steps.

@@ -1,12 +1,14 @@
 #include "evaluation/standard_test.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/assert.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "env/runner.hpp"
 #include "evaluation/network_policy.hpp"
+#include "safety/shield.hpp"
 
 namespace rampmerge::evaluation {
 
@@ -78,6 +80,16 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
   env::Controllers controllers;
   controllers.merge = ego_spec_.kind == EgoSpec::Kind::kIdeal ? &plan_ : ego_.get();
   controllers.traffic = {constant_.get(), random_.get(), reactive_.get()};
+  std::optional<safety::RssShield> shield;
+  if (rss_shield_) {
+    safety::RssParams p = safety::rss_params(config_.safety);
+    p.rho_s = config_.safety.shield_rho_s;
+    shield.emplace(*controllers.merge, config_.scene.limits, config_.scene.max_steps, p,
+                   config_.safety.shield_fallback);
+    controllers.merge = &*shield;
+  }
+  const double dt = config_.scene.limits.dt_s;
+  env.set_post_merge_steps(int(std::lround(config_.test.post_merge_s / dt)));
 
   ShardResults out;
   env::EpisodeRunner runner;
@@ -96,6 +108,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       const int n = episodes_per_cell(p);
       const std::string stream = "test/" + std::string(config::to_string(p));
       plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
+      const int64_t interventions_before = shield ? shield->interventions() : 0;
       for (int e = 0; e < n; ++e) {
         const uint64_t seed =
             derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
@@ -119,7 +132,16 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
         s.decel_steps += st.ego_decel_steps;
         s.accel_sum += st.ego_accel_sum;
         s.decel_sum -= st.ego_decel_sum;
+        s.post_merge_collisions += st.post_merge_collision;
+        if (st.safety.merged) {
+          ++s.merges;
+          s.rss_violations += st.safety.violated_at_merge;
+          s.rss_violation_time_s += st.safety.violation_time_s;
+          s.rss_min_margin_m = std::min(s.rss_min_margin_m, st.safety.min_margin_m);
+          s.min_ttc_s = std::min(s.min_ttc_s, st.safety.min_ttc_s);
+        }
       }
+      if (shield) s.shield_interventions = shield->interventions() - interventions_before;
       out.rows.push_back(s);
     }
     out.ideal.push_back(verdict);

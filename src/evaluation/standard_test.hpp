@@ -41,6 +41,10 @@ class StandardTest {
   StandardTest(const StandardTest&) = delete;
   StandardTest& operator=(const StandardTest&) = delete;
 
+  // With the shield on, the merge controller acts through safety::RssShield (docs/model.md §8,
+  // "Safety"), and each row counts the shield's interventions.
+  void set_rss_shield(bool on) { rss_shield_ = on; }
+
   const std::vector<scenario::GridCell>& grid() const { return grid_; }
   const std::vector<TrafficPolicy>& policies() const { return policies_; }
   const std::vector<SkippedPolicy>& skipped() const { return skipped_; }
@@ -69,6 +73,7 @@ class StandardTest {
   PlanPolicy plan_;                      // the ideal ego
   std::unique_ptr<policy::Policy> constant_, random_, reactive_;
   ideal::Oracle oracle_;
+  bool rss_shield_ = false;
 };
 
 }  // namespace rampmerge::evaluation

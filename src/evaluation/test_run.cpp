@@ -15,6 +15,7 @@ namespace rampmerge::evaluation {
 EvalTable run_test(const config::Config& config, const TestRun& run,
                    const std::function<void(int64_t)>& on_progress, std::string* sumo_version) {
   StandardTest test(config, run.ego, run.traffic_checkpoint);
+  test.set_rss_shield(run.rss_shield);
   const size_t n_cells = test.grid().size();
   for (const auto& s : test.skipped()) {
     if (run.ranks && !run.ranks->root()) break;  // rank 0 says it
@@ -64,7 +65,9 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
   // this process starts no SUMO, but checks the network folder first so that a bad one is
   // reported once, not by every worker
   scenario::load_geometry(config.scene.network_dir);
-  const WorkerTest w{run.config_file, run.ego.text(), run.traffic_checkpoint, run.worker_args,
+  std::vector<std::string> worker_args = run.worker_args;
+  if (run.rss_shield) worker_args.insert(worker_args.end(), {"--shield", "rss"});
+  const WorkerTest w{run.config_file, run.ego.text(), run.traffic_checkpoint, worker_args,
                      run.scratch_dir};
   assemble(table, run_test_workers(w, jobs, on_progress));
   return table;

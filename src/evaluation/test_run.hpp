@@ -24,6 +24,7 @@ struct TestRun {
   EgoSpec ego;
   std::optional<std::filesystem::path> traffic_checkpoint;
   int jobs = 1;
+  bool rss_shield = false;               // the ego acts through the RSS shield (--shield rss)
   std::filesystem::path scratch_dir;     // where the workers' shard files go
   std::vector<std::string> worker_args;  // more arguments for every worker (captures)
   // In this process: the observer hook of every episode (captures), made once SUMO runs.

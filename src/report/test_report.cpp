@@ -3,7 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -27,8 +29,19 @@ struct Totals {
           successes = 0, steps = 0;
   int64_t accel_steps = 0, decel_steps = 0;
   double accel_sum = 0.0, decel_sum = 0.0;
+  int64_t post_merge_collisions = 0, merges = 0, rss_violations = 0, shield_interventions = 0;
+  double rss_violation_time_s = 0.0;
+  double rss_min_margin_m = std::numeric_limits<double>::infinity();
+  double min_ttc_s = std::numeric_limits<double>::infinity();
 
   void add(const CellStats& r) {
+    post_merge_collisions += r.post_merge_collisions;
+    merges += r.merges;
+    rss_violations += r.rss_violations;
+    shield_interventions += r.shield_interventions;
+    rss_violation_time_s += r.rss_violation_time_s;
+    rss_min_margin_m = std::min(rss_min_margin_m, r.rss_min_margin_m);
+    min_ttc_s = std::min(min_ttc_s, r.min_ttc_s);
     episodes += r.episodes;
     collisions += r.collisions;
     front_collisions += r.front_collisions;
@@ -46,6 +59,18 @@ struct Totals {
   double uncensored_rate() const {
     const int64_t n = episodes - traffic_collisions;
     return n > 0 ? double(collisions) / double(n) : 0.0;
+  }
+  // The safety figures (docs/model.md §8, "Safety"); none of them changes the collision counts.
+  json safety_json() const {
+    auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    return {{"post_merge_collisions", post_merge_collisions},
+            {"merges", merges},
+            {"rss_violations_at_merge", rss_violations},
+            {"rss_violation_rate", merges ? double(rss_violations) / double(merges) : 0.0},
+            {"mean_rss_violation_time_s", merges ? rss_violation_time_s / double(merges) : 0.0},
+            {"rss_min_margin_m", finite(rss_min_margin_m)},
+            {"min_ttc_s", finite(min_ttc_s)},
+            {"shield_interventions", shield_interventions}};
   }
   json to_json() const {
     return {{"episodes", episodes},
@@ -233,6 +258,29 @@ std::string bounds_csv(const EvalTable& t) {
   return s;
 }
 
+std::string safety_csv(const EvalTable& t) {
+  std::string s =
+      "gap,ramp_length,differential,policy,episodes,merges,rss_violations_at_merge,"
+      "mean_rss_violation_time_s,rss_min_margin_m,min_ttc_s,post_merge_collisions,"
+      "shield_interventions\n";
+  auto finite = [](double v) { return std::isfinite(v) ? format::number(v) : std::string(); };
+  for (size_t c = 0; c < t.grid.size(); ++c) {
+    const auto& cell = t.grid[c];
+    for (size_t p = 0; p < t.policies.size(); ++p) {
+      const CellStats& r = t.at(c, p);
+      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
+           format::number(cell.differential_m) + "," + std::string(config::to_string(r.policy)) +
+           "," + std::to_string(r.episodes) + "," + std::to_string(r.merges) + "," +
+           std::to_string(r.rss_violations) + "," +
+           format::number(r.merges ? r.rss_violation_time_s / double(r.merges) : 0.0) + "," +
+           finite(r.rss_min_margin_m) + "," + finite(r.min_ttc_s) + "," +
+           std::to_string(r.post_merge_collisions) + "," + std::to_string(r.shield_interventions) +
+           "\n";
+    }
+  }
+  return s;
+}
+
 std::string summary_json(const config::Config& config, const EvalTable& t,
                          const std::vector<Standing>& standing) {
   Totals all;
@@ -273,6 +321,16 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
   j["traffic_collisions"] = all.traffic_collisions;
   j["front_collisions"] = all.front_collisions;
   j["uncensored_collision_rate"] = all.uncensored_rate();
+  json safety = all.safety_json();
+  safety["post_merge_s"] = config.test.post_merge_s;
+  safety["rss"] = {{"rho_s", config.safety.rss_rho_s},
+                   {"a_max_mps2", config.safety.rss_a_max_mps2},
+                   {"b_min_mps2", config.safety.rss_b_min_mps2},
+                   {"b_max_mps2", config.safety.rss_b_max_mps2}};
+  json safety_gap = json::object();
+  for (const auto& [gap, tot] : per_gap) safety_gap[format::number(gap)] = tot.safety_json();
+  safety["per_gap"] = safety_gap;
+  j["safety"] = safety;
   json pp = json::object();
   for (const auto& [name, tot] : per_policy) pp[name] = tot.to_json();
   j["per_policy"] = pp;
@@ -327,6 +385,49 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
   }
   return j.dump(2) + "\n";
 }
+
+namespace {
+
+// The safety section of tables.md: per gap, over every policy's episodes.
+std::string safety_markdown(const config::Config& config, const EvalTable& t) {
+  std::map<double, Totals> per_gap;
+  Totals all;
+  for (size_t c = 0; c < t.grid.size(); ++c) {
+    for (size_t p = 0; p < t.policies.size(); ++p) {
+      per_gap[t.grid[c].gap_m].add(t.at(c, p));
+      all.add(t.at(c, p));
+    }
+  }
+  auto finite = [](double v) { return std::isfinite(v) ? format::fixed3(v) : std::string("-"); };
+  std::vector<std::vector<std::string>> rows;
+  auto row = [&](const std::string& name, const Totals& x) {
+    rows.push_back({name, std::to_string(x.merges),
+                    std::to_string(x.rss_violations) + " (" +
+                        format::percent(x.rss_violations, x.merges) + " %)",
+                    format::fixed3(x.merges ? x.rss_violation_time_s / double(x.merges) : 0.0),
+                    finite(x.rss_min_margin_m), finite(x.min_ttc_s),
+                    std::to_string(x.post_merge_collisions),
+                    std::to_string(x.shield_interventions)});
+  };
+  for (const auto& [gap, x] : per_gap) row(format::number(gap), x);
+  row("all", all);
+  std::ostringstream os;
+  os << "\n## Safety at and after the merge\n\n"
+     << "RSS (rho " << format::brief(config.safety.rss_rho_s) << " s, a_max "
+     << format::brief(config.safety.rss_a_max_mps2) << ", b_min "
+     << format::brief(config.safety.rss_b_min_mps2) << ", b_max "
+     << format::brief(config.safety.rss_b_max_mps2)
+     << " m/s^2) between the merged ego and its new leader and follower; post-merge horizon "
+     << format::brief(config.test.post_merge_s)
+     << " s. Merges: episodes in which the ego reached the traffic lane.\n\n"
+     << markdown_table(
+            {"gap (m)", "merges", "RSS violated at merge", "mean time in violation (s)",
+             "min RSS margin (m)", "min TTC (s)", "post-merge collisions", "shield interventions"},
+            rows);
+  return os.str();
+}
+
+}  // namespace
 
 std::string tables_markdown(const config::Config& config, const EvalTable& t,
                             const std::vector<Standing>& standing) {
@@ -469,6 +570,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
   };
   std::vector<size_t> every(t.policies.size());
   for (size_t p = 0; p < every.size(); ++p) every[p] = p;
+  os << safety_markdown(config, t);
   os << "\n## All policies mixed\n";
   gap_tables(every);
   for (size_t p = 0; p < t.policies.size(); ++p) {
@@ -483,6 +585,7 @@ void write_test_report(const std::filesystem::path& dir, const config::Config& c
   write_file_atomic(dir / "collisions.csv", collisions_csv(table));
   write_file_atomic(dir / "summary.json", summary_json(config, table, standing));
   write_file_atomic(dir / "tables.md", tables_markdown(config, table, standing));
+  write_file_atomic(dir / "safety.csv", safety_csv(table));
   if (!table.ideal.empty()) write_file_atomic(dir / "bounds.csv", bounds_csv(table));
 }
 

@@ -39,6 +39,11 @@ std::string summary_json(const config::Config& config, const evaluation::EvalTab
 // collisions and their excess over that. Precondition: table.ideal is not empty.
 std::string bounds_csv(const evaluation::EvalTable& table);
 
+// DIR/safety.csv: per cell and policy, the merges (episodes in which the ego reached the traffic
+// lane), RSS violations right after the merge, the mean time in violation per merge, the smallest
+// RSS margin and TTC (empty when there was none), post-merge collisions and shield interventions.
+std::string safety_csv(const evaluation::EvalTable& table);
+
 // tables.md: the paper-style collision-frequency tables per gap, the policies mixed, then per
 // policy; cells unavoidable in an ideal table are marked.
 std::string tables_markdown(const config::Config& config, const evaluation::EvalTable& table,

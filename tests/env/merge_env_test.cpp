@@ -106,5 +106,46 @@ TEST(EpisodeRunner, RefusesTrafficWithoutAController) {
   }
 }
 
+// The post-merge horizon (test.post_merge_s): a close merge in front of a car that keeps
+// accelerating at +4 m/s^2 is a success at the merge, and a rear-end within 2 s after it is a
+// post-merge collision; without the horizon the episode ends at the merge.
+TEST(MergeEnv, PostMergeHorizonCountsARearEndAfterTheMerge) {
+  testing::SumoWorld w(testing::shipped_config("two_vehicle"));
+  const Limits& lim = w.config.scene.limits;
+  // the ego 10 m before the goal at 25 m/s merges after 0.4 s; the traffic car starts 8 m further
+  // back (d = 8) and covers 10.32 m in that time, ending 2.68 m behind the ego's rear
+  scenario::VehicleDraws draws;
+  Rng unused(0);
+  const auto sc = scenario::build_scenario(config::SceneKind::kTwoVehicle, 10.0, 8.0, 0.0, 0.0, 0.0,
+                                           draws, unused);
+  auto ego = policy::make_fixed_ego_policy("constant", lim);
+  policy::FixedAccel pushy("pushy", lim.a_max_mps2);
+  const Controllers c{ego.get(), {&pushy, nullptr, nullptr}};
+  EpisodeRunner runner;
+
+  const EpisodeStats at_merge = runner.run(*w.env, sc, 1, c);
+  EXPECT_EQ(at_merge.outcome, Outcome::kSuccess);
+  EXPECT_FALSE(at_merge.post_merge_collision);
+  EXPECT_TRUE(at_merge.safety.merged);
+  EXPECT_TRUE(at_merge.safety.violated_at_merge);  // 2.68 m is far inside RSS's distance
+
+  w.env->set_post_merge_steps(20);  // 2 s
+  const EpisodeStats horizon = runner.run(*w.env, sc, 1, c);
+  EXPECT_EQ(horizon.outcome, Outcome::kSuccess);
+  EXPECT_TRUE(horizon.post_merge_collision);
+  EXPECT_EQ(horizon.steps, at_merge.steps);   // the tallies end at the merge
+  EXPECT_GT(w.env->steps(), at_merge.steps);  // the episode ran on, and ended early
+  EXPECT_LT(w.env->steps(), at_merge.steps + 20);
+  EXPECT_GT(horizon.safety.violation_time_s, 0.1);
+
+  // a traffic car that keeps its speed never closes the gap: the horizon runs out in full
+  policy::FixedAccel steady("steady", 0.0);
+  const Controllers calm{ego.get(), {&steady, nullptr, nullptr}};
+  const EpisodeStats quiet = runner.run(*w.env, sc, 1, calm);
+  EXPECT_EQ(quiet.outcome, Outcome::kSuccess);
+  EXPECT_FALSE(quiet.post_merge_collision);
+  EXPECT_EQ(w.env->steps(), at_merge.steps + 20);
+}
+
 }  // namespace
 }  // namespace rampmerge::env

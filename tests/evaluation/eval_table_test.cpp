@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.hpp"
 #include "evaluation/ego_spec.hpp"
@@ -26,6 +27,14 @@ CellStats row(int64_t cell, TrafficPolicy p, double accel_sum) {
   r.decel_steps = 9;
   r.accel_sum = accel_sum;
   r.decel_sum = 0.1 + 0.2;  // not a short decimal: the round trip must be exact
+  r.post_merge_collisions = 1;
+  r.merges = 2;
+  r.rss_violations = 2;
+  r.rss_violation_time_s = 0.1 + 0.7;
+  r.rss_min_margin_m = accel_sum == 0.0 ? std::numeric_limits<double>::infinity()
+                                        : -88.0 / 3.0;  // +inf: no neighbour
+  r.min_ttc_s = 2.0 / 3.0;
+  r.shield_interventions = 5;
   return r;
 }
 
@@ -46,16 +55,20 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   EXPECT_THROW(parse_shard(text.substr(0, text.size() - 4), "shard.txt"), IoError);
   EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
   try {
-    parse_shard("rampmerge-shard 3\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n",
-                "shard.txt");
+    parse_shard(
+        "rampmerge-shard 4\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 "
+        "inf inf 0\nend\n",
+        "shard.txt");
     FAIL();
   } catch (const IoError& e) {
     EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("shard.txt:2")) << e.what();
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
   for (const char* bad :
-       {"rampmerge-shard 2\nend\n", "rampmerge-shard 3\nideal 0 1 2 0\nend\n",
-        "rampmerge-shard 3\nideal 0 1 1 -3\nend\n", "rampmerge-shard 3\nideal 0 1\nend\n"}) {
+       {"rampmerge-shard 3\nend\n", "rampmerge-shard 4\nideal 0 1 2 0\nend\n",
+        "rampmerge-shard 4\nideal 0 1 1 -3\nend\n", "rampmerge-shard 4\nideal 0 1\nend\n",
+        // a row of the format before the safety columns
+        "rampmerge-shard 4\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;
   }
 }

@@ -213,6 +213,71 @@ TEST(TestCommand, BaselinesStandBesideTheEgo) {
   EXPECT_THAT(bad.err, ::testing::HasSubstr("--baselines 'checkpoint:x.ckpt'")) << bad.err;
 }
 
+// The safety outputs (docs/model.md §8, Safety): the post-merge horizon leaves collisions.csv as
+// it was byte for byte and only adds to safety.csv; the RSS shield intervenes, says so, and its
+// results do not depend on --jobs either.
+TEST(TestCommand, PostMergeHorizonAndShieldReportSafetyApart) {
+  const fs::path dir = temp_dir("safety");
+  const fs::path plain = small_config(dir);
+  const fs::path horizon_cfg = dir / "horizon.toml";
+  fs::copy_file(plain, horizon_cfg, fs::copy_options::overwrite_existing);
+  std::ofstream(horizon_cfg, std::ios::app) << "post_merge_s = 3.0\n";  // still in [test]
+  const fs::path at_merge = dir / "at_merge", horizon = dir / "horizon";
+  for (const auto& [cfg, out] : {std::pair{plain, at_merge}, std::pair{horizon_cfg, horizon}}) {
+    const auto r =
+        run_rampmerge("test --config " + cfg.string() + " --ego random --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(at_merge / "collisions.csv"), slurp(horizon / "collisions.csv"));
+
+  const auto rows = read_csv(horizon / "safety.csv");
+  ASSERT_EQ(rows.size(), 1u + 18u * 2u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{
+                         "gap", "ramp_length", "differential", "policy", "episodes", "merges",
+                         "rss_violations_at_merge", "mean_rss_violation_time_s", "rss_min_margin_m",
+                         "min_ttc_s", "post_merge_collisions", "shield_interventions"}));
+  int64_t merges = 0, violations = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_GE(rows[i].size(), 11u) << i;  // an empty last column is cut by the reader
+    merges += std::stoi(rows[i][5]);
+    violations += std::stoi(rows[i][6]);
+    EXPECT_LE(std::stoi(rows[i][6]), std::stoi(rows[i][5])) << i;
+    EXPECT_LE(std::stoi(rows[i][5]), std::stoi(rows[i][4])) << i;
+  }
+  EXPECT_GT(merges, 0);
+  EXPECT_GT(violations, 0);  // gaps of 5 and 25 m are far inside RSS's ~89 m at 25 m/s
+  const auto sum = nlohmann::json::parse(slurp(horizon / "summary.json"));
+  EXPECT_EQ(sum["safety"]["post_merge_s"], 3.0);
+  EXPECT_EQ(sum["safety"]["merges"], merges);
+  EXPECT_EQ(sum["safety"]["rss_violations_at_merge"], violations);
+  EXPECT_THAT(slurp(horizon / "tables.md"),
+              ::testing::HasSubstr("## Safety at and after the merge"));
+  // the same grid's post-merge time: in violation longer than at the merge alone
+  const auto at = nlohmann::json::parse(slurp(at_merge / "summary.json"));
+  EXPECT_GE(sum["safety"]["mean_rss_violation_time_s"].get<double>(),
+            at["safety"]["mean_rss_violation_time_s"].get<double>());
+
+  // the shield: --jobs 2 equals --jobs 1, interventions counted, run.json says so
+  const fs::path s1 = dir / "shield1", s2 = dir / "shield2";
+  auto r = run_rampmerge("test --config " + plain.string() + " --ego constant --shield rss --out " +
+                         s1.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_rampmerge("test --config " + plain.string() +
+                    " --ego constant --shield rss --jobs 2 --out " + s2.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"collisions.csv", "summary.json", "safety.csv"}) {
+    EXPECT_EQ(slurp(s1 / f), slurp(s2 / f)) << f;
+  }
+  const auto shielded = nlohmann::json::parse(slurp(s1 / "summary.json"));
+  EXPECT_GT(shielded["safety"]["shield_interventions"].get<int64_t>(), 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(s1 / "run.json"))["shield"], "rss");
+
+  r = run_rampmerge("test --config " + plain.string() + " --ego constant --shield maybe --out " +
+                    (dir / "bad").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("--shield")) << r.err;
+}
+
 TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   const fs::path dir = temp_dir("ideal");
   const fs::path cfg = small_config(dir);

@@ -1,0 +1,1 @@
+rampmerge_add_module(safety SOURCES rss.cpp shield.cpp DEPS rampmerge_policy)
