@@ -2,9 +2,40 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <iostream>
 
 namespace rampmerge::app {
+
+int usage_error(const CLI::App& app, const std::string& reason) {
+  std::string command = "rampmerge";
+  for (const CLI::App* sub : app.get_subcommands()) command += " " + sub->get_name();
+  std::string line = reason;
+  // CLI11 asks for the missing subcommand before it names the arguments it could not place
+  std::string extra;
+  for (const std::string& r : app.remaining()) extra += (extra.empty() ? "" : " ") + r;
+  if (!extra.empty() && line.find(extra) == std::string::npos)
+    line += " (unexpected: " + extra + ")";
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!line.empty() && line.back() == ' ') line.pop_back();
+  std::cerr << command << ": " << line << "\nRun '" << command << " --help' for usage.\n";
+  return 2;
+}
+
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        return end != s.c_str() && !std::isfinite(v) ? "'" + s + "' is not a finite number"
+                                                     : std::string();
+      },
+      "", "FINITE");
+}
 
 int host_cores() {
   const long n = ::sysconf(_SC_NPROCESSORS_ONLN);

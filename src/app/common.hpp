@@ -1,17 +1,50 @@
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "config/config.hpp"
+#include "core/error.hpp"
 #include "env/world.hpp"
 
 namespace rampmerge::app {
 
 using env::make_world;
 using env::World;
+
+// A bad command line found after CLI11's parse: a value of the wrong form, or arguments that do
+// not go together. main() exits 2 with the reason and a usage hint, as for CLI11's own errors.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+// Prints "rampmerge <subcommand>: <reason>" (one line) and a usage hint on stderr; returns 2.
+int usage_error(const CLI::App& app, const std::string& reason);
+
+// A CLI11 check that runs `parse(value)`: a rampmerge::Error it throws is the reason the value
+// is refused at parse time (exit 2).
+template <class Parse>
+CLI::Validator parses_with(Parse parse, std::string name) {
+  return CLI::Validator(
+      [parse = std::move(parse)](std::string& value) -> std::string {
+        try {
+          parse(value);
+        } catch (const Error& e) {
+          return e.what();
+        }
+        return {};
+      },
+      "", std::move(name));
+}
+
+// A CLI11 check that refuses NaN and infinities, which CLI::Range lets through.
+CLI::Validator finite_number();
 
 // The number of cores of this machine (at least 1), for worker-process counts.
 int host_cores();

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app/commands.hpp"
+#include "app/common.hpp"
 #include "config/config.hpp"
 #include "config/schema.hpp"
 
@@ -24,8 +25,7 @@ void add_config(CLI::App& app, std::function<int()>& run) {
         std::cout << config::schema_markdown();
         return 0;
       }
-      std::cerr << "rampmerge config: give --keys or --check FILE (see --help)\n";
-      return 2;
+      throw UsageError("give --keys or --check FILE");
     };
   });
 }

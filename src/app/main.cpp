@@ -4,17 +4,23 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include <csignal>
 #include <exception>
 #include <functional>
 #include <optional>
 
 #include "app/commands.hpp"
+#include "app/common.hpp"
 #include "core/error.hpp"
 #include "dist/ranks.hpp"
 #include "rampmerge/version.hpp"
 #include "sumo/session.hpp"
 
 int main(int argc, char** argv) {
+  // a write beyond RLIMIT_FSIZE then fails with EFBIG, an IoError naming the file, instead of
+  // SIGXFSZ killing the process
+  std::signal(SIGXFSZ, SIG_IGN);
+
   // humans read spdlog on stderr; stdout carries results (tables, JSON)
   auto logger = spdlog::stderr_color_mt("rampmerge");
   spdlog::set_default_logger(logger);
@@ -56,7 +62,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; a bad command line exits 2 with one line and a usage hint
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return rampmerge::app::usage_error(app, e.what());
   }
   if (verbose && ranks->root()) spdlog::set_level(spdlog::level::debug);
   // an error on one rank of several ends them all (the others may wait in a collective)
@@ -66,6 +74,8 @@ int main(int argc, char** argv) {
   };
   try {
     return run ? run() : 2;
+  } catch (const rampmerge::app::UsageError& e) {
+    return fail(rampmerge::app::usage_error(app, e.what()));
   } catch (const rampmerge::Error& e) {
     spdlog::critical("{}", e.what());
     return fail(1);

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/common.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -351,19 +352,19 @@ int run_replay(const ReplayArgs& a) {
   const bool gui = a.gui || frames;
   const auto [width, height] = parse_size(a.frame_size);
   if (gui && (a.files.size() != 1 || a.files.front() == "-")) {
-    throw ConfigError("--gui, --frames and --video replay one capture file at a time");
+    throw UsageError("--gui, --frames and --video replay one capture file at a time");
   }
   if (gui && a.fcd)
-    throw ConfigError("--fcd replays headless; run it without --gui, --frames and --video");
+    throw UsageError("--fcd replays headless; run it without --gui, --frames and --video");
   if (!a.video.empty()) {
+    if (!replay::video_extension_supported(a.video)) {
+      throw UsageError("--video '" + a.video + "': use .mp4, .mkv, .mov, .webm or .gif");
+    }
     if (!replay::find_program("ffmpeg")) {
       throw IoError(
           "--video '" + a.video +
           "' needs ffmpeg, which is not installed (Debian package ffmpeg; "
           "tools/install.sh --with-bench installs it); --frames DIR alone writes the PNGs");
-    }
-    if (!replay::video_extension_supported(a.video)) {
-      throw ConfigError("--video '" + a.video + "': use .mp4, .mkv, .mov, .webm or .gif");
     }
   }
   if (!gui) return run_headless(a);
@@ -403,6 +404,7 @@ void add_replay(CLI::App& app, std::function<int()>& run) {
          "without a display it runs itself under xvfb-run")
       ->type_name("DIR");
   cmd->add_option("--frame-size", a->frame_size, "Frame size in pixels")
+      ->check(parses_with([](const std::string& s) { (void)parse_size(s); }, "SIZE"))
       ->type_name("WxH")
       ->capture_default_str();
   cmd->add_option(
@@ -415,10 +417,12 @@ void add_replay(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--hold", a->hold_s,
                   "Keep the sumo-gui window open S seconds after the last step")
       ->type_name("S")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 3600.0));
   cmd->add_option("--zoom", a->zoom,
                   "sumo-gui zoom in percent (100: whole network), view following the ego")
       ->type_name("PERCENT")
+      ->check(finite_number())
       ->check(CLI::Range(1.0, 1e6))
       ->capture_default_str();
   cmd->add_option("--network", a->network,

@@ -75,6 +75,7 @@ void add_select(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--fraction", a->fraction,
                   "Share of the standard grid to test on (default: the run's "
                   "train.eval_grid_fraction, or 1)")
+      ->check(finite_number())
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option(
          "--finalists", a->finalists,

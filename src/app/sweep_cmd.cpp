@@ -225,10 +225,12 @@ void add_sweep(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
       "means and 95 % CIs (under mpirun: the jobs split over ranks)");
   cmd->add_option("--config", a->config, "Base config file (TOML)")->required();
   cmd->add_option("--seeds", a->seeds, "Seeds: a range and/or a list, e.g. 1-5 or 1,3,7")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(parses_with([](const std::string& s) { (void)parse_seeds(s); }, "SEEDS"));
   cmd->add_option("--set", a->sets,
                   "A variant axis: table.key=v1,v2,... (repeatable; the variants are every "
-                  "combination)");
+                  "combination)")
+      ->check(parses_with([](const std::string& s) { (void)split_set(s); }, "KEY=V1,V2"));
   cmd->add_option("--episodes", a->episodes, "Training episodes per job (overrides train.episodes)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--out", a->out, "Sweep folder (created; run again to resume)")->required();

@@ -204,7 +204,9 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
                   "Merge controller: constant | accel | brake | random | checkpoint:PATH, or ideal "
                   "(the oracle's plans: "
                   "the best possible, knowing each random episode's draws)")
-      ->required();
+      ->required()
+      ->check(
+          parses_with([](const std::string& s) { (void)evaluation::EgoSpec::parse(s); }, "EGO"));
   cmd->add_option("--out", a->out, "Output folder (created if missing)")->required();
   cmd->add_option("--jobs", a->jobs, "Worker processes, one SUMO each; results do not depend on it")
       ->check(CLI::Range(1, 256));
@@ -224,13 +226,23 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
                   "to DIR/baselines/<name>/, and a table of where the ego stands (collisions and "
                   "stalls next to "
                   "the best achievable and each baseline) to tables.md, summary.json and stdout")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(parses_with(
+          [](const std::string& s) {
+            if (evaluation::EgoSpec::parse(s).kind == evaluation::EgoSpec::Kind::kCheckpoint)
+              throw UsageError("--baselines '" + s +
+                               "': a baseline is a fixed ego (constant, accel, brake, random) "
+                               "or ideal");
+          },
+          "EGO"));
   cmd->add_option("--shield", a->shield,
                   "none, or rss: the ego acts through the RSS shield, which replaces an action "
                   "predicted to merge in RSS violation by the closest RSS-safe one (docs/model.md "
                   "§8, Safety); safety.csv counts its interventions")
       ->check(CLI::IsMember({"none", "rss"}));
-  cmd->add_option("--shard", a->shard, "internal: run as worker i of N")->group("");
+  cmd->add_option("--shard", a->shard, "internal: run as worker i of N")
+      ->check(parses_with([](const std::string& s) { (void)parse_shard(s); }, "I/N"))
+      ->group("");
   cmd->add_option("--shard-file", a->shard_file, "internal: the worker's results file")->group("");
   cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_test(*a, ranks); }; });
 }
