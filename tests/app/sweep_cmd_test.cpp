@@ -91,7 +91,7 @@ TEST(SweepCli, BadInputIsRefusedWithItsName) {
   EXPECT_EQ(k.exit_code, 1);
   EXPECT_THAT(k.err, ::testing::HasSubstr("unknown key 'learner.gama'")) << k.err;
   const auto s = run_rampmerge(base + " --seeds 1-x");
-  EXPECT_EQ(s.exit_code, 1);
+  EXPECT_EQ(s.exit_code, 2);  // a bad command line
   EXPECT_THAT(s.err, ::testing::HasSubstr("--seeds '1-x'")) << s.err;
   const auto v = run_rampmerge(base + " --set learner.gamma=2");
   EXPECT_EQ(v.exit_code, 1);
