@@ -39,23 +39,33 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
     const ssize_t n = ::write(fd, p, left);
     if (n < 0) {
       if (errno == EINTR) continue;
+      const int write_err = errno;  // what the write said, not what the clean-up leaves
       ::close(fd);
       std::filesystem::remove(tmp, ec);
+      errno = write_err;
       fail("cannot write", path);
     }
     p += n;
     left -= static_cast<size_t>(n);
   }
-  if (::fchmod(fd, 0644) != 0 || ::fsync(fd) != 0) {
-    ::close(fd);
+  // (a full disk may only show at fsync or close)
+  bool flushed = ::fchmod(fd, 0644) == 0 && ::fsync(fd) == 0;
+  int err = errno;
+  if (::close(fd) != 0 && flushed) {
+    flushed = false;
+    err = errno;
+  }
+  if (!flushed) {
     std::filesystem::remove(tmp, ec);
+    errno = err;
     fail("cannot flush", path);
   }
-  ::close(fd);
 
   // publish, then make the rename itself durable
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    err = errno;
     std::filesystem::remove(tmp, ec);
+    errno = err;
     fail("cannot rename temp file onto", path);
   }
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
@@ -63,6 +73,21 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+int remove_stale_temp_files(const std::filesystem::path& dir) {
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    // the name write_file_atomic's mkstemp template gives: "." + name + ".tmp" + 6 characters
+    const std::string name = e.path().filename().string();
+    const size_t tmp = name.rfind(".tmp");
+    if (name.size() < 12 || name[0] != '.' || tmp == std::string::npos || tmp < 2 ||
+        tmp + 10 != name.size() || !e.is_regular_file(ec))
+      continue;
+    removed += std::filesystem::remove(e.path(), ec) ? 1 : 0;
+  }
+  return removed;
 }
 
 std::string read_file(const std::filesystem::path& path) {

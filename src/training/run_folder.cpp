@@ -98,6 +98,9 @@ RunFolder RunFolder::open(const fs::path& dir) {
   }
   RunFolder f(dir);
   fs::create_directories(f.checkpoint_dir(), ec);
+  // a run killed while it wrote a file left that file's temp copy beside it
+  remove_stale_temp_files(dir);
+  remove_stale_temp_files(f.checkpoint_dir());
   return f;
 }
 
