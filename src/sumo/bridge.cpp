@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <set>
 
 #include "core/assert.hpp"
@@ -32,6 +33,11 @@ int lane_index(const std::string& lane) {
 
 Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits)
     : session_(session), geometry_(geometry), limits_(limits) {
+  if (const char* hook = std::getenv(kVanishHookVariable)) {
+    unsigned long long e = 0;
+    int s = -1, slot = -1;
+    if (std::sscanf(hook, "%llu:%d:%d", &e, &s, &slot) == 3) vanish_ = {e, s, slot};
+  }
   // SUMO-driven background traffic comes from the route files SUMO was started with
   if (!geometry_.route_files.empty()) {
     const auto& args = session_.args();
@@ -259,6 +265,7 @@ void Bridge::begin_episode() {
   slots_.clear();
   session_.step();  // the empty step between removing and re-adding
   ++episode_;
+  episode_step_ = 0;
   prefix_ = "e" + std::to_string(episode_) + ".";
 }
 
@@ -271,6 +278,7 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   s.role = spec.role;
   s.length_m = spec.length_m;
   s.on_traffic = spec.lane == LaneGroup::kTraffic;
+  s.last_x_m = spec.x_m;
 
   // validate before SUMO sees it: moveTo with a position off the lane aborts the process
   if (!std::isfinite(spec.x_m) || !std::isfinite(spec.speed_mps) || spec.speed_mps < 0.0 ||
@@ -347,12 +355,27 @@ int Bridge::slot_of(const std::string& id) const {
 
 void Bridge::step(scenario::TrafficSnapshot& out) {
   session_.step();
+  ++episode_step_;
+  if (episode_ == vanish_.episode && episode_step_ == vanish_.step && present(vanish_.slot)) {
+    const std::string& id = slots_[vanish_.slot].id;  // the fault tests' hook
+    guarded("Vehicle::remove", id,
+            [&] { libsumo::Vehicle::remove(id, libsumo::REMOVE_VAPORIZED); });
+  }
 
   // vehicles that drove off the end of the network
   if (libsumo::Simulation::getArrivedNumber() > 0) {
     for (const std::string& id : libsumo::Simulation::getArrivedIDList()) {
       const int slot = slot_of(id);
       if (slot < 0 || !slots_[slot].present) continue;
+      // vehicles leave only off the end of the traffic path: one that goes before it was
+      // removed by SUMO (or behind the bridge's back), and the episode would go on without it
+      const double end = layout_.traffic_end_x();
+      if (slots_[slot].last_x_m < end - (limits_.v_max_mps * limits_.dt_s + 1.0)) {
+        refuse("Simulation::step", slot,
+               "SUMO removed the vehicle at x = " + format::fixed3(slots_[slot].last_x_m) +
+                   " m, before the end of the traffic path at x = " + format::fixed3(end) +
+                   " m, the only place vehicles leave");
+      }
       slots_[slot].present = false;
       present_slots_.erase(std::find(present_slots_.begin(), present_slots_.end(), slot));
     }
@@ -387,6 +410,7 @@ scenario::VehicleState Bridge::read_slot(int slot) {
                              [&] { return libsumo::Vehicle::getLanePosition(id); });
   v.speed_mps = guarded("Vehicle::getSpeed", id, [&] { return libsumo::Vehicle::getSpeed(id); });
   v.x_m = it->second.x_start_m + pos;
+  s.last_x_m = v.x_m;
   s.on_traffic = it->second.traffic;
   v.lane = s.on_traffic ? LaneGroup::kTraffic : LaneGroup::kRamp;
   return v;

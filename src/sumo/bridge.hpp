@@ -83,6 +83,11 @@ class Bridge {
   // Episodes begun so far.
   uint64_t episodes() const { return episode_; }
 
+  // The environment variable of the fault tests' hook: "E:S:SLOT" makes the bridge remove that
+  // slot's vehicle from SUMO behind its own back after step S of its episode E (docs/testing.md,
+  // reliability), as a SUMO that drops a vehicle would.
+  static constexpr const char* kVanishHookVariable = "RAMPMERGE_TEST_VANISH";
+
  private:
   struct Slot {
     std::string id;
@@ -91,6 +96,7 @@ class Bridge {
     bool present = false;
     bool merge_requested = false;
     bool on_traffic = false;
+    double last_x_m = 0.0;  // where the bridge last saw it
   };
   struct LaneRef {
     bool traffic = false;
@@ -113,6 +119,12 @@ class Bridge {
   std::string traffic_route_;
   std::string vtype_;
   uint64_t episode_ = 0;
+  int episode_step_ = 0;
+  struct Vanish {
+    uint64_t episode = 0;
+    int step = -1;
+    int slot = -1;
+  } vanish_;  // the fault tests' hook; step -1: off
   std::string prefix_;
   std::vector<Slot> slots_;
   std::vector<int> present_slots_;  // sorted

@@ -86,10 +86,26 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
   run.truncate_metrics(trainer.episodes_done());
 }
 
+namespace {
+
+// One trainer step; a SUMO failure names the training episode and the checkpoint to resume from.
+bool step_naming_episode(Trainer& trainer, int64_t checkpointed) {
+  try {
+    return trainer.step();
+  } catch (const SumoError& e) {
+    throw SumoError("training episode " + std::to_string(trainer.episodes_done() + 1) + ": " +
+                    e.what() + " (--resume continues from resume.ckpt, after episode " +
+                    std::to_string(checkpointed) + ")");
+  }
+}
+
+}  // namespace
+
 LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train,
                    const LoopHooks& hooks) {
   const StopSignals stop;
-  while (!trainer.step()) {
+  int64_t checkpointed = trainer.episodes_done();
+  while (!step_naming_episode(trainer, checkpointed)) {
     if (!trainer.episode_finished()) continue;
     const EpisodeRecord& r = trainer.last_episode();
     run.append_metrics(r);
@@ -99,6 +115,7 @@ LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& 
     const bool periodic = done % train.checkpoint_every == 0 || done == trainer.episodes_total();
     if (periodic) {
       run.write_checkpoint(trainer, true);
+      checkpointed = done;
       if (hooks.on_checkpoint) hooks.on_checkpoint(run.checkpoint_file(done));
     }
     if (stop.raised()) {

@@ -27,3 +27,10 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(Fault.CrashResumeAtRandomPoints PROPERTIES LABELS fault TIMEOUT 600
                        ENVIRONMENT "SUMO_HOME=/usr/share/sumo")
 endif()
+# a vehicle removed behind the bridge's back (its test hook), lanes that do not connect
+rampmerge_add_test(fault_sumo_test
+  SOURCES sumo_failure_test.cpp
+  LIBS rampmerge_agent rampmerge_sumo
+  LABELS fault
+  TIMEOUT 300
+  NEEDS_BIN)
