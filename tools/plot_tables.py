@@ -13,6 +13,10 @@ per gap of the controller's collisions above the best achievable (the fewest any
 controller can have in the cell), the cells where some collisions are unavoidable for everyone
 dotted.
 
+Safety plot (from DIR/safety.csv, written by `rampmerge test` beside collisions.csv): one panel
+per gap of the share of merges in RSS violation right after the merge, in %, all policies mixed
+(docs/model.md §8, Safety).
+
 Checkpoint plot (from DIR/selection.csv, or --selection FILE; columns at least
 checkpoint,episode,collisions,mean_accel,mean_decel,accel_steps,decel_steps): bars of the mean
 acceleration and deceleration per checkpoint, the line of the acceleration-minus-deceleration
@@ -34,6 +38,7 @@ COLLISION_COLUMNS = ["gap", "ramp_length", "differential", "policy", "episodes",
 IDEAL_COLUMNS = ["table", "gap", "ramp_length", "differential", "unavoidable"]
 MARK_COLOUR = "tab:blue"  # ideal-unavoidable marks, visible on white and on dark red
 BOUNDS_COLUMNS = ["gap", "ramp_length", "differential", "episodes", "best_achievable", "collisions", "excess"]
+SAFETY_COLUMNS = ["gap", "ramp_length", "differential", "policy", "merges", "rss_violations_at_merge"]
 SELECTION_COLUMNS = ["checkpoint", "episode", "collisions", "mean_accel", "mean_decel", "accel_steps",
                      "decel_steps"]
 
@@ -249,6 +254,40 @@ def plot_excess(path, out_dir, plt):
     return [target]
 
 
+def plot_safety(path, out_dir, plt):
+    """Per gap: RSS violations at the merge in % of the merges, the policies mixed."""
+    cells = {}
+    for r in read_csv(path, SAFETY_COLUMNS):
+        key = (num(r["gap"], path, "gap"), num(r["ramp_length"], path, "ramp_length"),
+               num(r["differential"], path, "differential"))
+        merges, violations = cells.get(key, (0, 0))
+        cells[key] = (merges + int(num(r["merges"], path, "merges")),
+                      violations + int(num(r["rss_violations_at_merge"], path, "rss_violations_at_merge")))
+    gaps = sorted({k[0] for k in cells})
+    lengths = sorted({k[1] for k in cells})
+    diffs = sorted({k[2] for k in cells})
+    fig, panels, every = gap_grid(plt, len(gaps))
+    im = None
+    for ax, gap in zip(panels, gaps):
+        values, merged, violated = [], 0, 0
+        for L in lengths:
+            row = []
+            for d in diffs:
+                m, v = cells.get((gap, L, d), (0, 0))
+                merged += m
+                violated += v
+                row.append(100.0 * v / m if m else None)
+            values.append(row)
+        share = 100.0 * violated / merged if merged else 0.0
+        im = heatmap(ax, plt, values, lengths, diffs,
+                     f"gap {label(gap)} m: {violated} of {merged} merges in RSS violation ({share:.0f} %)")
+    fig.colorbar(im, ax=every, label="merges in RSS violation (%)", shrink=0.8)
+    target = os.path.join(out_dir, "rss_violations_all_gaps.png")
+    fig.savefig(target, dpi=120)
+    plt.close(fig)
+    return [target]
+
+
 def plot_ideal(ideal, out_dir, plt):
     written = []
     for table, flags in ideal.items():
@@ -337,6 +376,9 @@ def main():
         bounds = os.path.join(args.dir, "bounds.csv")
         if os.path.isfile(bounds):
             written += plot_excess(bounds, out_dir, plt)
+        safety = os.path.join(args.dir, "safety.csv")
+        if os.path.isfile(safety):
+            written += plot_safety(safety, out_dir, plt)
     elif ideal:
         written += plot_ideal(ideal, out_dir, plt)
     for sub in sorted(os.listdir(args.dir)):

@@ -33,12 +33,19 @@ def main():
         # a test folder with collisions.csv and ideal.csv beside it, and a run's selection.csv
         test_dir = os.path.join(tmp, "test")
         os.makedirs(test_dir)
-        for f in ("collisions.csv", "ideal.csv", "selection.csv", "bounds.csv"):
+        for f in ("collisions.csv", "ideal.csv", "selection.csv", "bounds.csv", "safety.csv"):
             shutil.copy(os.path.join(data, f), test_dir)
         r = run(tool, test_dir, "--out", os.path.join(tmp, "plots"))
         assert r.returncode == 0, r.stderr
         check_pngs(r.stdout.split(), ["collisions_gap_5.png", "collisions_gap_25.png", "collisions_all_gaps.png",
-                                      "excess_all_gaps.png", "checkpoints.png"])
+                                      "excess_all_gaps.png", "rss_violations_all_gaps.png", "checkpoints.png"])
+
+        # a safety.csv without its merges column is refused, naming the file
+        with open(os.path.join(test_dir, "safety.csv"), "w") as f:
+            f.write("gap,ramp_length,differential,policy,rss_violations_at_merge\n5,10,0,random,1\n")
+        r = run(tool, test_dir, "--out", os.path.join(tmp, "plots_bad_safety"))
+        assert r.returncode != 0 and "safety.csv" in r.stderr and "lacks the columns" in r.stderr, r.stderr
+        shutil.copy(os.path.join(data, "safety.csv"), test_dir)
 
         # a bounds.csv without its excess column is refused, naming the file
         with open(os.path.join(test_dir, "bounds.csv"), "w") as f:
