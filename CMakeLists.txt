@@ -48,6 +48,7 @@ if(RAMPMERGE_SANITIZE)
   target_compile_options(rampmerge_options INTERFACE -fsanitize=${RAMPMERGE_SANITIZE} -fno-omit-frame-pointer)
   target_link_options(rampmerge_options INTERFACE -fsanitize=${RAMPMERGE_SANITIZE})
 endif()
+include(cmake/sanitize.cmake)  # fatal sanitizer reports; RAMPMERGE_FUZZ (libFuzzer)
 
 # Version, git SHA and source root for run folders and tests.
 execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rampmerge needs that are missing, then configures and builds.
 #
-# Usage: tools/install.sh [--with-bench] [--no-build] [--build-dir DIR]
+# Usage: tools/install.sh [--with-bench] [--with-fuzz] [--no-build] [--build-dir DIR]
 #   --with-bench   also install the benchmark baselines (libtorch-dev, python3-torch, ffmpeg)
 #                  and build bench/ (RAMPMERGE_BUILD_BENCH=ON)
+#   --with-fuzz    also install clang-14 and libclang-rt-14-dev, for tools/fuzz.sh (libFuzzer)
 #   --no-build     only install packages
 #   --build-dir    build directory (default: build)
 #
@@ -14,13 +15,15 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build_dir="$here/build"
 with_bench=0
+with_fuzz=0
 do_build=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --with-bench) with_bench=1 ;;
+    --with-fuzz) with_fuzz=1 ;;
     --no-build) do_build=0 ;;
     --build-dir) build_dir=$(realpath -m "$2"); shift ;;
-    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "install.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
   shift
@@ -37,6 +40,9 @@ packages=(
 )
 if [ "$with_bench" = 1 ]; then
   packages+=(libbenchmark-dev libtorch-dev python3-torch ffmpeg)
+fi
+if [ "$with_fuzz" = 1 ]; then
+  packages+=(clang-14 libclang-rt-14-dev)
 fi
 
 missing=()

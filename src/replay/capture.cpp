@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -393,6 +394,19 @@ StepRecord read_step(const Reader& r, const json& j) {
   return s;
 }
 
+// A member of the header or end record, if it is there with the type T (else T()): these lines
+// are read before the file is known to be whole, so any value may sit there.
+template <class T>
+T field(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end()) return T();
+  if constexpr (std::is_same_v<T, std::string>) {
+    return it->is_string() ? it->get<std::string>() : T();
+  } else {
+    return it->is_number_unsigned() ? it->get<T>() : T();
+  }
+}
+
 json parse_line(std::string_view line, const std::string& file, int number) {
   try {
     return json::parse(line);
@@ -441,7 +455,7 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   } catch (const json::parse_error&) {
     throw CaptureError(where + " is not a rampmerge capture: its first line is not a JSON header");
   }
-  if (!header.is_object() || header.value("format", std::string()) != kCaptureFormat) {
+  if (!header.is_object() || field<std::string>(header, "format") != kCaptureFormat) {
     throw CaptureError(where + " is not a rampmerge capture: its header has no \"format\": \"" +
                        std::string(kCaptureFormat) + "\"");
   }
@@ -469,14 +483,14 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   } catch (const json::parse_error&) {
     end = nullptr;
   }
-  if (!end.is_object() || end.value("end", std::string()) != kCaptureFormat) {
+  if (!end.is_object() || field<std::string>(end, "end") != kCaptureFormat) {
     throw CaptureError(
         where + " is truncated: it ends after " + std::to_string(text.size()) +
         " bytes without its end record (the file was cut short, or its writer was stopped)");
   }
   const std::string_view body = text.substr(0, last_start);
-  const auto bytes = end.value("bytes", uint64_t{0});
-  const auto lines = end.value("lines", uint64_t{0});
+  const auto bytes = field<uint64_t>(end, "bytes");
+  const auto lines = field<uint64_t>(end, "lines");
   const size_t body_lines = static_cast<size_t>(std::count(body.begin(), body.end(), '\n'));
   if (bytes != body.size() || lines != body_lines) {
     throw CaptureError(where + " is damaged: its end record says " + std::to_string(bytes) +
@@ -484,10 +498,13 @@ Capture parse_capture(std::string_view text, const std::string& file) {
                        std::to_string(body.size()) + " bytes in " + std::to_string(body_lines) +
                        " lines precede it");
   }
-  if (end.value("fnv1a64", std::string()) != fnv1a64_hex(body)) {
+  if (field<std::string>(end, "fnv1a64") != fnv1a64_hex(body)) {
     throw CaptureError(where + " is corrupted: its checksum does not match its contents (fnv1a64 " +
                        fnv1a64_hex(body) + ", the end record says " +
-                       end.value("fnv1a64", std::string("none")) + ")");
+                       (field<std::string>(end, "fnv1a64").empty()
+                            ? std::string("none")
+                            : field<std::string>(end, "fnv1a64")) +
+                       ")");
   }
   if (body_lines < 3) throw CaptureError(where + " is malformed: it holds no steps");
 
