@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <sstream>
 #include <string>
 
@@ -647,9 +648,32 @@ BasicDdpgAgent<S> BasicDdpgAgent<S>::restore(BinaryReader& r) {
   }
   if (h.cfg.replay_capacity > 100000000)
     r.fail("bad replay capacity " + std::to_string(h.cfg.replay_capacity));
-  BasicDdpgAgent agent(h.state_dim, h.cfg, 0);
-  agent.load(r);
-  return agent;
+  // every network's parameters are in the section (actor and critic, their targets, two Adam
+  // moments each): a header that asks for more is corrupt, and is refused before networks of
+  // that size are made (their int sizes would overflow first)
+  auto parameters = [&](uint64_t in) {
+    uint64_t n = 0;
+    for (int w : h.cfg.hidden) {
+      n += in * uint64_t(w) + uint64_t(w);
+      in = uint64_t(w);
+    }
+    return n + in + 1;
+  };
+  const uint64_t need =
+      4 * (parameters(uint64_t(h.state_dim)) + parameters(uint64_t(h.state_dim) + 1)) * sizeof(S);
+  if (need > r.remaining()) {
+    r.fail("bad shape: networks of state_dim " + std::to_string(h.state_dim) +
+           " and hidden widths " + format::join(h.cfg.hidden, ",") + " need " +
+           std::to_string(need) + " bytes, the section holds " + std::to_string(r.remaining()));
+  }
+  try {
+    BasicDdpgAgent agent(h.state_dim, h.cfg, 0);
+    agent.load(r);
+    return agent;
+  } catch (const std::bad_alloc&) {
+    r.fail("cannot allocate the networks and the replay buffer of " +
+           std::to_string(h.cfg.replay_capacity) + " transitions it describes");
+  }
 }
 
 template <class S>
