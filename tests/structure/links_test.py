@@ -14,7 +14,7 @@ assert r.returncode == 0, r.stdout + r.stderr
 with tempfile.TemporaryDirectory() as tmp:
     shutil.copy(os.path.join(root, "README.md"), tmp)
     shutil.copytree(os.path.join(root, "docs"), os.path.join(tmp, "docs"))
-    for d in ("configs", "tools", "src", "sumo_networks", "tests", "bench", ".ci"):
+    for d in ("configs", "tools", "src", "sumo_networks", "tests", "bench", ".ci", "cmake", "examples"):
         if os.path.isdir(os.path.join(root, d)):
             os.symlink(os.path.join(root, d), os.path.join(tmp, d))
     with open(os.path.join(tmp, "docs", "training.md"), "a") as f:
