@@ -186,6 +186,12 @@ IdealExcess ideal_excess(const EvalTable& t) {
   return x;
 }
 
+// The leading "gap,ramp_length,differential," columns of a per-cell CSV row.
+std::string cell_columns(const scenario::GridCell& cell) {
+  return format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
+         format::number(cell.differential_m) + ",";
+}
+
 }  // namespace
 
 Standing standing_of(const EvalTable& t) {
@@ -228,9 +234,8 @@ std::string collisions_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
-           format::number(cell.differential_m) + "," + std::string(config::to_string(r.policy)) +
-           "," + std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
+      s += cell_columns(cell) + std::string(config::to_string(r.policy)) + "," +
+           std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
            std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) + "," +
            std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
            format::number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," +
@@ -249,8 +254,7 @@ std::string bounds_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     const evaluation::CellIdeal& i = t.ideal[c];
     const CellBound b = cell_bound(t, c);
-    s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
-         format::number(cell.differential_m) + "," + std::to_string(int(i.cooperative)) + "," +
+    s += cell_columns(cell) + std::to_string(int(i.cooperative)) + "," +
          std::to_string(int(i.ego_vs_constant)) + "," + std::to_string(i.ego_vs_random) + "," +
          std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," +
          std::to_string(b.collisions) + "," + std::to_string(b.collisions - b.bound) + "\n";
@@ -268,9 +272,8 @@ std::string safety_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
-           format::number(cell.differential_m) + "," + std::string(config::to_string(r.policy)) +
-           "," + std::to_string(r.episodes) + "," + std::to_string(r.merges) + "," +
+      s += cell_columns(cell) + std::string(config::to_string(r.policy)) + "," +
+           std::to_string(r.episodes) + "," + std::to_string(r.merges) + "," +
            std::to_string(r.rss_violations) + "," +
            format::number(r.merges ? r.rss_violation_time_s / double(r.merges) : 0.0) + "," +
            finite(r.rss_min_margin_m) + "," + finite(r.min_ttc_s) + "," +
