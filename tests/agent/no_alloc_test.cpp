@@ -90,6 +90,7 @@ TEST(NoAlloc, TheCounterSeesAllocations) {
 template <class Agent>
 void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n_step = 1) {
 #ifndef RAMPMERGE_COUNT_MALLOC
+  (void)state_dim, (void)algorithm, (void)n_step;
   GTEST_SKIP() << "needs glibc without sanitizers";
 #else
   DdpgConfig cfg = testing::paper_config();
