@@ -1,12 +1,16 @@
 """rampmerge.vector_env: n ego environments stepped together, one worker process each."""
 from __future__ import annotations
 
+import os
 from typing import Any, Optional, Sequence
 
 import numpy as np
 
 from . import _common, spaces
-from ._worker import RemoteCore
+from ._worker import OUTCOMES, RemoteCore, StepBuffer, WorkerError
+
+# outcome codes of the shared rows back to names (255: the name came with the answer)
+_OUTCOME_NAMES = np.array(list(OUTCOMES) + [None] * (256 - len(OUTCOMES)), dtype=object)
 
 
 class VectorEnv:
@@ -22,6 +26,11 @@ class VectorEnv:
     once (same-step autoreset): its row of obs is the new episode's first observation, and infos
     carry the ended episode's in ``final_obs`` / ``final_info`` with masks ``_final_obs`` /
     ``_final_info``. infos also hold ``outcome``, ``x``, ``speed``, ``fault`` per environment.
+
+    A step is one byte to each worker and one back: actions and results travel through a shared
+    memory block (an anonymous memfd, see _worker.StepBuffer), and this process sleeps in read()
+    while the workers step in parallel. A worker that dies raises WorkerError (a RuntimeError)
+    naming it and its exit status, and closes the vector environment.
     """
 
     metadata = {"autoreset_mode": "same_step"}
@@ -43,23 +52,35 @@ class VectorEnv:
                                                              "traffic_checkpoint")),
                     ego_only=True, front_merge_policy=str(front_merge_policy))
         seed = _common.check_seed(seed)
+        self._closed = False
         self._cores: list = []
+        self._buffer: Optional[StepBuffer] = None
+        fd = StepBuffer.new_fd()
         try:
-            first = RemoteCore(dict(base, seed=seed))
+            first = RemoteCore(dict(base, seed=seed), share=(fd,))
             self._cores.append(first)
             seed0 = first.config_seed
             for i in range(1, self.num_envs):
-                self._cores.append(RemoteCore(dict(base, seed=seed0 + i)))
+                self._cores.append(RemoteCore(dict(base, seed=seed0 + i), share=(fd,)))
+            d = first.observation_size("ego")
+            self._buffer = StepBuffer(self.num_envs, d, fd, owner=True)
+        except BaseException:
+            if self._buffer is None:
+                os.close(fd)
+            self.close()
+            raise
+        try:
+            for i, c in enumerate(self._cores):
+                c.request("__attach__", fd, i, self.num_envs, d)
+            self._gather()
         except BaseException:
             self.close()
             raise
-        d = first.observation_size("ego")
+        self._rows = self._buffer.rows
         self.single_observation_space = spaces.box(-1.0, 1.0, (d,))
         self.single_action_space = spaces.box(first.action_low, first.action_high, (1,))
         self.observation_space = spaces.box(-1.0, 1.0, (self.num_envs, d))
         self.action_space = spaces.box(first.action_low, first.action_high, (self.num_envs, 1))
-        self._obs = np.zeros((self.num_envs, d), dtype=np.float32)
-        self._closed = False
 
     @property
     def unwrapped(self) -> "VectorEnv":
@@ -73,9 +94,23 @@ class VectorEnv:
         self._check_open()
         seed = _common.check_seed(seed)
         pin = _common.reset_pin(options)
-        for i, c in enumerate(self._cores):
-            c.request("reset", None if seed is None else seed + i, **pin)
-        results = self._gather()
+        try:
+            for i, c in enumerate(self._cores):
+                c.request("reset", None if seed is None else seed + i, **pin)
+            results = []
+            error = None
+            for c in self._cores:  # every worker answers before anything is raised
+                try:
+                    results.append(c.receive())
+                except WorkerError:
+                    raise
+                except Exception as exc:  # noqa: BLE001
+                    error = error or exc
+        except WorkerError:
+            self._close_after_worker_death()
+            raise
+        if error is not None:
+            raise error
         obs = np.stack([r[0]["ego"] for r in results])
         infos = self._infos([r[1]["ego"] for r in results])
         return obs, infos
@@ -89,17 +124,53 @@ class VectorEnv:
                              f"got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError("actions: NaN or infinite acceleration")
-        a = a.reshape(self.num_envs)
-        for i, c in enumerate(self._cores):
-            c.request("step_auto", float(a[i]))
-        results = self._gather()
-        obs = self._obs.copy()
-        for i, r in enumerate(results):
-            obs[i] = r[0]
-        rewards = np.array([r[1] for r in results], dtype=np.float64)
-        terminated = np.array([r[2] for r in results], dtype=bool)
-        truncated = np.array([r[3] for r in results], dtype=bool)
-        return obs, rewards, terminated, truncated, self._infos([r[4] for r in results])
+        rows = self._rows
+        rows["action"] = a.reshape(self.num_envs)
+        extras, error = {}, None
+        try:
+            for c in self._cores:
+                c.worker.send_tag(b"s")
+            # every worker answers before anything is raised, so the protocol stays in step
+            for i, c in enumerate(self._cores):
+                try:
+                    e = c.worker.receive_step()
+                except WorkerError:
+                    raise
+                except Exception as exc:  # noqa: BLE001 - this worker's step failed
+                    error = error or exc
+                    continue
+                if e is not None:
+                    extras[i] = e
+        except WorkerError:
+            self._close_after_worker_death()
+            raise
+        if error is not None:
+            raise error
+        obs = rows["obs"].copy()
+        rewards = rows["reward"].copy()
+        terminated = rows["terminated"].astype(bool)
+        truncated = rows["truncated"].astype(bool)
+        infos: dict = {
+            "outcome": _OUTCOME_NAMES[rows["outcome"]],
+            "x": rows["x"].copy(),
+            "speed": rows["speed"].copy(),
+            "fault": rows["fault"].astype(bool),
+        }
+        if extras:
+            done = np.zeros(self.num_envs, dtype=bool)
+            final_obs = np.empty(self.num_envs, dtype=object)
+            final_info = np.empty(self.num_envs, dtype=object)
+            for k, e in extras.items():
+                if "outcome" in e:
+                    infos["outcome"][k] = e["outcome"]
+                if "final_obs" in e:
+                    done[k] = True
+                    final_obs[k] = e["final_obs"]
+                    final_info[k] = e["final_info"]
+            if done.any():
+                infos.update(final_obs=final_obs, _final_obs=done, final_info=final_info,
+                             _final_info=done.copy())
+        return obs, rewards, terminated, truncated, infos
 
     def _infos(self, infos: Sequence[dict]) -> dict:
         out: dict = {
@@ -121,16 +192,32 @@ class VectorEnv:
         return out
 
     def close(self) -> None:
-        """Closes every worker; idempotent."""
-        if getattr(self, "_closed", False):
+        """Closes every worker and frees the shared memory; idempotent."""
+        self._close(polite=True)
+
+    def _close_after_worker_death(self) -> None:
+        # the live workers may owe an answer: close their sockets rather than talk to them
+        self._close(polite=False)
+
+    def _close(self, polite: bool) -> None:
+        if getattr(self, "_closed", True):
             return
         self._closed = True
         for c in getattr(self, "_cores", []):
-            c.close()
+            c.close(polite=polite)
+        self._rows = None
+        if getattr(self, "_buffer", None) is not None:
+            self._buffer.close()
+            self._buffer = None
 
     def _check_open(self) -> None:
         if self._closed:
             raise RuntimeError("the vector environment is closed")
+
+    @property
+    def worker_pids(self) -> list:
+        """The process ids of the workers, environment i's at i."""
+        return [c.pid for c in self._cores]
 
     def __del__(self):
         try:

@@ -2,18 +2,27 @@
 
 libsumo runs one simulation per process, so a second environment (or a vector of them) runs its
 core in a child: ``/usr/bin/python3 -m rampmerge._worker_main FD`` (the same interpreter as this one),
-talking over a socket pair with pickled messages. The child is a fresh interpreter, never a fork:
-it inherits no SUMO state and does not re-import the user's ``__main__``. It exits when its
-parent closes the socket (or dies).
+talking over a socket pair. The child is a fresh interpreter, never a fork: it inherits no SUMO
+state and does not re-import the user's ``__main__``. It exits when its parent closes the socket
+(or dies).
+
+The protocol: every request starts with one tag byte. ``c`` is a call, a pickled (name, args,
+kwargs) follows and a pickled (ok, value) answers it. ``s`` is a vector environment's step
+(see StepBuffer): the action and the results live in a shared memory block, so the request and
+its answer are one byte each: ``.`` (results in the block), ``F`` (and a pickled dict follows:
+the ended episode's final_obs and final_info) or ``E`` (a pickled exception follows).
 """
 from __future__ import annotations
 
+import mmap
 import os
 import socket
 import subprocess
 import sys
-from multiprocessing.connection import Connection, wait
-from typing import Any, Callable, Sequence
+from multiprocessing.connection import Connection
+from typing import Any, Optional, Sequence
+
+import numpy as np
 
 _PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -22,47 +31,96 @@ class WorkerError(RuntimeError):
     """A worker process ended without answering."""
 
 
-class Worker:
-    """One child process that runs requests (see serve()) and answers each."""
+# ends of an ego episode, as the step's one-byte outcome code in the shared block
+OUTCOMES = ("running", "success", "collision", "traffic_collision", "stall")
+_CALL, _STEP = b"c", b"s"
+_DONE, _FINAL, _ERROR = b".", b"F", b"E"
 
-    def __init__(self, kind: str, payload: Any):
+
+class Worker:
+    """One child process that runs requests (see serve()) and answers each.
+
+    ``share``: more file descriptors the child inherits under the same numbers (the shared
+    memory of a vector environment).
+    """
+
+    def __init__(self, kind: str, payload: Any, share: Sequence[int] = ()):
+        self.conn = None
         parent, child = socket.socketpair()
         env = dict(os.environ)
         env["PYTHONPATH"] = _PACKAGE_PARENT + (os.pathsep + env["PYTHONPATH"]
                                                if env.get("PYTHONPATH") else "")
         fd = child.fileno()
         self._proc = subprocess.Popen([sys.executable, "-m", "rampmerge._worker_main", str(fd)],
-                                      pass_fds=(fd,), env=env, stdin=subprocess.DEVNULL,
+                                      pass_fds=(fd, *share), env=env, stdin=subprocess.DEVNULL,
                                       close_fds=True)
         child.close()
         self.conn = Connection(parent.detach())
+        self.fd = self.conn.fileno()
         self.conn.send((kind, payload))
 
     @property
     def pid(self) -> int:
         return self._proc.pid
 
+    def _ended(self) -> WorkerError:
+        try:
+            code = self._proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            code = "unknown: still running"
+        return WorkerError(f"rampmerge worker process {self._proc.pid} ended (exit status "
+                           f"{code}) without answering")
+
     def receive(self) -> Any:
-        """The answer to the last request; re-raises the worker's exception."""
+        """The answer to the last call; re-raises the worker's exception."""
         try:
             ok, value = self.conn.recv()
         except (EOFError, OSError):
-            code = self._proc.wait()
-            raise WorkerError(f"rampmerge worker process {self._proc.pid} ended "
-                              f"(exit status {code}) without answering") from None
+            raise self._ended() from None
         if not ok:
             raise value
         return value
 
     def request(self, name: str, *args: Any, **kwargs: Any) -> None:
-        self.conn.send((name, args, kwargs))
+        """Starts a call without waiting for its answer (see receive())."""
+        self.send_tag(_CALL)
+        try:
+            self.conn.send((name, args, kwargs))
+        except OSError:
+            raise self._ended() from None
+
+    def send_tag(self, tag: bytes) -> None:
+        try:
+            os.write(self.fd, tag)
+        except OSError:
+            raise self._ended() from None
+
+    def receive_step(self) -> Optional[dict]:
+        """The answer to a step: None, or the extras of an ended episode; re-raises the worker's
+        exception. Blocks (without the GIL) until the worker answers."""
+        try:
+            tag = os.read(self.fd, 1)
+        except OSError:
+            tag = b""
+        if tag == _DONE:
+            return None
+        if not tag:
+            raise self._ended()
+        try:
+            value = self.conn.recv()
+        except (EOFError, OSError):
+            raise self._ended() from None
+        if tag == _ERROR:
+            raise value
+        return value
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> Any:
         self.request(name, *args, **kwargs)
         return self.receive()
 
     def close(self) -> None:
-        """Closes the socket and waits for the child to exit."""
+        """Closes the socket and waits for the child to exit (it exits when it sees the socket
+        closed)."""
         if self.conn is not None:
             try:
                 self.conn.close()
@@ -87,14 +145,18 @@ class RemoteCore:
     _STATIC = ("possible_agents", "action_low", "action_high", "scene", "max_steps", "dt",
                "config_seed")
 
-    def __init__(self, kwargs: dict):
-        self._worker = Worker("core", kwargs)
+    def __init__(self, kwargs: dict, share: Sequence[int] = ()):
+        self._worker = Worker("core", kwargs, share)
         self._static = self._worker.receive()
         self.closed = False
 
     @property
     def pid(self) -> int:
         return self._worker.pid
+
+    @property
+    def worker(self) -> Worker:
+        return self._worker
 
     def __getattr__(self, name: str) -> Any:
         static = self.__dict__.get("_static")
@@ -119,14 +181,61 @@ class RemoteCore:
     def receive(self) -> Any:
         return self._worker.receive()
 
-    def close(self) -> None:
+    def close(self, polite: bool = True) -> None:
+        """Closes the core and its worker; ``polite=False`` only closes the socket (for a worker
+        whose protocol state is unknown, e.g. after another worker died mid-step)."""
         if not self.closed:
             self.closed = True
-            try:
-                self._worker.call("close")
-            except Exception:
-                pass
+            if polite:
+                try:
+                    self._worker.call("close")
+                except Exception:
+                    pass
             self._worker.close()
+
+
+class StepBuffer:
+    """The shared memory of a vector environment: one row per environment holding its action and
+    its step's results (obs, reward, terminated, truncated, x, speed, fault, outcome code).
+
+    It is an anonymous memfd mapped by the parent and by each worker (which inherits the
+    descriptor), so no name exists in /dev/shm and the memory is freed once the last process
+    unmaps it, also when a process is killed.
+    """
+
+    def __init__(self, n: int, obs_size: int, fd: int, owner: bool):
+        self.n, self.obs_size, self.fd, self.owner = n, obs_size, fd, owner
+        self.dtype = row_dtype(obs_size)
+        self.size = n * self.dtype.itemsize
+        if owner:
+            os.ftruncate(fd, self.size)
+        self._map = mmap.mmap(fd, self.size)
+        self.rows = np.ndarray((n,), dtype=self.dtype, buffer=self._map)
+
+    @staticmethod
+    def new_fd() -> int:
+        """An empty memfd for a StepBuffer (sized once the observation size is known)."""
+        return os.memfd_create("rampmerge-vector", os.MFD_CLOEXEC)
+
+    def close(self) -> None:
+        """Unmaps the block (and closes the descriptor, if this process created it)."""
+        if self._map is not None:
+            self.rows = None
+            self._map.close()
+            self._map = None
+            if self.owner:
+                os.close(self.fd)
+
+
+def row_dtype(obs_size: int) -> np.dtype:
+    """One environment's row: action and results, padded to a 64-byte cache line."""
+    names = ["action", "reward", "x", "speed", "terminated", "truncated", "fault", "outcome",
+             "obs"]
+    formats = ["<f8", "<f8", "<f8", "<f8", "u1", "u1", "u1", "u1", ("<f4", (obs_size,))]
+    offsets = [0, 8, 16, 24, 32, 33, 34, 35, 40]
+    itemsize = -(-(40 + 4 * obs_size) // 64) * 64
+    return np.dtype({"names": names, "formats": formats, "offsets": offsets,
+                     "itemsize": itemsize})
 
 
 def run_test_shards(spec: dict, jobs: int) -> list:
@@ -160,6 +269,58 @@ def _step_auto(core, action):
     return obs, reward, terminated, truncated, info
 
 
+class _StepRow:
+    """A worker's row of the vector environment's StepBuffer, as plain numpy views."""
+
+    def __init__(self, fd: int, index: int, n: int, obs_size: int):
+        self.buffer = StepBuffer(n, obs_size, fd, owner=False)
+        base, m = index * self.buffer.dtype.itemsize, self.buffer._map
+        self.f8 = np.ndarray((4,), "<f8", buffer=m, offset=base)        # action reward x speed
+        self.u1 = np.ndarray((4,), "u1", buffer=m, offset=base + 32)     # flags, outcome code
+        self.obs = np.ndarray((obs_size,), "<f4", buffer=m, offset=base + 40)
+
+    def close(self) -> None:
+        self.f8 = self.u1 = self.obs = None
+        self.buffer.close()
+
+
+_OUTCOME_CODE = {name: i for i, name in enumerate(OUTCOMES)}
+
+
+def _send_exception(conn: Connection, e: BaseException) -> None:
+    try:
+        conn.send(e)
+    except Exception:  # noqa: BLE001 - an exception that does not pickle
+        conn.send(RuntimeError(f"{type(e).__name__}: {e}"))
+
+
+def _fast_step(core, row: _StepRow, conn: Connection) -> None:
+    """One autoreset step of a vector environment: the action from the shared row, the results
+    into it, and a one-byte answer (see the module comment)."""
+    try:
+        obs, reward, terminated, truncated, info = _step_auto(core, float(row.f8[0]))
+        outcome = info["outcome"]
+        code = _OUTCOME_CODE.get(outcome, 255)
+        row.obs[:] = obs
+        row.f8[1:] = (reward, info["x"], info["speed"])
+        row.u1[:] = (terminated, truncated, info["fault"], code)
+        extras = {}
+        if "final_obs" in info:
+            extras["final_obs"] = info["final_obs"]
+            extras["final_info"] = info["final_info"]
+        if code == 255:
+            extras["outcome"] = outcome
+    except BaseException as e:  # noqa: BLE001 - sent back to the parent
+        os.write(conn.fileno(), _ERROR)
+        _send_exception(conn, e)
+        return
+    if extras:
+        os.write(conn.fileno(), _FINAL)
+        conn.send(extras)
+    else:
+        os.write(conn.fileno(), _DONE)
+
+
 def serve(conn: Connection) -> None:
     """Answers requests until the parent closes the connection."""
     from . import _core
@@ -177,7 +338,20 @@ def serve(conn: Connection) -> None:
     except BaseException as e:  # noqa: BLE001
         conn.send((False, e))
         return
+    fd = conn.fileno()
+    row: Optional[_StepRow] = None
     while True:
+        try:
+            tag = os.read(fd, 1)
+        except OSError:
+            break
+        if not tag:
+            break
+        if tag == _STEP and row is not None:
+            _fast_step(core, row, conn)
+            continue
+        if tag != _CALL:
+            break  # not our protocol: give up rather than guess
         try:
             name, args, kwargs = conn.recv()
         except (EOFError, OSError):
@@ -185,6 +359,9 @@ def serve(conn: Connection) -> None:
         try:
             if name == "__get__":
                 result = getattr(core, args[0])
+            elif name == "__attach__":  # (fd, index, n, obs_size) of a StepBuffer
+                row = _StepRow(*args)
+                result = None
             elif name == "step_auto":
                 result = _step_auto(core, *args)
             else:
@@ -194,5 +371,6 @@ def serve(conn: Connection) -> None:
             conn.send((False, e))
         if name == "close":
             break
+    if row is not None:
+        row.close()
     core.close()
-
