@@ -151,3 +151,97 @@ def test_policy_input_checks(checkpoint):
     import pickle
     q = pickle.loads(pickle.dumps(p))
     assert q.act(np.zeros(6)) == p.act(np.zeros(6))
+
+
+def _memfd_links() -> list:
+    """This process's descriptors and mappings of a vector environment's shared memory."""
+    import os
+    fds = []
+    for fd in os.listdir("/proc/self/fd"):
+        try:
+            if "rampmerge-vector" in os.readlink(f"/proc/self/fd/{fd}"):
+                fds.append(fd)
+        except OSError:
+            pass
+    with open("/proc/self/maps") as f:
+        maps = [line for line in f if "rampmerge-vector" in line]
+    return fds + maps
+
+
+def _alive(pid: int) -> bool:
+    import os
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    with open(f"/proc/{pid}/stat") as f:  # a zombie is not alive
+        return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def test_vector_env_close_frees_its_shared_memory_and_workers():
+    import os
+    shm_before = set(os.listdir("/dev/shm"))
+    assert _memfd_links() == []
+    venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=3)
+    try:
+        pids = venv.worker_pids
+        venv.reset()
+        venv.step(np.zeros(2))
+        assert _memfd_links() != []  # the descriptor (and mmap's copy of it), the mapping
+        assert all(_alive(p) for p in pids)
+    finally:
+        venv.close()
+    venv.close()  # idempotent
+    assert _memfd_links() == []
+    assert not any(_alive(p) for p in pids)
+    assert set(os.listdir("/dev/shm")) == shm_before  # an anonymous memfd: no name was made
+    with pytest.raises(RuntimeError, match="closed"):
+        venv.step(np.zeros(2))
+
+
+def test_vector_env_worker_death_is_a_clear_exception():
+    import os
+    import signal
+    venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=4)
+    try:
+        pids = venv.worker_pids
+        venv.reset()
+        venv.step(np.zeros(2))
+        os.kill(pids[1], signal.SIGKILL)
+        with pytest.raises(rampmerge.WorkerError,
+                           match=f"worker process {pids[1]} ended \\(exit status -9\\)"):
+            venv.step(np.zeros(2))
+        # the vector environment closed itself: the other worker and the shared memory are gone
+        with pytest.raises(RuntimeError, match="closed"):
+            venv.step(np.zeros(2))
+        assert not _alive(pids[0])
+        assert _memfd_links() == []
+    finally:
+        venv.close()
+    # and this process can make a new one
+    with rampmerge.vector_env(2, config=THREE_VEHICLE, seed=4) as again:
+        again.reset()
+        again.step(np.zeros(2))
+
+
+def test_vector_env_worker_error_keeps_the_protocol_in_step():
+    # an exception raised by one worker's step reaches the caller once every worker answered;
+    # the next step works. (A NaN cannot pass step()'s checks, so it is written to the shared
+    # row directly to make the worker's core refuse it.)
+    venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=5)
+    try:
+        venv.reset()
+        venv._rows["action"] = [0.0, float("nan")]
+        for c in venv._cores:
+            c.worker.send_tag(b"s")
+        answers = []
+        for c in venv._cores:
+            try:
+                answers.append(c.worker.receive_step())
+            except ValueError as e:
+                answers.append(e)
+        assert "finite" in str(answers[1])
+        obs, rew, te, tr, infos = venv.step(np.zeros(2))
+        assert obs.shape == (2, 6) and np.all(np.isfinite(obs))
+    finally:
+        venv.close()
