@@ -96,8 +96,9 @@ def standard_test(config: _common.PathLike = _common.DEFAULT_CONFIG,
 
     cells = _core.test_cells(**spec)  # checks the config, the grid and the checkpoints
     if fn is not None and jobs > 1:
-        warnings.warn("standard_test: a Python callable ego runs in this process (jobs=1)",
-                      stacklevel=2)
+        warnings.warn(f"standard_test: a Python callable ego runs in this process, so jobs={jobs} "
+                      "does not apply (it runs as jobs=1); a Policy or an ego spec such as "
+                      "'checkpoint:PATH' runs in jobs worker processes", stacklevel=2)
     jobs = 1 if fn is not None else max(1, min(int(jobs), cells))
     holder = _InProcess()
     if jobs == 1 and _common.claim_sumo(holder):
