@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -315,12 +316,21 @@ py::array_t<float> Core::obs_array(int slot) {
   return a;
 }
 
+const scenario::VehicleState* Core::shown(int slot) const {
+  const auto* v = env().snapshot().find(slot);
+  return v ? v : env().previous().find(slot);
+}
+
+bool Core::at_fault(int slot) const {
+  bool fault = false;
+  for (const auto& c : env().events().collisions) fault = fault || c.at_fault_slot == slot;
+  return fault;
+}
+
 py::dict Core::info(int slot, const char* outcome_override) const {
   const auto& e = env();
-  const auto* v = e.snapshot().find(slot);
-  if (!v) v = e.previous().find(slot);
-  bool fault = false;
-  for (const auto& c : e.events().collisions) fault = fault || c.at_fault_slot == slot;
+  const auto* v = shown(slot);
+  const bool fault = at_fault(slot);
   py::dict d;
   d["outcome"] = outcome_override ? std::string(outcome_override)
                                   : std::string(reward::to_string(e.outcome()));
@@ -451,6 +461,65 @@ py::tuple Core::step_ego(const py::handle& action) {
   const int ego = env::MergeEnv::kEgoSlot;
   return py::make_tuple(obs_array(ego), e.reward(ego).total(), done && out != Outcome::kStall,
                         done && out == Outcome::kStall, info(ego));
+}
+
+namespace {
+
+// The byte offsets of a vector environment's row (_worker.row_dtype).
+constexpr size_t kRowAction = 0, kRowReward = 8, kRowX = 16, kRowSpeed = 24, kRowFlags = 32,
+                 kRowObs = 40;
+
+unsigned char* row_bytes(const py::buffer& row, int obs_size) {
+  py::buffer_info b = row.request(true);
+  const size_t need = kRowObs + sizeof(float) * size_t(obs_size);
+  if (size_t(b.size) * size_t(b.itemsize) < need) {
+    throw py::value_error("step row: expected at least " + std::to_string(need) + " bytes, got " +
+                          std::to_string(size_t(b.size) * size_t(b.itemsize)));
+  }
+  return static_cast<unsigned char*>(b.ptr);
+}
+
+}  // namespace
+
+bool Core::step_ego_into(const py::buffer& row) {
+  check_open();
+  const int ego = env::MergeEnv::kEgoSlot;
+  unsigned char* p = row_bytes(row, observation::merge_size(config_.scene.kind));
+  double a = 0.0;
+  std::memcpy(&a, p + kRowAction, sizeof a);
+  if (!started_) throw std::runtime_error("step() before reset()");
+  if (env().done()) {
+    throw std::runtime_error("step() after the episode ended (" + outcome() +
+                             "); call reset() first");
+  }
+  auto& e = env();
+  accel_.assign(size_t(e.num_slots()), 0.0);
+  accel_[size_t(ego)] = action_value(py::float_(a), "the ego");
+  advance();
+  const bool done = e.done();
+  const Outcome out = e.outcome();
+  ego_into(row, e.reward(ego).total(), done && out != Outcome::kStall,
+           done && out == Outcome::kStall);
+  return done;
+}
+
+void Core::ego_into(const py::buffer& row, double reward, bool terminated, bool truncated) {
+  check_open();
+  if (!started_) throw std::runtime_error("no episode: call reset() first");
+  const int ego = env::MergeEnv::kEgoSlot;
+  const int n = observation::merge_size(config_.scene.kind);
+  unsigned char* p = row_bytes(row, n);
+  const auto* v = shown(ego);
+  const double x = v ? v->x_m : std::nan(""), speed = v ? v->speed_mps : std::nan("");
+  std::memcpy(p + kRowReward, &reward, sizeof reward);
+  std::memcpy(p + kRowX, &x, sizeof x);
+  std::memcpy(p + kRowSpeed, &speed, sizeof speed);
+  const auto code = static_cast<unsigned char>(env().outcome());
+  const unsigned char flags[4] = {terminated, truncated, at_fault(ego), code};
+  std::memcpy(p + kRowFlags, flags, sizeof flags);
+  std::array<float, 8> obs{};
+  observe_into(ego, obs.data());
+  std::memcpy(p + kRowObs, obs.data(), sizeof(float) * size_t(n));
 }
 
 py::tuple Core::ego_now() {

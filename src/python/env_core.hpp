@@ -80,6 +80,18 @@ class Core {
   // The ego's observation and info now (after reset or step).
   py::tuple ego_now();
 
+  // step_ego for a vector environment's worker, without Python objects: reads the action (a
+  // float64 at offset 0) from `row`, a writable buffer laid out as _worker.row_dtype, and
+  // writes the results into it: reward, x, speed (float64 at 8, 16, 24), terminated,
+  // truncated, fault, outcome (bytes at 32-35, the outcome as its index in kOutcomeNames) and
+  // the observation (float32 at 40). Returns whether the episode ended. Throws as step_ego, and
+  // ValueError for a buffer too small for the row.
+  bool step_ego_into(const py::buffer& row);
+
+  // The ego's observation, reward, flags and info now, written into `row` as step_ego_into
+  // does (after reset, reward 0 and both flags false).
+  void ego_into(const py::buffer& row, double reward, bool terminated, bool truncated);
+
   const std::vector<std::string>& possible_agents() const { return possible_; }
   py::list agents() const;
   int observation_size(const std::string& agent) const;
@@ -110,6 +122,10 @@ class Core {
   void observe_into(int slot, float* out) const;
   py::array_t<float> obs_array(int slot);
   py::dict info(int slot, const char* outcome_override = nullptr) const;
+  // The vehicle of a slot now, else in the previous snapshot (one that just left), else null.
+  const scenario::VehicleState* shown(int slot) const;
+  // Whether the slot is at fault in a collision of the last step.
+  bool at_fault(int slot) const;
   void add_agent(int slot);
 
   config::Config config_;

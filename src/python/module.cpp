@@ -12,6 +12,7 @@
 #include "python/env_core.hpp"
 #include "python/policies.hpp"
 #include "python/test_shards.hpp"
+#include "reward/reward.hpp"
 #include "rampmerge/version.hpp"
 #include "sumo/session.hpp"
 
@@ -60,6 +61,15 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = std::string(kVersion);
   m.attr("git_sha") = std::string(kGitSha);
   m.attr("source_dir") = std::string(RAMPMERGE_SOURCE_DIR);
+  {
+    // the outcomes in enum order: a vector environment's row holds an outcome as its index here
+    py::list names;
+    for (const auto& [value, name] : reward::kOutcomeNames.entries) {
+      if (size_t(value) != names.size()) throw std::logic_error("kOutcomeNames is not in order");
+      names.append(std::string(name));
+    }
+    m.attr("outcome_names") = py::tuple(names);
+  }
   m.def("sumo_version", &sumo::SumoSession::version, "SUMO's version string");
   m.def(
       "derive_seed",
@@ -107,6 +117,9 @@ PYBIND11_MODULE(_core, m) {
       .def("step", &Core::step, py::arg("actions"))
       .def("step_ego", &Core::step_ego, py::arg("action"))
       .def("ego_now", &Core::ego_now)
+      .def("step_ego_into", &Core::step_ego_into, py::arg("row"))
+      .def("ego_into", &Core::ego_into, py::arg("row"), py::arg("reward") = 0.0,
+           py::arg("terminated") = false, py::arg("truncated") = false)
       .def_property_readonly("possible_agents", &Core::possible_agents)
       .def_property_readonly("agents", &Core::agents)
       .def("observation_size", &Core::observation_size, py::arg("agent"))

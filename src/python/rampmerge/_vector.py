@@ -9,8 +9,8 @@ import numpy as np
 from . import _common, spaces
 from ._worker import OUTCOMES, RemoteCore, StepBuffer, WorkerError
 
-# outcome codes of the shared rows back to names (255: the name came with the answer)
-_OUTCOME_NAMES = np.array(list(OUTCOMES) + [None] * (256 - len(OUTCOMES)), dtype=object)
+# outcome codes of the shared rows back to names
+_OUTCOME_NAMES = np.array(OUTCOMES, dtype=object)
 
 
 class VectorEnv:
@@ -161,15 +161,11 @@ class VectorEnv:
             final_obs = np.empty(self.num_envs, dtype=object)
             final_info = np.empty(self.num_envs, dtype=object)
             for k, e in extras.items():
-                if "outcome" in e:
-                    infos["outcome"][k] = e["outcome"]
-                if "final_obs" in e:
-                    done[k] = True
-                    final_obs[k] = e["final_obs"]
-                    final_info[k] = e["final_info"]
-            if done.any():
-                infos.update(final_obs=final_obs, _final_obs=done, final_info=final_info,
-                             _final_info=done.copy())
+                done[k] = True
+                final_obs[k] = e["final_obs"]
+                final_info[k] = e["final_info"]
+            infos.update(final_obs=final_obs, _final_obs=done, final_info=final_info,
+                         _final_info=done.copy())
         return obs, rewards, terminated, truncated, infos
 
     def _infos(self, infos: Sequence[dict]) -> dict:

@@ -24,6 +24,8 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
+from . import _core
+
 _PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
@@ -31,8 +33,8 @@ class WorkerError(RuntimeError):
     """A worker process ended without answering."""
 
 
-# ends of an ego episode, as the step's one-byte outcome code in the shared block
-OUTCOMES = ("running", "success", "collision", "traffic_collision", "stall")
+# an episode's outcome is one byte of the shared block: its index here (the C++ enum's order)
+OUTCOMES = tuple(_core.outcome_names)
 _CALL, _STEP = b"c", b"s"
 _DONE, _FINAL, _ERROR = b".", b"F", b"E"
 
@@ -228,7 +230,8 @@ class StepBuffer:
 
 
 def row_dtype(obs_size: int) -> np.dtype:
-    """One environment's row: action and results, padded to a 64-byte cache line."""
+    """One environment's row: action and results, padded to a 64-byte cache line.
+    Core.step_ego_into (env_core.cpp) writes it at these offsets."""
     names = ["action", "reward", "x", "speed", "terminated", "truncated", "fault", "outcome",
              "obs"]
     formats = ["<f8", "<f8", "<f8", "<f8", "u1", "u1", "u1", "u1", ("<f4", (obs_size,))]
@@ -256,35 +259,19 @@ def _describe(core) -> dict:
     return d
 
 
-def _step_auto(core, action):
-    """step_ego, then (same-step autoreset) the next episode if this one ended: the info of the
-    new start carries the ended episode's last observation and info as final_obs, final_info."""
-    obs, reward, terminated, truncated, info = core.step_ego(action)
-    if terminated or truncated:
-        final_obs, final_info = obs, info
-        core.reset()
-        obs, info = core.ego_now()
-        info["final_obs"] = final_obs
-        info["final_info"] = final_info
-    return obs, reward, terminated, truncated, info
-
-
 class _StepRow:
-    """A worker's row of the vector environment's StepBuffer, as plain numpy views."""
+    """A worker's row of the vector environment's StepBuffer, as bytes the core writes into."""
 
     def __init__(self, fd: int, index: int, n: int, obs_size: int):
         self.buffer = StepBuffer(n, obs_size, fd, owner=False)
-        base, m = index * self.buffer.dtype.itemsize, self.buffer._map
-        self.f8 = np.ndarray((4,), "<f8", buffer=m, offset=base)        # action reward x speed
-        self.u1 = np.ndarray((4,), "u1", buffer=m, offset=base + 32)     # flags, outcome code
-        self.obs = np.ndarray((obs_size,), "<f4", buffer=m, offset=base + 40)
+        size = self.buffer.dtype.itemsize
+        self.bytes = np.ndarray((size,), np.uint8, buffer=self.buffer._map, offset=index * size)
+        self.reward = self.bytes[8:16].view("<f8")
+        self.flags = self.bytes[32:34]  # terminated, truncated
 
     def close(self) -> None:
-        self.f8 = self.u1 = self.obs = None
+        self.bytes = self.reward = self.flags = None
         self.buffer.close()
-
-
-_OUTCOME_CODE = {name: i for i, name in enumerate(OUTCOMES)}
 
 
 def _send_exception(conn: Connection, e: BaseException) -> None:
@@ -295,26 +282,24 @@ def _send_exception(conn: Connection, e: BaseException) -> None:
 
 
 def _fast_step(core, row: _StepRow, conn: Connection) -> None:
-    """One autoreset step of a vector environment: the action from the shared row, the results
-    into it, and a one-byte answer (see the module comment)."""
+    """One step of a vector environment: the core reads the action from the shared row and
+    writes the results into it; one byte answers (see the module comment). An episode that ended
+    is reset at once (same-step autoreset): the row then holds the new episode's observation and
+    info beside the ended step's reward and flags, and the ended episode's last observation and
+    info follow the answer as final_obs and final_info."""
     try:
-        obs, reward, terminated, truncated, info = _step_auto(core, float(row.f8[0]))
-        outcome = info["outcome"]
-        code = _OUTCOME_CODE.get(outcome, 255)
-        row.obs[:] = obs
-        row.f8[1:] = (reward, info["x"], info["speed"])
-        row.u1[:] = (terminated, truncated, info["fault"], code)
-        extras = {}
-        if "final_obs" in info:
-            extras["final_obs"] = info["final_obs"]
-            extras["final_info"] = info["final_info"]
-        if code == 255:
-            extras["outcome"] = outcome
+        extras = None
+        if core.step_ego_into(row.bytes):
+            final_obs, final_info = core.ego_now()
+            reward, (terminated, truncated) = float(row.reward[0]), row.flags.astype(bool)
+            core.reset()
+            core.ego_into(row.bytes, reward, bool(terminated), bool(truncated))
+            extras = {"final_obs": final_obs, "final_info": final_info}
     except BaseException as e:  # noqa: BLE001 - sent back to the parent
         os.write(conn.fileno(), _ERROR)
         _send_exception(conn, e)
         return
-    if extras:
+    if extras is not None:
         os.write(conn.fileno(), _FINAL)
         conn.send(extras)
     else:
@@ -323,8 +308,6 @@ def _fast_step(core, row: _StepRow, conn: Connection) -> None:
 
 def serve(conn: Connection) -> None:
     """Answers requests until the parent closes the connection."""
-    from . import _core
-
     kind, payload = conn.recv()
     if kind == "test_shard":
         try:
@@ -362,8 +345,6 @@ def serve(conn: Connection) -> None:
             elif name == "__attach__":  # (fd, index, n, obs_size) of a StepBuffer
                 row = _StepRow(*args)
                 result = None
-            elif name == "step_auto":
-                result = _step_auto(core, *args)
             else:
                 result = getattr(core, name)(*args, **kwargs)
             conn.send((True, result))
