@@ -17,7 +17,10 @@ repeat, as bench_bridge).
 - C++: bench_bridge's bridged steps/s (build it with -DRAMPMERGE_BUILD_BENCH=ON; path from
   --bench-bridge or the build folder), run here on this machine.
 - vector: vector_env(2) against vector_env(1) and against one in-process gym_env (sampled
-  scenarios, mixed traffic, action 0, same number of steps).
+  scenarios, mixed traffic, action 0, same number of steps), with the wall time per round and
+  the CPU time of the parent and the workers per round. Beside it the ceiling of the transport
+  on this machine at that moment: forked children that answer a one-byte request after burning
+  one gym_env step's CPU time (no SUMO, no Python env code), 2 children against 1.
 
 Each measurement runs in its own process (libsumo: one simulation per process; and Debian's
 libsumo module and our core never share one). Medians of interleaved repeats.
@@ -157,6 +160,13 @@ def part_gym(total_steps: int) -> dict:
     return {"steps_per_s": total_steps / dt}
 
 
+def cpu_s(pid: int) -> float:
+    """CPU time (user + system, s) a process has used so far, from /proc/PID/stat."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def part_vector(n: int, total_steps: int) -> dict:
     import numpy as np
     import rampmerge
@@ -164,12 +174,56 @@ def part_vector(n: int, total_steps: int) -> dict:
     venv.reset()
     a = np.zeros(n)
     rounds = total_steps // n
+    pids = venv.worker_pids
+    w0 = [cpu_s(p) for p in pids]
+    c0 = time.process_time()
     t0 = time.perf_counter()
     for _ in range(rounds):
         venv.step(a)
     dt = time.perf_counter() - t0
+    parent = time.process_time() - c0
+    workers = [cpu_s(p) - w for p, w in zip(pids, w0)]
     venv.close()
-    return {"steps_per_s": rounds * n / dt}
+    return {"steps_per_s": rounds * n / dt, "round_us": dt / rounds * 1e6,
+            "parent_cpu_us": parent / rounds * 1e6,
+            "worker_cpu_us": sum(workers) / len(workers) / rounds * 1e6,
+            "cpu_busy": (parent + sum(workers)) / dt}
+
+
+def part_fanout(n: int, work_us: float, rounds: int = 4000) -> dict:
+    """The machine's ceiling for this transport: n forked children that each busy-wait work_us
+    (one env step's CPU) per one-byte request over a socket pair, the parent asleep in read()."""
+    import socket
+    socks, pids = [], []
+    for _ in range(n):
+        a, b = socket.socketpair()
+        pid = os.fork()
+        if pid == 0:
+            a.close()
+            fd = b.fileno()
+            while True:
+                if not os.read(fd, 1):
+                    os._exit(0)
+                end = time.thread_time() + work_us * 1e-6  # CPU time, as a step costs
+                while time.thread_time() < end:
+                    pass
+                os.write(fd, b".")
+        b.close()
+        socks.append(a)
+        pids.append(pid)
+    fds = [s.fileno() for s in socks]
+    t0 = time.perf_counter()
+    for _ in range(rounds):
+        for fd in fds:
+            os.write(fd, b"s")
+        for fd in fds:
+            os.read(fd, 1)
+    dt = time.perf_counter() - t0
+    for s_ in socks:
+        s_.close()
+    for pid in pids:
+        os.waitpid(pid, 0)
+    return {"steps_per_s": rounds * n / dt, "round_us": dt / rounds * 1e6}
 
 
 def run_part(*args: str) -> dict:
@@ -223,6 +277,8 @@ def main() -> int:
             res = part_gym(int(a.part[1]))
         elif kind == "vector":
             res = part_vector(int(a.part[1]), int(a.part[2]))
+        elif kind == "fanout":
+            res = part_fanout(int(a.part[1]), float(a.part[2]))
         else:
             sys.exit(f"unknown part {kind}")
         print(json.dumps(res))
@@ -245,20 +301,43 @@ def main() -> int:
     print(f"C++ bridge (bench_bridge): {cpp:.0f} steps/s; parallel_env reaches {o / cpp:.3f} of it")
 
     n = a.vector_steps
-    gym, v1, v2 = [], [], []
+    gym, v1, v2, f1, f2 = [], [], [], [], []
+    load0 = os.getloadavg()[0]
     for rep in range(max(1, a.repeats // 2)):
-        gym.append(run_part("gym", str(n))["steps_per_s"])
-        v1.append(run_part("vector", "1", str(n))["steps_per_s"])
-        v2.append(run_part("vector", "2", str(n))["steps_per_s"])
-        print(f"  vector repeat {rep}: gym_env {gym[-1]:.0f}, vector_env(1) {v1[-1]:.0f}, "
-              f"vector_env(2) {v2[-1]:.0f} steps/s")
-    g, m1, m2 = statistics.median(gym), statistics.median(v1), statistics.median(v2)
+        gym.append(run_part("gym", str(n)))
+        v1.append(run_part("vector", "1", str(n)))
+        v2.append(run_part("vector", "2", str(n)))
+        work_us = 1e6 / gym[-1]["steps_per_s"]
+        f1.append(run_part("fanout", "1", f"{work_us:.1f}"))
+        f2.append(run_part("fanout", "2", f"{work_us:.1f}"))
+        print(f"  vector repeat {rep} (load {os.getloadavg()[0]:.2f}): gym_env "
+              f"{gym[-1]['steps_per_s']:.0f}, vector_env(1) {v1[-1]['steps_per_s']:.0f}, "
+              f"vector_env(2) {v2[-1]['steps_per_s']:.0f} steps/s; bare fan-out of "
+              f"{work_us:.0f} us steps: 1 child {f1[-1]['steps_per_s']:.0f}, 2 children "
+              f"{f2[-1]['steps_per_s']:.0f}")
+
+    def med(rows, key="steps_per_s"):
+        return statistics.median(r[key] for r in rows)
+
+    g, m1, m2 = med(gym), med(v1), med(v2)
+    fr = med(f2) / med(f1)
     print(f"median: vector_env(2) {m2:.0f} steps/s = {m2 / m1:.2f}x vector_env(1) "
           f"(target >= 1.6), {m2 / g:.2f}x one in-process gym_env ({g:.0f} steps/s)")
+    print(f"  per round (n env steps): gym_env step {1e6 / g:.1f} us in process; "
+          f"vector_env(1) {med(v1, 'round_us'):.1f} us wall, parent CPU "
+          f"{med(v1, 'parent_cpu_us'):.1f} us, worker CPU {med(v1, 'worker_cpu_us'):.1f} us, "
+          f"{med(v1, 'cpu_busy'):.2f} cores busy; vector_env(2) {med(v2, 'round_us'):.1f} us "
+          f"wall, parent CPU {med(v2, 'parent_cpu_us'):.1f} us, worker CPU "
+          f"{med(v2, 'worker_cpu_us'):.1f} us each, {med(v2, 'cpu_busy'):.2f} cores busy")
+    print(f"  ceiling of a one-byte socket transport on this machine now (forked children that "
+          f"only burn one step's CPU): 2 children = {fr:.2f}x 1 child "
+          f"({med(f1, 'round_us'):.1f} / {med(f2, 'round_us'):.1f} us per round); "
+          f"load average {load0:.2f} before the vector runs")
     print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"RESULT name=python_env ratio={o / l:.2f} ours_steps_per_s={o:.0f} "
           f"libsumo_loop_steps_per_s={l:.0f} vs_cpp={o / cpp:.3f} vector2_vs_vector1={m2 / m1:.2f} "
-          f"vector2_vs_gym={m2 / g:.2f} bare_libsumo_steps_per_s={b:.0f}")
+          f"vector2_vs_gym={m2 / g:.2f} bare_libsumo_steps_per_s={b:.0f} "
+          f"fanout2_vs_fanout1={fr:.2f} load={os.getloadavg()[0]:.2f}")
     return 0
 
 

@@ -12,8 +12,8 @@
 #include "python/env_core.hpp"
 #include "python/policies.hpp"
 #include "python/test_shards.hpp"
-#include "reward/reward.hpp"
 #include "rampmerge/version.hpp"
+#include "reward/reward.hpp"
 #include "sumo/session.hpp"
 
 namespace py = pybind11;
