@@ -167,6 +167,14 @@ def cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def machine_busy_s() -> float:
+    """CPU time (s) all processes of the machine have used, from /proc/stat (all but idle and
+    iowait)."""
+    with open("/proc/stat") as f:
+        t = [int(v) for v in f.readline().split()[1:]]
+    return (sum(t[:8]) - t[3] - t[4]) / os.sysconf("SC_CLK_TCK")
+
+
 def part_vector(n: int, total_steps: int) -> dict:
     import numpy as np
     import rampmerge
@@ -176,18 +184,21 @@ def part_vector(n: int, total_steps: int) -> dict:
     rounds = total_steps // n
     pids = venv.worker_pids
     w0 = [cpu_s(p) for p in pids]
+    m0 = machine_busy_s()
     c0 = time.process_time()
     t0 = time.perf_counter()
     for _ in range(rounds):
         venv.step(a)
     dt = time.perf_counter() - t0
     parent = time.process_time() - c0
+    machine_busy = machine_busy_s() - m0
     workers = [cpu_s(p) - w for p, w in zip(pids, w0)]
     venv.close()
+    ours = parent + sum(workers)
     return {"steps_per_s": rounds * n / dt, "round_us": dt / rounds * 1e6,
             "parent_cpu_us": parent / rounds * 1e6,
             "worker_cpu_us": sum(workers) / len(workers) / rounds * 1e6,
-            "cpu_busy": (parent + sum(workers)) / dt}
+            "cpu_busy": ours / dt, "others_busy": max(0.0, machine_busy - ours) / dt}
 
 
 def part_fanout(n: int, work_us: float, rounds: int = 4000) -> dict:
@@ -254,8 +265,13 @@ def machine() -> str:
     except OSError:
         pass
     load = os.getloadavg()
+    try:  # with autogroups, each session shares the CPUs equally whatever its nice values
+        with open("/proc/sys/kernel/sched_autogroup_enabled") as f:
+            groups = ", scheduler autogroups " + ("on" if f.read().strip() == "1" else "off")
+    except OSError:
+        groups = ""
     return (f"{model}, {os.cpu_count()} cores, Python {sys.version.split()[0]}, "
-            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start")
+            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} at start{groups}")
 
 
 def main() -> int:
@@ -328,7 +344,9 @@ def main() -> int:
           f"{med(v1, 'parent_cpu_us'):.1f} us, worker CPU {med(v1, 'worker_cpu_us'):.1f} us, "
           f"{med(v1, 'cpu_busy'):.2f} cores busy; vector_env(2) {med(v2, 'round_us'):.1f} us "
           f"wall, parent CPU {med(v2, 'parent_cpu_us'):.1f} us, worker CPU "
-          f"{med(v2, 'worker_cpu_us'):.1f} us each, {med(v2, 'cpu_busy'):.2f} cores busy")
+          f"{med(v2, 'worker_cpu_us'):.1f} us each, {med(v2, 'cpu_busy'):.2f} cores busy; "
+          f"other processes kept {med(v2, 'others_busy'):.2f} of the {os.cpu_count()} cores busy "
+          f"meanwhile")
     print(f"  ceiling of a one-byte socket transport on this machine now (forked children that "
           f"only burn one step's CPU): 2 children = {fr:.2f}x 1 child "
           f"({med(f1, 'round_us'):.1f} / {med(f2, 'round_us'):.1f} us per round); "
