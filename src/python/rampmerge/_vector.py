@@ -76,7 +76,11 @@ class VectorEnv:
         except BaseException:
             self.close()
             raise
-        self._rows = self._buffer.rows
+        rows = self._buffer.rows
+        # the shared block's columns, as views made once (a step reads and copies them)
+        self._rows = rows
+        self._columns = tuple(rows[k] for k in ("action", "obs", "reward", "terminated",
+                                                 "truncated", "outcome", "x", "speed", "fault"))
         self.single_observation_space = spaces.box(-1.0, 1.0, (d,))
         self.single_action_space = spaces.box(first.action_low, first.action_high, (1,))
         self.observation_space = spaces.box(-1.0, 1.0, (self.num_envs, d))
@@ -122,10 +126,10 @@ class VectorEnv:
         if a.shape not in ((self.num_envs,), (self.num_envs, 1)):
             raise ValueError(f"actions: expected shape ({self.num_envs},) or ({self.num_envs}, 1), "
                              f"got {a.shape}")
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise ValueError("actions: NaN or infinite acceleration")
-        rows = self._rows
-        rows["action"] = a.reshape(self.num_envs)
+        action, obs, reward, terminated, truncated, outcome, x, speed, fault = self._columns
+        action[:] = a.reshape(self.num_envs)
         extras, error = {}, None
         try:
             for c in self._cores:
@@ -146,16 +150,8 @@ class VectorEnv:
             raise
         if error is not None:
             raise error
-        obs = rows["obs"].copy()
-        rewards = rows["reward"].copy()
-        terminated = rows["terminated"].astype(bool)
-        truncated = rows["truncated"].astype(bool)
-        infos: dict = {
-            "outcome": _OUTCOME_NAMES[rows["outcome"]],
-            "x": rows["x"].copy(),
-            "speed": rows["speed"].copy(),
-            "fault": rows["fault"].astype(bool),
-        }
+        infos: dict = {"outcome": _OUTCOME_NAMES[outcome], "x": x.copy(), "speed": speed.copy(),
+                       "fault": fault.astype(bool)}
         if extras:
             done = np.zeros(self.num_envs, dtype=bool)
             final_obs = np.empty(self.num_envs, dtype=object)
@@ -166,7 +162,7 @@ class VectorEnv:
                 final_info[k] = e["final_info"]
             infos.update(final_obs=final_obs, _final_obs=done, final_info=final_info,
                          _final_info=done.copy())
-        return obs, rewards, terminated, truncated, infos
+        return obs.copy(), reward.copy(), terminated.astype(bool), truncated.astype(bool), infos
 
     def _infos(self, infos: Sequence[dict]) -> dict:
         out: dict = {
@@ -201,7 +197,7 @@ class VectorEnv:
         self._closed = True
         for c in getattr(self, "_cores", []):
             c.close(polite=polite)
-        self._rows = None
+        self._rows = self._columns = None
         if getattr(self, "_buffer", None) is not None:
             self._buffer.close()
             self._buffer = None
