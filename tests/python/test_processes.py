@@ -245,3 +245,46 @@ def test_vector_env_worker_error_keeps_the_protocol_in_step():
         assert obs.shape == (2, 6) and np.all(np.isfinite(obs))
     finally:
         venv.close()
+
+
+def test_an_interrupted_call_is_not_answered_by_the_next_one():
+    # a KeyboardInterrupt while waiting for a worker leaves its answer in the socket: the next
+    # call must not take it for its own
+    env = rampmerge.gym_env(config=THREE_VEHICLE, seed=6, worker=True)
+    try:
+        env.reset()
+        worker = env._core.worker
+
+        def interrupted():
+            raise KeyboardInterrupt
+
+        worker.conn.recv = interrupted  # the next answer's read is interrupted
+        with pytest.raises(KeyboardInterrupt):
+            env.step([0.0])
+        del worker.conn.recv
+        with pytest.raises(rampmerge.WorkerError, match="interrupted \\(KeyboardInterrupt\\)"):
+            env.step([0.0])
+    finally:
+        env.close()
+    assert not _alive(worker.pid)
+
+
+def test_an_interrupted_vector_step_closes_the_vector_env():
+    venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=7)
+    try:
+        pids = venv.worker_pids
+        venv.reset()
+        worker = venv._cores[1].worker
+
+        def interrupted():
+            raise KeyboardInterrupt
+
+        worker.receive_step = interrupted
+        with pytest.raises(KeyboardInterrupt):
+            venv.step(np.zeros(2))
+        with pytest.raises(RuntimeError, match="closed"):
+            venv.step(np.zeros(2))
+        assert not any(_alive(p) for p in pids)
+        assert _memfd_links() == []
+    finally:
+        venv.close()

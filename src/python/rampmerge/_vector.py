@@ -30,7 +30,8 @@ class VectorEnv:
     A step is one byte to each worker and one back: actions and results travel through a shared
     memory block (an anonymous memfd, see _worker.StepBuffer), and this process sleeps in read()
     while the workers step in parallel. A worker that dies raises WorkerError (a RuntimeError)
-    naming it and its exit status, and closes the vector environment.
+    naming it and its exit status, and closes the vector environment; so does a step or reset
+    interrupted in this process (e.g. by Ctrl-C), whose answers are then lost.
     """
 
     metadata = {"autoreset_mode": "same_step"}
@@ -110,7 +111,7 @@ class VectorEnv:
                     raise
                 except Exception as exc:  # noqa: BLE001
                     error = error or exc
-        except WorkerError:
+        except BaseException:  # a dead worker, or an interrupt: the workers are out of step
             self._close_after_worker_death()
             raise
         if error is not None:
@@ -145,7 +146,7 @@ class VectorEnv:
                     continue
                 if e is not None:
                     extras[i] = e
-        except WorkerError:
+        except BaseException:  # a dead worker, or an interrupt: the workers are out of step
             self._close_after_worker_death()
             raise
         if error is not None:

@@ -59,6 +59,7 @@ class Worker:
         child.close()
         self.conn = Connection(parent.detach())
         self.fd = self.conn.fileno()
+        self._lost: Optional[str] = None  # why an answer was lost (the stream is out of step)
         self.conn.send((kind, payload))
 
     @property
@@ -73,12 +74,27 @@ class Worker:
         return WorkerError(f"rampmerge worker process {self._proc.pid} ended (exit status "
                            f"{code}) without answering")
 
+    def _check(self) -> None:
+        if self._lost is not None:
+            raise WorkerError(f"rampmerge worker process {self._proc.pid}: an earlier call was "
+                              f"interrupted ({self._lost}), so its answer is lost; close this "
+                              "environment and make a new one")
+
+    def _interrupted(self, e: BaseException) -> None:
+        # a KeyboardInterrupt (or another exception of this process) mid-exchange: the answer
+        # still comes, or half of it came, so nothing after it can be read safely
+        self._lost = type(e).__name__
+
     def receive(self) -> Any:
         """The answer to the last call; re-raises the worker's exception."""
+        self._check()
         try:
             ok, value = self.conn.recv()
         except (EOFError, OSError):
             raise self._ended() from None
+        except BaseException as e:
+            self._interrupted(e)
+            raise
         if not ok:
             raise value
         return value
@@ -90,8 +106,13 @@ class Worker:
             self.conn.send((name, args, kwargs))
         except OSError:
             raise self._ended() from None
+        except BaseException as e:
+            self._interrupted(e)
+            raise
 
     def send_tag(self, tag: bytes) -> None:
+        """Sends one tag byte (see the module comment)."""
+        self._check()
         try:
             os.write(self.fd, tag)
         except OSError:
@@ -100,18 +121,20 @@ class Worker:
     def receive_step(self) -> Optional[dict]:
         """The answer to a step: None, or the extras of an ended episode; re-raises the worker's
         exception. Blocks (without the GIL) until the worker answers."""
+        self._check()
         try:
             tag = os.read(self.fd, 1)
-        except OSError:
-            tag = b""
+            if tag not in (_DONE, b""):
+                value = self.conn.recv()
+        except (EOFError, OSError):
+            raise self._ended() from None
+        except BaseException as e:
+            self._interrupted(e)
+            raise
         if tag == _DONE:
             return None
         if not tag:
             raise self._ended()
-        try:
-            value = self.conn.recv()
-        except (EOFError, OSError):
-            raise self._ended() from None
         if tag == _ERROR:
             raise value
         return value
