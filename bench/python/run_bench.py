@@ -319,7 +319,7 @@ def main() -> int:
     n = a.vector_steps
     gym, v1, v2, f1, f2 = [], [], [], [], []
     load0 = os.getloadavg()[0]
-    for rep in range(max(1, a.repeats // 2)):
+    for rep in range(a.repeats):
         gym.append(run_part("gym", str(n)))
         v1.append(run_part("vector", "1", str(n)))
         v2.append(run_part("vector", "2", str(n)))
