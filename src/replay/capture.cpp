@@ -410,7 +410,7 @@ T field(const json& j, const char* key) {
 json parse_line(std::string_view line, const std::string& file, int number) {
   try {
     return json::parse(line);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
     throw CaptureError("capture '" + file + "' line " + std::to_string(number) +
                        " is not valid JSON: " + e.what());
   }
@@ -452,7 +452,7 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   json header;
   try {
     header = json::parse(text.substr(0, eol));
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {
     throw CaptureError(where + " is not a rampmerge capture: its first line is not a JSON header");
   }
   if (!header.is_object() || field<std::string>(header, "format") != kCaptureFormat) {
@@ -480,7 +480,7 @@ Capture parse_capture(std::string_view text, const std::string& file) {
   json end;
   try {
     end = json::parse(last);
-  } catch (const json::parse_error&) {
+  } catch (const json::exception&) {
     end = nullptr;
   }
   if (!end.is_object() || field<std::string>(end, "end") != kCaptureFormat) {
