@@ -7,7 +7,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from . import _common, spaces
-from ._worker import OUTCOMES, RemoteCore, StepBuffer, WorkerError
+from ._worker import OUTCOMES, STEP, RemoteCore, StepBuffer, WorkerError
 
 # outcome codes of the shared rows back to names
 _OUTCOME_NAMES = np.array(OUTCOMES, dtype=object)
@@ -134,7 +134,7 @@ class VectorEnv:
         extras, error = {}, None
         try:
             for c in self._cores:
-                c.worker.send_tag(b"s")
+                c.worker.send_tag(STEP)
             # every worker answers before anything is raised, so the protocol stays in step
             for i, c in enumerate(self._cores):
                 try:

@@ -30,12 +30,12 @@ _PACKAGE_PARENT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 class WorkerError(RuntimeError):
-    """A worker process ended without answering."""
+    """A worker process ended without answering, or an interrupt in this process lost its answer."""
 
 
 # an episode's outcome is one byte of the shared block: its index here (the C++ enum's order)
 OUTCOMES = tuple(_core.outcome_names)
-_CALL, _STEP = b"c", b"s"
+_CALL, STEP = b"c", b"s"  # the tags of a request (a call; a vector step)
 _DONE, _FINAL, _ERROR = b".", b"F", b"E"
 
 
@@ -353,7 +353,7 @@ def serve(conn: Connection) -> None:
             break
         if not tag:
             break
-        if tag == _STEP and row is not None:
+        if tag == STEP and row is not None:
             _fast_step(core, row, conn)
             continue
         if tag != _CALL:
