@@ -25,6 +25,7 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(EXPAT REQUIRED)  # Debian libexpat1-dev: SUMO's SSM output (src/sumo/ssm.cpp)
 set(MPI_CXX_SKIP_MPICXX ON)  # the C API, from C++ (the MPI C++ bindings are deprecated)
 find_package(MPI REQUIRED COMPONENTS CXX)  # Debian libopenmpi-dev; only src/dist/ calls it
 

@@ -32,7 +32,7 @@ done
 packages=(
   build-essential cmake pkg-config git
   sumo sumo-tools
-  libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev
+  libeigen3-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libexpat1-dev libpng-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   python3 python3-numpy python3-matplotlib python3-dev pybind11-dev python3-pytest
   xvfb clang-format

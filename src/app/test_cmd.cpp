@@ -37,6 +37,8 @@ struct TestArgs {
   bool no_fcd = false;
   std::vector<std::string> baselines;  // fixed egos tested beside, for the standing table
   std::string shield = "none";         // "rss": the ego acts through the RSS shield
+  bool ssm = false;                    // SUMO's SSM device on the merge vehicles
+  bool no_rss_evaluation = false;      // hidden: skip the safety figures (bench/safety times it)
 };
 
 // The capture observer of a process that runs episodes, if --capture was given.
@@ -82,9 +84,10 @@ std::pair<int, int> parse_shard(const std::string& s) {
 evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
                                 const evaluation::EgoSpec& ego, const std::string& traffic,
                                 bool capture, std::string& sumo_version, const dist::Ranks& ranks) {
-  evaluation::TestRun run{a.config, ego, std::nullopt, a.jobs, a.shield == "rss",
-                          a.out,    {},  {},           &ranks};
+  evaluation::TestRun run{a.config, ego,   std::nullopt, a.jobs, a.shield == "rss",
+                          a.ssm,    a.out, {},           {},     &ranks};
   if (!traffic.empty()) run.traffic_checkpoint = traffic;
+  run.rss_evaluation = !a.no_rss_evaluation;
   std::unique_ptr<replay::CaptureObserver> observer;
   if (capture && !a.capture.empty()) {
     run.worker_args = {"--capture", a.capture};
@@ -112,9 +115,12 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
   if (!a.traffic_checkpoint.empty()) traffic_ckpt = a.traffic_checkpoint;
   evaluation::StandardTest test(cfg, evaluation::EgoSpec::parse(a.ego), traffic_ckpt);
   test.set_rss_shield(a.shield == "rss");
-  World world = make_world(cfg);
+  test.set_rss_evaluation(!a.no_rss_evaluation);
+  const std::filesystem::path ssm_file = a.shard_file + ".ssm.xml";
+  World world =
+      make_world(cfg, a.ssm ? evaluation::ssm_session(cfg, ssm_file) : sumo::SessionOptions{});
   auto capture = make_capture(a, *world.env);
-  const auto results = test.run(
+  auto results = test.run(
       *world.env, evaluation::shard_cells(test.grid().size(), index, count),
       [] {
         const char dot = '.';
@@ -123,6 +129,11 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
       },
       capture_hook(capture.get()));
   finish_capture(capture.get(), a.capture);
+  if (a.ssm) {
+    capture.reset();
+    world.close();  // SUMO writes the SSM output as it closes
+    evaluation::fold_ssm_file(results, ssm_file);
+  }
   write_file_atomic(a.shard_file, evaluation::serialize(results));
   return 0;
 }
@@ -170,6 +181,7 @@ int run_test(const TestArgs& a, const dist::Ranks& ranks) {
       {"ego", ego.text()},
       {"jobs", a.jobs},
       {"shield", a.shield},
+      {"ssm", a.ssm},
       {"ranks", ranks.size()},
       {"wall_s", wall},
       {"rampmerge", std::string(kVersion) + " (" + kGitSha + ")"},
@@ -240,6 +252,13 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
                   "predicted to merge in RSS violation by the closest RSS-safe one (docs/model.md "
                   "§8, Safety); safety.csv counts its interventions")
       ->check(CLI::IsMember({"none", "rss"}));
+  cmd->add_flag("--ssm", a->ssm,
+                "Equip the merge vehicles with SUMO's SSM device (TTC, DRAC, PET; thresholds "
+                "safety.ssm_*) as an independent check: safety.csv gains its per-cell minimum TTC, "
+                "maximum DRAC and minimum PET");
+  cmd->add_flag("--no-rss-evaluation", a->no_rss_evaluation,
+                "internal: skip the safety figures (every safety column 0), to time their cost")
+      ->group("");
   cmd->add_option("--shard", a->shard, "internal: run as worker i of N")
       ->check(parses_with([](const std::string& s) { (void)parse_shard(s); }, "I/N"))
       ->group("");

@@ -183,6 +183,15 @@ void visit_schema(Config& c, V& v) {
   v.choice("shield_fallback", c.safety.shield_fallback, kShieldFallbackNames, D,
            "RSS shield, when no action is predicted RSS-safe: keep the controller's action, or "
            "take the least violating one");
+  v.number("ssm_ttc_s", c.safety.ssm_ttc_s, 0.0, 100.0, "s", D,
+           "SUMO's SSM device (test --ssm): TTC below which an encounter is a conflict (SUMO's "
+           "default)");
+  v.number("ssm_drac_mps2", c.safety.ssm_drac_mps2, 0.0, 100.0, "m/s^2", D,
+           "SUMO's SSM device: DRAC above which an encounter is a conflict (SUMO's default)");
+  v.number("ssm_pet_s", c.safety.ssm_pet_s, 0.0, 100.0, "s", D,
+           "SUMO's SSM device: PET below which an encounter is a conflict (SUMO's default)");
+  v.number("ssm_range_m", c.safety.ssm_range_m, 1.0, 1000.0, "m", D,
+           "SUMO's SSM device: how far it looks for foes (SUMO's default)");
 }
 
 // ---------------------------------------------------------------------------------------------

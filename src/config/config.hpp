@@ -158,6 +158,12 @@ struct SafetyConfig {
   double rss_b_max_mps2 = 8.0;  // front car's strongest braking
   double shield_rho_s = 1.0;    // the RSS shield's response time (its other parameters: rss_*)
   ShieldFallback shield_fallback = ShieldFallback::kKeep;
+  // SUMO's SSM device (`rampmerge test --ssm`): a conflict is logged while TTC < ssm_ttc_s,
+  // DRAC > ssm_drac_mps2 or PET < ssm_pet_s with a foe within ssm_range_m (SUMO's defaults)
+  double ssm_ttc_s = 3.0;
+  double ssm_drac_mps2 = 3.0;
+  double ssm_pet_s = 2.0;
+  double ssm_range_m = 50.0;
 
   bool operator==(const SafetyConfig&) const = default;
 };

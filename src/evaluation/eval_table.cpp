@@ -22,7 +22,7 @@ int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episode
 
 std::string serialize(const ShardResults& shard) {
   std::ostringstream os;
-  os << "rampmerge-shard 4\n";
+  os << "rampmerge-shard 5\n";
   for (const CellIdeal& c : shard.ideal) {
     os << "ideal " << c.cell << " " << int(c.cooperative) << " " << int(c.ego_vs_constant) << " "
        << c.ego_vs_random << "\n";
@@ -34,7 +34,9 @@ std::string serialize(const ShardResults& shard) {
        << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum)
        << " " << r.post_merge_collisions << " " << r.merges << " " << r.rss_violations << " "
        << format::hex(r.rss_violation_time_s) << " " << format::hex(r.rss_min_margin_m) << " "
-       << format::hex(r.min_ttc_s) << " " << r.shield_interventions << "\n";
+       << format::hex(r.min_ttc_s) << " " << r.shield_interventions << " " << int(r.ssm) << " "
+       << r.ssm_conflicts << " " << format::hex(r.ssm_min_ttc_s) << " "
+       << format::hex(r.ssm_max_drac_mps2) << " " << format::hex(r.ssm_min_pet_s) << "\n";
   }
   os << "end\n";
   return os.str();
@@ -57,7 +59,7 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
     if (lineno == 1) {
       int version = 0;
       ls >> version;
-      if (tag != "rampmerge-shard" || version != 4) fail("not a shard results file of this build");
+      if (tag != "rampmerge-shard" || version != 5) fail("not a shard results file of this build");
       continue;
     }
     if (tag == "end") {
@@ -75,12 +77,14 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
       out.ideal.push_back(c);
     } else if (tag == "row") {
       CellStats r;
-      std::string policy, a, d, vt, mm, ttc;
+      std::string policy, a, d, vt, mm, ttc, sttc, sdrac, spet;
+      int ssm = -1;
       ls >> r.cell >> policy >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >>
           r.traffic_collisions >> r.successes >> r.steps >> r.accel_steps >> r.decel_steps >> a >>
           d >> r.post_merge_collisions >> r.merges >> r.rss_violations >> vt >> mm >> ttc >>
-          r.shield_interventions;
-      if (!ls) fail("malformed row line");
+          r.shield_interventions >> ssm >> r.ssm_conflicts >> sttc >> sdrac >> spet;
+      if (!ls || (ssm != 0 && ssm != 1)) fail("malformed row line");
+      r.ssm = ssm == 1;
       if (policy == "constant") {
         r.policy = TrafficPolicy::kConstant;
       } else if (policy == "random") {
@@ -95,7 +99,9 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
       if (*end != '\0') fail("bad number '" + a + "'");
       for (auto [field, value] :
            {std::pair{&d, &r.decel_sum}, std::pair{&vt, &r.rss_violation_time_s},
-            std::pair{&mm, &r.rss_min_margin_m}, std::pair{&ttc, &r.min_ttc_s}}) {
+            std::pair{&mm, &r.rss_min_margin_m}, std::pair{&ttc, &r.min_ttc_s},
+            std::pair{&sttc, &r.ssm_min_ttc_s}, std::pair{&sdrac, &r.ssm_max_drac_mps2},
+            std::pair{&spet, &r.ssm_min_pet_s}}) {
         *value = std::strtod(field->c_str(), &end);
         if (*end != '\0') fail("bad number '" + *field + "'");
       }

@@ -37,6 +37,13 @@ struct CellStats {
   double rss_min_margin_m = std::numeric_limits<double>::infinity();  // smallest RSS margin
   double min_ttc_s = std::numeric_limits<double>::infinity();         // smallest TTC
   int64_t shield_interventions = 0;  // steps the RSS shield replaced the ego's action
+  // SUMO's SSM device on the merge vehicles (`test --ssm`), over every episode of the row: the
+  // conflicts it logged, their smallest TTC and PET and largest DRAC (safety.ssm_* thresholds)
+  bool ssm = false;  // measured
+  int64_t ssm_conflicts = 0;
+  double ssm_min_ttc_s = std::numeric_limits<double>::infinity();
+  double ssm_max_drac_mps2 = 0.0;
+  double ssm_min_pet_s = std::numeric_limits<double>::infinity();
 
   // Mean acceleration over the accel steps, mean deceleration (a positive magnitude) over the
   // decel steps; 0 without such steps.
@@ -92,8 +99,12 @@ struct EvalTable {
 struct ShardResults {
   std::vector<CellStats> rows;
   std::vector<CellIdeal> ideal;
+  // Per row, the SUMO ids of its episodes' merge vehicles, for SUMO's SSM output
+  // (evaluation::fold_ssm); known to the process that ran them only, so neither serialized nor
+  // compared.
+  std::vector<std::vector<std::string>> merge_vehicles;
 
-  bool operator==(const ShardResults&) const = default;
+  bool operator==(const ShardResults& o) const { return rows == o.rows && ideal == o.ideal; }
 };
 std::string serialize(const ShardResults& shard);
 // Throws: IoError naming `source` and the line when the text is malformed.

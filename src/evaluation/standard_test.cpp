@@ -93,6 +93,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
 
   ShardResults out;
   env::EpisodeRunner runner;
+  runner.set_safety(rss_evaluation_);
   for (size_t c : cells) {
     const scenario::GridCell& cell = grid_.at(c);
 
@@ -109,6 +110,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       const std::string stream = "test/" + std::string(config::to_string(p));
       plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
       const int64_t interventions_before = shield ? shield->interventions() : 0;
+      std::vector<std::string> merge_vehicles;
       for (int e = 0; e < n; ++e) {
         const uint64_t seed =
             derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
@@ -121,6 +123,10 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
         }
         env::StepObserver* observer = hook ? hook(cell, p, e, seed) : nullptr;
         const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);
+        for (int slot = 0; slot < env.num_slots(); ++slot) {
+          if (env.spec(slot).role != scenario::Role::kTraffic)
+            merge_vehicles.push_back(env.bridge().vehicle_id(slot));
+        }
         ++s.episodes;
         s.steps += st.steps;
         s.collisions += st.outcome == reward::Outcome::kCollision;
@@ -143,6 +149,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       }
       if (shield) s.shield_interventions = shield->interventions() - interventions_before;
       out.rows.push_back(s);
+      out.merge_vehicles.push_back(std::move(merge_vehicles));
     }
     out.ideal.push_back(verdict);
     if (on_cell) on_cell();

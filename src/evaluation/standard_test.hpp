@@ -45,6 +45,10 @@ class StandardTest {
   // "Safety"), and each row counts the shield's interventions.
   void set_rss_shield(bool on) { rss_shield_ = on; }
 
+  // Whether the episodes measure the safety figures [on] (env::EpisodeRunner::set_safety); off
+  // only to time what they cost (bench/safety), with every safety column 0.
+  void set_rss_evaluation(bool on) { rss_evaluation_ = on; }
+
   const std::vector<scenario::GridCell>& grid() const { return grid_; }
   const std::vector<TrafficPolicy>& policies() const { return policies_; }
   const std::vector<SkippedPolicy>& skipped() const { return skipped_; }
@@ -74,6 +78,7 @@ class StandardTest {
   std::unique_ptr<policy::Policy> constant_, random_, reactive_;
   ideal::Oracle oracle_;
   bool rss_shield_ = false;
+  bool rss_evaluation_ = true;
 };
 
 }  // namespace rampmerge::evaluation

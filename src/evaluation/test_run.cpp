@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "core/format.hpp"
@@ -12,10 +13,41 @@
 
 namespace rampmerge::evaluation {
 
+void fold_ssm(ShardResults& shard, const std::vector<sumo::SsmConflict>& conflicts) {
+  std::unordered_map<std::string, size_t> row_of;
+  for (size_t i = 0; i < shard.merge_vehicles.size(); ++i) {
+    for (const std::string& id : shard.merge_vehicles[i]) row_of[id] = i;
+  }
+  for (CellStats& r : shard.rows) r.ssm = true;
+  for (const sumo::SsmConflict& c : conflicts) {
+    const auto it = row_of.find(c.ego);
+    if (it == row_of.end() || it->second >= shard.rows.size()) continue;
+    CellStats& r = shard.rows[it->second];
+    ++r.ssm_conflicts;
+    r.ssm_min_ttc_s = std::min(r.ssm_min_ttc_s, c.min_ttc_s);
+    r.ssm_max_drac_mps2 = std::max(r.ssm_max_drac_mps2, c.max_drac_mps2);
+    r.ssm_min_pet_s = std::min(r.ssm_min_pet_s, c.pet_s);
+  }
+}
+
+sumo::SessionOptions ssm_session(const config::Config& config, const std::filesystem::path& file) {
+  sumo::SessionOptions o;
+  o.ssm = {file, config.safety.ssm_ttc_s, config.safety.ssm_drac_mps2, config.safety.ssm_pet_s,
+           config.safety.ssm_range_m};
+  return o;
+}
+
+void fold_ssm_file(ShardResults& shard, const std::filesystem::path& file) {
+  fold_ssm(shard, sumo::read_ssm_output(file));
+  std::error_code ec;
+  std::filesystem::remove(file, ec);
+}
+
 EvalTable run_test(const config::Config& config, const TestRun& run,
                    const std::function<void(int64_t)>& on_progress, std::string* sumo_version) {
   StandardTest test(config, run.ego, run.traffic_checkpoint);
   test.set_rss_shield(run.rss_shield);
+  test.set_rss_evaluation(run.rss_evaluation);
   const size_t n_cells = test.grid().size();
   for (const auto& s : test.skipped()) {
     if (run.ranks && !run.ranks->root()) break;  // rank 0 says it
@@ -38,7 +70,10 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
     // in this process: every cell, or under MPI this rank's share as worker `rank` of `ranks`
     // would run it, rank 0 assembling them all
     const int index = ranks > 1 ? run.ranks->rank() : 0;
-    env::World world = env::make_world(config);
+    const auto ssm_file = run.scratch_dir / ("ssm." + std::to_string(index) + ".xml");
+    if (run.ssm && !run.scratch_dir.empty()) std::filesystem::create_directories(run.scratch_dir);
+    env::World world =
+        env::make_world(config, run.ssm ? ssm_session(config, ssm_file) : sumo::SessionOptions{});
     if (sumo_version) *sumo_version = sumo::SumoSession::version();
     const auto hook = run.arm ? run.arm(*world.env) : StandardTest::EpisodeHook{};
     int64_t done = 0;
@@ -48,6 +83,10 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
           if (on_progress) on_progress(++done);
         },
         hook);
+    if (run.ssm) {
+      world.close();  // SUMO writes the SSM output as it closes
+      fold_ssm_file(mine, ssm_file);
+    }
     if (ranks == 1) {
       assemble(table, {std::move(mine)});
       return table;
@@ -67,6 +106,8 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
   scenario::load_geometry(config.scene.network_dir);
   std::vector<std::string> worker_args = run.worker_args;
   if (run.rss_shield) worker_args.insert(worker_args.end(), {"--shield", "rss"});
+  if (run.ssm) worker_args.push_back("--ssm");
+  if (!run.rss_evaluation) worker_args.push_back("--no-rss-evaluation");
   const WorkerTest w{run.config_file, run.ego.text(), run.traffic_checkpoint, worker_args,
                      run.scratch_dir};
   assemble(table, run_test_workers(w, jobs, on_progress));

@@ -33,8 +33,20 @@ struct Totals {
   double rss_violation_time_s = 0.0;
   double rss_min_margin_m = std::numeric_limits<double>::infinity();
   double min_ttc_s = std::numeric_limits<double>::infinity();
+  bool ssm = false;
+  int64_t ssm_conflicts = 0;
+  double ssm_min_ttc_s = std::numeric_limits<double>::infinity();
+  double ssm_max_drac_mps2 = 0.0;
+  double ssm_min_pet_s = std::numeric_limits<double>::infinity();
 
   void add(const CellStats& r) {
+    if (r.ssm) {
+      ssm = true;
+      ssm_conflicts += r.ssm_conflicts;
+      ssm_min_ttc_s = std::min(ssm_min_ttc_s, r.ssm_min_ttc_s);
+      ssm_max_drac_mps2 = std::max(ssm_max_drac_mps2, r.ssm_max_drac_mps2);
+      ssm_min_pet_s = std::min(ssm_min_pet_s, r.ssm_min_pet_s);
+    }
     post_merge_collisions += r.post_merge_collisions;
     merges += r.merges;
     rss_violations += r.rss_violations;
@@ -63,7 +75,15 @@ struct Totals {
   // The safety figures (docs/model.md §8, "Safety"); none of them changes the collision counts.
   json safety_json() const {
     auto finite = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    json sumo_ssm = nullptr;  // not measured
+    if (ssm) {
+      sumo_ssm = {{"conflicts", ssm_conflicts},
+                  {"min_ttc_s", finite(ssm_min_ttc_s)},
+                  {"max_drac_mps2", ssm_max_drac_mps2},
+                  {"min_pet_s", finite(ssm_min_pet_s)}};
+    }
     return {{"post_merge_collisions", post_merge_collisions},
+            {"sumo_ssm", sumo_ssm},
             {"merges", merges},
             {"rss_violations_at_merge", rss_violations},
             {"rss_violation_rate", merges ? double(rss_violations) / double(merges) : 0.0},
@@ -266,8 +286,14 @@ std::string safety_csv(const EvalTable& t) {
   std::string s =
       "gap,ramp_length,differential,policy,episodes,merges,rss_violations_at_merge,"
       "mean_rss_violation_time_s,rss_min_margin_m,min_ttc_s,post_merge_collisions,"
-      "shield_interventions\n";
+      "shield_interventions,ssm_conflicts,ssm_min_ttc_s,ssm_max_drac_mps2,ssm_min_pet_s\n";
   auto finite = [](double v) { return std::isfinite(v) ? format::number(v) : std::string(); };
+  // SUMO's SSM device's columns: empty where it was not on (test --ssm)
+  auto ssm = [&](const CellStats& r) {
+    if (!r.ssm) return std::string(",,,,");
+    return "," + std::to_string(r.ssm_conflicts) + "," + finite(r.ssm_min_ttc_s) + "," +
+           format::number(r.ssm_max_drac_mps2) + "," + finite(r.ssm_min_pet_s);
+  };
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.policies.size(); ++p) {
@@ -278,7 +304,7 @@ std::string safety_csv(const EvalTable& t) {
            format::number(r.merges ? r.rss_violation_time_s / double(r.merges) : 0.0) + "," +
            finite(r.rss_min_margin_m) + "," + finite(r.min_ttc_s) + "," +
            std::to_string(r.post_merge_collisions) + "," + std::to_string(r.shield_interventions) +
-           "\n";
+           ssm(r) + "\n";
     }
   }
   return s;
@@ -411,9 +437,26 @@ std::string safety_markdown(const config::Config& config, const EvalTable& t) {
                     finite(x.rss_min_margin_m), finite(x.min_ttc_s),
                     std::to_string(x.post_merge_collisions),
                     std::to_string(x.shield_interventions)});
+    if (all.ssm) {
+      rows.back().insert(rows.back().end(),
+                         {std::to_string(x.ssm_conflicts), finite(x.ssm_min_ttc_s),
+                          format::fixed3(x.ssm_max_drac_mps2), finite(x.ssm_min_pet_s)});
+    }
   };
   for (const auto& [gap, x] : per_gap) row(format::number(gap), x);
   row("all", all);
+  std::vector<std::string> header = {"gap (m)",
+                                     "merges",
+                                     "RSS violated at merge",
+                                     "mean time in violation (s)",
+                                     "min RSS margin (m)",
+                                     "min TTC (s)",
+                                     "post-merge collisions",
+                                     "shield interventions"};
+  if (all.ssm) {
+    header.insert(header.end(),
+                  {"SSM conflicts", "SSM min TTC (s)", "SSM max DRAC (m/s^2)", "SSM min PET (s)"});
+  }
   std::ostringstream os;
   os << "\n## Safety at and after the merge\n\n"
      << "RSS (rho " << format::brief(config.safety.rss_rho_s) << " s, a_max "
@@ -422,11 +465,12 @@ std::string safety_markdown(const config::Config& config, const EvalTable& t) {
      << format::brief(config.safety.rss_b_max_mps2)
      << " m/s^2) between the merged ego and its new leader and follower; post-merge horizon "
      << format::brief(config.test.post_merge_s)
-     << " s. Merges: episodes in which the ego reached the traffic lane.\n\n"
-     << markdown_table(
-            {"gap (m)", "merges", "RSS violated at merge", "mean time in violation (s)",
-             "min RSS margin (m)", "min TTC (s)", "post-merge collisions", "shield interventions"},
-            rows);
+     << " s. Merges: episodes in which the ego reached the traffic lane."
+     << (all.ssm ? " SSM: SUMO's SSM device on the merge vehicles, over every episode (conflicts "
+                   "are encounters crossing its thresholds)."
+                 : "")
+     << "\n\n"
+     << markdown_table(header, rows);
   return os.str();
 }
 

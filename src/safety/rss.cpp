@@ -14,9 +14,11 @@ double rss_safe_distance(double v_rear_mps, double v_front_mps, const RssParams&
 }
 
 double time_to_collision(double gap_m, double v_rear_mps, double v_front_mps) {
+  // bodies already in contact have collided, whatever their speeds (as SUMO's SSM device says)
+  if (gap_m <= 0.0) return 0.0;
   const double closing = v_rear_mps - v_front_mps;
   if (!(closing > 0.0)) return kInf;
-  return std::max(0.0, gap_m) / closing;
+  return gap_m / closing;
 }
 
 RssCheck check_in_traffic_lane(const TrafficSnapshot& snap, const VehicleState& self,

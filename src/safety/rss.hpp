@@ -34,7 +34,8 @@ inline RssParams rss_params(const config::SafetyConfig& c) {
 double rss_safe_distance(double v_rear_mps, double v_front_mps, const RssParams& p);
 
 // Time to collision of a rear car closing on a front car `gap_m` (bumper to bumper) ahead at
-// constant speeds; +inf if it is not closing (or the gap is already closed: 0).
+// constant speeds: 0 once the gap is closed (the bodies touch or overlap, whatever their speeds),
+// else +inf if it is not closing.
 double time_to_collision(double gap_m, double v_rear_mps, double v_front_mps);
 
 // One vehicle's RSS state against its neighbours in the traffic lane: its leader (the nearest

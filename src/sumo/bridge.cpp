@@ -87,6 +87,16 @@ Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const L
     libsumo::VehicleType::setDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
     libsumo::VehicleType::setEmergencyDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
   });
+  // SUMO's SSM device on the merge vehicles alone: a copy of the type that asks for it (a device
+  // is chosen when the vehicle is built, so a parameter set after Vehicle::add would be too late)
+  merge_vtype_ = vtype_;
+  if (!session_.options().ssm.file.empty()) {
+    merge_vtype_ = vtype_ + ".ssm";
+    guarded("VehicleType::copy", "", [&] {
+      libsumo::VehicleType::copy(vtype_, merge_vtype_);
+      libsumo::VehicleType::setParameter(merge_vtype_, "has.ssm.device", "true");
+    });
+  }
 }
 
 std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool traffic,
@@ -307,8 +317,10 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
                              : s.on_traffic                      ? traffic_route_
                                                                  : merge_route_;
   const std::string& id = s.id;
-  guarded("Vehicle::add", id,
-          [&] { libsumo::Vehicle::add(id, route, vtype_, "now", "first", "base", "0"); });
+  guarded("Vehicle::add", id, [&] {
+    libsumo::Vehicle::add(id, route, is_merge(spec.role) ? merge_vtype_ : vtype_, "now", "first",
+                          "base", "0");
+  });
   // the length before the placement: SUMO 1.15 aborts (getBackPositionOnLane) when a body placed
   // at the default length spans other lanes than at its own, e.g. across a 0.1 m junction lane
   if (spec.length_m != 5.0) {

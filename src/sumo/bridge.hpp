@@ -118,6 +118,7 @@ class Bridge {
   std::string merge_route_;
   std::string traffic_route_;
   std::string vtype_;
+  std::string merge_vtype_;  // vtype_, or its copy with SUMO's SSM device (SsmOptions)
   uint64_t episode_ = 0;
   int episode_step_ = 0;
   struct Vanish {

@@ -61,6 +61,14 @@ std::vector<std::string> sumo_args(const SessionOptions& o) {
   if (!o.fcd_output.empty()) {
     a.insert(a.end(), {"--fcd-output", o.fcd_output.string(), "--fcd-output.acceleration", "true"});
   }
+  if (!o.ssm.file.empty()) {
+    // the device itself is given to the merge vehicles only, through their vehicle type (Bridge)
+    a.insert(a.end(), {"--device.ssm.file", o.ssm.file.string(), "--device.ssm.measures",
+                       "TTC DRAC PET", "--device.ssm.thresholds",
+                       format::number(o.ssm.ttc_s) + " " + format::number(o.ssm.drac_mps2) + " " +
+                           format::number(o.ssm.pet_s),
+                       "--device.ssm.range", format::number(o.ssm.range_m)});
+  }
   if (o.gui) {
     a.insert(a.end(), {"--start", "true", "--quit-on-end", "true"});
     if (!o.gui_settings.empty())

@@ -7,6 +7,16 @@
 
 namespace rampmerge::sumo {
 
+// SUMO's SSM device (surrogate safety measures) on the merge vehicles: TTC, DRAC and PET of every
+// conflict, written to `file` as SUMO closes (sumo/ssm.hpp reads it). Empty file: off.
+struct SsmOptions {
+  std::filesystem::path file;
+  double ttc_s = 3.0;  // conflict thresholds (SUMO's defaults)
+  double drac_mps2 = 3.0;
+  double pet_s = 2.0;
+  double range_m = 50.0;  // how far the device looks for foes
+};
+
 // How to start SUMO.
 struct SessionOptions {
   std::filesystem::path net_file;
@@ -15,6 +25,7 @@ struct SessionOptions {
   bool gui = false;                     // sumo-gui in-process (needs a display, e.g. Xvfb)
   std::filesystem::path fcd_output;     // SUMO's own trajectory output (empty: none)
   std::filesystem::path gui_settings;   // sumo-gui view settings file (empty: default)
+  SsmOptions ssm;                       // SUMO's SSM device on the merge vehicles (Bridge)
   std::vector<std::string> extra_args;  // passed on verbatim, after the project's options
 };
 

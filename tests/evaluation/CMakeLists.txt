@@ -22,3 +22,7 @@ rampmerge_add_test(bound_test
   LIBS rampmerge_evaluation rampmerge_report rampmerge_training nlohmann_json::nlohmann_json
   LABELS sumo
   TIMEOUT 300)
+rampmerge_add_test(ssm_fold_test
+  SOURCES ssm_fold_test.cpp
+  LIBS rampmerge_evaluation
+  LABELS unit)

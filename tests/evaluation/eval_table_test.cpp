@@ -35,6 +35,11 @@ CellStats row(int64_t cell, TrafficPolicy p, double accel_sum) {
                                         : -88.0 / 3.0;  // +inf: no neighbour
   r.min_ttc_s = 2.0 / 3.0;
   r.shield_interventions = 5;
+  r.ssm = accel_sum != 0.0;
+  r.ssm_conflicts = 3;
+  r.ssm_min_ttc_s = 1.0 / 7.0;
+  r.ssm_max_drac_mps2 = 0.1 + 0.4;
+  r.ssm_min_pet_s = std::numeric_limits<double>::infinity();  // SUMO's NA
   return r;
 }
 
@@ -56,8 +61,8 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
   try {
     parse_shard(
-        "rampmerge-shard 4\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 "
-        "inf inf 0\nend\n",
+        "rampmerge-shard 5\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 "
+        "inf inf 0 0 0 inf 0x0p+0 inf\nend\n",
         "shard.txt");
     FAIL();
   } catch (const IoError& e) {
@@ -65,10 +70,15 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
   for (const char* bad :
-       {"rampmerge-shard 3\nend\n", "rampmerge-shard 4\nideal 0 1 2 0\nend\n",
-        "rampmerge-shard 4\nideal 0 1 1 -3\nend\n", "rampmerge-shard 4\nideal 0 1\nend\n",
-        // a row of the format before the safety columns
-        "rampmerge-shard 4\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n"}) {
+       {"rampmerge-shard 4\nend\n", "rampmerge-shard 5\nideal 0 1 2 0\nend\n",
+        "rampmerge-shard 5\nideal 0 1 1 -3\nend\n", "rampmerge-shard 5\nideal 0 1\nend\n",
+        // a row of the format before the safety columns, and before the SSM columns
+        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n",
+        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
+        "inf 0\nend\n",
+        // an SSM flag that is not 0/1
+        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
+        "inf 0 2 0 inf 0x0p+0 inf\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;
   }
 }

@@ -235,7 +235,8 @@ TEST(TestCommand, PostMergeHorizonAndShieldReportSafetyApart) {
   EXPECT_EQ(rows[0], (std::vector<std::string>{
                          "gap", "ramp_length", "differential", "policy", "episodes", "merges",
                          "rss_violations_at_merge", "mean_rss_violation_time_s", "rss_min_margin_m",
-                         "min_ttc_s", "post_merge_collisions", "shield_interventions"}));
+                         "min_ttc_s", "post_merge_collisions", "shield_interventions",
+                         "ssm_conflicts", "ssm_min_ttc_s", "ssm_max_drac_mps2", "ssm_min_pet_s"}));
   int64_t merges = 0, violations = 0;
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_GE(rows[i].size(), 11u) << i;  // an empty last column is cut by the reader
@@ -276,6 +277,64 @@ TEST(TestCommand, PostMergeHorizonAndShieldReportSafetyApart) {
                     (dir / "bad").string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, ::testing::HasSubstr("--shield")) << r.err;
+}
+
+// SUMO's SSM device as an independent check (test --ssm): it changes no collision count, its
+// results do not depend on --jobs, and on the constructed constant-traffic episodes its TTC is
+// ours wherever both measure one. They differ only where one of them does not measure: SSM logs a
+// conflict only below its TTC threshold (3 s), and ours starts at the merge, while SSM watches
+// the ego from its start (its collisions at the merge point, before any merge, count there).
+TEST(TestCommand, SumoSsmDeviceAgreesWithOurTtc) {
+  const fs::path dir = temp_dir("ssm");
+  const fs::path cfg = dir / "ssm.toml";
+  std::ofstream(cfg)
+      << "seed = 7\n[scene]\nkind = \"three_vehicle\"\nnetwork = \"" RAMPMERGE_SOURCE_DIR
+         "/sumo_networks/taper\"\n[test]\ngaps_m = [5.0, 10.0, 25.0]\n"
+         "ramp_lengths_m = [10.0, 50.0, 100.0]\ndifferentials_m = [-15.0, -5.0, "
+         "0.0, 5.0, 15.0]\ntraffic_policies = [\"constant\"]\n";
+  const fs::path plain = dir / "plain", one = dir / "one", two = dir / "two";
+  for (const auto& [out, extra] :
+       {std::pair{plain, ""}, std::pair{one, " --ssm"}, std::pair{two, " --ssm --jobs 2"}}) {
+    const auto r = run_rampmerge("test --config " + cfg.string() + " --ego constant --out " +
+                                 out.string() + extra);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(plain / "collisions.csv"), slurp(one / "collisions.csv"));
+  for (const char* f : {"collisions.csv", "summary.json", "safety.csv"})
+    EXPECT_EQ(slurp(one / f), slurp(two / f)) << f;
+  for (const auto& e : fs::directory_iterator(one))  // SUMO's raw output is folded and removed
+    EXPECT_NE(e.path().extension(), ".xml") << e.path();
+  EXPECT_EQ(nlohmann::json::parse(slurp(one / "run.json"))["ssm"], true);
+
+  const auto off = read_csv(plain / "safety.csv");
+  for (size_t i = 1; i < off.size(); ++i) {  // without --ssm its columns are empty
+    for (size_t k = 12; k < off[i].size(); ++k) EXPECT_EQ(off[i][k], "") << i;
+  }
+  const auto rows = read_csv(one / "safety.csv");
+  ASSERT_EQ(rows.size(), 1u + 45u);
+  ASSERT_EQ(rows[0].size(), 16u);
+  int agree = 0, above_threshold = 0;
+  int64_t conflicts = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    ASSERT_GE(r.size(), 15u) << i;  // an empty last column (no PET) is cut by the reader
+    conflicts += std::stoll(r[12]);
+    if (r[5] != "1") continue;  // no merge: our TTC is not measured
+    const double ours = r[9].empty() ? 1e300 : std::stod(r[9]);
+    if (r[13].empty()) {  // SSM logged no TTC below its threshold
+      EXPECT_GE(ours, 3.0) << "row " << i << ": our TTC " << ours << " s, SSM none";
+      ++above_threshold;
+    } else {
+      EXPECT_NEAR(std::stod(r[13]), ours, 0.006) << "row " << i;  // SSM writes 2 decimals
+      ++agree;
+    }
+  }
+  EXPECT_GT(agree, 5);  // the check is not vacuous: both measure TTC in several cells
+  EXPECT_GT(above_threshold, 0);
+  const auto sum = nlohmann::json::parse(slurp(one / "summary.json"));
+  EXPECT_EQ(sum["safety"]["sumo_ssm"]["conflicts"], conflicts);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(plain / "summary.json"))["safety"]["sumo_ssm"].is_null());
+  EXPECT_THAT(slurp(one / "tables.md"), ::testing::HasSubstr("SSM min TTC (s)"));
 }
 
 TEST(IdealCommand, WritesBothTablesWithTheirSchema) {

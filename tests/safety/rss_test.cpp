@@ -35,6 +35,8 @@ TEST(Rss, TimeToCollisionOnlyWhileClosing) {
   EXPECT_EQ(time_to_collision(10.0, 20.0, 25.0), kInf);
   EXPECT_EQ(time_to_collision(10.0, 20.0, 20.0), kInf);
   EXPECT_EQ(time_to_collision(-1.0, 25.0, 20.0), 0.0);  // already overlapping
+  EXPECT_EQ(time_to_collision(-1.0, 20.0, 20.0), 0.0);  // in contact at equal speeds: collided
+  EXPECT_EQ(time_to_collision(0.0, 20.0, 25.0), 0.0);
 }
 
 TEST(Rss, MarginsToTheNewLeaderAndFollower) {

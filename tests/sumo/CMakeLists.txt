@@ -16,3 +16,8 @@ rampmerge_add_test(geometry_equivalence_test
   LABELS sumo
   TIMEOUT 600
   NEEDS_BIN)
+# SUMO's SSM device output, read from text (no SUMO needed: the format as SUMO 1.15 writes it).
+rampmerge_add_test(ssm_output_test
+  SOURCES ssm_output_test.cpp
+  LIBS rampmerge_sumo
+  LABELS unit)
