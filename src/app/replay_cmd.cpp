@@ -22,6 +22,7 @@
 #include "replay/fcd_writer.hpp"
 #include "replay/replayer.hpp"
 #include "replay/video.hpp"
+#include "safety/rss.hpp"
 #include "sumo/gui.hpp"
 
 namespace rampmerge::app {
@@ -65,7 +66,13 @@ sumo::Color role_color(const scenario::VehicleSpec& s) {
   return {128, 128, 128};
 }
 
-// The sumo-gui side of a replay: colours by role, the view on the ego, frames, delay.
+// What a replay view draws beside the role colours (README "Captures and replay" lists them).
+constexpr sumo::Color kGoalLineColor{0, 230, 230};      // the goal line, across both lanes
+constexpr sumo::Color kRssViolationColor{255, 0, 255};  // a merged vehicle violating RSS
+constexpr sumo::Color kLabelColor{0, 0, 0, 0};  // the label's POI itself is not drawn, its text is
+
+// The sumo-gui side of a replay: colours by role (or RSS violation), the goal line, a label of
+// time, step and outcome, the view on the ego, frames, delay.
 class GuiHooks final : public replay::ReplayHooks {
  public:
   GuiHooks(const ReplayArgs& a, fs::path frames_dir, int width, int height)
@@ -74,7 +81,11 @@ class GuiHooks final : public replay::ReplayHooks {
   void on_start(sumo::Bridge& bridge, const replay::Capture& c) override {
     capture_ = &c;
     view_ = std::make_unique<sumo::GuiView>(bridge.session());
-    for (const auto& v : c.steps.front().vehicles) paint(bridge, v.slot);
+    const scenario::Geometry& g = bridge.geometry();
+    view_->draw_line_across("rampmerge.goal", {g.goal_lane, g.merge_target_lane}, g.goal_pos_m,
+                            kGoalLineColor, 0.8);
+    paint_step(bridge, 0);
+    label(bridge, 0);
     view_->set_zoom(a_.zoom);
     view_->track(bridge.vehicle_id(0));
   }
@@ -86,6 +97,10 @@ class GuiHooks final : public replay::ReplayHooks {
         if (bridge.present(slot)) view_->highlight(bridge.vehicle_id(slot), {255, 200, 0});
       }
     }
+    // the frame shows the state after this step: colour and label it from the capture's record
+    // of that state (the replay checks that it is the replayed one)
+    paint_step(bridge, step);
+    label(bridge, step);
     // the screenshot asked for now is written when this step completes and shows its result
     if (!frames_.empty()) view_->screenshot(replay::frame_path(frames_, step), w_, h_);
     if (a_.delay_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(a_.delay_ms));
@@ -93,13 +108,48 @@ class GuiHooks final : public replay::ReplayHooks {
 
   void after_step(sumo::Bridge& bridge, const replay::StepRecord& rec,
                   const scenario::TrafficSnapshot&, const reward::StepEvents&) override {
-    for (const auto& ins : rec.inserted) paint(bridge, ins.slot);
+    for (const auto& ins : rec.inserted) paint(bridge, ins.slot, false);
   }
 
  private:
-  void paint(sumo::Bridge& bridge, int slot) {
+  void paint(sumo::Bridge& bridge, int slot, bool violates) {
     const auto* spec = capture_->spec(slot);
-    if (spec && bridge.present(slot)) view_->set_color(bridge.vehicle_id(slot), role_color(*spec));
+    if (spec && bridge.present(slot))
+      view_->set_color(bridge.vehicle_id(slot), violates ? kRssViolationColor : role_color(*spec));
+  }
+
+  // Colours every vehicle of the capture's state after `step`: a merge vehicle in the traffic
+  // lane in RSS violation (docs/model.md §8, Safety; the default parameters) in the violation
+  // colour, the others by role.
+  void paint_step(sumo::Bridge& bridge, int step) {
+    const scenario::TrafficSnapshot snap = state_after(step);
+    for (const auto& v : snap.vehicles) {
+      const bool violates = scenario::is_merge(v.role) && v.lane == scenario::LaneGroup::kTraffic &&
+                            safety::check_in_traffic_lane(snap, v, safety::RssParams{}).violated();
+      paint(bridge, v.slot, violates);
+    }
+  }
+
+  // "t = 3.20 s  step 32/57  running", over the ego; the last frame says how it ended.
+  void label(sumo::Bridge& bridge, int step) {
+    if (!bridge.present(0)) return;
+    const bool last = step == capture_->num_steps();
+    const std::string text =
+        "t = " + fmt::format("{:.2f}", step * capture_->limits.dt_s) + " s   step " +
+        std::to_string(step) + "/" + std::to_string(capture_->num_steps()) + "   " +
+        (last ? std::string(reward::to_string(capture_->outcome)) : std::string("running"));
+    view_->label_beside("rampmerge.status", bridge.vehicle_id(0), 0.0, 12.0, text, kLabelColor);
+  }
+
+  scenario::TrafficSnapshot state_after(int step) const {
+    scenario::TrafficSnapshot snap;
+    snap.step = step;
+    for (const auto& r : capture_->steps[size_t(step)].vehicles) {
+      const auto* spec = capture_->spec(r.slot);
+      if (spec == nullptr) continue;
+      snap.vehicles.push_back({r.slot, spec->role, r.lane, r.x_m, r.speed_mps, spec->length_m});
+    }
+    return snap;
   }
 
   const ReplayArgs& a_;
@@ -137,6 +187,7 @@ constexpr const char* kGuiSettings = R"(<viewsettings>
     <scheme name="rampmerge">
         <vehicles vehicleQuality="1" vehicle_minSize="1" vehicle_exaggeration="1"
                   vehicleName_show="1" vehicleName_size="60" vehicleName_color="0,0,0"/>
+        <pois poiType_show="1" poiType_size="60" poiType_color="0,0,0" poiName_show="0"/>
     </scheme>
 </viewsettings>
 )";

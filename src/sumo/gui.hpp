@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <unordered_set>
+#include <vector>
 
 #include "sumo/session.hpp"
 
@@ -46,6 +48,17 @@ class GuiView {
   // Sets the zoom in percent (100: the whole network fits the window).
   void set_zoom(double percent);
 
+  // Draws a line of `color`, `width_m` wide, across the lanes `lanes` (side by side, of one
+  // edge) at `pos_m` along them, reaching half a lane width beyond the outer two: the goal line.
+  // Throws: SumoError if SUMO does not know a lane or refuses the polygon.
+  void draw_line_across(const std::string& id, const std::vector<std::string>& lanes, double pos_m,
+                        Color color, double width_m);
+
+  // A text label in the view, `offset_m` beside a vehicle (the offset in the network's x, y), made
+  // on the first call and moved and rewritten on each later one. Throws: SumoError.
+  void label_beside(const std::string& label_id, const std::string& vehicle_id, double dx_m,
+                    double dy_m, const std::string& text, Color color);
+
   // Asks for a PNG of the view, width x height pixels (-1: the window size). SUMO writes it when
   // the next step completes, showing the state after that step.
   void screenshot(const std::filesystem::path& file, int width, int height);
@@ -55,6 +68,7 @@ class GuiView {
  private:
   SumoSession& session_;
   std::string view_;
+  std::unordered_set<std::string> labels_;  // POIs made by label_beside
 };
 
 }  // namespace rampmerge::sumo

@@ -2,6 +2,7 @@
 // loop), and the errors a user can meet. Every test runs in its own process (one libsumo each).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <png.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -20,9 +21,11 @@
 #include "replay/replayer.hpp"
 #include "replay/video.hpp"
 #include "run_command.hpp"
+#include "safety/rss.hpp"
 #include "scenario/geometry.hpp"
 #include "scenario/scenario.hpp"
 #include "sumo/bridge.hpp"
+#include "sumo/gui.hpp"
 #include "sumo/session.hpp"
 #include "sumo_world.hpp"
 
@@ -451,6 +454,118 @@ TEST(Replay, FramesUnderXvfbArePngsOfTheRequestedSizeOnePerStep) {
   EXPECT_EQ(n, cap.num_steps());
   EXPECT_FALSE(fs::exists(replay::frame_path(frames, cap.num_steps() + 1)));
   EXPECT_NE(first, last) << "the first and last frames are identical: the view did not change";
+}
+
+// A frame's pixels, RGB, row by row (libpng's simplified reader).
+struct Rgb {
+  int width = 0, height = 0;
+  std::vector<uint8_t> px;  // 3 bytes a pixel
+};
+Rgb read_png(const fs::path& f) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  Rgb out;
+  if (!png_image_begin_read_from_file(&image, f.c_str())) return out;
+  image.format = PNG_FORMAT_RGB;
+  out.px.resize(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, out.px.data(), 0, nullptr)) {
+    png_image_free(&image);
+    return {};
+  }
+  out.width = int(image.width);
+  out.height = int(image.height);
+  return out;
+}
+
+// The pixels of one colour (each channel within `tol`): how many, and their mean column.
+std::pair<int, double> pixels_of(const Rgb& img, sumo::Color c, int tol = 40) {
+  int n = 0;
+  double cols = 0.0;
+  for (int y = 0; y < img.height; ++y) {
+    for (int x = 0; x < img.width; ++x) {
+      const uint8_t* p = &img.px[size_t(3 * (y * img.width + x))];
+      if (std::abs(p[0] - c.r) <= tol && std::abs(p[1] - c.g) <= tol &&
+          std::abs(p[2] - c.b) <= tol) {
+        ++n;
+        cols += x;
+      }
+    }
+  }
+  return {n, n ? cols / n : -1.0};
+}
+
+// What a replay frame shows (README "Captures and replay"): the goal line across both lanes, in
+// the middle of the view when the tracked ego crosses it and ahead of it before; a merged ego
+// in RSS violation in the violation colour, never on the ramp.
+TEST(Replay, FramesShowTheGoalLineAndRssViolations) {
+  if (!have_program("xvfb-run")) {
+    GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb): sumo-gui frames cannot be "
+                    "rendered here";
+  }
+  const sumo::Color goal{0, 230, 230}, violation{255, 0, 255};
+  const auto dir = temp_dir("frame_pixels");
+  const auto c = capture_episodes("three_vehicle", 1, dir, replay::Keep::kAll, false, "constant");
+  const auto cap = replay::load_capture(c.files.at(0));
+  const fs::path frames = dir / "frames";
+  const auto r = run_with_env("env -u DISPLAY", "replay '" + c.files[0].string() + "' --frames '" +
+                                                    frames.string() + "' --frame-size 480x270");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+
+  // the ego's x and lane after each step, from the capture
+  auto ego = [&](int k) -> const replay::VehicleRecord& {
+    for (const auto& v : cap.steps[size_t(k)].vehicles)
+      if (v.slot == 0) return v;
+    throw std::runtime_error("no ego at step " + std::to_string(k));
+  };
+  int crossing = 1;
+  for (int k = 1; k <= cap.num_steps(); ++k)
+    if (std::abs(ego(k).x_m) < std::abs(ego(crossing).x_m)) crossing = k;
+  ASSERT_LT(std::abs(ego(crossing).x_m), 3.0) << "the ego never reached the goal line";
+
+  const Rgb at = read_png(replay::frame_path(frames, crossing));
+  ASSERT_EQ(at.width, 480);
+  const auto [n_at, col_at] = pixels_of(at, goal);
+  EXPECT_GT(n_at, 20) << "no goal line in frame " << crossing;
+  EXPECT_NEAR(col_at, at.width / 2.0, at.width * 0.15) << "frame " << crossing;
+  // 10 m or more before the goal the line lies ahead of the ego: on one side of the centre
+  // (about 4 px/m at this size and the default zoom, so 10 m is ~40 px), or out of view
+  int ahead = 0, side = 0;
+  for (int k = 1; k < crossing; ++k) {
+    if (ego(k).x_m > -10.0) break;
+    const auto [n, col] = pixels_of(read_png(replay::frame_path(frames, k)), goal);
+    if (n == 0) continue;
+    ++ahead;
+    EXPECT_GT(std::abs(col - at.width / 2.0), at.width * 0.06) << "frame " << k;
+    const int s = col > at.width / 2.0 ? 1 : -1;
+    EXPECT_TRUE(side == 0 || side == s) << "frame " << k << ": the line changed sides";
+    side = s;
+  }
+  EXPECT_GT(ahead, 0) << "the goal line is never in view before the ego reaches it";
+
+  // RSS: violation colour exactly in the frames whose state has the merged ego in violation
+  int violating = 0, on_ramp = 0;
+  for (int k = 1; k <= cap.num_steps(); ++k) {
+    scenario::TrafficSnapshot snap;
+    for (const auto& v : cap.steps[size_t(k)].vehicles) {
+      const auto* spec = cap.spec(v.slot);
+      snap.vehicles.push_back({v.slot, spec->role, v.lane, v.x_m, v.speed_mps, spec->length_m});
+    }
+    const auto& e = ego(k);
+    const bool merged = e.lane == scenario::LaneGroup::kTraffic;
+    const bool violates =
+        merged &&
+        safety::check_in_traffic_lane(snap, *snap.find(0), safety::RssParams{}).violated();
+    const auto [n, col] = pixels_of(read_png(replay::frame_path(frames, k)), violation, 30);
+    if (violates) {
+      ++violating;
+      EXPECT_GT(n, 10) << "frame " << k << ": the ego violates RSS but is not drawn so";
+    } else if (!merged) {
+      ++on_ramp;
+      EXPECT_EQ(n, 0) << "frame " << k << ": violation colour before the merge";
+    }
+  }
+  EXPECT_GT(on_ramp, 0);
+  EXPECT_GT(violating, 0) << "the constructed episode has no RSS violation to draw";
 }
 
 TEST(Replay, VideoIsAssembledWithFfmpegOrRefusedSayingItIsMissing) {
