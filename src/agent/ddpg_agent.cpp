@@ -596,6 +596,7 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
 
 template <class S>
 void BasicDdpgAgent<S>::load(BinaryReader& r) {
+  marked_.reset();  // a mark belongs to the state before
   uint32_t format = 0;
   const Header h = read_header(r, &format);
   if (h.scalar_bytes != sizeof(S)) {
@@ -721,6 +722,57 @@ bool BasicDdpgAgent<S>::operator==(const BasicDdpgAgent& o) const {
          critic_ == o.critic_ && actor_target_ == o.actor_target_ &&
          critic_target_ == o.critic_target_ && actor_adam_ == o.actor_adam_ &&
          critic_adam_ == o.critic_adam_ && replay_ == o.replay_ && updates_ == o.updates_ && twin;
+}
+
+template <class S>
+void BasicDdpgAgent<S>::mark() {
+  if (!marked_) {
+    marked_.emplace(Marked{init_rng_, replay_rng_, target_noise_rng_, init2_rng_, noise_, actor_,
+                           critic_, actor_target_, critic_target_, critic2_, critic2_target_,
+                           actor_adam_, critic_adam_, critic2_adam_, updates_});
+  } else {
+    // member by member, so that the copies reuse their storage
+    Marked& m = *marked_;
+    m.init_rng = init_rng_;
+    m.replay_rng = replay_rng_;
+    m.target_noise_rng = target_noise_rng_;
+    m.init2_rng = init2_rng_;
+    m.noise = noise_;
+    m.actor = actor_;
+    m.critic = critic_;
+    m.actor_target = actor_target_;
+    m.critic_target = critic_target_;
+    m.critic2 = critic2_;
+    m.critic2_target = critic2_target_;
+    m.actor_adam = actor_adam_;
+    m.critic_adam = critic_adam_;
+    m.critic2_adam = critic2_adam_;
+    m.updates = updates_;
+  }
+  replay_.mark();
+}
+
+template <class S>
+void BasicDdpgAgent<S>::rollback() {
+  RM_ASSERT(marked_.has_value(), "rollback without mark");
+  Marked& m = *marked_;
+  init_rng_ = m.init_rng;
+  replay_rng_ = m.replay_rng;
+  target_noise_rng_ = m.target_noise_rng;
+  init2_rng_ = m.init2_rng;
+  noise_ = m.noise;
+  actor_ = m.actor;
+  critic_ = m.critic;
+  actor_target_ = m.actor_target;
+  critic_target_ = m.critic_target;
+  critic2_ = m.critic2;
+  critic2_target_ = m.critic2_target;
+  actor_adam_ = m.actor_adam;
+  critic_adam_ = m.critic_adam;
+  critic2_adam_ = m.critic2_adam;
+  updates_ = m.updates;
+  replay_.rollback();
+  marked_.reset();
 }
 
 template class BasicDdpgAgent<float>;

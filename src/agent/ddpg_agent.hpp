@@ -162,6 +162,15 @@ class BasicDdpgAgent {
   // Bitwise equality of the full state (what save() writes).
   bool operator==(const BasicDdpgAgent& other) const;
 
+  // Remembers the state that learning changes (networks, Adam states, engines, sigma, the update
+  // count and, through its journal, the replay buffer), so that rollback() can return to it: the
+  // trainer marks each episode's start and returns there when SUMO fails mid-episode. Costs a
+  // copy of the networks; remembering after it costs a copy of each overwritten transition.
+  void mark();
+  // Returns to the state of the last mark() and forgets it: save() then writes what it would
+  // have written at the mark. Precondition: mark() was called, and load() was not since.
+  void rollback();
+
  private:
   void load_batch(const Batch& batch);
   // Fills the workspaces from n transitions: state(j), next_state(j) -> const float*, action(j),
@@ -225,6 +234,16 @@ class BasicDdpgAgent {
   Vector grad_actor_;
   Vector grad_critic_[2];
   std::vector<int> slots_;  // replay slots of learn()'s minibatch
+
+  // what mark() remembers (the replay buffer keeps its own journal)
+  struct Marked {
+    Rng init_rng, replay_rng, target_noise_rng, init2_rng;
+    GaussianNoise noise;
+    Net actor, critic, actor_target, critic_target, critic2, critic2_target;
+    Adam<S> actor_adam, critic_adam, critic2_adam;
+    uint64_t updates = 0;
+  };
+  std::optional<Marked> marked_;
   // scratch of the single-sample passes
   mutable Vector one_in_;
   mutable Vector one_out_;

@@ -36,6 +36,7 @@ void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<c
   RM_ASSERT(
       static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_,
       "replay: state of the wrong size");
+  if (marked_ && cursor_ < size_) journal(cursor_);
   const size_t off = static_cast<size_t>(cursor_) * static_cast<size_t>(state_dim_);
   std::copy(s.begin(), s.end(), states_.begin() + static_cast<std::ptrdiff_t>(off));
   std::copy(s_next.begin(), s_next.end(), next_states_.begin() + static_cast<std::ptrdiff_t>(off));
@@ -46,6 +47,55 @@ void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<c
   // ring: overwrite the oldest once full
   cursor_ = (cursor_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
+}
+
+void ReplayBuffer::mark() {
+  marked_ = true;
+  marked_size_ = size_;
+  marked_cursor_ = cursor_;
+  journal_slots_.clear();
+  journal_states_.clear();
+  journal_next_states_.clear();
+  journal_actions_.clear();
+  journal_rewards_.clear();
+  journal_dones_.clear();
+  journal_steps_.clear();
+}
+
+void ReplayBuffer::journal(int slot) {
+  const auto off = static_cast<std::ptrdiff_t>(slot) * state_dim_;
+  journal_slots_.push_back(slot);
+  journal_states_.insert(journal_states_.end(), states_.begin() + off,
+                         states_.begin() + off + state_dim_);
+  journal_next_states_.insert(journal_next_states_.end(), next_states_.begin() + off,
+                              next_states_.begin() + off + state_dim_);
+  journal_actions_.push_back(actions_[slot]);
+  journal_rewards_.push_back(rewards_[slot]);
+  journal_dones_.push_back(dones_[slot]);
+  journal_steps_.push_back(steps_[slot]);
+}
+
+void ReplayBuffer::rollback() {
+  RM_ASSERT(marked_, "replay: rollback without mark");
+  // newest first, so that a slot overwritten twice gets its oldest contents back
+  for (size_t i = journal_slots_.size(); i-- > 0;) {
+    const int slot = journal_slots_[i];
+    const auto from = static_cast<std::ptrdiff_t>(i) * state_dim_;
+    const auto to = static_cast<std::ptrdiff_t>(slot) * state_dim_;
+    std::copy(journal_states_.begin() + from, journal_states_.begin() + from + state_dim_,
+              states_.begin() + to);
+    std::copy(journal_next_states_.begin() + from,
+              journal_next_states_.begin() + from + state_dim_, next_states_.begin() + to);
+    actions_[slot] = journal_actions_[i];
+    rewards_[slot] = journal_rewards_[i];
+    dones_[slot] = journal_dones_[i];
+    steps_[slot] = journal_steps_[i];
+  }
+  size_ = marked_size_;
+  cursor_ = marked_cursor_;
+  // end the journal
+  mark();
+  marked_ = false;
 }
 
 std::span<const float> ReplayBuffer::state(int slot) const {

@@ -73,7 +73,17 @@ class ReplayBuffer {
   // Equality of shape, cursor and the stored transitions.
   bool operator==(const ReplayBuffer& other) const;
 
+  // Starts a journal: from here on add() keeps the transition it overwrites, so that rollback()
+  // can return the buffer to its state at this call. A second mark() starts a new journal.
+  void mark();
+  // Returns the buffer to its state at the last mark() (size, cursor and every stored
+  // transition) and ends the journal. Precondition: mark() was called since the last load().
+  void rollback();
+
  private:
+  // keeps the transition in `slot` in the journal (it is about to be overwritten)
+  void journal(int slot);
+
   int capacity_;
   int state_dim_;
   int size_ = 0;
@@ -84,6 +94,18 @@ class ReplayBuffer {
   std::vector<float> next_states_;
   std::vector<uint8_t> dones_;
   std::vector<uint8_t> steps_;
+
+  // the journal since mark(): the state then, and the overwritten transitions in order
+  bool marked_ = false;
+  int marked_size_ = 0;
+  int marked_cursor_ = 0;
+  std::vector<int> journal_slots_;
+  std::vector<float> journal_states_;
+  std::vector<float> journal_next_states_;
+  std::vector<double> journal_actions_;
+  std::vector<double> journal_rewards_;
+  std::vector<uint8_t> journal_dones_;
+  std::vector<uint8_t> journal_steps_;
 };
 
 }  // namespace rampmerge::agent

@@ -1,6 +1,7 @@
 #include "env/runner.hpp"
 
 #include "core/error.hpp"
+#include "core/format.hpp"
 
 namespace rampmerge::env {
 
@@ -8,6 +9,19 @@ using scenario::Role;
 
 EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
                                 const Controllers& c, StepObserver* observer) {
+  try {
+    return run_episode(env, scenario, seed, c, observer);
+  } catch (const SumoError& e) {
+    throw SumoError("episode of cell ramp " + format::brief(scenario.ramp_length_m) +
+                    " m, differential " + format::brief(scenario.differential_m) + " m, gap " +
+                    format::brief(scenario.gap_m) + " m, seed " + std::to_string(seed) + ": " +
+                    e.what());
+  }
+}
+
+EpisodeStats EpisodeRunner::run_episode(MergeEnv& env, const scenario::Scenario& scenario,
+                                        uint64_t seed, const Controllers& c,
+                                        StepObserver* observer) {
   if (c.merge == nullptr) throw ConfigError("no controller for the merge vehicles");
   for (const auto& v : scenario.vehicles) {
     if (v.role == Role::kTraffic && c.for_traffic(v.policy) == nullptr) {
@@ -38,7 +52,7 @@ EpisodeStats EpisodeRunner::run(MergeEnv& env, const scenario::Scenario& scenari
     const bool post = env.in_post_merge();  // this step is in the post-merge horizon
     env.step(accel_);
     if (observer) observer->on_step(env, accel_);
-    if (safety_) safety::observe_ego(env.snapshot(), MergeEnv::kEgoSlot, dt, rss, st.safety);
+    safety::observe_ego(env.snapshot(), MergeEnv::kEgoSlot, dt, rss, st.safety);
     if (post) continue;  // the paper's tallies end at the merge
 
     // the step that decides the outcome

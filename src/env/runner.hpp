@@ -56,17 +56,16 @@ class StepObserver {
 // Runs whole episodes with fixed controllers (no learning). Holds its buffers across episodes.
 class EpisodeRunner {
  public:
-  // Throws: ConfigError if a traffic vehicle's policy has no controller.
+  // Throws: ConfigError if a traffic vehicle's policy has no controller; SumoError naming the
+  // episode's cell (ramp length, differential, gap) and seed besides the call and the vehicle.
   EpisodeStats run(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
                    const Controllers& controllers, StepObserver* observer = nullptr);
 
-  // Whether run() measures the safety figures (EpisodeStats::safety) [on]; off only to time what
-  // they cost (bench/safety).
-  void set_safety(bool on) { safety_ = on; }
-
  private:
+  EpisodeStats run_episode(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
+                           const Controllers& controllers, StepObserver* observer);
+
   std::vector<double> accel_;
-  bool safety_ = true;
 };
 
 }  // namespace rampmerge::env

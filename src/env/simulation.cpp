@@ -1,5 +1,6 @@
 #include "env/simulation.hpp"
 
+#include "core/error.hpp"
 #include "core/rng.hpp"
 #include "scenario/scenario.hpp"
 
@@ -16,7 +17,13 @@ SimulationTally simulate(MergeEnv& env, const config::Config& config,
     const auto scenario = scenario::sample_training_scenario(config, draw);
     const uint64_t seed = derive_seed(config.seed, "simulate/episode", uint64_t(i));
     StepObserver* observer = hook ? hook(i, seed) : nullptr;
-    const EpisodeStats st = runner.run(env, scenario, seed, controllers, observer);
+    EpisodeStats st;
+    try {
+      st = runner.run(env, scenario, seed, controllers, observer);
+    } catch (const SumoError& e) {
+      throw SumoError("simulate episode " + std::to_string(i + 1) + " of " +
+                      std::to_string(episodes) + ": " + e.what());
+    }
     ++t.outcomes[static_cast<size_t>(st.outcome)];
     ++t.episodes;
     t.steps += st.steps;

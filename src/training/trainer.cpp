@@ -100,6 +100,12 @@ void Trainer::set_actor_parameters(const std::string& bytes) {
 }
 
 void Trainer::begin_episode() {
+  if (keep_start_) {
+    merge_->mark();
+    traffic_->mark();
+    marked_ = true;
+    start_global_steps_ = global_steps_;
+  }
   const uint64_t ep = uint64_t(episodes_done_);
   Rng draw(derive_seed(stream_seed_, "train/scenario", ep));
   const auto sc = scenario::sample_training_scenario(config_, draw);
@@ -226,6 +232,19 @@ bool Trainer::step() {
   return false;
 }
 
+void Trainer::abandon_episode() {
+  RM_ASSERT(keep_start_, "abandon_episode: episode starts are not kept");
+  if (marked_) {
+    merge_->rollback();
+    traffic_->rollback();
+    global_steps_ = start_global_steps_;
+    marked_ = false;
+  }
+  in_episode_ = false;
+  episode_finished_ = false;
+  observer_ = nullptr;
+}
+
 void Trainer::end_episode() {
   in_episode_ = false;
   episode_finished_ = true;
@@ -293,6 +312,7 @@ void Trainer::load(const agent::CheckpointFile& file) {
   traffic.load(t);
   *merge_ = std::move(merge);
   *traffic_ = std::move(traffic);
+  marked_ = false;
   episodes_done_ = done;
   global_steps_ = steps;
   in_episode_ = false;

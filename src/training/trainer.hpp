@@ -107,6 +107,15 @@ class Trainer {
   std::string actor_parameters() const;
   void set_actor_parameters(const std::string& bytes);
 
+  // Keeps the state at the start of each episode from the next one on (both agents mark it, see
+  // DdpgAgent::mark), so that abandon_episode() can return to it. Off by default: a learner fed
+  // by collectors remembers between its own episodes, and would journal without end.
+  void keep_episode_start() { keep_start_ = true; }
+  // Drops the episode running (SUMO failed in it) and returns to the state after the last complete
+  // one, as save() would have written it then. Precondition: keep_episode_start() was called
+  // before that episode began.
+  void abandon_episode();
+
   // Adds the trainer's and both agents' sections. Precondition: !in_episode().
   void save(agent::CheckpointFile& file) const;
   // Restores what save() wrote. Throws: CheckpointError if the checkpoint belongs to another
@@ -144,6 +153,9 @@ class Trainer {
   int64_t global_steps_ = 0;
   bool in_episode_ = false;
   bool episode_finished_ = false;
+  bool keep_start_ = false;  // keep_episode_start()
+  bool marked_ = false;      // the agents hold the running episode's start
+  int64_t start_global_steps_ = 0;
   EpisodeRecord record_;
   double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0,
          traffic_actor_sum_ = 0;

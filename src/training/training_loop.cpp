@@ -88,14 +88,23 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
 
 namespace {
 
-// One trainer step; a SUMO failure names the training episode and the checkpoint to resume from.
-bool step_naming_episode(Trainer& trainer, int64_t checkpointed) {
+// One trainer step. A SUMO failure drops the episode it broke, writes resume.ckpt of the last
+// complete one and names both.
+bool step_naming_episode(Trainer& trainer, RunFolder& run) {
   try {
     return trainer.step();
   } catch (const SumoError& e) {
-    throw SumoError("training episode " + std::to_string(trainer.episodes_done() + 1) + ": " +
-                    e.what() + " (--resume continues from resume.ckpt, after episode " +
-                    std::to_string(checkpointed) + ")");
+    const int64_t done = trainer.episodes_done();
+    std::string what = "training episode " + std::to_string(done + 1) + ": " + e.what();
+    trainer.abandon_episode();
+    try {
+      run.write_checkpoint(trainer, false);
+    } catch (const Error& w) {
+      throw SumoError(what + "; writing resume.ckpt of episode " + std::to_string(done) +
+                      " failed too: " + w.what());
+    }
+    throw SumoError(what + " (resume.ckpt holds the run after episode " + std::to_string(done) +
+                    "; --resume continues from there)");
   }
 }
 
@@ -104,8 +113,8 @@ bool step_naming_episode(Trainer& trainer, int64_t checkpointed) {
 LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train,
                    const LoopHooks& hooks) {
   const StopSignals stop;
-  int64_t checkpointed = trainer.episodes_done();
-  while (!step_naming_episode(trainer, checkpointed)) {
+  trainer.keep_episode_start();
+  while (!step_naming_episode(trainer, run)) {
     if (!trainer.episode_finished()) continue;
     const EpisodeRecord& r = trainer.last_episode();
     run.append_metrics(r);
@@ -115,7 +124,6 @@ LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& 
     const bool periodic = done % train.checkpoint_every == 0 || done == trainer.episodes_total();
     if (periodic) {
       run.write_checkpoint(trainer, true);
-      checkpointed = done;
       if (hooks.on_checkpoint) hooks.on_checkpoint(run.checkpoint_file(done));
     }
     if (stop.raised()) {

@@ -49,7 +49,8 @@ enum class LoopEnd { kDone, kInterrupted };
 // Trains until trainer.episodes_total(): appends each episode's metrics row, writes a periodic
 // checkpoint every train.checkpoint_every episodes and after the last one. SIGINT and SIGTERM
 // (handled while the loop runs) finish the current episode, write resume.ckpt and return
-// kInterrupted. Throws: IoError, SumoError.
+// kInterrupted. A SUMO failure mid-episode drops that episode, writes resume.ckpt of the last
+// complete one and throws a SumoError naming both. Throws: IoError, SumoError.
 LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& train,
                    const LoopHooks& hooks);
 

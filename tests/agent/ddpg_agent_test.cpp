@@ -349,6 +349,35 @@ TEST(DdpgAgent, SameSeedSameInputsGiveBitIdenticalAgents) {
   EXPECT_FALSE(a.replay() == c.replay());  // different exploration, different transitions
 }
 
+// An episode SUMO broke is rolled back: the agent saves what it saved at the mark, and goes on
+// as it would have from there. A replay of 64 wraps during the dropped steps.
+TEST(DdpgAgent, RollbackReturnsToTheMarkedState) {
+  for (const Algorithm algorithm : {Algorithm::kDdpg, Algorithm::kTd3}) {
+    SCOPED_TRACE(int(algorithm));
+    DdpgConfig cfg = testing::paper_config();
+    cfg.algorithm = algorithm;
+    cfg.replay_capacity = 64;
+    DdpgAgent a(6, cfg, 42);
+    Rng env(1);
+    drive(a, env, 100);
+    DdpgAgent at_mark = a;
+    a.mark();
+    Rng dropped = env;
+    drive(a, dropped, 150);
+    ASSERT_FALSE(a == at_mark);
+    a.rollback();
+    EXPECT_TRUE(a == at_mark);
+    BinaryWriter wa, wm;
+    a.save(wa);
+    at_mark.save(wm);
+    EXPECT_EQ(wa.bytes(), wm.bytes());
+    Rng env_a = env, env_m = env;
+    drive(a, env_a, 80);
+    drive(at_mark, env_m, 80);
+    EXPECT_TRUE(a == at_mark);
+  }
+}
+
 TEST(DdpgAgent, BadConfigIsAConfigError) {
   DdpgConfig cfg = testing::paper_config();
   cfg.a_min = 4.0;

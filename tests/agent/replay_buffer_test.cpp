@@ -111,5 +111,33 @@ TEST(ReplayBuffer, SaveLoadRoundTripAndShapeCheck) {
   EXPECT_EQ(other.size(), 0);
 }
 
+// The trainer marks each episode's start and rolls back an episode SUMO broke.
+TEST(ReplayBuffer, RollbackReturnsToTheMarkedState) {
+  ReplayBuffer rb(5, 2);
+  for (int i = 0; i < 3; ++i) add(rb, i);
+  const ReplayBuffer at_mark = rb;
+  rb.mark();
+  // 9 adds into 5 slots: every slot overwritten, slots 3 and 4 of the mark twice
+  for (int i = 3; i < 12; ++i) add(rb, i);
+  ASSERT_FALSE(rb == at_mark);
+  rb.rollback();
+  EXPECT_TRUE(rb == at_mark);
+  EXPECT_EQ(rb.size(), 3);
+  EXPECT_EQ(rb.cursor(), 3);
+
+  // a full buffer, and going on after the rollback
+  for (int i = 3; i < 8; ++i) add(rb, i);
+  const ReplayBuffer full = rb;
+  rb.mark();
+  add(rb, 100);
+  add(rb, 101);
+  rb.rollback();
+  EXPECT_TRUE(rb == full);
+  ReplayBuffer same = full;
+  add(rb, 8);
+  add(same, 8);
+  EXPECT_TRUE(rb == same);
+}
+
 }  // namespace
 }  // namespace rampmerge::agent

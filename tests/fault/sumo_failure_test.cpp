@@ -1,8 +1,9 @@
 // SUMO failures mid-run (issue 16 item 6): a vehicle removed from SUMO behind the bridge's back
 // (the bridge's test hook, Bridge::kVanishHookVariable), and a network whose lanes do not connect
 // as its geometry.toml claims. train, test and simulate stop with exit 1 and a message naming
-// the call and the vehicle (train also the episode), never abort; train leaves a checkpoint that
-// --resume continues from, to the bytes of a run without the fault.
+// the call, the vehicle and the episode (train: its index; test: its cell and seed; simulate:
+// both), never abort; train leaves a checkpoint of the last complete episode that --resume
+// continues from, to the bytes of a run without the fault.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -59,12 +60,42 @@ TEST(SumoFailure, TrainStopsNamingEpisodeCallAndVehicleThenResumes) {
     EXPECT_EQ(read_bytes(run / f), read_bytes(reference / f)) << f;
 }
 
+// Between periodic checkpoints: resume.ckpt holds the last complete episode, not the last
+// periodic checkpoint. A replay of 64 transitions wraps within an episode, so the dropped episode
+// overwrote transitions that the checkpoint must hold again.
+TEST(SumoFailure, TrainWritesTheLastCompleteEpisodeBetweenCheckpoints) {
+  const fs::path config = testing::quick_fault_config("[learner]\nreplay_capacity = 64\n");
+  const fs::path reference = fault_path("reference"), upto5 = fault_path("upto5"),
+                 run = fault_path("run");
+  const std::string args = " --config " + config.string() + " --checkpoint-every 4";
+  ASSERT_EQ(run_rampmerge("train --episodes 8 --out " + reference.string() + args).exit_code, 0);
+  ASSERT_EQ(run_rampmerge("train --episodes 5 --out " + upto5.string() + args).exit_code, 0);
+
+  const auto failed =
+      run_rampmerge_under(vanish(6), "train --episodes 8 --out " + run.string() + args);
+  expect_sumo_failure(failed, 6);
+  EXPECT_THAT(failed.err, ::testing::HasSubstr("training episode 6:")) << failed.err;
+  EXPECT_THAT(failed.err, ::testing::HasSubstr("resume.ckpt holds the run after episode 5"))
+      << failed.err;
+  // the state after episode 5, as a run of 5 episodes leaves it, and its 5 metrics rows
+  EXPECT_EQ(read_bytes(run / "resume.ckpt"), read_bytes(upto5 / "resume.ckpt"));
+  EXPECT_EQ(read_bytes(run / "metrics.csv"), read_bytes(upto5 / "metrics.csv"));
+  const auto resumed = run_rampmerge("train --resume --episodes 8 --out " + run.string() + args);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  for (const char* f : {"metrics.csv", "resume.ckpt", "checkpoints/ckpt_0000000008.ckpt"})
+    EXPECT_EQ(read_bytes(run / f), read_bytes(reference / f)) << f;
+}
+
 TEST(SumoFailure, TestStopsNamingCallAndVehicleAndWritesNoReport) {
   const fs::path out = fault_path("test_out");
   const auto r =
       run_rampmerge_under(vanish(1), "test --config " + testing::quick_fault_config().string() +
                                          " --ego constant --out " + out.string());
   expect_sumo_failure(r, 1);
+  // the one cell of the quick config, and the episode's seed
+  EXPECT_THAT(r.err, ::testing::HasSubstr("episode of cell ramp 50 m, differential 0 m, gap 25 m, "
+                                          "seed "))
+      << r.err;
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   EXPECT_FALSE(fs::exists(out / "collisions.csv"));
 }
@@ -73,6 +104,8 @@ TEST(SumoFailure, SimulateStopsNamingCallAndVehicle) {
   const auto r = run_rampmerge_under(
       vanish(2), "simulate --config " + testing::quick_fault_config().string() + " --episodes 3");
   expect_sumo_failure(r, 2);
+  EXPECT_THAT(r.err, ::testing::HasSubstr("simulate episode 2 of 3: episode of cell ramp "))
+      << r.err;
   EXPECT_EQ(r.out, "") << "no tally for a run that failed";
 }
 
