@@ -52,7 +52,7 @@ EpisodeStats EpisodeRunner::run_episode(MergeEnv& env, const scenario::Scenario&
     const bool post = env.in_post_merge();  // this step is in the post-merge horizon
     env.step(accel_);
     if (observer) observer->on_step(env, accel_);
-    safety::observe_ego(env.snapshot(), MergeEnv::kEgoSlot, dt, rss, st.safety);
+    if (safety_) safety::observe_ego(env.snapshot(), MergeEnv::kEgoSlot, dt, rss, st.safety);
     if (post) continue;  // the paper's tallies end at the merge
 
     // the step that decides the outcome

@@ -61,11 +61,16 @@ class EpisodeRunner {
   EpisodeStats run(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
                    const Controllers& controllers, StepObserver* observer = nullptr);
 
+  // Whether run() measures the safety figures (EpisodeStats::safety) [on]; off only to time what
+  // they cost (bench/safety).
+  void set_safety(bool on) { safety_ = on; }
+
  private:
   EpisodeStats run_episode(MergeEnv& env, const scenario::Scenario& scenario, uint64_t seed,
                            const Controllers& controllers, StepObserver* observer);
 
   std::vector<double> accel_;
+  bool safety_ = true;
 };
 
 }  // namespace rampmerge::env
