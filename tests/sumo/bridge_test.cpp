@@ -240,6 +240,11 @@ long rss_kb() {
 }
 
 TEST(Bridge, TenThousandResetsKeepMemoryFlat) {
+#ifdef __SANITIZE_ADDRESS__
+  // ASan keeps freed memory in its quarantine (256 MB) and adds shadow pages, so RSS grows under
+  // it whatever the code does; LeakSanitizer checks leaks there instead
+  GTEST_SKIP() << "RSS says nothing under AddressSanitizer";
+#endif
   testing::SumoWorld w(testing::shipped_config("three_vehicle"));
   const auto sc =
       scenario::test_scenario(w.config, {15.0, 50.0, 5.0}, config::TrafficPolicy::kConstant);
