@@ -52,7 +52,9 @@ TEST(StepRule, TheAdvanceIsSumosBallisticUpdate) {
   const VehicleState v = ramp(0, -1.97, 20);
   const Command c = command_for(v, -5.0, kLim);
   const VehicleState n = advance(v, c, kLim.dt_s);
-  EXPECT_DOUBLE_EQ(n.x_m, -1.97 + 0.5 * (20.0 + 19.5) * 0.1);
+  // -1.97 + 1.975 cancels to 0.005: a few ULPs of the operands (an FMA contracted or not, as the
+  // build's flags decide: the sanitizer build differed by 2e-17) are many ULPs of the result
+  EXPECT_NEAR(n.x_m, -1.97 + 0.5 * (20.0 + 19.5) * 0.1, 1e-15);
   EXPECT_EQ(n.speed_mps, 19.5);
   EXPECT_EQ(n.lane, LaneGroup::kTraffic);  // merged within the step
   EXPECT_EQ(n.slot, 0);
