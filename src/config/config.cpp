@@ -100,6 +100,21 @@ void visit_schema(Config& c, V& v) {
   v.number("post_merge_s", c.test.post_merge_s, 0.0, 60.0, "s", D,
            "run on this long after the ego merges, counting post-merge collisions apart (0: end "
            "at the merge, as the paper)");
+  v.range("ego_limits_mps2", c.test.ego_limits_mps2, -20.0, 20.0, "m/s^2", D,
+          "an under-powered ego: its commanded acceleration is clipped to [lo, hi], within "
+          "[scene.a_min_mps2, scene.a_max_mps2] ([0, 0]: off; the paper's Future Work)");
+
+  v.table("observation");
+  v.number("noise_gap_m", c.observation.noise_gap_m, 0.0, 100.0, "m", D,
+           "sensor noise: std of the Gaussian noise on gaps, offsets and the gap to goal, added "
+           "before clipping (0: off; the paper's Future Work)");
+  v.number("noise_speed_mps", c.observation.noise_speed_mps, 0.0, 100.0, "m/s", D,
+           "sensor noise: std on closing and relative speeds and the speed (0: off)");
+  v.number("noise_time_s", c.observation.noise_time_s, 0.0, 100.0, "s", D,
+           "sensor noise: std on TIVs and the time to goal (0: off)");
+  v.boolean("noise_in_test", c.observation.noise_in_test, D,
+            "the standard test adds the sensor noise too (training, simulate and the Python env "
+            "always do)");
 
   v.table("reward");
   v.number("success", c.reward.success, -1e9, 1e9, "", P, "successful merge");
@@ -250,6 +265,14 @@ class Parser {
     const auto v = n->value_exact<int64_t>();
     if (!v || *v < 0) fail(key, *n, "must be a non-negative integer");
     out = static_cast<uint64_t>(*v);
+  }
+
+  void boolean(const char* key, bool& out, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const auto v = n->value_exact<bool>();
+    if (!v) fail(key, *n, "must be true or false");
+    out = *v;
   }
 
   template <class E, size_t N>
@@ -425,6 +448,9 @@ class Writer {
   void integer_u64(const char* key, uint64_t& v, const char*, Origin, const char*) {
     line(key, std::to_string(v), "");
   }
+  void boolean(const char* key, bool& v, Origin, const char*) {
+    line(key, v ? "true" : "false", "");
+  }
   template <class E, size_t N>
   void choice(const char* key, E& v, const NameTable<E, N>& names, Origin, const char*) {
     line(key, "\"" + std::string(names.name(v)) + "\"", "");
@@ -487,6 +513,9 @@ class Documenter {
   void integer_u64(const char* key, uint64_t& v, const char* unit, Origin o, const char* doc) {
     add(key, "integer", std::to_string(v), unit, ">= 0", o, doc);
   }
+  void boolean(const char* key, bool& v, Origin o, const char* doc) {
+    add(key, "boolean", v ? "true" : "false", "", "true, false", o, doc);
+  }
   template <class E, size_t N>
   void choice(const char* key, E& v, const NameTable<E, N>& names, Origin o, const char* doc) {
     add(key, "string", std::string(names.name(v)), "", names.words(), o, doc);
@@ -530,6 +559,16 @@ void validate(const Config& c, const std::string& file) {
   }
   if (c.scene.limits.a_min_mps2 >= c.scene.limits.a_max_mps2) {
     bad("keys 'scene.a_min_mps2' and 'scene.a_max_mps2' must satisfy a_min < a_max");
+  }
+  if (c.test.ego_limited()) {
+    const Range& e = c.test.ego_limits_mps2;
+    const std::string shown = "key 'test.ego_limits_mps2' = " + toml_range(e);
+    if (e.lo >= e.hi) bad(shown + ": must have lo < hi (or be [0.0, 0.0], off)");
+    if (e.lo < c.scene.limits.a_min_mps2 || e.hi > c.scene.limits.a_max_mps2) {
+      bad(shown + ": an under-powered ego's limits must lie within training's [scene.a_min_mps2, " +
+          "scene.a_max_mps2] = " +
+          toml_range(c.scene.limits.a_min_mps2, c.scene.limits.a_max_mps2));
+    }
   }
   for (double g : c.test.gaps_m) {
     if (g < 0) bad("key 'test.gaps_m' holds a negative gap " + toml_number(g));

@@ -77,8 +77,28 @@ struct TestConfig {
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
   double post_merge_s = 0.0;  // run on this long after the ego merges (0: the paper's protocol)
+  // an under-powered ego: its commanded acceleration is clipped to [lo, hi] in test, within the
+  // training limits ([0, 0]: off, the training limits; the paper's Future Work)
+  Range ego_limits_mps2{0.0, 0.0};
+
+  // Whether the test narrows the ego's limits.
+  bool ego_limited() const { return !(ego_limits_mps2 == Range{}); }
 
   bool operator==(const TestConfig&) const = default;
+};
+
+// Sensor noise on what the networks see (docs/model.md §5, "Variants"; the paper's Future
+// Work): Gaussian noise with these standard deviations, per feature group, added to each
+// variable before it is clipped. 0 is off.
+struct ObservationConfig {
+  double noise_gap_m = 0.0;      // gaps, offsets and the gap to goal
+  double noise_speed_mps = 0.0;  // closing and relative speeds, the speed
+  double noise_time_s = 0.0;     // TIVs and the time to goal
+  bool noise_in_test = false;    // the standard test adds the noise too (training always does)
+
+  // Whether any group is noisy.
+  bool noisy() const { return noise_gap_m > 0.0 || noise_speed_mps > 0.0 || noise_time_s > 0.0; }
+  bool operator==(const ObservationConfig&) const = default;
 };
 
 // Rewards in paper units (docs/model.md §6).
@@ -175,6 +195,7 @@ struct Config {
   SceneConfig scene;
   SamplingConfig sampling;
   TestConfig test;
+  ObservationConfig observation;
   RewardConfig reward;
   LearnerConfig learner;
   TrainConfig train;
@@ -183,8 +204,8 @@ struct Config {
 
   bool operator==(const Config& o) const {
     return seed == o.seed && scene == o.scene && sampling == o.sampling && test == o.test &&
-           reward == o.reward && learner == o.learner && train == o.train && select == o.select &&
-           safety == o.safety;
+           observation == o.observation && reward == o.reward && learner == o.learner &&
+           train == o.train && select == o.select && safety == o.safety;
   }
 };
 

@@ -76,6 +76,16 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   RM_ASSERT(!done(), "step after the episode ended");
   RM_ASSERT(accel_by_slot.size() >= specs_.size(), "one acceleration per slot");
 
+  // an under-powered ego in test: its command is clipped to its narrower limits first
+  if (in_test_ && config_.test.ego_limited()) {
+    accel_.assign(accel_by_slot.begin(), accel_by_slot.end());
+    Limits ego = config_.scene.limits;
+    ego.a_min_mps2 = config_.test.ego_limits_mps2.lo;
+    ego.a_max_mps2 = config_.test.ego_limits_mps2.hi;
+    accel_[size_t(kEgoSlot)] = clip_accel(accel_[size_t(kEgoSlot)], ego);
+    accel_by_slot = accel_;
+  }
+
   // command every vehicle (the step rule); a merge vehicle whose front reaches the goal line in
   // this step moves into the traffic lane in this same step
   reward::command_step(now_, accel_by_slot, config_.scene.limits, commands_);
@@ -122,8 +132,17 @@ void MergeEnv::regenerate_stream() {
 
 observation::Observation MergeEnv::observe(const VehicleState& v) const {
   const auto kind = config_.scene.kind;
-  return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v)
-                                    : observation::observe_traffic(kind, now_, v);
+  const config::ObservationConfig& sensor = config_.observation;
+  if (!sensor.noisy() || (in_test_ && !sensor.noise_in_test)) {
+    return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v)
+                                      : observation::observe_traffic(kind, now_, v);
+  }
+  // one engine per reading: the episode seed, the step and the slot (docs/model.md §5, "Variants")
+  Rng rng(derive_seed(seed_, "observation_noise",
+                      (uint64_t(uint32_t(now_.step)) << 32) | uint64_t(uint32_t(v.slot))));
+  const observation::SensorNoise noise{sensor, rng};
+  return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v, &noise)
+                                    : observation::observe_traffic(kind, now_, v, &noise);
 }
 
 reward::RewardTerms MergeEnv::reward(int slot) const {

@@ -45,8 +45,17 @@ class MergeEnv {
   const TrafficSnapshot& snapshot() const { return now_; }
   const TrafficSnapshot& previous() const { return before_; }
 
-  // The observation of a present vehicle, merge or traffic by its role.
+  // The observation of a present vehicle, merge or traffic by its role. With sensor noise
+  // (observation.noise_*; in test only if observation.noise_in_test) the draws come from an engine
+  // seeded by the episode seed, the step and the slot, so the same reading repeats when asked
+  // again and the same seed gives the same noise.
   observation::Observation observe(const VehicleState& v) const;
+
+  // Whether the environment runs the standard test rather than training (the default): in test
+  // the ego's acceleration is clipped to test.ego_limits_mps2 when set, and the sensor noise
+  // applies only if observation.noise_in_test.
+  void set_in_test(bool in_test) { in_test_ = in_test; }
+  bool in_test() const { return in_test_; }
 
   // The events, outcome and rewards of the last step.
   const reward::StepEvents& events() const { return events_; }
@@ -63,7 +72,8 @@ class MergeEnv {
   bool post_merge_collision() const { return post_collision_; }
   reward::RewardTerms reward(int slot) const;
 
-  // The clipped acceleration slot applied in the last step (0 if it did not act).
+  // The clipped acceleration slot applied in the last step (0 if it did not act); in test with
+  // test.ego_limits_mps2, the ego's is clipped to those.
   double applied_accel(int slot) const {
     return slot < int(applied_.size()) ? applied_[slot] : 0.0;
   }
@@ -102,6 +112,7 @@ class MergeEnv {
   reward::StepEvents events_;
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
+  std::vector<double> accel_;              // the commanded accelerations after the ego's own limits
   std::vector<reward::Command> commands_;  // of the last step
   reward::StepRules rules_;
   Rng rng_;
@@ -111,6 +122,7 @@ class MergeEnv {
   int post_merge_steps_ = 0;
   int post_left_ = 0;  // steps left in the post-merge horizon
   bool post_collision_ = false;
+  bool in_test_ = false;
 };
 
 }  // namespace rampmerge::env

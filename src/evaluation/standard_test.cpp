@@ -90,6 +90,14 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
   }
   const double dt = config_.scene.limits.dt_s;
   env.set_post_merge_steps(int(std::lround(config_.test.post_merge_s / dt)));
+  // the test's conditions (an under-powered ego, sensor noise only if asked for) hold while it
+  // runs; the environment goes back to what it was after, also when an episode throws
+  struct InTest {
+    env::MergeEnv& env;
+    bool before;
+    ~InTest() { env.set_in_test(before); }
+  } in_test{env, env.in_test()};
+  env.set_in_test(true);
 
   ShardResults out;
   env::EpisodeRunner runner;

@@ -63,10 +63,20 @@ double time_to_goal(const VehicleState& self) {
   return d > 0.0 ? kInf : 0.0;
 }
 
+// The feature groups sensor noise is set for (docs/model.md §5, "Variants").
+enum class Group { kGap, kSpeed, kTime };
+
 class Builder {
  public:
-  void add(double raw, VarRange r) {
+  explicit Builder(const SensorNoise* noise) : noise_(noise) {}
+
+  // sensor noise, before the clip; a group of std 0 leaves the value and the engine untouched
+  void add(double raw, VarRange r, Group g) {
     RM_ASSERT(o_.size < kMaxSize, "observation too long");
+    if (noise_ != nullptr) {
+      const double sd = std_of(g);
+      if (sd > 0.0) raw += sd * standard_normal(noise_->rng);
+    }
     o_.raw[o_.size] = raw;
     o_.scaled[o_.size] = scale(raw, r);
     ++o_.size;
@@ -80,6 +90,16 @@ class Builder {
   Observation done() const { return o_; }
 
  private:
+  double std_of(Group g) const {
+    switch (g) {
+      case Group::kGap: return noise_->stds.noise_gap_m;
+      case Group::kSpeed: return noise_->stds.noise_speed_mps;
+      case Group::kTime: return noise_->stds.noise_time_s;
+    }
+    return 0.0;
+  }
+
+  const SensorNoise* noise_;
   Observation o_;
 };
 
@@ -129,32 +149,34 @@ double tiv_to_leader(const TrafficSnapshot& snap, const VehicleState& self) {
   return gap > 0.0 ? kInf : 0.0;
 }
 
-Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self) {
+Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self,
+                          const SensorNoise* noise) {
   RM_ASSERT(scenario::is_merge(self.role), "observe_merge on a traffic vehicle");
-  Builder b;
+  Builder b(noise);
   if (kind == SceneKind::kTwoVehicle) {
     // one traffic vehicle: where it is (front to front) and how fast relative to the ego
     const VehicleState* t = find_role(snap, Role::kTraffic);
-    b.add(t ? t->x_m - self.x_m : kMissingGap_m, kOffsetRange);
-    b.add(t ? t->speed_mps - self.speed_mps : 0.0, kClosingRange);
+    b.add(t ? t->x_m - self.x_m : kMissingGap_m, kOffsetRange, Group::kGap);
+    b.add(t ? t->speed_mps - self.speed_mps : 0.0, kClosingRange, Group::kSpeed);
   } else {
     // the traffic-lane vehicles behind and ahead of self's front
     const VehicleState* rear = nearest(snap, self, LaneGroup::kTraffic, false);
     const VehicleState* front = nearest(snap, self, LaneGroup::kTraffic, true);
     const Pair r = rear ? pair(*rear, self) : kMissing;
     const Pair f = front ? pair(self, *front) : kMissing;
-    b.add(r.gap_m, kGapRange);
-    b.add(r.closing_mps, kClosingRange);
-    b.add(f.gap_m, kGapRange);
-    b.add(f.closing_mps, kClosingRange);
+    b.add(r.gap_m, kGapRange, Group::kGap);
+    b.add(r.closing_mps, kClosingRange, Group::kSpeed);
+    b.add(f.gap_m, kGapRange, Group::kGap);
+    b.add(f.closing_mps, kClosingRange, Group::kSpeed);
   }
-  b.add(-self.x_m, kGoalGapRange);
-  b.add(self.speed_mps, kGoalSpeedRange);
-  if (kind == SceneKind::kFullScene) b.add(tiv_to_leader(snap, self), kTivRange);
+  b.add(-self.x_m, kGoalGapRange, Group::kGap);
+  b.add(self.speed_mps, kGoalSpeedRange, Group::kSpeed);
+  if (kind == SceneKind::kFullScene) b.add(tiv_to_leader(snap, self), kTivRange, Group::kTime);
   return b.done();
 }
 
-Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self) {
+Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self,
+                            const SensorNoise* noise) {
   RM_ASSERT(self.role == Role::kTraffic, "observe_traffic on a merge vehicle");
   // merge vehicles still in the next (ramp) lane; once merged they are own-lane vehicles
   auto on_ramp = [&](Role role) {
@@ -162,20 +184,20 @@ Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const V
     return v != nullptr && v->lane == LaneGroup::kRamp ? v : nullptr;
   };
   const Relation ego = relate(self, on_ramp(Role::kEgo));
-  Builder b;
-  b.add(ego.p.gap_m, kGapRange);
-  b.add(ego.p.closing_mps, kClosingRange);
+  Builder b(noise);
+  b.add(ego.p.gap_m, kGapRange, Group::kGap);
+  b.add(ego.p.closing_mps, kClosingRange, Group::kSpeed);
   if (kind == SceneKind::kFullScene) {
     const Relation fm = relate(self, on_ramp(Role::kFrontMerge));
-    b.add(fm.p.gap_m, kGapRange);
-    b.add(fm.p.closing_mps, kClosingRange);
-    b.add(tiv_to_leader(snap, self), kTivRange);
-    b.add(time_to_goal(self), kTimeToGoalRange);
+    b.add(fm.p.gap_m, kGapRange, Group::kGap);
+    b.add(fm.p.closing_mps, kClosingRange, Group::kSpeed);
+    b.add(tiv_to_leader(snap, self), kTivRange, Group::kTime);
+    b.add(time_to_goal(self), kTimeToGoalRange, Group::kTime);
     b.add_sign(ego.proximity);
     b.add_sign(fm.proximity);
   } else {
-    b.add(tiv_to_leader(snap, self), kTivRange);
-    b.add(time_to_goal(self), kTimeToGoalRange);
+    b.add(tiv_to_leader(snap, self), kTivRange, Group::kTime);
+    b.add(time_to_goal(self), kTimeToGoalRange, Group::kTime);
     b.add_sign(ego.proximity);
   }
   return b.done();

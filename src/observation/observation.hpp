@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "core/rng.hpp"
 #include "scenario/snapshot.hpp"
 
 namespace rampmerge::observation {
@@ -31,8 +32,15 @@ inline constexpr VarRange kTimeToGoalRange{0.0, 3.0};    // s
 inline constexpr VarRange kOffsetRange{-30.0, 30.0};     // m, two-vehicle front-to-front offset
 inline constexpr double kMissingGap_m = 100.0;  // a missing vehicle reads as this gap [paper]
 
-// One vehicle's state vector: `raw` in physical units (unclipped), `scaled` clipped and mapped
-// onto [-1, 1] for the networks.
+// Sensor noise for one observation (docs/model.md §5, "Variants"): the standard deviations per
+// feature group (config::ObservationConfig) and the engine the draws come from.
+struct SensorNoise {
+  const config::ObservationConfig& stds;
+  Rng& rng;
+};
+
+// One vehicle's state vector: `raw` in physical units (unclipped; with sensor noise, as sensed),
+// `scaled` clipped and mapped onto [-1, 1] for the networks.
 struct Observation {
   std::array<float, kMaxSize> scaled{};
   std::array<double, kMaxSize> raw{};
@@ -53,11 +61,16 @@ std::vector<std::string_view> traffic_names(SceneKind kind);
 // The merge network's state for merge vehicle `self` (the ego or the front merge vehicle).
 // Next-lane neighbours are the traffic-lane vehicles behind and ahead of its front; a missing one
 // reads as gap 100 m and closing speed 0, which is also the full scene's placeholder when the front
-// merge vehicle is ahead of every traffic vehicle.
-Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self);
+// merge vehicle is ahead of every traffic vehicle. With `noise`, each variable of a noisy group
+// gets one Gaussian draw added before it is clipped, in vector order; a group of std 0 draws
+// nothing.
+Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self,
+                          const SensorNoise* noise = nullptr);
 
-// The traffic network's state for traffic vehicle `self`.
-Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self);
+// The traffic network's state for traffic vehicle `self`; `noise` as for observe_merge (the
+// proximity signs get none).
+Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self,
+                            const SensorNoise* noise = nullptr);
 
 // Bumper gap to the vehicle ahead in self's own lane (m); no vehicle ahead reads as 100 m.
 double gap_to_leader(const TrafficSnapshot& snap, const VehicleState& self);

@@ -152,6 +152,56 @@ TEST(Config, OutOfRangeNamesKeyValueAndBounds) {
               ::testing::HasSubstr("v_max"));
 }
 
+// The paper's Future Work as options (issue 18): sensor noise and an under-powered ego, off by
+// default, and bad values refused naming the file, the key and the value.
+TEST(Config, SensorNoiseAndEgoLimitsAreOffByDefault) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_EQ(c.observation, ObservationConfig{});
+  EXPECT_FALSE(c.observation.noisy());
+  EXPECT_FALSE(c.observation.noise_in_test);
+  EXPECT_FALSE(c.test.ego_limited());
+  const Config set = parse_config(std::string(kHeader) +
+                                      "[test]\nego_limits_mps2 = [-3, 2]\n"
+                                      "[observation]\nnoise_gap_m = 0.5\nnoise_speed_mps = 0.25\n"
+                                      "noise_time_s = 0.1\nnoise_in_test = true\n",
+                                  "x.toml", kConfigs);
+  EXPECT_EQ(set.test.ego_limits_mps2, (Range{-3, 2}));
+  EXPECT_TRUE(set.test.ego_limited());
+  EXPECT_EQ(set.observation, (ObservationConfig{0.5, 0.25, 0.1, true}));
+  EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set);
+  EXPECT_NE(config_hash(set), config_hash(c));
+}
+
+TEST(Config, NegativeNoiseIsRefused) {
+  const std::string e = error_of(std::string(kHeader) + "[observation]\nnoise_gap_m = -0.5\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'observation.noise_gap_m' = -0.5")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("must be in [0.0, 100.0]")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[observation]\nnoise_speed_mps = -1\n"),
+              ::testing::HasSubstr("'observation.noise_speed_mps' = -1"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[observation]\nnoise_time_s = -0.1\n"),
+              ::testing::HasSubstr("'observation.noise_time_s' = -0.1"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[observation]\nnoise_in_test = 1\n"),
+              ::testing::HasSubstr("must be true or false"));
+}
+
+TEST(Config, EgoLimitsOutsideTrainingsAreRefused) {
+  const std::string e = error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-6, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.ego_limits_mps2' = [-6.0, 2.0]")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("within training's")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("[-5.0, 4.0]")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-3, 4.5]\n"),
+              ::testing::HasSubstr("within training's"));
+  // narrower training limits narrow what the test may ask for
+  EXPECT_THAT(
+      error_of(std::string(kHeader) + "a_max_mps2 = 2.0\n[test]\nego_limits_mps2 = [-3, 3]\n"),
+      ::testing::HasSubstr("[-5.0, 2.0]"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [1, 1]\n"),
+              ::testing::HasSubstr("must have lo < hi"));
+  EXPECT_EQ(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-5, 4]\n"), "");
+}
+
 TEST(Config, MissingOrAbsentNetworkIsReported) {
   EXPECT_THAT(error_of("seed = 1\n"), ::testing::HasSubstr("'scene.network' is missing"));
   const std::string e = error_of("[scene]\nnetwork = \"../sumo_networks/nowhere\"\n");

@@ -147,5 +147,85 @@ TEST(MergeEnv, PostMergeHorizonCountsARearEndAfterTheMerge) {
   EXPECT_EQ(w.env->steps(), at_merge.steps + 20);
 }
 
+// An under-powered ego (test.ego_limits_mps2, the paper's Future Work): in test its commanded
+// acceleration is clipped to the narrower limits, and SUMO moves it at them; in training it has
+// the full limits.
+TEST(MergeEnv, AnUnderPoweredEgoAcceleratesAtItsNarrowerLimitInTest) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.test.ego_limits_mps2 = {-3.0, 2.0};
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  const auto sc = three_vehicle(w.config, config::TrafficPolicy::kConstant);
+  auto ego_speed = [&] { return env.snapshot().find(MergeEnv::kEgoSlot)->speed_mps; };
+
+  // in training: the full +4 m/s^2
+  env.reset(sc, 1);
+  std::vector<double> accel{4.0, 0.0, 0.0};  // the ego asks for the training a_max
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 4.0);
+  EXPECT_NEAR(ego_speed(), 25.4, 1e-9);
+
+  // in test: +2 m/s^2, step after step, as SUMO reports it; the traffic keeps its own limits
+  env.set_in_test(true);
+  env.reset(sc, 1);
+  accel = {4.0, 4.0, 0.0};
+  for (int k = 1; k <= 5; ++k) {
+    env.step(accel);
+    EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 2.0);
+    EXPECT_NEAR(ego_speed(), 25.0 + 0.2 * k, 1e-9) << "step " << k;
+    EXPECT_EQ(env.applied_accel(1), 4.0);
+  }
+  // and braking at -3 m/s^2 where it asks for -5
+  accel = {-5.0, 0.0, 0.0};
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), -3.0);
+  EXPECT_NEAR(ego_speed(), 26.0 - 0.3, 1e-9);
+  // an action inside the narrower limits passes unchanged
+  accel = {1.5, 0.0, 0.0};
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 1.5);
+}
+
+// Sensor noise (observation.noise_*): drawn from an engine seeded by the episode seed, the step
+// and the slot, so a reading repeats when asked again and with the seed; in test only with
+// observation.noise_in_test.
+TEST(MergeEnv, SensorNoiseFollowsTheEpisodeSeedAndStaysOutOfTheTestUnlessAsked) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.observation.noise_gap_m = 1.0;
+  cfg.observation.noise_speed_mps = 0.5;
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  const auto sc = three_vehicle(w.config, config::TrafficPolicy::kConstant);
+  auto ego = [&] { return *env.snapshot().find(MergeEnv::kEgoSlot); };
+  auto clean = [&] {
+    return observation::observe_merge(w.config.scene.kind, env.snapshot(), ego());
+  };
+  const std::vector<double> accel{1.0, 0.0, 0.0};
+
+  // the readings of an episode's first steps, seed 1
+  auto readings = [&](uint64_t seed) {
+    env.reset(sc, seed);
+    std::vector<observation::Observation> r{env.observe(ego())};
+    for (int k = 0; k < 3; ++k) {
+      env.step(accel);
+      r.push_back(env.observe(ego()));
+      EXPECT_EQ(env.observe(ego()), r.back());  // asked again: the same reading
+      EXPECT_NE(r.back().raw, clean().raw);
+    }
+    return r;
+  };
+  const auto first = readings(1);
+  EXPECT_EQ(readings(1), first);
+  EXPECT_NE(readings(2), first);
+  EXPECT_NE(first[1].raw, first[2].raw);  // a new draw each step
+
+  // the standard test sees the true state, unless noise_in_test
+  env.set_in_test(true);
+  env.reset(sc, 1);
+  EXPECT_EQ(env.observe(ego()), clean());
+  w.config.observation.noise_in_test = true;  // the env reads the world's config
+  EXPECT_EQ(env.observe(ego()), first[0]);
+}
+
 }  // namespace
 }  // namespace rampmerge::env

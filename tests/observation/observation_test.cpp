@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 namespace rampmerge::observation {
 namespace {
@@ -155,6 +156,124 @@ TEST(Observation, TivAtStandstill) {
   EXPECT_TRUE(std::isinf(tiv_to_leader(s, s.vehicles[0])));
   s.vehicles[1].x_m = -37.0;  // overlapping
   EXPECT_EQ(tiv_to_leader(s, s.vehicles[0]), 0.0);
+}
+
+// Sensor noise (docs/model.md §5, "Variants"; the paper's Future Work).
+
+// The 3V ego between two traffic vehicles, every value inside its range.
+TrafficSnapshot three_vehicle_snapshot() {
+  TrafficSnapshot s;
+  s.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -40.0, 24.0),
+                veh(1, Role::kTraffic, LaneGroup::kTraffic, -50.0, 25.0),
+                veh(2, Role::kTraffic, LaneGroup::kTraffic, -25.0, 22.0)};
+  return s;
+}
+
+// Bit for bit: every raw and scaled value, and the size (not the padding).
+bool same_bits(const Observation& a, const Observation& b) {
+  return a.size == b.size &&
+         std::memcmp(a.raw.data(), b.raw.data(), sizeof(double) * a.raw.size()) == 0 &&
+         std::memcmp(a.scaled.data(), b.scaled.data(), sizeof(float) * a.scaled.size()) == 0;
+}
+
+struct Moments {
+  double mean = 0.0;
+  double sd = 0.0;
+};
+Moments moments(const std::vector<double>& x) {
+  Moments m;
+  for (double v : x) m.mean += v;
+  m.mean /= double(x.size());
+  for (double v : x) m.sd += (v - m.mean) * (v - m.mean);
+  m.sd = std::sqrt(m.sd / double(x.size() - 1));
+  return m;
+}
+
+TEST(SensorNoise, EachGroupHasMeanZeroAndItsStdOver10000Draws) {
+  const TrafficSnapshot s = three_vehicle_snapshot();
+  const config::ObservationConfig stds{0.5, 0.3, 0.2, false};
+  const Observation clean_merge = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0]);
+  const Observation clean_traffic = observe_traffic(SceneKind::kThreeVehicle, s, s.vehicles[1]);
+  Rng rng(derive_seed(7, "observation_noise"));
+  const SensorNoise noise{stds, rng};
+  constexpr int kDraws = 10000;
+  std::vector<double> gap, speed, time;
+  for (int i = 0; i < kDraws; ++i) {
+    const Observation m = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0], &noise);
+    gap.push_back(m.raw[2] - clean_merge.raw[2]);    // gap to the front vehicle
+    speed.push_back(m.raw[1] - clean_merge.raw[1]);  // closing speed to the rear vehicle
+    const Observation t = observe_traffic(SceneKind::kThreeVehicle, s, s.vehicles[1], &noise);
+    time.push_back(t.raw[2] - clean_traffic.raw[2]);  // TIV
+    EXPECT_EQ(t.raw[4], clean_traffic.raw[4]);        // the proximity sign gets none
+  }
+  // 4 standard errors: the mean's is sd / 100, the sd's about sd / 141
+  const struct {
+    const char* name;
+    const std::vector<double>& x;
+    double sd;
+  } groups[] = {{"gap", gap, 0.5}, {"speed", speed, 0.3}, {"time", time, 0.2}};
+  for (const auto& g : groups) {
+    const Moments m = moments(g.x);
+    EXPECT_NEAR(m.mean, 0.0, 4.0 * g.sd / 100.0) << g.name;
+    EXPECT_NEAR(m.sd, g.sd, 4.0 * g.sd / 141.0) << g.name;
+  }
+}
+
+TEST(SensorNoise, TheSameSeedGivesTheSameNoise) {
+  const TrafficSnapshot s = three_vehicle_snapshot();
+  const config::ObservationConfig stds{1.0, 1.0, 1.0, false};
+  auto reading = [&](uint64_t seed) {
+    Rng rng(seed);
+    const SensorNoise noise{stds, rng};
+    return observe_merge(SceneKind::kFullScene, s, s.vehicles[0], &noise);
+  };
+  EXPECT_EQ(reading(11), reading(11));
+  EXPECT_NE(reading(11).raw, reading(12).raw);
+}
+
+TEST(SensorNoise, ZeroNoiseIsBitIdenticalAndDrawsNothing) {
+  const TrafficSnapshot s = three_vehicle_snapshot();
+  const config::ObservationConfig off;
+  Rng rng(5);
+  const Rng untouched = rng;
+  const SensorNoise noise{off, rng};
+  for (SceneKind kind : {SceneKind::kTwoVehicle, SceneKind::kThreeVehicle, SceneKind::kFullScene}) {
+    const Observation a = observe_merge(kind, s, s.vehicles[0]);
+    const Observation b = observe_merge(kind, s, s.vehicles[0], &noise);
+    EXPECT_TRUE(same_bits(a, b));
+    const Observation c = observe_traffic(kind, s, s.vehicles[2]);
+    const Observation d = observe_traffic(kind, s, s.vehicles[2], &noise);
+    EXPECT_TRUE(same_bits(c, d));
+  }
+  EXPECT_EQ(rng, untouched);
+  // one noisy group draws for its own variables only: speed noise leaves the gaps as they were
+  const config::ObservationConfig speed_only{0.0, 1.0, 0.0, false};
+  const SensorNoise some{speed_only, rng};
+  const Observation a = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0]);
+  const Observation b = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0], &some);
+  EXPECT_EQ(b.raw[0], a.raw[0]);
+  EXPECT_EQ(b.raw[2], a.raw[2]);
+  EXPECT_EQ(b.raw[4], a.raw[4]);
+  EXPECT_NE(b.raw[1], a.raw[1]);
+  EXPECT_NE(b.raw[5], a.raw[5]);
+}
+
+TEST(SensorNoise, IsAddedBeforeTheClip) {
+  // no traffic vehicle ahead: the front gap reads 100 m, far beyond the 30 m clip; noise of 1 m
+  // moves the sensed value but the scaled one stays at the clip
+  TrafficSnapshot s;
+  s.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -40.0, 24.0),
+                veh(1, Role::kTraffic, LaneGroup::kTraffic, -50.0, 25.0)};
+  const config::ObservationConfig stds{1.0, 0.0, 0.0, false};
+  Rng rng(3);
+  const SensorNoise noise{stds, rng};
+  for (int i = 0; i < 100; ++i) {
+    const Observation o = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0], &noise);
+    EXPECT_NE(o.raw[2], kMissingGap_m);
+    EXPECT_EQ(o.scaled[2], 1.0f);
+    EXPECT_GE(o.scaled[0], -1.0f);
+    EXPECT_LE(o.scaled[0], 1.0f);
+  }
 }
 
 }  // namespace
