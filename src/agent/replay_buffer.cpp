@@ -84,8 +84,8 @@ void ReplayBuffer::rollback() {
     const auto to = static_cast<std::ptrdiff_t>(slot) * state_dim_;
     std::copy(journal_states_.begin() + from, journal_states_.begin() + from + state_dim_,
               states_.begin() + to);
-    std::copy(journal_next_states_.begin() + from,
-              journal_next_states_.begin() + from + state_dim_, next_states_.begin() + to);
+    std::copy(journal_next_states_.begin() + from, journal_next_states_.begin() + from + state_dim_,
+              next_states_.begin() + to);
     actions_[slot] = journal_actions_[i];
     rewards_[slot] = journal_rewards_[i];
     dones_[slot] = journal_dones_[i];
