@@ -7,7 +7,8 @@
 # tests/fuzz/regressions/<harness>/ with the fix, and the suite replays it from then on.
 #
 # Usage: tools/fuzz.sh [SECONDS] [HARNESS...]   (harnesses: config geometry checkpoint capture cli)
-# Environment: RAMPMERGE_FUZZ_BUILD (default build-fuzz), RAMPMERGE_FUZZ_JOBS (build jobs, 2).
+# Environment: RAMPMERGE_FUZZ_BUILD (default build-fuzz), RAMPMERGE_FUZZ_JOBS (build jobs, 2),
+# RAMPMERGE_FUZZ_RUNS (stop a harness after this many inputs, if sooner than SECONDS; default none).
 # Needs clang-14 and libclang-rt-14-dev (tools/install.sh --with-fuzz installs them).
 set -euo pipefail
 case "${1:-}" in
@@ -19,6 +20,8 @@ shift || true
 harnesses=("$@")
 [ ${#harnesses[@]} -gt 0 ] || harnesses=(config geometry checkpoint capture cli)
 case "$seconds" in ''|*[!0-9]*) echo "fuzz.sh: SECONDS must be a whole number, not '$seconds'" >&2; exit 2 ;; esac
+runs=${RAMPMERGE_FUZZ_RUNS:--1}
+case "$runs" in -1) ;; ''|*[!0-9]*) echo "fuzz.sh: RAMPMERGE_FUZZ_RUNS must be a whole number, not '$runs'" >&2; exit 2 ;; esac
 for h in "${harnesses[@]}"; do
   [ -d "$here/tests/fuzz/corpus/$h" ] || { echo "fuzz.sh: no harness '$h' (no tests/fuzz/corpus/$h)" >&2; exit 2; }
 done
@@ -45,17 +48,19 @@ for h in "${harnesses[@]}"; do
   rm -rf "$work" && mkdir -p "$work/corpus"
   log="$work/fuzz.log"
   # a fresh corpus each run, seeded from the committed one; artifacts land in $work
+  start=$(date +%s)
   set +e
-  (cd "$work" && "$build/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -rss_limit_mb=2048 \
+  (cd "$work" && "$build/tests/fuzz/fuzz_$h" -max_total_time="$seconds" -runs="$runs" -rss_limit_mb=2048 \
      -malloc_limit_mb=1024 -timeout=10 -print_final_stats=1 -artifact_prefix="$work/" \
      corpus "$here/tests/fuzz/corpus/$h") >"$log" 2>&1
   rc=$?
   set -e
-  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  ran=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  took=$(($(date +%s) - start))
   if [ "$rc" = 0 ]; then
-    echo "fuzz $h: ${runs:-?} inputs in ${seconds} s, no crash, leak or sanitizer report"
+    echo "fuzz $h: ${ran:-?} inputs in ${took} s, no crash, leak or sanitizer report"
   else
-    echo "fuzz $h: FAILED after ${runs:-?} inputs (exit $rc); input and log in $work/" >&2
+    echo "fuzz $h: FAILED after ${ran:-?} inputs (exit $rc); input and log in $work/" >&2
     grep -E "ERROR|SUMMARY|==[0-9]+==|runtime error|Test unit written" "$log" | head -20 >&2
     status=1
   fi
