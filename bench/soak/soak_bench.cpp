@@ -148,9 +148,10 @@ int main(int argc, char** argv) {
     samples.push_back(sample());
     const Sample& s = samples.back();
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%s %lld: rss %.2f MB (%.2f before trim), %d fds, %d children, replays %d/%d, %.0f s\n",
-                what, n, s.rss_mb, s.untrimmed_mb, s.fds, s.children,
-                trainer.merge_agent().replay().size(), trainer.traffic_agent().replay().size(), t);
+    std::printf(
+        "%s %lld: rss %.2f MB (%.2f before trim), %d fds, %d children, replays %d/%d, %.0f s\n",
+        what, n, s.rss_mb, s.untrimmed_mb, s.fds, s.children, trainer.merge_agent().replay().size(),
+        trainer.traffic_agent().replay().size(), t);
     std::fflush(stdout);
   };
   const training::LoopHooks hooks{.on_episode =
