@@ -14,6 +14,11 @@ using scenario::Role;
 
 MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
     : config_(config), bridge_(bridge), rules_(reward::step_rules(config.scene)) {
+  if (config.test.ego_limited()) {
+    ego_limits_ = config.scene.limits;
+    ego_limits_->a_min_mps2 = config.test.ego_limits_mps2.lo;
+    ego_limits_->a_max_mps2 = config.test.ego_limits_mps2.hi;
+  }
   // the ramp must hold the ego at the largest L the config can ask for
   const double ramp = -bridge.layout().ramp_start_x();
   double need = config.sampling.ramp_length_m.hi;
@@ -76,19 +81,10 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   RM_ASSERT(!done(), "step after the episode ended");
   RM_ASSERT(accel_by_slot.size() >= specs_.size(), "one acceleration per slot");
 
-  // an under-powered ego in test: its command is clipped to its narrower limits first
-  if (in_test_ && config_.test.ego_limited()) {
-    accel_.assign(accel_by_slot.begin(), accel_by_slot.end());
-    Limits ego = config_.scene.limits;
-    ego.a_min_mps2 = config_.test.ego_limits_mps2.lo;
-    ego.a_max_mps2 = config_.test.ego_limits_mps2.hi;
-    accel_[size_t(kEgoSlot)] = clip_accel(accel_[size_t(kEgoSlot)], ego);
-    accel_by_slot = accel_;
-  }
-
-  // command every vehicle (the step rule); a merge vehicle whose front reaches the goal line in
-  // this step moves into the traffic lane in this same step
-  reward::command_step(now_, accel_by_slot, config_.scene.limits, commands_);
+  // command every vehicle (the step rule; in test an under-powered ego has its own limits); a
+  // merge vehicle whose front reaches the goal line in this step moves into the traffic lane in
+  // this same step
+  reward::command_step(now_, accel_by_slot, config_.scene.limits, commands_, ego_limits());
   std::fill(applied_.begin(), applied_.end(), 0.0);
   for (const reward::Command& c : commands_) {
     applied_[size_t(c.slot)] = c.accel_mps2;

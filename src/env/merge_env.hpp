@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -56,6 +57,9 @@ class MergeEnv {
   // applies only if observation.noise_in_test.
   void set_in_test(bool in_test) { in_test_ = in_test; }
   bool in_test() const { return in_test_; }
+  // The ego's own limits where they are narrower than the scene's (in test with
+  // test.ego_limits_mps2), else nullptr.
+  const Limits* ego_limits() const { return in_test_ && ego_limits_ ? &*ego_limits_ : nullptr; }
 
   // The events, outcome and rewards of the last step.
   const reward::StepEvents& events() const { return events_; }
@@ -112,7 +116,7 @@ class MergeEnv {
   reward::StepEvents events_;
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
-  std::vector<double> accel_;              // the commanded accelerations after the ego's own limits
+  std::optional<Limits> ego_limits_;       // test.ego_limits_mps2, when set
   std::vector<reward::Command> commands_;  // of the last step
   reward::StepRules rules_;
   Rng rng_;

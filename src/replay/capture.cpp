@@ -166,7 +166,7 @@ ojson spec_json(const scenario::VehicleSpec& s) {
           {"tiv_threshold_s", number(s.tiv_threshold_s)}};
 }
 
-ojson header_json(const Capture& c) {
+ojson header_json_common(const Capture& c) {
   const NetworkInfo& n = c.network;
   const scenario::Scenario& s = c.scenario;
   ojson vehicles = ojson::array();
@@ -223,6 +223,16 @@ ojson header_json(const Capture& c) {
         {"collisions", {"first_slot", "second_slot", "at_fault_slot", "kind", "overlap_m"}}}},
       {"config", c.config_toml},
   };
+}
+
+ojson header_json(const Capture& c) {
+  ojson h = header_json_common(c);
+  // an under-powered ego's own limits, only when it had them (other captures are unchanged)
+  if (c.ego_limits) {
+    h["ego_limits"] = {{"a_min_mps2", number(c.ego_limits->a_min_mps2)},
+                       {"a_max_mps2", number(c.ego_limits->a_max_mps2)}};
+  }
+  return h;
 }
 
 ojson collision_row(const reward::Collision& k) {
@@ -338,6 +348,13 @@ void read_header(const Reader& r, const json& h, Capture& c) {
   c.limits.a_max_mps2 = r.num(lim, "a_max_mps2");
   c.limits.v_max_mps = r.num(lim, "v_max_mps");
   if (!(c.limits.dt_s > 0.0)) r.fail("limits.dt_s must be positive");
+  if (h.contains("ego_limits")) {
+    // an under-powered ego: its own acceleration bounds, the rest as the scene's
+    const json& e = r.at(h, "ego_limits");
+    c.ego_limits = c.limits;
+    c.ego_limits->a_min_mps2 = r.num(e, "a_min_mps2");
+    c.ego_limits->a_max_mps2 = r.num(e, "a_max_mps2");
+  }
   c.collision_tolerance_m = r.num(h, "collision_tolerance_m");
   c.max_steps = static_cast<int>(r.integer(h, "max_steps"));
   const json& s = r.at(h, "scenario");

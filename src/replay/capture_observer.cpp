@@ -96,6 +96,8 @@ void CaptureObserver::on_reset(const env::MergeEnv& env) {
   recording_ = true;
   last_written_.reset();
   current_.scenario = env.scenario();
+  current_.ego_limits.reset();
+  if (env.ego_limits() != nullptr) current_.ego_limits = *env.ego_limits();
   current_.sumo_start_time_s = session_->time_s();
   current_.steps.clear();
   known_slots_ = env.num_slots();

@@ -153,7 +153,7 @@ ReplayReport replay_episode(const Capture& c, sumo::Bridge& bridge, ReplayHooks*
         requested[size_t(v.slot)] = it->second->requested_mps2;
       }
     }
-    reward::command_step(now, requested, lim, commands);
+    reward::command_step(now, requested, lim, commands, c.ego_limits ? &*c.ego_limits : nullptr);
     for (const reward::Command& cmd : commands) {
       if (auto it = action_of.find(cmd.slot);
           it != action_of.end() && it->second->applied_mps2 != cmd.accel_mps2) {

@@ -5,14 +5,16 @@
 namespace rampmerge::reward {
 
 using scenario::LaneGroup;
+using scenario::Role;
 
 void command_step(const TrafficSnapshot& now, std::span<const double> accel_by_slot,
-                  const Limits& limits, std::vector<Command>& out) {
+                  const Limits& limits, std::vector<Command>& out, const Limits* ego_limits) {
   out.clear();
   for (const VehicleState& v : now.vehicles) {
     RM_ASSERT(v.slot >= 0 && size_t(v.slot) < accel_by_slot.size(),
               "command_step: one acceleration per slot");
-    out.push_back(command_for(v, accel_by_slot[size_t(v.slot)], limits));
+    const Limits& lim = ego_limits != nullptr && v.role == Role::kEgo ? *ego_limits : limits;
+    out.push_back(command_for(v, accel_by_slot[size_t(v.slot)], lim));
   }
 }
 

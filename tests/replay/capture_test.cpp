@@ -103,6 +103,19 @@ TEST(Capture, RoundTripsEveryFieldBitForBit) {
   EXPECT_EQ(serialize(back), text);
 }
 
+TEST(Capture, AnUnderPoweredEgosLimitsRoundTripAndAreAbsentOtherwise) {
+  Capture c = sample_capture();
+  EXPECT_EQ(serialize(c).find("ego_limits"), std::string::npos);
+  c.ego_limits = c.limits;
+  c.ego_limits->a_min_mps2 = -3.0;
+  c.ego_limits->a_max_mps2 = 2.0;
+  const Capture back = parse_capture(serialize(c), "x.capture");
+  EXPECT_EQ(back, c);
+  ASSERT_TRUE(back.ego_limits.has_value());
+  EXPECT_EQ(back.ego_limits->a_max_mps2, 2.0);
+  EXPECT_EQ(back.ego_limits->dt_s, c.limits.dt_s);
+}
+
 TEST(Capture, IsJsonLinesWithHeaderStepsOutcomeAndEnd) {
   const std::string text = serialize(sample_capture());
   EXPECT_EQ(text.rfind("{", 0), 0u);

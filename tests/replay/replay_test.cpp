@@ -155,6 +155,45 @@ void expect_headless_replays_match(const std::vector<fs::path>& files) {
   EXPECT_EQ(n, files.size());
 }
 
+// An under-powered ego in test (test.ego_limits_mps2): the capture records its own limits, so the
+// replay commands it as the test did (the step rule clips its asked +4 to +2).
+TEST(Replay, AnUnderPoweredEgoInTestReplaysToTheCapturedPositions) {
+  const auto dir = temp_dir("ego_limits");
+  config::Config cfg = shipped_config("three_vehicle");
+  cfg.test.ego_limits_mps2 = {-3.0, 2.0};
+  World world(cfg);
+  world.env->set_in_test(true);
+  const Limits& lim = cfg.scene.limits;
+  auto ego = policy::make_fixed_ego_policy("accel", lim);
+  auto constant = policy::make_traffic_policy(config::TrafficPolicy::kConstant, lim);
+  env::Controllers controllers;
+  controllers.merge = ego.get();
+  controllers.traffic = {constant.get(), nullptr, nullptr};
+  replay::CaptureOptions options;
+  options.dir = dir;
+  options.keep = replay::Keep::kAll;
+  options.source = "replay_test";
+  options.rampmerge_bin = rampmerge_bin();
+  replay::CaptureObserver capture(options, *world.env);
+  env::EpisodeRunner runner;
+  std::vector<fs::path> files;
+  for (const double d : {-10.0, 0.0, 10.0}) {
+    const auto sc = scenario::test_scenario(cfg, {25.0, 60.0, d}, config::TrafficPolicy::kConstant);
+    capture.next_episode(replay::run_capture_name("ego_limits", int64_t(files.size())), 1);
+    runner.run(*world.env, sc, 1, controllers, &capture);
+    ASSERT_TRUE(capture.last_written());
+    files.push_back(*capture.last_written());
+  }
+  EXPECT_EQ(capture.finish(), 0);
+  const replay::Capture c = replay::load_capture(files[0]);
+  ASSERT_TRUE(c.ego_limits.has_value());
+  EXPECT_EQ(c.ego_limits->a_max_mps2, 2.0);
+  EXPECT_EQ(c.ego_limits->a_min_mps2, -3.0);
+  EXPECT_EQ(c.steps[1].actions[0].requested_mps2, 4.0);
+  EXPECT_EQ(c.steps[1].actions[0].applied_mps2, 2.0);
+  expect_headless_replays_match(files);
+}
+
 TEST(Replay, TwoVehicleEpisodesReplayToTheCapturedPositions) {
   const auto dir = temp_dir("2v");
   const auto c = capture_episodes("two_vehicle", 6, dir);
