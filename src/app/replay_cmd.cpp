@@ -122,7 +122,7 @@ class GuiHooks final : public replay::ReplayHooks {
   // lane in RSS violation (docs/model.md §8, Safety; the default parameters) in the violation
   // colour, the others by role.
   void paint_step(sumo::Bridge& bridge, int step) {
-    const scenario::TrafficSnapshot snap = state_after(step);
+    const scenario::TrafficSnapshot snap = capture_->state_after(step);
     for (const auto& v : snap.vehicles) {
       const bool violates = scenario::is_merge(v.role) && v.lane == scenario::LaneGroup::kTraffic &&
                             safety::check_in_traffic_lane(snap, v, safety::RssParams{}).violated();
@@ -139,17 +139,6 @@ class GuiHooks final : public replay::ReplayHooks {
         std::to_string(step) + "/" + std::to_string(capture_->num_steps()) + "   " +
         (last ? std::string(reward::to_string(capture_->outcome)) : std::string("running"));
     view_->label_beside("rampmerge.status", bridge.vehicle_id(0), 0.0, 12.0, text, kLabelColor);
-  }
-
-  scenario::TrafficSnapshot state_after(int step) const {
-    scenario::TrafficSnapshot snap;
-    snap.step = step;
-    for (const auto& r : capture_->steps[size_t(step)].vehicles) {
-      const auto* spec = capture_->spec(r.slot);
-      if (spec == nullptr) continue;
-      snap.vehicles.push_back({r.slot, spec->role, r.lane, r.x_m, r.speed_mps, spec->length_m});
-    }
-    return snap;
   }
 
   const ReplayArgs& a_;

@@ -35,6 +35,17 @@ const std::vector<reward::Collision>& Capture::final_collisions() const {
   return steps.empty() ? kNone : steps.back().collisions;
 }
 
+scenario::TrafficSnapshot Capture::state_after(int step) const {
+  scenario::TrafficSnapshot snap;
+  snap.step = step;
+  for (const VehicleRecord& r : steps.at(size_t(step)).vehicles) {
+    const scenario::VehicleSpec* s = spec(r.slot);
+    if (s == nullptr) continue;  // parse_capture refuses such a capture
+    snap.vehicles.push_back({r.slot, s->role, r.lane, r.x_m, r.speed_mps, s->length_m});
+  }
+  return snap;
+}
+
 const scenario::VehicleSpec* Capture::spec(int slot) const {
   if (slot >= 0 && slot < int(scenario.vehicles.size())) return &scenario.vehicles[size_t(slot)];
   for (const StepRecord& s : steps) {

@@ -12,6 +12,7 @@
 #include "reward/reward.hpp"
 #include "scenario/geometry.hpp"
 #include "scenario/scenario.hpp"
+#include "scenario/snapshot.hpp"
 
 namespace rampmerge::replay {
 
@@ -112,6 +113,10 @@ struct Capture {
   const std::vector<reward::Collision>& final_collisions() const;
   // The spec of any slot of the episode, initial or inserted; nullptr if unknown.
   const scenario::VehicleSpec* spec(int slot) const;
+  // The recorded state after step `step` (0: the start) as a snapshot, the way the bridge reads
+  // one: each vehicle's slot, role, lane, x, speed and length. Precondition: 0 <= step <=
+  // num_steps().
+  scenario::TrafficSnapshot state_after(int step) const;
 
   bool operator==(const Capture&) const = default;
 };

@@ -196,6 +196,19 @@ TEST(Capture, FinalCollisionsAndSpecsOfInsertedSlots) {
   EXPECT_EQ(c.num_steps(), 1);
 }
 
+TEST(Capture, StateAfterAStepIsItsRecordsWithTheirSpecs) {
+  const Capture c = sample_capture();
+  const scenario::TrafficSnapshot s = c.state_after(1);
+  EXPECT_EQ(s.step, 1);
+  ASSERT_EQ(s.vehicles.size(), 3u);
+  EXPECT_EQ(s.vehicles[0],
+            (scenario::VehicleState{0, Role::kEgo, LaneGroup::kRamp, -27.5 + 1e-13, 25.0, 5.0}));
+  // the stream vehicle inserted in step 1 takes its role and length from its insert record
+  EXPECT_EQ(s.vehicles[2],
+            (scenario::VehicleState{2, Role::kTraffic, LaneGroup::kTraffic, -60.0, 24.13, 5.1}));
+  EXPECT_EQ(c.state_after(0).vehicles.size(), 2u);
+}
+
 TEST(Capture, Fnv1a64MatchesKnownVectors) {
   EXPECT_EQ(fnv1a64_hex(""), "cbf29ce484222325");
   EXPECT_EQ(fnv1a64_hex("a"), "af63dc4c8601ec8c");

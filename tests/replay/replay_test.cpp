@@ -584,11 +584,7 @@ TEST(Replay, FramesShowTheGoalLineAndRssViolations) {
   // RSS: violation colour exactly in the frames whose state has the merged ego in violation
   int violating = 0, on_ramp = 0;
   for (int k = 1; k <= cap.num_steps(); ++k) {
-    scenario::TrafficSnapshot snap;
-    for (const auto& v : cap.steps[size_t(k)].vehicles) {
-      const auto* spec = cap.spec(v.slot);
-      snap.vehicles.push_back({v.slot, spec->role, v.lane, v.x_m, v.speed_mps, spec->length_m});
-    }
+    const scenario::TrafficSnapshot snap = cap.state_after(k);
     const auto& e = ego(k);
     const bool merged = e.lane == scenario::LaneGroup::kTraffic;
     const bool violates =
