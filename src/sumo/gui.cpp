@@ -50,7 +50,7 @@ void GuiView::highlight(const std::string& vehicle_id, Color c) {
 
 void GuiView::draw_line_across(const std::string& id, const std::vector<std::string>& lanes,
                                double pos_m, Color c, double width_m) {
-  if (lanes.empty()) throw SumoError("draw_line_across '" + id + "': no lanes");
+  if (lanes.size() < 2) throw SumoError("draw_line_across '" + id + "': needs two lanes or more");
   // the lanes' points at pos_m, in the order given; the line runs through them and half a lane
   // width beyond the first and the last
   std::vector<libsumo::TraCIPosition> points;
@@ -72,25 +72,10 @@ void GuiView::draw_line_across(const std::string& id, const std::vector<std::str
     points.push_back(guarded("Simulation::convert2D", "",
                              [&] { return libsumo::Simulation::convert2D(edge, pos_m, index); }));
   }
-  libsumo::TraCIPosition a = points.front(), b = points.back();
+  const libsumo::TraCIPosition a = points.front(), b = points.back();
   double dx = b.x - a.x, dy = b.y - a.y;
-  double n = std::hypot(dx, dy);
-  if (n < 1e-9) {  // one lane: across it, perpendicular to its overall direction
-    const auto shape =
-        guarded("Lane::getShape", "", [&] { return libsumo::Lane::getShape(lanes[0]); });
-    if (shape.value.size() >= 2) {
-      const auto& p0 = shape.value.front();
-      const auto& p1 = shape.value.back();
-      dx = -(p1.y - p0.y);
-      dy = p1.x - p0.x;
-      n = std::hypot(dx, dy);
-    }
-    if (n < 1e-9) {
-      dx = 0.0;
-      dy = 1.0;
-      n = 1.0;
-    }
-  }
+  const double n = std::hypot(dx, dy);
+  if (n < 1e-9) throw SumoError("draw_line_across '" + id + "': its lanes lie on each other");
   dx /= n;
   dy /= n;
   libsumo::TraCIPositionVector shape;

@@ -48,9 +48,10 @@ class GuiView {
   // Sets the zoom in percent (100: the whole network fits the window).
   void set_zoom(double percent);
 
-  // Draws a line of `color`, `width_m` wide, across the lanes `lanes` (side by side, of one
+  // Draws a line of `color`, `width_m` wide, across two or more lanes side by side (of one
   // edge) at `pos_m` along them, reaching half a lane width beyond the outer two: the goal line.
-  // Throws: SumoError if SUMO does not know a lane or refuses the polygon.
+  // Throws: SumoError if fewer than two lanes are given, SUMO does not know one, or refuses the
+  // polygon.
   void draw_line_across(const std::string& id, const std::vector<std::string>& lanes, double pos_m,
                         Color color, double width_m);
 
