@@ -7,15 +7,11 @@
 // Medians count. Target: on / off <= 1.20; the cost of --ssm is reported.
 //
 // Usage: bench_safety [--repeats N] [--config FILE]   (run from anywhere)
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,36 +20,14 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rampmerge::bench::load_average;
+using rampmerge::bench::slurp;
 
 // Runs one standard test with `extra` arguments and returns its wall time (s); exits on failure.
 double run_test(const std::string& config, const std::string& extra, const fs::path& out) {
-  const char* env_bin = std::getenv("RAMPMERGE_BIN");
-  const std::string bin = env_bin ? env_bin : RAMPMERGE_BIN;
-  fs::remove_all(out);
-  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + bin + "' test --config '" +
-                          config + "' --ego constant --jobs 1 --out '" + out.string() + "' " +
-                          extra + " >/dev/null 2>'" + out.string() + ".err'";
-  const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(cmd.c_str());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "bench_safety: '%s' failed:\n%s\n", cmd.c_str(),
-                 slurp(out.string() + ".err").c_str());
-    std::exit(1);
-  }
-  return s;
-}
-
-std::string load_average() {
-  std::string s = slurp("/proc/loadavg");
-  return s.empty() ? "?" : s.substr(0, s.find(' '));
+  return rampmerge::bench::time_rampmerge_test(
+      RAMPMERGE_BIN, RAMPMERGE_SOURCE_DIR,
+      "--config '" + config + "' --ego constant --jobs 1 " + extra, out, "bench_safety");
 }
 
 }  // namespace

@@ -5,13 +5,11 @@
 //
 // Usage: bench_standard_test [--repeats N] [--config FILE]   (run from anywhere)
 #include <sys/resource.h>
-#include <sys/wait.h>
+#include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,13 +19,8 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using rampmerge::bench::load_average;
+using rampmerge::bench::slurp;
 
 // CPU time (user + system, s) of every finished child process so far.
 double children_cpu_s() {
@@ -40,29 +33,13 @@ double children_cpu_s() {
 // Runs one standard test and returns its wall time (s), or exits if it fails; adds its CPU time
 // (all its processes) to *cpu_s.
 double run_test(const std::string& config, int jobs, const fs::path& out, double* cpu_s = nullptr) {
-  const char* env_bin = std::getenv("RAMPMERGE_BIN");
-  const std::string bin = env_bin ? env_bin : RAMPMERGE_BIN;
-  fs::remove_all(out);
-  const std::string cmd = "cd '" RAMPMERGE_SOURCE_DIR "' && '" + bin + "' test --config '" +
-                          config + "' --ego constant --out '" + out.string() + "' --jobs " +
-                          std::to_string(jobs) + " >/dev/null 2>'" + out.string() + ".err'";
   const double c0 = children_cpu_s();
-  const auto t0 = std::chrono::steady_clock::now();
-  const int status = std::system(cmd.c_str());
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = rampmerge::bench::time_rampmerge_test(
+      RAMPMERGE_BIN, RAMPMERGE_SOURCE_DIR,
+      "--config '" + config + "' --ego constant --jobs " + std::to_string(jobs), out,
+      "bench_standard_test");
   if (cpu_s) *cpu_s = children_cpu_s() - c0;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::fprintf(stderr, "bench_standard_test: '%s' failed:\n%s\n", cmd.c_str(),
-                 slurp(out.string() + ".err").c_str());
-    std::exit(1);
-  }
   return s;
-}
-
-// The 1-minute load average, from /proc/loadavg ("?" if unreadable).
-std::string load_average() {
-  std::string s = slurp("/proc/loadavg");
-  return s.empty() ? "?" : s.substr(0, s.find(' '));
 }
 
 }  // namespace
