@@ -175,6 +175,15 @@ void Core::check_open() const {
   if (!world_.env) throw std::runtime_error("the environment is closed");
 }
 
+void Core::check_steppable() const {
+  check_open();
+  if (!started_) throw std::runtime_error("step() before reset()");
+  if (env().done()) {
+    throw std::runtime_error("step() after the episode ended (" + outcome() +
+                             "); call reset() first");
+  }
+}
+
 void Core::close() { world_.close(); }
 
 py::list Core::agents() const {
@@ -383,12 +392,7 @@ void Core::advance() {
 }
 
 py::tuple Core::step(const py::dict& actions) {
-  check_open();
-  if (!started_) throw std::runtime_error("step() before reset()");
-  if (env().done()) {
-    throw std::runtime_error("step() after the episode ended (" + outcome() +
-                             "); call reset() first");
-  }
+  check_steppable();
   auto& e = env();
   accel_.assign(size_t(e.num_slots()), 0.0);
   given_.assign(size_t(e.num_slots()), 0);
@@ -446,12 +450,7 @@ py::tuple Core::step(const py::dict& actions) {
 }
 
 py::tuple Core::step_ego(const py::handle& action) {
-  check_open();
-  if (!started_) throw std::runtime_error("step() before reset()");
-  if (env().done()) {
-    throw std::runtime_error("step() after the episode ended (" + outcome() +
-                             "); call reset() first");
-  }
+  check_steppable();
   auto& e = env();
   accel_.assign(size_t(e.num_slots()), 0.0);
   accel_[size_t(env::MergeEnv::kEgoSlot)] = action_value(action, "the ego");
@@ -482,16 +481,11 @@ unsigned char* row_bytes(const py::buffer& row, int obs_size) {
 }  // namespace
 
 bool Core::step_ego_into(const py::buffer& row) {
-  check_open();
+  check_steppable();
   const int ego = env::MergeEnv::kEgoSlot;
   unsigned char* p = row_bytes(row, observation::merge_size(config_.scene.kind));
   double a = 0.0;
   std::memcpy(&a, p + kRowAction, sizeof a);
-  if (!started_) throw std::runtime_error("step() before reset()");
-  if (env().done()) {
-    throw std::runtime_error("step() after the episode ended (" + outcome() +
-                             "); call reset() first");
-  }
   auto& e = env();
   accel_.assign(size_t(e.num_slots()), 0.0);
   accel_[size_t(ego)] = action_value(py::float_(a), "the ego");

@@ -117,6 +117,7 @@ class Core {
  private:
   env::MergeEnv& env() const;
   void check_open() const;
+  void check_steppable() const;  // open, reset, and the episode not over
   int parse_agent(const std::string& name) const;
   void advance();  // accel_ holds the agents' actions; fills in the rest, steps SUMO
   void observe_into(int slot, float* out) const;
