@@ -12,8 +12,10 @@
 #include "agent/ddpg_agent.hpp"
 #include "agent/n_step.hpp"
 #include "agent_test_util.hpp"
+#include "sanitizer.hpp"
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// a sanitizer brings its own malloc, which this one would replace
+#if defined(__GLIBC__) && !defined(RAMPMERGE_ASAN)
 #define RAMPMERGE_COUNT_MALLOC 1
 #endif
 

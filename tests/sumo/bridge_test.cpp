@@ -13,6 +13,7 @@
 #include "core/kinematics.hpp"
 #include "env/runner.hpp"
 #include "policy/policy.hpp"
+#include "sanitizer.hpp"
 #include "sumo_world.hpp"
 
 namespace rampmerge::sumo {
@@ -240,7 +241,7 @@ long rss_kb() {
 }
 
 TEST(Bridge, TenThousandResetsKeepMemoryFlat) {
-#ifdef __SANITIZE_ADDRESS__
+#ifdef RAMPMERGE_ASAN
   // ASan keeps freed memory in its quarantine (256 MB) and adds shadow pages, so RSS grows under
   // it whatever the code does; LeakSanitizer checks leaks there instead
   GTEST_SKIP() << "RSS says nothing under AddressSanitizer";
