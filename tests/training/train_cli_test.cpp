@@ -139,8 +139,15 @@ TEST(TrainCli, CtrlCWritesACheckpointAndResumeContinues) {
   ASSERT_EQ(
       run_rampmerge("train --config " + cfg + " --out " + straight.string() + common).exit_code, 0);
   const pid_t pid = spawn("train --config " + cfg + " --out " + stopped.string() + common);
-  ASSERT_TRUE(wait_for(stopped / "metrics.csv", 60.0));
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  // the handler is in place once episodes are being written (metrics.csv alone comes before SUMO
+  // starts, which takes over a second on a loaded machine)
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (count_lines(fs::exists(stopped / "metrics.csv") ? slurp(stopped / "metrics.csv") : "") <
+             2 &&
+         std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GE(count_lines(slurp(stopped / "metrics.csv")), 2) << "no episode within 120 s";
   ::kill(pid, SIGINT);
   int status = 0;
   ::waitpid(pid, &status, 0);
