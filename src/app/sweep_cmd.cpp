@@ -29,6 +29,7 @@ struct SweepArgs {
   std::string seeds = "1-3";
   std::vector<std::string> sets;
   std::optional<int64_t> episodes;
+  std::optional<double> minutes;
   std::string out;
   int jobs = 1;
 };
@@ -165,6 +166,8 @@ int run_sweep(const SweepArgs& a, const dist::Ranks& ranks) {
     } else {
       argv.push_back({"train", "--config", cfg.string(), "--seed", std::to_string(j.seed), "--out",
                       j.dir.string()});
+      if (a.minutes)
+        argv.back().insert(argv.back().end(), {"--minutes", fmt::format("{}", *a.minutes)});
     }
     logs.push_back(j.dir.string() + ".log");
     which.push_back(i);
@@ -233,6 +236,11 @@ void add_sweep(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
       ->check(parses_with([](const std::string& s) { (void)split_set(s); }, "KEY=V1,V2"));
   cmd->add_option("--episodes", a->episodes, "Training episodes per job (overrides train.episodes)")
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
+  cmd->add_option("--minutes", a->minutes,
+                  "Training wall time per job (train --minutes): each job ends after the episode "
+                  "in progress once spent, and sweep.csv gives the episodes it reached; with "
+                  "--episodes too, whichever comes first")
+      ->check(CLI::Range(1e-6, 1e7));
   cmd->add_option("--out", a->out, "Sweep folder (created; run again to resume)")->required();
   cmd->add_option("--jobs", a->jobs,
                   "Jobs at a time (per rank under mpirun); each job's training also scores its "

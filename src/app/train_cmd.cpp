@@ -86,6 +86,11 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
   const bool parallel = ranks.size() > 1;
   if (parallel && !a.capture.empty())
     throw ConfigError("train --capture: not under mpirun (capture from a single-process run)");
+  if (parallel && a.request.minutes) {
+    throw ConfigError(
+        "train --minutes: not under mpirun (a budget is per process; give --episodes, or run "
+        "the jobs of `rampmerge sweep --minutes` under mpirun)");
+  }
   // rank 0 owns the run folder; the others learn whether it could open it
   std::optional<training::RunFolder> run;
   std::string error;
@@ -126,7 +131,21 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
       parallel ? fmt::format(" ({} ranks, rounds of {} steps each)", ranks.size(), a.round_steps)
                : "");
 
+  // a time budget: --minutes sets it (on resume: replaces it), else the run's own, if any
+  std::optional<training::TimeBudget> budget;
+  if (run && !parallel) {
+    budget = training::read_time_budget(*run);
+    if (a.request.minutes) {
+      budget = training::TimeBudget{*a.request.minutes, budget ? budget->spent_s : 0.0};
+      training::write_time_budget(*run, *budget);
+    }
+    if (budget) {
+      spdlog::info("train: time budget {} min, {:.1f} s spent before this call", budget->minutes,
+                   budget->spent_s);
+    }
+  }
   Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s);
+  auto spent_s = [&] { return (budget ? budget->spent_s : 0.0) + progress.elapsed_s(); };
   Recent recent(1000);
   int64_t start = trainer.episodes_done(), done = start, steps = 0;
   const training::LoopHooks hooks{
@@ -142,8 +161,10 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
           },
       .on_checkpoint =
           [&](const fs::path& c) {
+            if (budget) training::write_time_budget(*run, {budget->minutes, spent_s()});
             if (scorer) scorer->send(c.filename().string());
-          }};
+          },
+      .out_of_time = [&] { return budget && spent_s() >= 60.0 * budget->minutes; }};
   training::LoopEnd end;
   if (parallel) {
     end =
@@ -189,6 +210,11 @@ void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
       ->check(CLI::Range(int64_t{1}, int64_t{1} << 40));
   cmd->add_option("--seed", r.seed, "Override the config's seed");
   cmd->add_flag("--resume", r.resume, "Continue the run in --out from its last checkpoint");
+  cmd->add_option("--minutes", r.minutes,
+                  "Wall-time budget for training: the run ends after the episode in progress once "
+                  "it is spent, as if --episodes had been that episode (kept across --resume; "
+                  "docs/training.md)")
+      ->check(CLI::Range(1e-6, 1e7));
   cmd->add_option("--capture", a->capture,
                   "Capture one episode every train.capture_every into this folder");
   cmd->add_flag("--no-fcd", a->no_fcd,

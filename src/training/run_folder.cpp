@@ -175,6 +175,12 @@ void RunFolder::truncate_metrics(int64_t episodes) {
   open_metrics();
 }
 
+void RunFolder::set_episodes(int64_t episodes) const {
+  config::Config c = config::load_config(config_file());
+  c.train.episodes = episodes;
+  write_file_atomic(config_file(), config::to_toml(c));
+}
+
 void RunFolder::write_checkpoint(const Trainer& trainer, bool periodic) {
   agent::CheckpointFile file;
   trainer.save(file);

@@ -56,6 +56,10 @@ class RunFolder {
   // Throws: IoError if metrics.csv holds fewer complete rows than that.
   void truncate_metrics(int64_t episodes);
 
+  // Sets train.episodes in the run's config.toml (atomically): a run ended early by its time
+  // budget then reads as the run of that many episodes. Throws: IoError, ConfigError.
+  void set_episodes(int64_t episodes) const;
+
   // Writes a trainer checkpoint as checkpoints/ckpt_<episode>.ckpt (periodic) and resume.ckpt.
   void write_checkpoint(const Trainer& trainer, bool periodic);
   // The same for a checkpoint's bytes after `episodes` episodes (parallel runs).

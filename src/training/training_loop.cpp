@@ -2,13 +2,19 @@
 
 #include <spdlog/spdlog.h>
 
-#include <csignal>
+#include <fmt/format.h>
 
+#include <csignal>
+#include <cstdio>
+
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "training/parallel_loop.hpp"
 #include "training/stop_signals.hpp"
 
 namespace rampmerge::training {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -86,6 +92,27 @@ void resume_from_latest(Trainer& trainer, RunFolder& run) {
   run.truncate_metrics(trainer.episodes_done());
 }
 
+std::optional<TimeBudget> read_time_budget(const RunFolder& run) {
+  const fs::path file = run.dir() / "time_budget.json";
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return std::nullopt;
+  const std::string text = read_file(file);
+  TimeBudget b;
+  if (std::sscanf(text.c_str(), "{\"minutes\": %lf, \"spent_s\": %lf}", &b.minutes, &b.spent_s) !=
+          2 ||
+      !(b.minutes > 0.0) || !(b.spent_s >= 0.0)) {
+    throw IoError("'" + file.string() +
+                  "': not a time budget (expected {\"minutes\": M, \"spent_s\": S}, M > 0)");
+  }
+  return b;
+}
+
+void write_time_budget(const RunFolder& run, const TimeBudget& b) {
+  write_file_atomic(
+      run.dir() / "time_budget.json",
+      fmt::format("{{\"minutes\": {}, \"spent_s\": {:.3f}}}\n", b.minutes, b.spent_s));
+}
+
 namespace {
 
 // One trainer step. A SUMO failure drops the episode it broke, writes resume.ckpt of the last
@@ -119,8 +146,14 @@ LoopEnd train_loop(Trainer& trainer, RunFolder& run, const config::TrainConfig& 
     const EpisodeRecord& r = trainer.last_episode();
     run.append_metrics(r);
     if (hooks.on_episode) hooks.on_episode(r);
-    // checkpoint cadence: every checkpoint_every episodes and after the last
     const int64_t done = trainer.episodes_done();
+    if (done < trainer.episodes_total() && hooks.out_of_time && hooks.out_of_time()) {
+      trainer.set_episodes_total(done);
+      run.set_episodes(done);
+      spdlog::info("time budget spent after episode {}: the run ends here (as --episodes {})", done,
+                   done);
+    }
+    // checkpoint cadence: every checkpoint_every episodes and after the last
     const bool periodic = done % train.checkpoint_every == 0 || done == trainer.episodes_total();
     if (periodic) {
       run.write_checkpoint(trainer, true);

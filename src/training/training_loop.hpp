@@ -21,7 +21,24 @@ struct TrainRequest {
   std::optional<int64_t> episodes;          // overrides train.episodes
   std::optional<int64_t> checkpoint_every;  // overrides train.checkpoint_every
   std::optional<uint64_t> seed;             // overrides seed
+  std::optional<double> minutes;  // a wall-time budget for the run's training (TimeBudget)
 };
+
+// A wall-time budget for a run's training (`train --minutes`). The training time spent so far is
+// kept in DIR/time_budget.json, rewritten at every periodic checkpoint, so a resumed run spends
+// only what is left. Once spent, the run ends after the episode in progress as if train.episodes
+// had been that episode: a final checkpoint, scored as any other, and train.episodes in the run's
+// config.toml set to it. The run is then the one `train --episodes N` gives (same metrics.csv and
+// checkpoints); only where N falls depends on the machine.
+struct TimeBudget {
+  double minutes = 0.0;
+  double spent_s = 0.0;  // training time of the earlier calls on this run
+};
+
+// The run's budget, if it has one. Throws: IoError if the file is unreadable or malformed.
+std::optional<TimeBudget> read_time_budget(const RunFolder& run);
+// Writes it atomically. Throws: IoError.
+void write_time_budget(const RunFolder& run, const TimeBudget& budget);
 
 // The config of a request: on resume the run's own config.toml (a --config given too must equal
 // it but for train.episodes), else the file with the overrides; train.episodes from --episodes.
@@ -41,6 +58,9 @@ struct LoopHooks {
   std::function<void(const EpisodeRecord&)> on_episode;  // after its metrics row
   std::function<void(const std::filesystem::path&)>
       on_checkpoint;  // a periodic checkpoint, written
+  // Asked after each episode short of the last: true ends the run there (a time budget spent),
+  // as if trainer.episodes_total() had been that episode.
+  std::function<bool()> out_of_time = {};
 };
 
 // How the loop ended.

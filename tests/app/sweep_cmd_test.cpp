@@ -84,6 +84,24 @@ TEST(SweepCli, TwoVariantsTwoSeedsTabulateMeansAndCisAndResume) {
   EXPECT_EQ(slurp(out / "sweep.md"), md);
 }
 
+// --minutes: every job trains for that wall time; sweep.csv gives the episodes each reached, which
+// is what the job's own config.toml now says.
+TEST(SweepCli, AMinutesBudgetEndsEachJobAndTheTableSaysWhere) {
+  const fs::path out = testing::scratch_path("rampmerge_sweep", "minutes");
+  const auto r =
+      run_rampmerge("sweep --config " + tiny_config().string() +
+                    " --seeds 1 --episodes 1000000 --minutes 0.03 --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = csv_rows(slurp(out / "sweep.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  const long n = std::stol(rows[0][2]);
+  EXPECT_GT(n, 0);
+  EXPECT_LT(n, 1000000);
+  EXPECT_THAT(slurp(out / "v0" / "s1" / "config.toml"),
+              ::testing::HasSubstr("\nepisodes = " + std::to_string(n) + "  #"));
+  EXPECT_TRUE(fs::is_regular_file(out / "v0" / "s1" / "time_budget.json"));
+}
+
 TEST(SweepCli, BadInputIsRefusedWithItsName) {
   const fs::path out = testing::scratch_path("rampmerge_sweep", "bad");
   const std::string base = "sweep --config " + tiny_config().string() + " --out " + out.string();

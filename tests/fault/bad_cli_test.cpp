@@ -94,6 +94,8 @@ TEST(BadCommandLine, Train) {
           {"garbage", "train " + kCfg + " --out a --checkpoint-every 0", "--checkpoint-every"},
           {"garbage", "train " + kCfg + " --out a --round-steps many", "many"},
           {"garbage", "train " + kCfg + " --out a --seed ' '", "--seed"},
+          {"garbage", "train " + kCfg + " --out a --minutes 0", "--minutes"},
+          {"garbage", "train " + kCfg + " --out a --minutes soon", "soon"},
       });
 }
 
@@ -182,6 +184,7 @@ TEST(BadCommandLine, Sweep) {
                                         {"garbage", base + " --set noequals", "noequals"},
                                         {"garbage", base + " --jobs 0", "--jobs"},
                                         {"garbage", base + " --episodes x", "x"},
+                                        {"garbage", base + " --minutes -3", "--minutes"},
                                     });
 }
 

@@ -132,6 +132,47 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
   EXPECT_EQ(slurp(straight / "metrics.csv"), slurp(killed / "metrics.csv"));
 }
 
+// --minutes: the run ends after the episode in progress once the budget is spent, and is then the
+// run `--episodes N` gives for the N it reached; a resumed run keeps the budget and its spending.
+TEST(TrainCli, ATimeBudgetEndsTheRunAsItsEpisodeCountWould) {
+  const std::string cfg = quick_config().string();
+  const fs::path timed = temp("timed"), counted = temp("counted");
+  const auto r = run_rampmerge("train --config " + cfg + " --out " + timed.string() +
+                               " --episodes 1000000 --checkpoint-every 200 --minutes 0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("time budget spent after episode")) << r.err;
+  const std::string metrics = slurp(timed / "metrics.csv");
+  const int n = count_lines(metrics) - 1;
+  ASSERT_GT(n, 0);
+  ASSERT_LT(n, 1000000);
+  EXPECT_THAT(slurp(timed / "config.toml"),
+              ::testing::HasSubstr("\nepisodes = " + std::to_string(n) + "  #"));
+  EXPECT_THAT(slurp(timed / "time_budget.json"), ::testing::HasSubstr("{\"minutes\": 0.05, "));
+  const fs::path last = training::RunFolder::open(timed).checkpoint_file(n);
+  ASSERT_TRUE(fs::is_regular_file(last)) << last;
+
+  const auto c = run_rampmerge("train --config " + cfg + " --out " + counted.string() +
+                               " --episodes " + std::to_string(n) + " --checkpoint-every 200");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(slurp(counted / "metrics.csv"), metrics);
+  EXPECT_EQ(slurp(counted / "config.toml"), slurp(timed / "config.toml"));
+  EXPECT_EQ(slurp(training::RunFolder::open(counted).checkpoint_file(n)), slurp(last));
+
+  // resuming the finished run trains nothing more
+  const auto again = run_rampmerge("train --out " + timed.string() + " --resume");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(slurp(timed / "metrics.csv"), metrics);
+  // a corrupt budget file is refused, naming it
+  std::ofstream(timed / "time_budget.json") << "{\"minutes\": -1}";
+  const auto bad = run_rampmerge("train --out " + timed.string() + " --resume");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("time_budget.json")) << bad.err;
+  EXPECT_EQ(
+      run_rampmerge("train --config " + cfg + " --out " + temp("zero").string() + " --minutes 0")
+          .exit_code,
+      2);
+}
+
 TEST(TrainCli, CtrlCWritesACheckpointAndResumeContinues) {
   const std::string cfg = quick_config().string();
   const fs::path straight = temp("int_straight"), stopped = temp("int_stopped");
