@@ -53,6 +53,10 @@ def read_csv(path, required):
         with open(path, newline="") as f:
             reader = csv.DictReader(f)
             missing = [c for c in required if c not in (reader.fieldnames or [])]
+            if "speed" in (reader.fieldnames or []) and "gap" in required:
+                # a speed axis (test.speeds_mps): the cells of one (gap, L, d) repeat per speed
+                fail(f"{path} has a speed column (test.speeds_mps with several speeds); these plots "
+                     "draw one speed: test one speed per folder, or use tables.md's per-speed tables")
             if missing:
                 fail(f"{path} lacks the columns {missing} (has {reader.fieldnames})")
             rows = [r for r in reader if None not in r.values()]

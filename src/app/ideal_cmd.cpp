@@ -24,6 +24,13 @@ int run_ideal(const IdealArgs& a) {
   const config::Config cfg = load(a.config, std::nullopt);
   const auto grid = scenario::test_grid(cfg.test);
   if (grid.empty()) throw ConfigError(a.config + ": the test grid is empty");
+  // ideal.csv and ideal.md are keyed by (gap, L, d); the standard test computes the bounds of
+  // every speed of a speed axis itself (bounds.csv)
+  if (cfg.test.speeds_mps.size() > 1)
+    throw ConfigError(a.config + ": key 'test.speeds_mps' lists " +
+                      std::to_string(cfg.test.speeds_mps.size()) +
+                      " speeds; `rampmerge ideal` tables one speed at a time (give a config with "
+                      "one speed; `rampmerge test` writes every speed's bounds in bounds.csv)");
   spdlog::info("ideal: {} cells of {} ({} gaps x {} ramp lengths x {} differentials)", grid.size(),
                config::to_string(cfg.scene.kind), cfg.test.gaps_m.size(),
                cfg.test.ramp_lengths_m.size(), cfg.test.differentials_m.size());

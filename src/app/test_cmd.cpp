@@ -54,11 +54,14 @@ std::unique_ptr<replay::CaptureObserver> make_capture(const TestArgs& a, env::Me
 }
 
 // The hook that arms the observer for every episode of the test.
-evaluation::StandardTest::EpisodeHook capture_hook(replay::CaptureObserver* c) {
+// A grid with several speeds names the speed too.
+evaluation::StandardTest::EpisodeHook capture_hook(replay::CaptureObserver* c,
+                                                   const config::Config& cfg) {
   if (!c) return {};
-  return [c](const scenario::GridCell& cell, config::TrafficPolicy p, int e,
-             uint64_t seed) -> env::StepObserver* {
-    c->next_episode(replay::test_capture_name(cell, p, e), seed);
+  const bool with_speed = cfg.test.speeds_mps.size() > 1;
+  return [c, with_speed](const scenario::GridCell& cell, const std::string& traffic, int e,
+                         uint64_t seed) -> env::StepObserver* {
+    c->next_episode(replay::test_capture_name(cell, traffic, e, with_speed), seed);
     return c;
   };
 }
@@ -95,7 +98,7 @@ evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
     if (a.no_fcd) run.worker_args.push_back("--no-fcd");
     run.arm = [&](env::MergeEnv& env) {
       observer = make_capture(a, env);
-      return capture_hook(observer.get());
+      return capture_hook(observer.get(), cfg);
     };
   }
   Progress progress("test", int64_t(scenario::test_grid(cfg.test).size()),
@@ -127,7 +130,7 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
         if (::write(1, &dot, 1) < 0) {
         }  // progress for the parent; it may have gone away
       },
-      capture_hook(capture.get()));
+      capture_hook(capture.get(), cfg));
   finish_capture(capture.get(), a.capture);
   if (a.ssm) {
     capture.reset();

@@ -33,6 +33,12 @@ std::string toml_policies(const std::vector<TrafficPolicy>& v) {
   return "[" + format::join(t, ", ") + "]";
 }
 
+std::string toml_mixes(const std::vector<TrafficMix>& v) {
+  std::vector<std::string> t;
+  for (const auto& m : v) t.push_back("\"" + m.name() + "\"");
+  return "[" + format::join(t, ", ") + "]";
+}
+
 std::string toml_range(double lo, double hi) {
   return "[" + toml_number(lo) + ", " + toml_number(hi) + "]";
 }
@@ -90,13 +96,21 @@ void visit_schema(Config& c, V& v) {
   v.list("differentials_m", c.test.differentials_m, -500.0, 500.0, "m", D,
          "grid: start differentials d");
   v.list("gaps_m", c.test.gaps_m, 0.0, 500.0, "m", D, "grid: traffic gaps");
-  v.number("speed_mps", c.test.speed_mps, 0.0, 100.0, "m/s", D, "initial speed of every vehicle");
+  v.list("speeds_mps", c.test.speeds_mps, 0.0, 100.0, "m/s", D,
+         "grid: initial speed of every vehicle; several speeds are a grid axis (the paper's "
+         "Future Work)");
+  v.synonym("speed_mps", c.test.speeds_mps, "speeds_mps", 0.0, 100.0, "m/s", D,
+            "the earlier single test speed: v reads as test.speeds_mps = [v] (not with it)");
   v.number("length_m", c.test.length_m, 1.0, 30.0, "m", D, "length of every vehicle");
   v.number("tiv_threshold_s", c.test.tiv_threshold_s, 0.0, 10.0, "s", P,
            "constant-policy TIV threshold in test");
   v.integer("random_episodes", c.test.random_episodes, 1, 10000, "episodes", D,
             "seeded episodes per cell under the random policy");
   v.policies("traffic_policies", c.test.traffic_policies, P, "policies every cell is run under");
+  v.mixes("traffic_mixes", c.test.traffic_mixes, D,
+          "mixed traffic, run in every cell beside the policies: \"constant+random\" gives R the "
+          "first name, the vehicle ahead the second, repeating (docs/model.md §8; the paper's "
+          "Future Work)");
   v.number("post_merge_s", c.test.post_merge_s, 0.0, 60.0, "s", D,
            "run on this long after the ego merges, counting post-merge collisions apart (0: end "
            "at the merge, as the paper)");
@@ -357,6 +371,42 @@ class Parser {
     out = std::move(v);
   }
 
+  // The old name of a one-element list: `key` = v reads as `target` = [v]; both given is refused.
+  void synonym(const char* key, std::vector<double>& out, const char* target, double lo, double hi,
+               const char*, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    if (current_->get(target) != nullptr)
+      fail(key, *n, std::string("gives the same as '") + full(target) + "': give only one");
+    const double x = as_double(key, *n);
+    check_bounds(key, *n, x, lo, hi);
+    out = {x};
+  }
+
+  void mixes(const char* key, std::vector<TrafficMix>& out, Origin, const char*) {
+    const toml::node* n = get(key);
+    if (!n) return;
+    const toml::array* a = n->as_array();
+    if (a == nullptr) fail(key, *n, "must be a list of mixes such as \"constant+random\"");
+    std::vector<TrafficMix> v;
+    for (const toml::node& e : *a) {
+      const auto s = e.value_exact<std::string>();
+      const auto m = s ? parse_mix(*s) : std::nullopt;
+      if (!m) {
+        fail(key, e,
+             "must hold policy names joined by '+' (each one of " + kTrafficPolicyNames.words() +
+                 "), such as \"constant+random\"");
+      }
+      if (std::all_of(m->policies.begin(), m->policies.end(),
+                      [&](TrafficPolicy p) { return p == m->policies.front(); })) {
+        fail(key, e, "names one policy: list it in test.traffic_policies");
+      }
+      if (std::find(v.begin(), v.end(), *m) != v.end()) fail(key, e, "lists a mix twice");
+      v.push_back(*m);
+    }
+    out = std::move(v);
+  }
+
   // Fails on any key or table the schema did not read.
   void finish() {
     for (const auto& [k, node] : root_) {
@@ -471,6 +521,12 @@ class Writer {
   void policies(const char* key, std::vector<TrafficPolicy>& v, Origin, const char*) {
     line(key, toml_policies(v), "");
   }
+  // a synonym is read, never written: its target holds the value
+  void synonym(const char*, std::vector<double>&, const char*, double, double, const char*, Origin,
+               const char*) {}
+  void mixes(const char* key, std::vector<TrafficMix>& v, Origin, const char*) {
+    line(key, toml_mixes(v), "");
+  }
   std::string str() const { return out_.str(); }
 
  private:
@@ -539,6 +595,15 @@ class Documenter {
   void policies(const char* key, std::vector<TrafficPolicy>& v, Origin o, const char* doc) {
     add(key, "list of strings", toml_policies(v), "", kTrafficPolicyNames.words(), o, doc);
   }
+  void synonym(const char* key, std::vector<double>&, const char*, double lo, double hi,
+               const char* unit, Origin o, const char* doc) {
+    add(key, "number", "(unset)", unit, toml_range(lo, hi), o, doc);
+  }
+  void mixes(const char* key, std::vector<TrafficMix>& v, Origin o, const char* doc) {
+    add(key, "list of strings", toml_mixes(v), "",
+        "names of " + kTrafficPolicyNames.words() + " joined by '+', at least two different", o,
+        doc);
+  }
   std::vector<KeyDoc> docs;
 
  private:
@@ -578,13 +643,60 @@ void validate(const Config& c, const std::string& file) {
     bad("key 'sampling.speed_mps' = " + toml_range(c.sampling.speed_mps) +
         ": exceeds scene.v_max_mps = " + toml_number(vmax));
   }
-  if (c.test.speed_mps > vmax) {
-    bad("key 'test.speed_mps' = " + toml_number(c.test.speed_mps) +
-        ": exceeds scene.v_max_mps = " + toml_number(vmax));
+  for (size_t i = 0; i < c.test.speeds_mps.size(); ++i) {
+    const double v = c.test.speeds_mps[i];
+    const std::string shown = "key 'test.speeds_mps' = " + toml_list(c.test.speeds_mps);
+    if (v > vmax) {
+      bad(shown + ": " + toml_number(v) + " exceeds scene.v_max_mps = " + toml_number(vmax) +
+          " (test.speed_mps = v reads as test.speeds_mps = [v])");
+    }
+    for (size_t k = 0; k < i; ++k) {
+      if (c.test.speeds_mps[k] == v) bad(shown + ": lists the speed " + toml_number(v) + " twice");
+    }
+  }
+  if (c.scene.kind == SceneKind::kTwoVehicle && !c.test.traffic_mixes.empty()) {
+    bad("key 'test.traffic_mixes' = " + toml_mixes(c.test.traffic_mixes) +
+        ": a two_vehicle scene has one traffic vehicle, so a mix needs three_vehicle or "
+        "full_scene");
   }
 }
 
+// The keys read as another key (Parser::synonym), for with_override.
+struct Synonym {
+  std::string_view key, target;
+};
+constexpr Synonym kSynonyms[] = {{"test.speed_mps", "speeds_mps"}};
+
 }  // namespace
+
+std::string TrafficMix::name() const {
+  std::vector<std::string> names;
+  for (TrafficPolicy p : policies) names.emplace_back(to_string(p));
+  return format::join(names, "+");
+}
+
+TrafficPolicy TrafficMix::at(int64_t k) const {
+  const auto n = int64_t(policies.size());
+  return policies[size_t(((k % n) + n) % n)];
+}
+
+bool TrafficMix::has(TrafficPolicy p) const {
+  return std::find(policies.begin(), policies.end(), p) != policies.end();
+}
+
+std::optional<TrafficMix> parse_mix(std::string_view text) {
+  TrafficMix m;
+  size_t from = 0;
+  while (true) {
+    const size_t plus = text.find('+', from);
+    const auto p = kTrafficPolicyNames.parse(text.substr(from, plus - from));
+    if (!p) return std::nullopt;
+    m.policies.push_back(*p);
+    if (plus == std::string_view::npos) break;
+    from = plus + 1;
+  }
+  return m;
+}
 
 Config parse_config(std::string_view text, const std::string& name,
                     const std::filesystem::path& base_dir) {
@@ -626,7 +738,15 @@ Config with_override(const Config& config, const std::string& assignment, const 
   toml::table root = toml::parse(to_toml(config));
   toml::table* t = root[table].as_table();
   if (!t) throw ConfigError(what + " '" + assignment + "': unknown table '" + table + "'");
-  if (!t->contains(name))
+  // a synonym replaces its target (test.speed_mps=20 sets test.speeds_mps to [20])
+  bool synonym = false;
+  for (const Synonym& s : kSynonyms) {
+    if (key == s.key) {
+      t->erase(s.target);
+      synonym = true;
+    }
+  }
+  if (!synonym && !t->contains(name))
     throw ConfigError(what + " '" + assignment + "': unknown key '" + key + "'");
   t->insert_or_assign(name, *parsed.get("v"));
   std::ostringstream out;

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,6 +29,28 @@ inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{
 constexpr std::string_view to_string(TrafficPolicy policy) {
   return kTrafficPolicyNames.name(policy);
 }
+
+// A combination of traffic policies for the standard test, written "constant+random" (docs/model.md
+// §8, "Variants"; the paper's Future Work). The traffic vehicles take the names in turn, counting
+// from the reference vehicle R (d = x_ego - x_ref) downstream: R drives the first name, the
+// vehicle ahead of it the second, and so on, the names repeating when the scene has more vehicles
+// than names; vehicles behind R count backwards (R's follower drives the last name). In the full
+// scene, a vehicle the stream inserts later draws one of the names uniformly, from the episode's
+// RNG, as training's stream draws from sampling.traffic_policies.
+struct TrafficMix {
+  std::vector<TrafficPolicy> policies;  // at least two, not all the same
+
+  // "constant+random".
+  std::string name() const;
+  // The policy of the traffic vehicle k places ahead of R (k < 0: behind it).
+  TrafficPolicy at(int64_t k) const;
+  bool has(TrafficPolicy p) const;
+
+  bool operator==(const TrafficMix&) const = default;
+};
+
+// Parses names joined by '+' ("constant+random"); nullopt if a name is unknown or empty.
+std::optional<TrafficMix> parse_mix(std::string_view text);
 
 // A closed interval [lo, hi] to sample from uniformly; lo == hi is a fixed value.
 struct Range {
@@ -70,12 +93,17 @@ struct TestConfig {
   std::vector<double> ramp_lengths_m{10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 125, 150};
   std::vector<double> differentials_m{-20, -15, -10, -5, 0, 5, 10, 15, 20};
   std::vector<double> gaps_m{5, 10, 15, 25, 50, 100};
-  double speed_mps = 25.0;
+  // grid: the initial speed of every vehicle; several speeds are a grid axis (the paper's Future
+  // Work). The old key test.speed_mps = v is read as [v].
+  std::vector<double> speeds_mps{25.0};
   double length_m = 5.0;
   double tiv_threshold_s = 0.8;
   int random_episodes = 20;
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
+  // rows beside the paper's one-policy-per-episode rows: each mix is run in every cell (empty:
+  // none; the paper's Future Work)
+  std::vector<TrafficMix> traffic_mixes;
   double post_merge_s = 0.0;  // run on this long after the ego merges (0: the paper's protocol)
   // an under-powered ego: its commanded acceleration is clipped to [lo, hi] in test, within the
   // training limits ([0, 0]: off, the training limits; the paper's Future Work)

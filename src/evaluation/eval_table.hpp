@@ -16,6 +16,8 @@ using config::TrafficPolicy;
 struct CellStats {
   int64_t cell = 0;  // index into the grid (scenario::test_grid order)
   TrafficPolicy policy = TrafficPolicy::kConstant;
+  int mix = -1;  // mixed traffic: index into EvalTable::mixes (`policy` unused); -1: every traffic
+                 // vehicle drives `policy` (the paper's rows)
   int64_t episodes = 0;
   int64_t collisions = 0;          // episodes that ended in a merge collision (docs/model.md §6):
                                    // the ego's, or the full scene's front merge vehicle's
@@ -61,6 +63,9 @@ struct CellIdeal {
   int64_t ego_vs_random = 0;     // random-traffic episodes no merge controller keeps free of a
                                  // merge collision (ideal::Oracle::solve_random_episode); 0 if
                                  // random traffic was not run
+  std::vector<int64_t> mix_bound{};  // per mix of the test (EvalTable::mixes): the fewest merge
+                                   // collisions any merge controller can have in its episodes
+                                   // (see MixBound)
 
   bool operator==(const CellIdeal&) const = default;
 };
@@ -71,10 +76,25 @@ struct CellIdeal {
 // the cooperative table against reactive traffic (a learned controller that could make room).
 int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
 
-// A traffic policy of the test config that was not run, and why.
+// The same for one row of a table, a paper row or a mix (CellIdeal::mix_bound).
+int64_t best_achievable(const CellIdeal& ideal, const CellStats& row);
+
+// Which bound covers a mix: with a reactive vehicle, the cooperative table (the reactive vehicle
+// could make room, as for the reactive rows; a loose bound, since the mix's rule-based vehicles do
+// not); otherwise the per-episode search against the mix's constant and random vehicles knowing
+// the episode's draws (ideal::Oracle::solve_random_episode, a clairvoyant bound as for random
+// traffic). No mix uses ego_vs_constant: its traffic is not all constant.
+enum class MixBound { kCooperative, kPerEpisode };
+MixBound mix_bound(const config::TrafficMix& mix);
+std::string_view to_string(MixBound b);
+
+// A traffic policy (or mix) of the test config that was not run, and why.
 struct SkippedPolicy {
   TrafficPolicy policy = TrafficPolicy::kReactive;
   std::string reason;
+  std::string mix{};  // the mix's name, or empty: `policy`
+
+  std::string name() const { return mix.empty() ? std::string(config::to_string(policy)) : mix; }
 
   bool operator==(const SkippedPolicy&) const = default;
 };
@@ -84,13 +104,20 @@ struct EvalTable {
   std::string ego;  // the ego spec, as given
   std::vector<scenario::GridCell> grid;
   std::vector<TrafficPolicy> policies;  // run, in config order
+  std::vector<config::TrafficMix> mixes;  // run, in config order (test.traffic_mixes)
   std::vector<SkippedPolicy> skipped;
-  std::vector<CellStats> rows;   // grid.size() * policies.size()
+  std::vector<CellStats> rows;   // grid.size() * rows_per_cell(): per cell the policies, then mixes
   std::vector<CellIdeal> ideal;  // grid.size(), or empty if not computed
+  std::vector<double> speeds;    // the grid's speeds (test.speeds_mps), in config order
 
-  const CellStats& at(size_t cell, size_t policy) const {
-    return rows[cell * policies.size() + policy];
-  }
+  size_t rows_per_cell() const { return policies.size() + mixes.size(); }
+  // Row `i` of a cell: policy i, then mix i - policies.size().
+  const CellStats& at(size_t cell, size_t i) const { return rows[cell * rows_per_cell() + i]; }
+  // The traffic of row `i` of a cell: "constant", or a mix's "constant+random".
+  std::string row_name(size_t i) const;
+  std::string row_name(const CellStats& r) const;
+  // Whether the grid has a speed axis (more than one speed): the outputs then carry the speed.
+  bool several_speeds() const { return speeds.size() > 1; }
   bool operator==(const EvalTable&) const = default;
 };
 

@@ -50,7 +50,7 @@ SelectionRow score(const ShardResults& results) {
   for (const CellStats& r : results.rows) {
     const auto it = ideal.find(r.cell);
     if (it != ideal.end())
-      per_cell[r.cell].second += best_achievable(*it->second, r.policy, r.episodes);
+      per_cell[r.cell].second += best_achievable(*it->second, r);
   }
   s.mean_accel = s.accel_steps ? accel_sum / double(s.accel_steps) : 0.0;
   s.mean_decel = s.decel_steps ? decel_sum / double(s.decel_steps) : 0.0;

@@ -46,11 +46,29 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
         reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic, config);
       } else {
         skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" +
-                                   ego.text() + "', give --traffic-checkpoint PATH"});
+                                   ego.text() + "', give --traffic-checkpoint PATH",
+                            ""});
         continue;
       }
     }
     if (std::find(policies_.begin(), policies_.end(), p) == policies_.end()) policies_.push_back(p);
+  }
+  // the mixes: one with reactive traffic needs the traffic network too
+  for (const config::TrafficMix& m : config.test.traffic_mixes) {
+    if (m.has(TrafficPolicy::kReactive) && !reactive_) {
+      if (traffic_checkpoint) {
+        reactive_ = load_network_policy(*traffic_checkpoint, Network::kTraffic, config);
+      } else if (ego.kind == EgoSpec::Kind::kCheckpoint) {
+        reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic, config);
+      } else {
+        skipped_.push_back({TrafficPolicy::kReactive,
+                            "its reactive traffic needs a traffic network: with the fixed ego '" +
+                                ego.text() + "', give --traffic-checkpoint PATH",
+                            m.name()});
+        continue;
+      }
+    }
+    mixes_.push_back(m);
   }
   if (traffic_checkpoint && !reactive_) {
     // not needed by this config's policies, but a wrong path is still a mistake worth reporting
@@ -58,7 +76,7 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
       throw CheckpointError("checkpoint '" + traffic_checkpoint->string() + "': no such file");
     }
   }
-  if (policies_.empty())
+  if (policies_.empty() && mixes_.empty())
     throw ConfigError(where + ": no traffic policy of test.traffic_policies can be run");
 }
 
@@ -66,12 +84,18 @@ int StandardTest::episodes_per_cell(TrafficPolicy p) const {
   return p == TrafficPolicy::kRandom ? config_.test.random_episodes : 1;
 }
 
+int StandardTest::episodes_per_cell(const config::TrafficMix& m) const {
+  return m.has(TrafficPolicy::kRandom) ? config_.test.random_episodes : 1;
+}
+
 EvalTable StandardTest::empty_table() const {
   EvalTable t;
   t.ego = ego_spec_.text();
   t.grid = grid_;
   t.policies = policies_;
+  t.mixes = mixes_;
   t.skipped = skipped_;
+  t.speeds = config_.test.speeds_mps;
   return t;
 }
 
@@ -102,34 +126,38 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
   ShardResults out;
   env::EpisodeRunner runner;
   runner.set_safety(rss_evaluation_);
+  const size_t cells_per_speed = grid_.size() / config_.test.speeds_mps.size();
   for (size_t c : cells) {
     const scenario::GridCell& cell = grid_.at(c);
+    // seeds by the cell's index within its speed: every speed replays the same draws
+    const uint64_t seed_cell = uint64_t(c % cells_per_speed);
 
     // the ideal tables' verdicts; the ideal ego plays the ego_vs_constant plan
     const ideal::CellSolution sol = oracle_.solve(cell);
-    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0};
+    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0,
+                      {}};
 
-    for (TrafficPolicy p : policies_) {
-      CellStats s;
+    // the episodes of one row: `per_episode_bound`, the ideal ego plays each episode's best plan
+    // and the row's bound counts the episodes no merge controller keeps free of a collision
+    auto run_row = [&](CellStats s, const scenario::Scenario& sc, const std::string& name, int n,
+                       bool per_episode_bound) {
       s.cell = int64_t(c);
-      s.policy = p;
-      const scenario::Scenario sc = scenario::test_scenario(config_, cell, p);
-      const int n = episodes_per_cell(p);
-      const std::string stream = "test/" + std::string(config::to_string(p));
+      const std::string stream = "test/" + name;
       plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
       const int64_t interventions_before = shield ? shield->interventions() : 0;
+      int64_t unavoidable = 0;
       std::vector<std::string> merge_vehicles;
       for (int e = 0; e < n; ++e) {
         const uint64_t seed =
-            derive_seed(config_.seed, stream, uint64_t(c) * uint64_t(n) + uint64_t(e));
-        if (p == TrafficPolicy::kRandom) {
+            derive_seed(config_.seed, stream, seed_cell * uint64_t(n) + uint64_t(e));
+        if (per_episode_bound) {
           // the best any merge controller could do knowing this episode's traffic; the ideal
           // ego plays exactly that
           const ideal::Verdict v = oracle_.solve_random_episode(sc, seed);
-          verdict.ego_vs_random += v.unavoidable;
+          unavoidable += v.unavoidable;
           plan_.set(v.ego, v.front_merge);
         }
-        env::StepObserver* observer = hook ? hook(cell, p, e, seed) : nullptr;
+        env::StepObserver* observer = hook ? hook(cell, name, e, seed) : nullptr;
         const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);
         for (int slot = 0; slot < env.num_slots(); ++slot) {
           if (env.spec(slot).role != scenario::Role::kTraffic)
@@ -158,6 +186,25 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
       if (shield) s.shield_interventions = shield->interventions() - interventions_before;
       out.rows.push_back(s);
       out.merge_vehicles.push_back(std::move(merge_vehicles));
+      return unavoidable;
+    };
+
+    for (TrafficPolicy p : policies_) {
+      CellStats s;
+      s.policy = p;
+      const bool random = p == TrafficPolicy::kRandom;
+      const int64_t u = run_row(s, scenario::test_scenario(config_, cell, p),
+                                std::string(config::to_string(p)), episodes_per_cell(p), random);
+      if (random) verdict.ego_vs_random = u;
+    }
+    for (size_t m = 0; m < mixes_.size(); ++m) {
+      CellStats s;
+      s.mix = int(m);
+      const int n = episodes_per_cell(mixes_[m]);
+      const bool per_episode = mix_bound(mixes_[m]) == MixBound::kPerEpisode;
+      const int64_t u = run_row(s, scenario::test_scenario(config_, cell, mixes_[m]),
+                                mixes_[m].name(), n, per_episode);
+      verdict.mix_bound.push_back(per_episode ? u : (sol.cooperative.unavoidable ? n : 0));
     }
     out.ideal.push_back(verdict);
     if (on_cell) on_cell();

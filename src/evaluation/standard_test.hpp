@@ -19,10 +19,14 @@ namespace rampmerge::evaluation {
 
 // The standard test of docs/model.md §8: every cell of the config's grid under each traffic
 // policy of test.traffic_policies (constant and reactive: one deterministic episode; random:
-// test.random_episodes seeded episodes), the ego driven by `ego` without exploration noise.
+// test.random_episodes seeded episodes), then each mix of test.traffic_mixes (random_episodes
+// episodes when it holds random traffic, else one), the ego driven by `ego` without exploration
+// noise.
 //
-// Episode e of a cell under policy p is seeded with derive_seed(seed, "test/<p>", cell *
-// episodes_per_cell + e), so a cell's results do not depend on which process runs it, or when.
+// Episode e of a cell under policy (or mix) p is seeded with derive_seed(seed, "test/<p>", k *
+// episodes_per_cell + e), k the cell's index among the cells of its speed, so a cell's results do
+// not depend on which process runs it, or when, nor on which other speeds the grid holds (every
+// speed replays the same draws).
 //
 //   StandardTest test(config, EgoSpec::parse("constant"), std::nullopt);
 //   ShardResults r = test.run(env, cells, on_cell);
@@ -51,16 +55,18 @@ class StandardTest {
 
   const std::vector<scenario::GridCell>& grid() const { return grid_; }
   const std::vector<TrafficPolicy>& policies() const { return policies_; }
+  const std::vector<config::TrafficMix>& mixes() const { return mixes_; }
   const std::vector<SkippedPolicy>& skipped() const { return skipped_; }
   int episodes_per_cell(TrafficPolicy p) const;
+  int episodes_per_cell(const config::TrafficMix& m) const;
 
   // A table with the test's identity (ego, grid, policies, skipped) and no results yet.
   EvalTable empty_table() const;
 
-  // An observer for one episode (captures), or nullptr: given the cell, the traffic policy, the
-  // episode within the cell and the episode's seed.
-  using EpisodeHook = std::function<env::StepObserver*(const scenario::GridCell&, TrafficPolicy,
-                                                       int episode, uint64_t seed)>;
+  // An observer for one episode (captures), or nullptr: given the cell, the traffic (a policy's
+  // or a mix's name), the episode within the cell and the episode's seed.
+  using EpisodeHook = std::function<env::StepObserver*(
+      const scenario::GridCell&, const std::string& traffic, int episode, uint64_t seed)>;
 
   // Runs the given cells (indices into grid()) in `env`, with each cell's ideal verdicts;
   // `on_cell` is called after each cell, `hook` before each episode. Throws: SumoError.
@@ -72,6 +78,7 @@ class StandardTest {
   EgoSpec ego_spec_;
   std::vector<scenario::GridCell> grid_;
   std::vector<TrafficPolicy> policies_;
+  std::vector<config::TrafficMix> mixes_;
   std::vector<SkippedPolicy> skipped_;
   std::unique_ptr<policy::Policy> ego_;  // fixed or network
   PlanPolicy plan_;                      // the ideal ego

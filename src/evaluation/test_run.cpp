@@ -51,7 +51,7 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
   const size_t n_cells = test.grid().size();
   for (const auto& s : test.skipped()) {
     if (run.ranks && !run.ranks->root()) break;  // rank 0 says it
-    spdlog::warn("test: {} traffic skipped: {}", config::to_string(s.policy), s.reason);
+    spdlog::warn("test: {} traffic skipped: {}", s.name(), s.reason);
   }
   const int ranks = run.ranks ? run.ranks->size() : 1;
   if (ranks > 1 && run.jobs > 1)
@@ -60,6 +60,7 @@ EvalTable run_test(const config::Config& config, const TestRun& run,
   const int jobs = std::max(1, std::min<int>(run.jobs, int(n_cells)));
   std::vector<std::string> policies;
   for (auto p : test.policies()) policies.emplace_back(config::to_string(p));
+  for (const auto& m : test.mixes()) policies.push_back(m.name());
   spdlog::info("test: ego {} on {} cells of {}, policies {}, {} {}{}", run.ego.text(), n_cells,
                config::to_string(config.scene.kind), format::join(policies, ","),
                ranks > 1 ? ranks : jobs, ranks > 1 ? "rank" : "job",

@@ -109,7 +109,8 @@ Oracle::Track Oracle::make_track(const Plan& plan, const scenario::VehicleSpec& 
 
 const std::vector<Oracle::Track>& Oracle::tracks_for(double ramp_length_m,
                                                      const scenario::VehicleSpec& ego) {
-  auto it = tracks_.find(ramp_length_m);
+  const std::pair<double, double> key{ramp_length_m, ego.speed_mps};
+  auto it = tracks_.find(key);
   if (it != tracks_.end()) return it->second;
   std::vector<Track> tracks;
   std::map<double, Track> constant;  // the constant plans' tracks, by a
@@ -131,7 +132,7 @@ const std::vector<Oracle::Track>& Oracle::tracks_for(double ramp_length_m,
     }
     tracks.push_back(make_track(p, ego));
   }
-  return tracks_.emplace(ramp_length_m, std::move(tracks)).first->second;
+  return tracks_.emplace(key, std::move(tracks)).first->second;
 }
 
 Oracle::Judgement Oracle::judge(Background& bg, const Track& track,
@@ -478,9 +479,12 @@ Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed
   Drivers d;
   d.by_slot.assign(sc.vehicles.size(), Driver::constant_rule());
   for (size_t s = 0; s < sc.vehicles.size(); ++s) {
-    if (sc.vehicles[s].role == Role::kTraffic) d.by_slot[s] = Driver::random();
+    if (sc.vehicles[s].role != Role::kTraffic) continue;
+    RM_ASSERT(sc.vehicles[s].policy != config::TrafficPolicy::kReactive,
+              "reactive traffic is not in the oracle's world");
+    d.by_slot[s] = Driver::spec_policy();
   }
-  d.stream = Driver::random();
+  d.stream = Driver::spec_policy();
   d.seed = seed;
   return search(sc, {{"random seed " + std::to_string(seed), d}}, true, d);
 }

@@ -93,7 +93,9 @@ class Oracle {
   // The best the merge vehicles can do against one episode of the test's random traffic, knowing
   // its future: the traffic of `scenario` draws a ~ U[a_min, a_max] from the episode seed exactly
   // as the SUMO episode does (see Drivers), and the ego's plans are searched against that one
-  // realization. As in every table, a merge collision fails a plan (a traffic-only collision or
+  // realization. Every traffic vehicle drives the policy its spec names (Driver::kSpecPolicy), so
+  // a mix of constant and random traffic (config::TrafficMix) is solved the same way; reactive
+  // traffic is not in the oracle's world (precondition: no reactive vehicle). As in every table, a merge collision fails a plan (a traffic-only collision or
   // a stall avoids), so `unavoidable` says that no merge controller, however good, keeps this
   // episode out of the test's collision count (its plans reach every crossing time; docs).
   Verdict solve_random_episode(const scenario::Scenario& scenario, uint64_t seed);
@@ -140,7 +142,8 @@ class Oracle {
   SearchOptions options_;
   std::vector<Plan> ego_plans_;
   std::vector<Plan> front_plans_;
-  std::map<double, std::vector<Track>> tracks_;  // by ramp length
+  // by ramp length and initial speed (test.speeds_mps: the grid's speeds share one oracle)
+  std::map<std::pair<double, double>, std::vector<Track>> tracks_;
   double local_window_m_ = 0.0;                  // see judge()
   TrafficSnapshot before_, after_;               // scratch snapshots for judge()
   reward::StepEvents events_;

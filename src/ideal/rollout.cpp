@@ -89,10 +89,17 @@ void Rollout::step() {
   for (size_t i = 0; i < n; ++i) {
     const VehicleState& v = now_.vehicles[i];
     const Driver& d = driver_of(v.slot);
+    Driver::Kind kind = d.kind;
+    if (kind == Driver::Kind::kSpecPolicy) {
+      const config::TrafficPolicy p = specs_[size_t(v.slot)].policy;
+      RM_ASSERT(p != config::TrafficPolicy::kReactive, "reactive traffic in the oracle's world");
+      kind = p == config::TrafficPolicy::kRandom ? Driver::Kind::kRandom
+                                                 : Driver::Kind::kConstantRule;
+    }
     double& a = accel_[size_t(v.slot)];
-    if (d.kind == Driver::Kind::kPlan) {
+    if (kind == Driver::Kind::kPlan) {
       a = d.plan.accel(now_.step);
-    } else if (d.kind == Driver::Kind::kRandom) {
+    } else if (kind == Driver::Kind::kRandom) {
       a = policy::random_accel(rng_, lim);
     } else if (batch) {
       a = brakes_[i] ? lim.a_min_mps2 : 0.0;

@@ -24,6 +24,7 @@ struct Driver {
     kPlan,          // an open-loop plan
     kConstantRule,  // the test's traffic `constant` policy (policy::TivConstant itself)
     kRandom,  // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
+    kSpecPolicy,  // the rule its scenario spec names: kConstantRule or kRandom (mixed traffic)
   };
   Kind kind = Kind::kConstantRule;
   Plan plan;
@@ -31,6 +32,7 @@ struct Driver {
   static Driver follow(const Plan& p) { return {Kind::kPlan, p}; }
   static Driver constant_rule() { return {Kind::kConstantRule, {}}; }
   static Driver random() { return {Kind::kRandom, {}}; }
+  static Driver spec_policy() { return {Kind::kSpecPolicy, {}}; }
   static Driver fixed(double a_mps2) { return follow(Plan::constant(a_mps2)); }
   bool operator==(const Driver&) const = default;
 };

@@ -156,13 +156,19 @@ int CaptureObserver::finish() {
 
 namespace {}  // namespace
 
-std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy,
-                              int episode) {
+std::string test_capture_name(const scenario::GridCell& cell, std::string_view traffic, int episode,
+                              bool with_speed) {
   char index[16];
   std::snprintf(index, sizeof index, "%02d", episode);
   return "gap" + format::number(cell.gap_m) + "_L" + format::number(cell.ramp_length_m) + "_d" +
-         format::number(cell.differential_m) + "_" + std::string(config::to_string(policy)) + "_" +
-         index;
+         format::number(cell.differential_m) +
+         (with_speed ? "_v" + format::number(cell.speed_mps) : std::string()) + "_" +
+         std::string(traffic) + "_" + index;
+}
+
+std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy,
+                              int episode) {
+  return test_capture_name(cell, config::to_string(policy), episode);
 }
 
 std::string run_capture_name(std::string_view command, int64_t episode) {

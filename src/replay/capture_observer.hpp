@@ -96,6 +96,8 @@ class CaptureObserver final : public env::StepObserver {
 
 // The file stem of a standard-test episode, so that a table cell leads to its files:
 // gap5_L30_d-10_random_07 (gap, L and d in metres; the policy; the episode within the cell).
+std::string test_capture_name(const scenario::GridCell& cell, std::string_view traffic, int episode,
+                              bool with_speed = false);
 std::string test_capture_name(const scenario::GridCell& cell, config::TrafficPolicy policy,
                               int episode);
 

@@ -65,7 +65,7 @@ std::string ideal_markdown(const config::Config& config,
   std::ostringstream os;
   os << "# Ideal tables\n\n"
      << "Scene `" << config::to_string(config.scene.kind) << "`, test speed "
-     << format::number(t.speed_mps) << " m/s, length " << format::number(t.length_m)
+     << format::number(t.speeds_mps.front()) << " m/s, length " << format::number(t.length_m)
      << " m, TIV threshold " << format::number(t.tiv_threshold_s)
      << " s. `X`: unavoidable (no strategy of the search ends without a collision); `.`: "
         "avoidable.\n"

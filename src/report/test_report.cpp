@@ -163,11 +163,11 @@ struct CellBound {
 CellBound cell_bound(const EvalTable& t, size_t c) {
   CellBound b;
   const evaluation::CellIdeal& ideal = t.ideal[c];
-  for (size_t p = 0; p < t.policies.size(); ++p) {
+  for (size_t p = 0; p < t.rows_per_cell(); ++p) {
     const CellStats& r = t.at(c, p);
     b.collisions += r.collisions;
     b.episodes += r.episodes;
-    b.bound += evaluation::best_achievable(ideal, r.policy, r.episodes);
+    b.bound += evaluation::best_achievable(ideal, r);
   }
   return b;
 }
@@ -206,10 +206,31 @@ IdealExcess ideal_excess(const EvalTable& t) {
   return x;
 }
 
-// The leading "gap,ramp_length,differential," columns of a per-cell CSV row.
-std::string cell_columns(const scenario::GridCell& cell) {
-  return format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
+// The leading "gap,ramp_length,differential," columns of a per-cell CSV row, with a grid of several
+// speeds "speed," first.
+std::string cell_header(const EvalTable& t) {
+  return std::string(t.several_speeds() ? "speed," : "") + "gap,ramp_length,differential,";
+}
+std::string cell_columns(const EvalTable& t, const scenario::GridCell& cell) {
+  return (t.several_speeds() ? format::number(cell.speed_mps) + "," : std::string()) +
+         format::number(cell.gap_m) + "," + format::number(cell.ramp_length_m) + "," +
          format::number(cell.differential_m) + ",";
+}
+
+// The cells of one speed of `t`, as a table of their own.
+EvalTable speed_table(const EvalTable& t, double speed_mps) {
+  EvalTable s = t;
+  s.grid.clear();
+  s.rows.clear();
+  s.ideal.clear();
+  s.speeds = {speed_mps};
+  for (size_t c = 0; c < t.grid.size(); ++c) {
+    if (t.grid[c].speed_mps != speed_mps) continue;
+    s.grid.push_back(t.grid[c]);
+    for (size_t p = 0; p < t.rows_per_cell(); ++p) s.rows.push_back(t.at(c, p));
+    if (!t.ideal.empty()) s.ideal.push_back(t.ideal[c]);
+  }
+  return s;
 }
 
 }  // namespace
@@ -247,14 +268,14 @@ std::string standing_markdown(const Standing& mine, const std::vector<Standing>&
 }
 
 std::string collisions_csv(const EvalTable& t) {
-  std::string s =
-      "gap,ramp_length,differential,policy,episodes,collisions,front_collisions,stalls,"
-      "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
+  std::string s = cell_header(t) +
+                  "policy,episodes,collisions,front_collisions,stalls,"
+                  "traffic_collisions,mean_accel,mean_decel,accel_steps,decel_steps\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
-    for (size_t p = 0; p < t.policies.size(); ++p) {
+    for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += cell_columns(cell) + std::string(config::to_string(r.policy)) + "," +
+      s += cell_columns(t, cell) + t.row_name(p) + "," +
            std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
            std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) + "," +
            std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
@@ -267,16 +288,20 @@ std::string collisions_csv(const EvalTable& t) {
 
 std::string bounds_csv(const EvalTable& t) {
   RM_ASSERT(t.ideal.size() == t.grid.size(), "bounds_csv needs the ideal verdicts");
-  std::string s =
-      "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
-      "episodes,best_achievable,collisions,excess\n";
+  // a mix's own column: the fewest collisions in its episodes, under the bound that covers it
+  std::string s = cell_header(t) + "cooperative,ego_vs_constant,ego_vs_random,";
+  for (const auto& m : t.mixes) {
+    s += std::string(evaluation::to_string(evaluation::mix_bound(m))) + ":" + m.name() + ",";
+  }
+  s += "episodes,best_achievable,collisions,excess\n";
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
     const evaluation::CellIdeal& i = t.ideal[c];
     const CellBound b = cell_bound(t, c);
-    s += cell_columns(cell) + std::to_string(int(i.cooperative)) + "," +
-         std::to_string(int(i.ego_vs_constant)) + "," + std::to_string(i.ego_vs_random) + "," +
-         std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," +
+    s += cell_columns(t, cell) + std::to_string(int(i.cooperative)) + "," +
+         std::to_string(int(i.ego_vs_constant)) + "," + std::to_string(i.ego_vs_random) + ",";
+    for (int64_t m : i.mix_bound) s += std::to_string(m) + ",";
+    s += std::to_string(b.episodes) + "," + std::to_string(b.bound) + "," +
          std::to_string(b.collisions) + "," + std::to_string(b.collisions - b.bound) + "\n";
   }
   return s;
@@ -284,7 +309,8 @@ std::string bounds_csv(const EvalTable& t) {
 
 std::string safety_csv(const EvalTable& t) {
   std::string s =
-      "gap,ramp_length,differential,policy,episodes,merges,rss_violations_at_merge,"
+      cell_header(t) +
+      "policy,episodes,merges,rss_violations_at_merge,"
       "mean_rss_violation_time_s,rss_min_margin_m,min_ttc_s,post_merge_collisions,"
       "shield_interventions,ssm_conflicts,ssm_min_ttc_s,ssm_max_drac_mps2,ssm_min_pet_s\n";
   auto finite = [](double v) { return std::isfinite(v) ? format::number(v) : std::string(); };
@@ -296,10 +322,10 @@ std::string safety_csv(const EvalTable& t) {
   };
   for (size_t c = 0; c < t.grid.size(); ++c) {
     const auto& cell = t.grid[c];
-    for (size_t p = 0; p < t.policies.size(); ++p) {
+    for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += cell_columns(cell) + std::string(config::to_string(r.policy)) + "," +
-           std::to_string(r.episodes) + "," + std::to_string(r.merges) + "," +
+      s += cell_columns(t, cell) + t.row_name(p) + "," + std::to_string(r.episodes) + "," +
+           std::to_string(r.merges) + "," +
            std::to_string(r.rss_violations) + "," +
            format::number(r.merges ? r.rss_violation_time_s / double(r.merges) : 0.0) + "," +
            finite(r.rss_min_margin_m) + "," + finite(r.min_ttc_s) + "," +
@@ -316,10 +342,10 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
   std::map<std::string, Totals> per_policy;
   std::map<double, Totals> per_gap;
   for (size_t c = 0; c < t.grid.size(); ++c) {
-    for (size_t p = 0; p < t.policies.size(); ++p) {
+    for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       const CellStats& r = t.at(c, p);
       all.add(r);
-      per_policy[std::string(config::to_string(r.policy))].add(r);
+      per_policy[t.row_name(p)].add(r);
       per_gap[t.grid[c].gap_m].add(r);
     }
   }
@@ -336,12 +362,26 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
                {"ramp_lengths_m", config.test.ramp_lengths_m},
                {"differentials_m", config.test.differentials_m},
                {"cells", t.grid.size()}};
+  if (t.several_speeds()) j["grid"]["speeds_mps"] = t.speeds;
   json pols = json::array();
   for (auto p : t.policies) pols.push_back(config::to_string(p));
   j["policies"] = pols;
+  if (!config.test.traffic_mixes.empty()) {
+    // the mixes run, each with the bound that covers it (evaluation::MixBound)
+    json mixes = json::array();
+    for (const auto& m : t.mixes) {
+      mixes.push_back({{"mix", m.name()},
+                       {"bound", evaluation::to_string(evaluation::mix_bound(m))},
+                       {"episodes_per_cell",
+                        m.has(config::TrafficPolicy::kRandom) ? config.test.random_episodes : 1}});
+    }
+    j["mixes"] = mixes;
+  }
   json skipped = json::array();
-  for (const auto& s : t.skipped)
-    skipped.push_back({{"policy", config::to_string(s.policy)}, {"reason", s.reason}});
+  for (const auto& s : t.skipped) {
+    json sj = {{"policy", s.name()}, {"reason", s.reason}};
+    skipped.push_back(sj);
+  }
   j["skipped_policies"] = skipped;
 
   j["totals"] = all.to_json();
@@ -366,6 +406,33 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
   json pg = json::object();
   for (const auto& [gap, tot] : per_gap) pg[format::number(gap)] = tot.to_json();
   j["per_gap"] = pg;
+  if (t.several_speeds()) {
+    // per speed: its totals, per policy, and (with ideal verdicts) the best achievable on its cells
+    json ps = json::object();
+    for (double v : t.speeds) {
+      const EvalTable st = speed_table(t, v);
+      Totals tot;
+      std::map<std::string, Totals> pol;
+      for (size_t c = 0; c < st.grid.size(); ++c) {
+        for (size_t p = 0; p < st.rows_per_cell(); ++p) {
+          tot.add(st.at(c, p));
+          pol[st.row_name(p)].add(st.at(c, p));
+        }
+      }
+      json sj = tot.to_json();
+      sj["cells"] = st.grid.size();
+      json pj = json::object();
+      for (const auto& [name, x] : pol) pj[name] = x.to_json();
+      sj["per_policy"] = pj;
+      if (!st.ideal.empty()) {
+        const int64_t bound = standing_of(st).bound;
+        sj["best_achievable"] = bound;
+        sj["excess"] = tot.collisions - bound;
+      }
+      ps[format::number(v)] = sj;
+    }
+    j["per_speed"] = ps;
+  }
 
   // excess over the ideal tables (docs/model.md §8): controller collisions minus the ideal's, per
   // cell
@@ -397,6 +464,23 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
                    "collisions over every policy's episodes, against the fewest any merge "
                    "controller can have: ego_vs_constant for constant traffic, ego_vs_random "
                    "for random traffic, cooperative for reactive traffic");
+    if (!t.mixes.empty()) {
+      // each mix's bound, summed over the cells, against its rows' collisions
+      json mb = json::object();
+      for (size_t m = 0; m < t.mixes.size(); ++m) {
+        int64_t bound = 0, collisions = 0;
+        for (size_t c = 0; c < t.grid.size(); ++c) {
+          bound += t.ideal[c].mix_bound[m];
+          collisions += t.at(c, t.policies.size() + m).collisions;
+        }
+        mb[t.mixes[m].name()] = {
+            {"bound", evaluation::to_string(evaluation::mix_bound(t.mixes[m]))},
+            {"best_achievable", bound},
+            {"collisions", collisions},
+            {"excess", collisions - bound}};
+      }
+      ideal["mixes"] = mb;
+    }
     j["ideal"] = ideal;
   } else {
     j["ideal"] = nullptr;
@@ -417,12 +501,13 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
 
 namespace {
 
-// The safety section of tables.md: per gap, over every policy's episodes.
-std::string safety_markdown(const config::Config& config, const EvalTable& t) {
+// The safety section of tables.md: per gap, over every policy's episodes; headings at level `h`.
+std::string safety_markdown(const config::Config& config, const EvalTable& t,
+                            const std::string& h) {
   std::map<double, Totals> per_gap;
   Totals all;
   for (size_t c = 0; c < t.grid.size(); ++c) {
-    for (size_t p = 0; p < t.policies.size(); ++p) {
+    for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       per_gap[t.grid[c].gap_m].add(t.at(c, p));
       all.add(t.at(c, p));
     }
@@ -458,7 +543,7 @@ std::string safety_markdown(const config::Config& config, const EvalTable& t) {
                   {"SSM conflicts", "SSM min TTC (s)", "SSM max DRAC (m/s^2)", "SSM min PET (s)"});
   }
   std::ostringstream os;
-  os << "\n## Safety at and after the merge\n\n"
+  os << "\n" << h << " Safety at and after the merge\n\n"
      << "RSS (rho " << format::brief(config.safety.rss_rho_s) << " s, a_max "
      << format::brief(config.safety.rss_a_max_mps2) << ", b_min "
      << format::brief(config.safety.rss_b_min_mps2) << ", b_max "
@@ -474,35 +559,11 @@ std::string safety_markdown(const config::Config& config, const EvalTable& t) {
   return os.str();
 }
 
-}  // namespace
-
-std::string tables_markdown(const config::Config& config, const EvalTable& t,
-                            const std::vector<Standing>& standing) {
+// The body of tables.md for the cells of `t`, headings at level `h` ("##"): the summary per
+// policy and mix, the excess over the ideal tables, safety, and the collision tables per gap.
+std::string tables_body(const config::Config& config, const EvalTable& t, const std::string& h) {
   const auto& test = config.test;
   std::ostringstream os;
-  os << "# Standard test: ego `" << t.ego << "`\n\n"
-     << "Scene `" << config::to_string(config.scene.kind) << "`, " << t.grid.size()
-     << " cells, policies";
-  for (auto p : t.policies) os << " " << config::to_string(p);
-  os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); "
-        "columns: "
-        "start differential d (m).\n";
-  for (const auto& s : t.skipped) {
-    os << "\n> Not run: " << config::to_string(s.policy) << " traffic (" << s.reason << ").\n";
-  }
-  if (!t.ideal.empty()) {
-    os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable "
-          "only against "
-          "constant traffic (ego_vs_constant).\n";
-  }
-
-  if (!standing.empty()) {
-    os << "\n## Where it stands\n\nThe same test for fixed egos against the same traffic, and the "
-          "fewest collisions any "
-          "merge controller can have (a controller that waits on the ramp buys few collisions with "
-          "stalls).\n\n"
-       << standing_markdown(standing_of(t), standing);
-  }
 
   // the summary per policy
   std::vector<std::string> head{"policy",
@@ -527,14 +588,14 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
                     std::to_string(tot.accel_steps - tot.decel_steps)});
   };
   Totals all;
-  for (size_t p = 0; p < t.policies.size(); ++p) {
+  for (size_t p = 0; p < t.rows_per_cell(); ++p) {
     Totals tot;
     for (size_t c = 0; c < t.grid.size(); ++c) tot.add(t.at(c, p));
     for (size_t c = 0; c < t.grid.size(); ++c) all.add(t.at(c, p));
-    summary_row(std::string(config::to_string(t.policies[p])), tot);
+    summary_row(t.row_name(p), tot);
   }
   summary_row("all", all);
-  os << "\n## Summary\n\n"
+  os << "\n" << h << " Summary\n\n"
         "Collisions are merge collisions: the ego's, or in the full scene the front merge "
         "vehicle's (same "
         "network), whose share has its own column. A collision among traffic alone ends the "
@@ -560,7 +621,7 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
                     x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
                     b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
     }
-    os << "\n## Excess over the ideal tables\n\n"
+    os << "\n" << h << " Excess over the ideal tables\n\n"
           "Cells where the ego collided more often than the table allows, and (in brackets) the "
           "collisions "
           "above it. *best achievable* is the fewest collisions any merge controller can have: the "
@@ -610,19 +671,90 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
         }
         cells[i][k + 1] = v;
       }
-      os << "\n### gap " << format::number(gap) << " m: " << col << " collisions in " << eps
+      os << "\n" << h << "# gap " << format::number(gap) << " m: " << col << " collisions in " << eps
          << " episodes (" << format::percent(col, eps) << " %)\n\n"
          << markdown_table(header, cells);
     }
   };
+  // the paper's policies mixed (the mixes have their own tables)
   std::vector<size_t> every(t.policies.size());
   for (size_t p = 0; p < every.size(); ++p) every[p] = p;
-  os << safety_markdown(config, t);
-  os << "\n## All policies mixed\n";
+  os << safety_markdown(config, t, h);
+  os << "\n" << h << " All policies mixed\n";
   gap_tables(every);
-  for (size_t p = 0; p < t.policies.size(); ++p) {
-    os << "\n## Traffic policy " << config::to_string(t.policies[p]) << "\n";
+  for (size_t p = 0; p < t.rows_per_cell(); ++p) {
+    os << "\n" << h << (p < t.policies.size() ? " Traffic policy " : " Traffic mix ")
+       << t.row_name(p) << "\n";
     gap_tables({p});
+  }
+  return os.str();
+}
+
+}  // namespace
+
+std::string tables_markdown(const config::Config& config, const EvalTable& t,
+                            const std::vector<Standing>& standing) {
+  std::ostringstream os;
+  os << "# Standard test: ego `" << t.ego << "`\n\n"
+     << "Scene `" << config::to_string(config.scene.kind) << "`, " << t.grid.size()
+     << " cells, policies";
+  for (auto p : t.policies) os << " " << config::to_string(p);
+  if (!t.mixes.empty()) {
+    os << ", mixes";
+    for (const auto& m : t.mixes) os << " " << m.name();
+  }
+  if (t.several_speeds()) os << ", speeds " << format::join_numbers(t.speeds, ", ") << " m/s";
+  os << ". Cells: collision frequency in % of the cell's episodes. Rows: ramp length L (m); "
+        "columns: "
+        "start differential d (m).\n";
+  if (!t.mixes.empty()) {
+    os << "\nMixes: the traffic vehicles take the names in turn, from the reference vehicle R "
+          "downstream (R the first), repeating. Bound: ";
+    for (size_t m = 0; m < t.mixes.size(); ++m) {
+      os << (m ? "; " : "") << t.mixes[m].name() << ": "
+         << (evaluation::mix_bound(t.mixes[m]) == evaluation::MixBound::kCooperative
+                 ? "the cooperative table (its reactive traffic could make room)"
+                 : "the per-episode search knowing the traffic's draws");
+    }
+    os << ".\n";
+  }
+  for (const auto& s : t.skipped) {
+    os << "\n> Not run: " << s.name() << " traffic (" << s.reason << ").\n";
+  }
+  if (!t.ideal.empty()) {
+    os << "\nMarks: **bold**: unavoidable in the cooperative ideal table; *italic*: unavoidable "
+          "only against "
+          "constant traffic (ego_vs_constant).\n";
+  }
+
+  if (!standing.empty()) {
+    os << "\n## Where it stands\n\nThe same test for fixed egos against the same traffic, and the "
+          "fewest collisions any "
+          "merge controller can have (a controller that waits on the ramp buys few collisions with "
+          "stalls).\n\n"
+       << standing_markdown(standing_of(t), standing);
+  }
+  if (!t.several_speeds()) {
+    os << tables_body(config, t, "##");
+    return os.str();
+  }
+
+  // a speed axis: the speeds side by side, then each speed's tables
+  std::vector<std::vector<std::string>> rows;
+  for (double v : t.speeds) {
+    const EvalTable st = speed_table(t, v);
+    const Standing s = standing_of(st);
+    rows.push_back({format::number(v), std::to_string(s.episodes), std::to_string(s.collisions),
+                    std::to_string(s.stalls), std::to_string(s.traffic_collisions),
+                    s.bound >= 0 ? std::to_string(s.bound) : "-",
+                    s.bound >= 0 ? std::to_string(s.collisions - s.bound) : "-"});
+  }
+  os << "\n## Per speed\n\n"
+     << markdown_table({"speed (m/s)", "episodes", "collisions", "stalls", "traffic collisions",
+                        "best achievable", "collisions above it"},
+                       rows);
+  for (double v : t.speeds) {
+    os << "\n## Speed " << format::number(v) << " m/s\n" << tables_body(config, speed_table(t, v), "###");
   }
   return os.str();
 }

@@ -15,14 +15,15 @@ TrafficPolicy draw_policy(const std::vector<TrafficPolicy>& ps, Rng& rng) {
   return ps.size() == 1 ? ps.front() : ps[uniform_index(rng, ps.size())];
 }
 
-VehicleSpec traffic(double x, const VehicleDraws& d, double length, Rng& rng) {
+// A traffic vehicle `k` places ahead of the reference vehicle (k < 0: behind it).
+VehicleSpec traffic(double x, const VehicleDraws& d, double length, int64_t k, Rng& rng) {
   VehicleSpec v;
   v.role = Role::kTraffic;
   v.lane = LaneGroup::kTraffic;
   v.x_m = x;
   v.length_m = length;
   v.speed_mps = draw(d.speed_mps, rng);
-  v.policy = draw_policy(d.policies, rng);
+  v.policy = d.mix ? d.mix->at(k) : draw_policy(d.policies, rng);
   v.tiv_threshold_s = draw(d.tiv_threshold_s, rng);
   return v;
 }
@@ -52,14 +53,14 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
 
   switch (kind) {
     case SceneKind::kTwoVehicle: {
-      s.vehicles.push_back(traffic(x_ref, draws, draw(draws.traffic_length_m, rng), rng));
+      s.vehicles.push_back(traffic(x_ref, draws, draw(draws.traffic_length_m, rng), 0, rng));
       break;
     }
     case SceneKind::kThreeVehicle: {
       // rear R is the reference; front F's rear bumper is `gap` ahead of R's front bumper
-      const VehicleSpec rear = traffic(x_ref, draws, draw(draws.traffic_length_m, rng), rng);
+      const VehicleSpec rear = traffic(x_ref, draws, draw(draws.traffic_length_m, rng), 0, rng);
       const double front_len = draw(draws.traffic_length_m, rng);
-      const VehicleSpec front = traffic(x_ref + gap_m + front_len, draws, front_len, rng);
+      const VehicleSpec front = traffic(x_ref + gap_m + front_len, draws, front_len, 1, rng);
       s.vehicles.push_back(rear);
       s.vehicles.push_back(front);
       break;
@@ -76,17 +77,19 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
       // the stream: spaced length + gap front to front, covering L + extent on both sides
       const double reach = ramp_length_m + stream_extent_m;
       std::vector<VehicleSpec> stream;
-      stream.push_back(traffic(x_ref, draws, draw(draws.traffic_length_m, rng), rng));
+      stream.push_back(traffic(x_ref, draws, draw(draws.traffic_length_m, rng), 0, rng));
       while (stream.back().x_m < x_ref + reach) {
         const double len = draw(draws.traffic_length_m, rng);
-        stream.push_back(traffic(stream.back().x_m + gap_m + len, draws, len, rng));
+        stream.push_back(
+            traffic(stream.back().x_m + gap_m + len, draws, len, int64_t(stream.size()), rng));
       }
       std::vector<VehicleSpec> behind;
       double x = x_ref;
       double len_ahead = stream.front().length_m;
       while (x > x_ref - reach) {
         x -= len_ahead + gap_m;
-        behind.push_back(traffic(x, draws, draw(draws.traffic_length_m, rng), rng));
+        behind.push_back(traffic(x, draws, draw(draws.traffic_length_m, rng),
+                                 -1 - int64_t(behind.size()), rng));
         len_ahead = behind.back().length_m;
       }
       // traffic slots run upstream first
@@ -98,7 +101,7 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
       s.stream.insert_x_m = behind.empty() ? x_ref : behind.back().x_m;
       s.stream.length_m = draws.traffic_length_m;
       s.stream.tiv_threshold_s = draws.tiv_threshold_s;
-      s.stream.policies = draws.policies;
+      s.stream.policies = draws.mix ? draws.mix->policies : draws.policies;
       break;
     }
   }
@@ -120,17 +123,32 @@ Scenario sample_training_scenario(const config::Config& c, Rng& rng) {
   return build_scenario(c.scene.kind, L, d, gap, fm_gap, c.scene.stream_extent_m, draws, rng);
 }
 
-Scenario test_scenario(const config::Config& c, const GridCell& cell, TrafficPolicy policy) {
+namespace {
+
+Scenario test_scenario(const config::Config& c, const GridCell& cell, VehicleDraws draws) {
   const auto& t = c.test;
-  VehicleDraws draws;
-  draws.speed_mps = {t.speed_mps, t.speed_mps};
+  draws.speed_mps = {cell.speed_mps, cell.speed_mps};
   draws.traffic_length_m = {t.length_m, t.length_m};
   draws.merge_length_m = t.length_m;
   draws.tiv_threshold_s = {t.tiv_threshold_s, t.tiv_threshold_s};
-  draws.policies = {policy};
   Rng unused(0);  // every draw is degenerate
   return build_scenario(c.scene.kind, cell.ramp_length_m, cell.differential_m, cell.gap_m,
                         cell.gap_m, c.scene.stream_extent_m, draws, unused);
+}
+
+}  // namespace
+
+Scenario test_scenario(const config::Config& c, const GridCell& cell, TrafficPolicy policy) {
+  VehicleDraws draws;
+  draws.policies = {policy};
+  return test_scenario(c, cell, draws);
+}
+
+Scenario test_scenario(const config::Config& c, const GridCell& cell,
+                       const config::TrafficMix& mix) {
+  VehicleDraws draws;
+  draws.mix = mix;
+  return test_scenario(c, cell, draws);
 }
 
 TrafficSpan traffic_span_needed(const config::Config& c) {
@@ -166,9 +184,11 @@ TrafficSpan traffic_span_needed(const config::Config& c) {
 
 std::vector<GridCell> test_grid(const config::TestConfig& t) {
   std::vector<GridCell> cells;
-  for (double g : t.gaps_m) {
-    for (double L : t.ramp_lengths_m) {
-      for (double d : t.differentials_m) cells.push_back({g, L, d});
+  for (double v : t.speeds_mps) {
+    for (double g : t.gaps_m) {
+      for (double L : t.ramp_lengths_m) {
+        for (double d : t.differentials_m) cells.push_back({g, L, d, v});
+      }
     }
   }
   return cells;

@@ -57,6 +57,7 @@ struct GridCell {
   double gap_m = 0.0;
   double ramp_length_m = 0.0;
   double differential_m = 0.0;
+  double speed_mps = 25.0;  // every vehicle's initial speed (test.speeds_mps)
 
   bool operator==(const GridCell&) const = default;
 };
@@ -68,6 +69,9 @@ struct VehicleDraws {
   double merge_length_m = 5.0;
   Range tiv_threshold_s{0.8, 0.8};
   std::vector<TrafficPolicy> policies{TrafficPolicy::kConstant};
+  // a test mix: traffic vehicle k places ahead of the reference vehicle drives mix->at(k), and the
+  // full scene's stream draws from the mix's names (config::TrafficMix); none: draw from policies
+  std::optional<config::TrafficMix> mix;
 };
 
 // Builds the scene of docs/model.md §3 for ramp length L, differential d, traffic gap and (full
@@ -79,11 +83,17 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
 // A training scenario, sampled as docs/model.md §7 says (simulate uses the same).
 Scenario sample_training_scenario(const config::Config& config, Rng& rng);
 
-// A standard-test scenario: test speed, length and TIV threshold; every traffic vehicle uses
-// `policy` (docs/model.md §8).
+// A standard-test scenario: the cell's speed, the test's length and TIV threshold; every traffic
+// vehicle uses `policy` (docs/model.md §8).
 Scenario test_scenario(const config::Config& config, const GridCell& cell, TrafficPolicy policy);
 
-// The grid of the standard test, gap-major, then ramp length, then differential.
+// The same with mixed traffic: the traffic vehicles take the mix's policies in turn
+// (config::TrafficMix).
+Scenario test_scenario(const config::Config& config, const GridCell& cell,
+                       const config::TrafficMix& mix);
+
+// The grid of the standard test: speed-major (test.speeds_mps order), then gap, ramp length and
+// differential, so that a one-speed grid is the paper's grid, cell for cell.
 std::vector<GridCell> test_grid(const config::TestConfig& test);
 
 // The stretch of x the traffic path must hold at episode start: the rearmost and frontmost

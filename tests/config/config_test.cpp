@@ -172,6 +172,79 @@ TEST(Config, SensorNoiseAndEgoLimitsAreOffByDefault) {
   EXPECT_NE(config_hash(set), config_hash(c));
 }
 
+// Issue 18 items 4 and 5: a speed axis and mixed traffic in test, off by default; the earlier key
+// test.speed_mps still reads, as a one-speed axis; bad values are refused naming file and key.
+TEST(Config, SpeedsAndMixesAreOffByDefaultAndTheOldSpeedKeyStillReads) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_EQ(c.test.speeds_mps, (std::vector<double>{25.0}));
+  EXPECT_TRUE(c.test.traffic_mixes.empty());
+  const Config old = parse_config(std::string(kHeader) + "[test]\nspeed_mps = 20\n", "x.toml",
+                                  kConfigs);
+  EXPECT_EQ(old.test.speeds_mps, (std::vector<double>{20.0}));
+  // the resolved config writes the list only, and reads back the same
+  EXPECT_EQ(to_toml(old).find("speed_mps = 20"), std::string::npos);
+  EXPECT_NE(to_toml(old).find("speeds_mps = [20.0]"), std::string::npos);
+  EXPECT_EQ(parse_config(to_toml(old), "resolved.toml", kConfigs), old);
+  // an override of the old key replaces the list
+  EXPECT_EQ(with_override(c, "test.speed_mps=15", "--set").test.speeds_mps,
+            (std::vector<double>{15.0}));
+
+  const Config set = parse_config(std::string(kHeader) +
+                                      "[test]\nspeeds_mps = [15, 20, 30]\n"
+                                      "traffic_mixes = [\"constant+random\", "
+                                      "\"reactive+constant+constant\"]\n",
+                                  "x.toml", kConfigs);
+  EXPECT_EQ(set.test.speeds_mps, (std::vector<double>{15.0, 20.0, 30.0}));
+  ASSERT_EQ(set.test.traffic_mixes.size(), 2u);
+  EXPECT_EQ(set.test.traffic_mixes[0].name(), "constant+random");
+  EXPECT_EQ(set.test.traffic_mixes[1].policies,
+            (std::vector<TrafficPolicy>{TrafficPolicy::kReactive, TrafficPolicy::kConstant,
+                                        TrafficPolicy::kConstant}));
+  EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set);
+  EXPECT_NE(config_hash(set), config_hash(c));
+}
+
+TEST(Config, BadSpeedsAreRefused) {
+  std::string e = error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20, -5]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.speeds_mps' = -5")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("must be in [0.0, 100.0]")) << e;
+  e = error_of(std::string(kHeader) + "[test]\nspeed_mps = -1\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.speed_mps' = -1")) << e;
+  e = error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20, 45]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.speeds_mps' = [20.0, 45.0]")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("v_max")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20, 20]\n"),
+              ::testing::HasSubstr("twice"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nspeeds_mps = []\n"),
+              ::testing::HasSubstr("non-empty"));
+  e = error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20]\nspeed_mps = 25\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.speed_mps' = 25")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("give only one")) << e;
+}
+
+TEST(Config, BadMixesAreRefused) {
+  const std::string e =
+      error_of(std::string(kHeader) + "[test]\ntraffic_mixes = [\"constant+lazy\"]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'test.traffic_mixes' = 'constant+lazy'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("joined by '+'")) << e;
+  for (const char* bad : {"\"constant+\"", "\"+random\"", "\"constant++random\"", "\"\"",
+                          "\"constant random\"", "3"}) {
+    EXPECT_THAT(error_of(std::string(kHeader) + "[test]\ntraffic_mixes = [" + bad + "]\n"),
+                ::testing::HasSubstr("'test.traffic_mixes'"))
+        << bad;
+  }
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\ntraffic_mixes = [\"random+random\"]\n"),
+              ::testing::HasSubstr("names one policy"));
+  EXPECT_THAT(error_of(std::string(kHeader) +
+                       "[test]\ntraffic_mixes = [\"constant+random\", \"constant+random\"]\n"),
+              ::testing::HasSubstr("twice"));
+  EXPECT_THAT(error_of(std::string(kHeader) +
+                       "kind = \"two_vehicle\"\n[test]\ntraffic_mixes = [\"constant+random\"]\n"),
+              ::testing::HasSubstr("one traffic vehicle"));
+}
+
 TEST(Config, NegativeNoiseIsRefused) {
   const std::string e = error_of(std::string(kHeader) + "[observation]\nnoise_gap_m = -0.5\n");
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;

@@ -4,7 +4,7 @@ rampmerge_add_test(eval_table_test
   LABELS unit)
 rampmerge_add_test(standard_test_test
   SOURCES standard_test_test.cpp
-  LIBS rampmerge_evaluation
+  LIBS rampmerge_evaluation rampmerge_training
   LABELS sumo)
 # The commands as a user runs them (the real binary).
 rampmerge_add_test(test_cmd_test

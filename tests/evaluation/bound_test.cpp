@@ -13,6 +13,7 @@
 #include "report/test_report.hpp"
 #include "scratch.hpp"
 #include "sumo_world.hpp"
+#include "traffic_checkpoint.hpp"
 #include "training/trainer.hpp"
 
 namespace rampmerge::evaluation {
@@ -21,15 +22,7 @@ namespace {
 // An untrained traffic network, so that reactive traffic runs too (its behaviour is arbitrary,
 // which is the point: the bound must hold against any traffic network).
 std::filesystem::path traffic_checkpoint(const config::Config& c) {
-  const auto path = testing::scratch_path("rampmerge_bound", "traffic.ckpt");
-  const agent::DdpgAgent net(observation::traffic_size(c.scene.kind),
-                             training::ddpg_config(c.learner, c.scene.limits), 7);
-  agent::BinaryWriter w;
-  net.save(w);
-  agent::CheckpointFile file;
-  file.add_section("traffic_agent", std::move(w));
-  file.write(path);
-  return path;
+  return testing::untrained_traffic_checkpoint(c, "rampmerge_bound");
 }
 
 struct Case {

@@ -53,6 +53,40 @@ TEST(ShardResults, RoundTripIsBitExact) {
   EXPECT_EQ(back, s);
 }
 
+// Issue 18 item 5: a mix's rows and bounds go through a shard and into their place in the table.
+TEST(EvalTable, MixRowsRoundTripAndAssembleAfterThePolicies) {
+  ShardResults s;
+  CellStats mixed = row(1, TrafficPolicy::kConstant, 0.5);
+  mixed.mix = 0;
+  s.rows = {mixed, row(1, TrafficPolicy::kConstant, 0.25), row(0, TrafficPolicy::kConstant, 1.0)};
+  CellStats mixed0 = row(0, TrafficPolicy::kConstant, 2.0);
+  mixed0.mix = 0;
+  s.rows.push_back(mixed0);
+  s.ideal = {{1, false, true, 0, {2}}, {0, true, true, 0, {3}}};
+  const ShardResults back = parse_shard(serialize(s), "test");
+  ASSERT_EQ(back, s);
+
+  EvalTable t;
+  t.grid.resize(2);
+  t.policies = {TrafficPolicy::kConstant};
+  t.mixes = {*config::parse_mix("constant+random")};
+  assemble(t, {back});
+  ASSERT_EQ(t.rows_per_cell(), 2u);
+  EXPECT_EQ(t.at(1, 1), mixed);
+  EXPECT_EQ(t.at(0, 1), mixed0);
+  EXPECT_EQ(t.row_name(1), "constant+random");
+  EXPECT_EQ(t.row_name(t.at(0, 0)), "constant");
+  EXPECT_EQ(best_achievable(t.ideal[1], t.at(1, 1)), 2);
+  EXPECT_EQ(best_achievable(t.ideal[0], t.at(0, 0)), 3);  // ego_vs_constant: its 3 episodes
+  EXPECT_EQ(mix_bound(t.mixes[0]), MixBound::kPerEpisode);
+  EXPECT_EQ(mix_bound(*config::parse_mix("random+reactive")), MixBound::kCooperative);
+
+  // a table without the mix refuses its rows; one whose ideal lacks the bounds too
+  EvalTable plain = t;
+  plain.mixes.clear();
+  EXPECT_THROW(assemble(plain, {back}), Error);
+}
+
 TEST(ShardResults, RefusesTruncatedOrForeignText) {
   ShardResults s;
   s.rows = {row(0, TrafficPolicy::kConstant, 1.0)};
@@ -61,7 +95,7 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   EXPECT_THROW(parse_shard("hello\n", "shard.txt"), IoError);
   try {
     parse_shard(
-        "rampmerge-shard 5\nrow 0 sometimes 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 "
+        "rampmerge-shard 6\nrow 0 sometimes -1 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 "
         "inf inf 0 0 0 inf 0x0p+0 inf\nend\n",
         "shard.txt");
     FAIL();
@@ -70,15 +104,19 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
   }
   // an older worker's format, a flag that is not 0/1, a negative episode count
   for (const char* bad :
-       {"rampmerge-shard 4\nend\n", "rampmerge-shard 5\nideal 0 1 2 0\nend\n",
-        "rampmerge-shard 5\nideal 0 1 1 -3\nend\n", "rampmerge-shard 5\nideal 0 1\nend\n",
+       {"rampmerge-shard 5\nend\n", "rampmerge-shard 6\nideal 0 1 2 0 0\nend\n",
+        "rampmerge-shard 6\nideal 0 1 1 -3 0\nend\n", "rampmerge-shard 6\nideal 0 1\nend\n",
         // a row of the format before the safety columns, and before the SSM columns
-        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n",
-        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
+        "rampmerge-shard 6\nrow 0 constant -1 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0\nend\n",
+        "rampmerge-shard 6\nrow 0 constant -1 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
         "inf 0\nend\n",
         // an SSM flag that is not 0/1
-        "rampmerge-shard 5\nrow 0 constant 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
-        "inf 0 2 0 inf 0x0p+0 inf\nend\n"}) {
+        "rampmerge-shard 6\nrow 0 constant -1 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
+        "inf 0 2 0 inf 0x0p+0 inf\nend\n",
+        // a mix bound that is negative or missing, a mix index below -1 (issue 18)
+        "rampmerge-shard 6\nideal 0 1 1 0 1 -2\nend\n", "rampmerge-shard 6\nideal 0 1 1 0 2 1\nend\n",
+        "rampmerge-shard 6\nrow 0 constant -2 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
+        "inf 0 0 0 inf 0x0p+0 inf\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;
   }
 }

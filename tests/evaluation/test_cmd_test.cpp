@@ -366,6 +366,102 @@ TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
   EXPECT_FALSE(slurp(dir / "ideal" / "ideal_plans.csv").empty());
 }
 
+// Issue 18 items 4 and 5: a speed axis and a mix. Every per-cell file gains a leading speed
+// column, the mix is a row of its own labelled by its name, bounds.csv gives the mix's bound in a
+// column named after the oracle that covers it, summary.json and tables.md go per speed; --jobs 2
+// still equals --jobs 1 byte for byte.
+TEST(TestCommand, ASpeedAxisAndAMixHaveTheirSchemas) {
+  const fs::path dir = temp_dir("speeds");
+  const fs::path cfg = small_config(
+      dir, "speeds_mps = [20.0, 30.0]\ntraffic_mixes = [\"constant+random\"]\n");
+  const fs::path out = dir / "out", two = dir / "two";
+  auto r = run_rampmerge("test --config " + cfg.string() + " --ego ideal --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_rampmerge("test --config " + cfg.string() + " --ego ideal --out " + two.string() +
+                    " --jobs 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"collisions.csv", "summary.json", "tables.md", "bounds.csv", "safety.csv"})
+    EXPECT_EQ(slurp(out / f), slurp(two / f)) << f << " differs between --jobs 1 and --jobs 2";
+
+  // collisions.csv: speed first, per cell constant, random, then the mix; speed-major
+  const auto rows = read_csv(out / "collisions.csv");
+  ASSERT_EQ(rows.size(), 1u + 2u * 18u * 3u);
+  EXPECT_EQ(rows[0], (std::vector<std::string>{"speed", "gap", "ramp_length", "differential",
+                                               "policy", "episodes", "collisions",
+                                               "front_collisions", "stalls", "traffic_collisions",
+                                               "mean_accel", "mean_decel", "accel_steps",
+                                               "decel_steps"}));
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), 14u) << i;
+    EXPECT_EQ(rows[i][0], i <= 54 ? "20" : "30") << i;
+    const char* policy[] = {"constant", "random", "constant+random"};
+    EXPECT_EQ(rows[i][4], policy[(i - 1) % 3]) << i;
+    EXPECT_EQ(rows[i][5], (i - 1) % 3 == 0 ? "1" : "3") << i;
+  }
+  const auto safety = read_csv(out / "safety.csv");
+  ASSERT_EQ(safety.size(), rows.size());
+  EXPECT_EQ(safety[0][0], "speed");
+  EXPECT_EQ(safety[3][4], "constant+random");
+
+  // bounds.csv: the mix's bound column; the ideal ego reaches every bound exactly
+  const auto bounds = read_csv(out / "bounds.csv");
+  ASSERT_EQ(bounds.size(), 1u + 36u);
+  EXPECT_EQ(bounds[0], (std::vector<std::string>{
+                           "speed", "gap", "ramp_length", "differential", "cooperative",
+                           "ego_vs_constant", "ego_vs_random", "per_episode:constant+random",
+                           "episodes", "best_achievable", "collisions", "excess"}));
+  for (size_t i = 1; i < bounds.size(); ++i) {
+    EXPECT_EQ(bounds[i][8], "7") << i;  // 1 constant + 3 random + 3 mixed episodes
+    EXPECT_LE(std::stoi(bounds[i][7]), 3) << i;
+    EXPECT_EQ(bounds[i][11], "0") << i;
+  }
+
+  // summary.json: the speeds, the mix and its bound, totals per speed that add up
+  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(j["grid"]["speeds_mps"], nlohmann::json::parse("[20.0, 30.0]"));
+  EXPECT_EQ(j["grid"]["cells"], 36);
+  EXPECT_EQ(j["mixes"][0]["mix"], "constant+random");
+  EXPECT_EQ(j["mixes"][0]["bound"], "per_episode");
+  EXPECT_EQ(j["per_policy"]["constant+random"]["episodes"], 108);
+  EXPECT_EQ(j["ideal"]["mixes"]["constant+random"]["excess"], 0);
+  EXPECT_EQ(j["ideal"]["best_achievable"]["excess"], 0);
+  int64_t collisions = 0;
+  for (const char* v : {"20", "30"}) {
+    ASSERT_TRUE(j["per_speed"].contains(v)) << v;
+    EXPECT_EQ(j["per_speed"][v]["cells"], 18);
+    EXPECT_EQ(j["per_speed"][v]["episodes"], 18 * 7);
+    EXPECT_EQ(j["per_speed"][v]["excess"], 0);
+    EXPECT_EQ(j["per_speed"][v]["per_policy"]["constant+random"]["episodes"], 54);
+    collisions += j["per_speed"][v]["collisions"].get<int64_t>();
+  }
+  EXPECT_EQ(collisions, j["collisions"].get<int64_t>());
+
+  // tables.md: per speed, each with its tables and the mix's
+  const std::string md = slurp(out / "tables.md");
+  for (const char* s : {"speeds 20, 30 m/s", "mixes constant+random", "## Per speed",
+                        "## Speed 20 m/s", "## Speed 30 m/s", "### Summary",
+                        "### Traffic mix constant+random", "#### gap 25 m",
+                        "the per-episode search knowing the traffic's draws"}) {
+    EXPECT_THAT(md, ::testing::HasSubstr(s)) << s;
+  }
+}
+
+TEST(TestCommand, ABadSpeedOrMixIsRefusedNamingFileAndKey) {
+  const fs::path dir = temp_dir("bad_speed");
+  for (const char* extra : {"speeds_mps = [20.0, -5.0]\n", "traffic_mixes = [\"constant+fast\"]\n",
+                            "traffic_mixes = [\"constant,random\"]\n"}) {
+    const fs::path cfg = small_config(dir, extra);
+    const auto r = run_rampmerge("test --config " + cfg.string() + " --ego constant --out " +
+                                 (dir / "x").string());
+    EXPECT_NE(r.exit_code, 0) << extra;
+    EXPECT_THAT(r.err, ::testing::HasSubstr(cfg.string())) << r.err;
+    EXPECT_THAT(r.err,
+                ::testing::HasSubstr(extra[0] == 's' ? "test.speeds_mps" : "test.traffic_mixes"))
+        << r.err;
+    EXPECT_FALSE(fs::exists(dir / "x" / "collisions.csv"));
+  }
+}
+
 TEST(TestCommand, BadInputFailsWithAClearMessage) {
   const fs::path dir = temp_dir("bad");
   const fs::path cfg = small_config(dir);

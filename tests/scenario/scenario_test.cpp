@@ -134,5 +134,73 @@ TEST(Scenario, GridIsGapMajorAndComplete) {
   EXPECT_EQ(cells.back(), (GridCell{100, 150, 20}));
 }
 
+
+// Issue 18 item 4: one speed (the default) is the paper's grid cell for cell; several speeds are
+// the outermost axis, each a copy of it at its speed, which the scenario's vehicles start at.
+TEST(Scenario, OneSpeedGridHasTheCellsOfThePaperGrid) {
+  const config::TestConfig t;
+  ASSERT_EQ(t.speeds_mps, (std::vector<double>{25.0}));
+  std::vector<GridCell> paper;  // gap-major, then ramp length, then differential
+  for (double g : t.gaps_m) {
+    for (double L : t.ramp_lengths_m) {
+      for (double d : t.differentials_m) paper.push_back({g, L, d, 25.0});
+    }
+  }
+  EXPECT_EQ(test_grid(t), paper);
+}
+
+TEST(Scenario, SpeedsAreTheOutermostGridAxis) {
+  config::Config c = base(SceneKind::kThreeVehicle);
+  c.test.speeds_mps = {20.0, 30.0};
+  const auto cells = test_grid(c.test);
+  const size_t per_speed = 6u * 12u * 9u;
+  ASSERT_EQ(cells.size(), 2 * per_speed);
+  config::TestConfig one = c.test;
+  one.speeds_mps = {25.0};
+  const auto paper = test_grid(one);
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const GridCell& p = paper[i % per_speed];
+    EXPECT_EQ(cells[i], (GridCell{p.gap_m, p.ramp_length_m, p.differential_m,
+                                  i < per_speed ? 20.0 : 30.0}))
+        << i;
+  }
+  for (const auto& v : test_scenario(c, cells.back(), TrafficPolicy::kConstant).vehicles) {
+    EXPECT_EQ(v.speed_mps, 30.0);
+  }
+}
+
+// Issue 18 item 5: in a mix, R drives the first name, the vehicle ahead the second, and so on.
+TEST(Scenario, MixedTrafficTakesTheNamesInTurnFromTheReferenceVehicle) {
+  const auto mix = config::parse_mix("constant+random");
+  ASSERT_TRUE(mix);
+  const auto s = test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0}, *mix);
+  ASSERT_EQ(s.vehicles.size(), 3u);
+  EXPECT_EQ(s.vehicles[1].policy, TrafficPolicy::kConstant);  // R
+  EXPECT_EQ(s.vehicles[2].policy, TrafficPolicy::kRandom);    // F
+  // the geometry is the one-policy scenario's
+  const auto one = test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0},
+                                 TrafficPolicy::kConstant);
+  for (size_t i = 0; i < 3; ++i) EXPECT_EQ(s.vehicles[i].x_m, one.vehicles[i].x_m);
+
+  // the full scene: downstream of R the names repeat, upstream they count backwards, and the
+  // stream draws later vehicles from the mix's names
+  const auto three = config::parse_mix("reactive+constant+random");
+  ASSERT_TRUE(three);
+  const auto fs = test_scenario(base(SceneKind::kFullScene), {10.0, 50.0, 5.0}, *three);
+  const double x_ref = -50.0 - 5.0;
+  size_t ref = 0;
+  for (size_t i = 0; i < fs.vehicles.size(); ++i) {
+    if (fs.vehicles[i].role == Role::kTraffic && fs.vehicles[i].x_m == x_ref) ref = i;
+  }
+  ASSERT_GT(ref, 0u);
+  for (size_t i = 0; i < fs.vehicles.size(); ++i) {
+    if (fs.vehicles[i].role != Role::kTraffic) continue;
+    const int64_t k = int64_t(i) - int64_t(ref);
+    EXPECT_EQ(fs.vehicles[i].policy, three->at(k)) << "vehicle " << k << " ahead of R";
+  }
+  EXPECT_EQ(fs.vehicles[ref - 1].policy, TrafficPolicy::kRandom);  // R's follower: the last name
+  EXPECT_EQ(fs.stream.policies, three->policies);
+}
+
 }  // namespace
 }  // namespace rampmerge::scenario
