@@ -247,13 +247,31 @@ py::tuple Core::reset(std::optional<uint64_t> seed, const Pin& pin) {
   }
   if (pin.gap_m && *pin.gap_m <= 0.0)
     throw py::value_error("options['gap']: must be positive, got " + format::brief(*pin.gap_m));
+  if ((pin.speed_mps || !pin.mix.empty()) && !pin.standard_test)
+    throw py::value_error("options['speed'] and options['mix'] need options['standard_test']");
+  if (pin.speed_mps && !(*pin.speed_mps >= 0.0 && *pin.speed_mps <= config_.scene.limits.v_max_mps))
+    throw py::value_error("options['speed']: " + format::brief(*pin.speed_mps) +
+                          " m/s is not in [0, scene.v_max_mps = " +
+                          format::brief(config_.scene.limits.v_max_mps) + "]");
   if (pin.standard_test) {
-    if (!pin.ramp_length_m || !pin.differential_m || !pin.gap_m || pin.policies.size() != 1) {
+    if (!pin.ramp_length_m || !pin.differential_m || !pin.gap_m ||
+        pin.policies.size() != (pin.mix.empty() ? 1u : 0u)) {
       throw py::value_error(
-          "options['standard_test']: needs ramp_length, differential, gap and one policy");
+          "options['standard_test']: needs ramp_length, differential, gap and one policy (or a "
+          "mix)");
     }
-    sc = scenario::test_scenario(config_, {*pin.gap_m, *pin.ramp_length_m, *pin.differential_m},
-                                 parse_policy(pin.policies.front()));
+    const scenario::GridCell cell{*pin.gap_m, *pin.ramp_length_m, *pin.differential_m,
+                                  pin.speed_mps.value_or(config_.test.speeds_mps.front())};
+    if (pin.mix.empty()) {
+      sc = scenario::test_scenario(config_, cell, parse_policy(pin.policies.front()));
+    } else {
+      const auto mix = config::parse_mix(pin.mix);
+      if (!mix) {
+        throw py::value_error("options['mix']: '" + pin.mix +
+                              "' is not policy names joined by '+' (constant, random, reactive)");
+      }
+      sc = scenario::test_scenario(config_, cell, *mix);
+    }
   } else {
     config::Config draw_cfg = config_;
     auto& sm = draw_cfg.sampling;

@@ -61,6 +61,10 @@ class Core {
     std::vector<std::string> policies;  // the traffic policies drawn from
     bool standard_test = false;         // the standard test's scenario of the cell
     std::optional<uint64_t> episode_seed;
+    // standard test only: the cell's speed (default: test.speeds_mps's first) and a traffic mix
+    // ("constant+random", config::TrafficMix) instead of one policy
+    std::optional<double> speed_mps;
+    std::string mix;
   };
 
   // Starts an episode. Returns (observations, infos, agents): dicts keyed by agent, and the live

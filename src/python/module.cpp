@@ -105,15 +105,16 @@ PYBIND11_MODULE(_core, m) {
           [](Core& c, std::optional<uint64_t> seed, std::optional<double> ramp_length,
              std::optional<double> differential, std::optional<double> gap,
              std::vector<std::string> policies, bool standard_test,
-             std::optional<uint64_t> episode_seed) {
-            Core::Pin pin{ramp_length,         differential,  gap,
-                          std::move(policies), standard_test, episode_seed};
+             std::optional<uint64_t> episode_seed, std::optional<double> speed, std::string mix) {
+            Core::Pin pin{ramp_length,   differential, gap,  std::move(policies),
+                          standard_test, episode_seed, speed, std::move(mix)};
             return c.reset(seed, pin);
           },
           py::arg("seed") = py::none(), py::arg("ramp_length") = py::none(),
           py::arg("differential") = py::none(), py::arg("gap") = py::none(),
           py::arg("policies") = std::vector<std::string>{}, py::arg("standard_test") = false,
-          py::arg("episode_seed") = py::none())
+          py::arg("episode_seed") = py::none(), py::arg("speed") = py::none(),
+          py::arg("mix") = std::string())
       .def("step", &Core::step, py::arg("actions"))
       .def("step_ego", &Core::step_ego, py::arg("action"))
       .def("ego_now", &Core::ego_now)

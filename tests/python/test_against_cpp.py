@@ -137,3 +137,42 @@ def test_load_policy_acts_as_the_cpp_network(small_config, checkpoint, tmp_path)
     np.testing.assert_array_equal(policy.act_batch(batch), [policy.act(r) for r in batch])
     traffic = rampmerge.load_policy(checkpoint, network="traffic")
     assert traffic.state_dim == 5 and -5.0 <= traffic(np.zeros(5)) <= 4.0
+
+
+def test_a_speed_axis_and_a_mix_run_through_the_standard_test_and_reset(small_config, tmp_path):
+    """Issue 18 items 4-5: standard_test with test.speeds_mps and test.traffic_mixes equals the
+    command, as a config file or as overrides; reset(options=) takes the speed and a mix."""
+    keys = '[test]\nspeeds_mps = [20.0, 25.0]\ntraffic_mixes = ["constant+random"]\n'
+    cfg = tmp_path / "speeds.toml"
+    cfg.write_text(small_config.read_text().replace("[test]\n", keys, 1))
+    run_rampmerge("test", "--config", cfg, "--ego", "ideal", "--out", tmp_path / "cli")
+    want = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    got = rampmerge.standard_test(config=cfg, ego="ideal", jobs=2)
+    assert got.pop("git_sha") and want.pop("git_sha")
+    assert got == want
+    assert want["grid"]["speeds_mps"] == [20.0, 25.0]
+    assert set(want["per_speed"]) == {"20", "25"}
+    assert want["per_policy"]["constant+random"]["episodes"] == 2 * 8 * 2
+    assert want["ideal"]["mixes"]["constant+random"]["excess"] == 0
+    over = rampmerge.standard_test(config=small_config, ego="ideal", jobs=1,
+                                   overrides={"test.speeds_mps": [20.0, 25.0],
+                                              "test.traffic_mixes": ["constant+random"]})
+    assert over["per_speed"] == want["per_speed"] and over["totals"] == want["totals"]
+
+    env = rampmerge.parallel_env(config=small_config)
+    try:
+        env.reset(options={"ramp_length": 30.0, "differential": 5.0, "gap": 25.0,
+                           "mix": "constant+random", "speed": 20.0, "standard_test": True})
+        vs = env.scenario()["vehicles"]
+        assert [v["speed"] for v in vs] == [20.0, 20.0, 20.0]
+        assert [v["policy"] for v in vs[1:]] == ["constant", "random"]  # R, then F
+        env.reset(options={"ramp_length": 30.0, "differential": 5.0, "gap": 25.0,
+                           "policy": "random", "standard_test": True})
+        assert [v["speed"] for v in env.scenario()["vehicles"]] == [25.0] * 3
+        with pytest.raises(ValueError, match="mix"):
+            env.reset(options={"ramp_length": 30.0, "differential": 5.0, "gap": 25.0,
+                               "mix": "constant+lazy", "standard_test": True})
+        with pytest.raises(ValueError, match="standard_test"):
+            env.reset(options={"speed": 20.0})
+    finally:
+        env.close()

@@ -108,7 +108,7 @@ def traffic_policies(traffic_policy: Any) -> list:
 
 
 OPTION_KEYS = ("ramp_length", "differential", "gap", "policy", "policies", "standard_test",
-               "episode_seed")
+               "episode_seed", "speed", "mix")
 
 
 def reset_pin(options: Optional[Mapping[str, Any]]) -> dict:
@@ -121,7 +121,7 @@ def reset_pin(options: Optional[Mapping[str, Any]]) -> dict:
     if unknown:
         raise ValueError(f"options: unknown key {unknown[0]!r} (accepted: {', '.join(OPTION_KEYS)})")
     pin: dict = {}
-    for key in ("ramp_length", "differential", "gap"):
+    for key in ("ramp_length", "differential", "gap", "speed"):
         if options.get(key) is not None:
             v = float(options[key])
             if v != v or v in (float("inf"), float("-inf")):
@@ -132,6 +132,14 @@ def reset_pin(options: Optional[Mapping[str, Any]]) -> dict:
     p = options.get("policy", options.get("policies"))
     if p is not None:
         pin["policies"] = traffic_policies(p)
+    if options.get("mix") is not None:
+        # a test mix, "constant+random" (the config's test.traffic_mixes); standard_test only
+        if not isinstance(options["mix"], str):
+            raise TypeError(f"options['mix']: expected a string such as 'constant+random', "
+                            f"got {type(options['mix']).__name__}")
+        if p is not None:
+            raise ValueError("options: give 'policy' or 'mix', not both")
+        pin["mix"] = options["mix"]
     if options.get("standard_test"):
         pin["standard_test"] = True
     if options.get("episode_seed") is not None:
