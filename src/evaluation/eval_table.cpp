@@ -55,8 +55,7 @@ std::string serialize(const ShardResults& shard) {
   }
   for (const CellStats& r : shard.rows) {
     os << "row " << r.cell << " " << config::to_string(r.policy) << " " << r.mix << " "
-       << r.episodes << " "
-       << r.collisions << " " << r.front_collisions << " " << r.stalls << " "
+       << r.episodes << " " << r.collisions << " " << r.front_collisions << " " << r.stalls << " "
        << r.traffic_collisions << " " << r.successes << " " << r.steps << " " << r.accel_steps
        << " " << r.decel_steps << " " << format::hex(r.accel_sum) << " " << format::hex(r.decel_sum)
        << " " << r.post_merge_collisions << " " << r.merges << " " << r.rss_violations << " "
@@ -103,7 +102,8 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
         fail("malformed ideal line");
       c.mix_bound.assign(n_mix, -1);
       for (int64_t& b : c.mix_bound) ls >> b;
-      if (!ls || std::any_of(c.mix_bound.begin(), c.mix_bound.end(), [](int64_t b) { return b < 0; }))
+      if (!ls ||
+          std::any_of(c.mix_bound.begin(), c.mix_bound.end(), [](int64_t b) { return b < 0; }))
         fail("malformed ideal line");
       c.cooperative = coop == 1;
       c.ego_vs_constant = evc == 1;
@@ -112,10 +112,11 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
       CellStats r;
       std::string policy, a, d, vt, mm, ttc, sttc, sdrac, spet;
       int ssm = -1;
-      ls >> r.cell >> policy >> r.mix >> r.episodes >> r.collisions >> r.front_collisions >> r.stalls >>
-          r.traffic_collisions >> r.successes >> r.steps >> r.accel_steps >> r.decel_steps >> a >>
-          d >> r.post_merge_collisions >> r.merges >> r.rss_violations >> vt >> mm >> ttc >>
-          r.shield_interventions >> ssm >> r.ssm_conflicts >> sttc >> sdrac >> spet;
+      ls >> r.cell >> policy >> r.mix >> r.episodes >> r.collisions >> r.front_collisions >>
+          r.stalls >> r.traffic_collisions >> r.successes >> r.steps >> r.accel_steps >>
+          r.decel_steps >> a >> d >> r.post_merge_collisions >> r.merges >> r.rss_violations >>
+          vt >> mm >> ttc >> r.shield_interventions >> ssm >> r.ssm_conflicts >> sttc >> sdrac >>
+          spet;
       if (!ls || (ssm != 0 && ssm != 1) || r.mix < -1) fail("malformed row line");
       r.ssm = ssm == 1;
       if (policy == "constant") {

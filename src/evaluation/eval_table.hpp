@@ -58,14 +58,14 @@ struct CellStats {
 // The ideal tables' verdict on one cell, carried with the results (computed beside them).
 struct CellIdeal {
   int64_t cell = 0;
-  bool cooperative = false;      // unavoidable in the cooperative table
-  bool ego_vs_constant = false;  // unavoidable in the ego_vs_constant table
-  int64_t ego_vs_random = 0;     // random-traffic episodes no merge controller keeps free of a
-                                 // merge collision (ideal::Oracle::solve_random_episode); 0 if
-                                 // random traffic was not run
+  bool cooperative = false;          // unavoidable in the cooperative table
+  bool ego_vs_constant = false;      // unavoidable in the ego_vs_constant table
+  int64_t ego_vs_random = 0;         // random-traffic episodes no merge controller keeps free of a
+                                     // merge collision (ideal::Oracle::solve_random_episode); 0 if
+                                     // random traffic was not run
   std::vector<int64_t> mix_bound{};  // per mix of the test (EvalTable::mixes): the fewest merge
-                                   // collisions any merge controller can have in its episodes
-                                   // (see MixBound)
+                                     // collisions any merge controller can have in its episodes
+                                     // (see MixBound)
 
   bool operator==(const CellIdeal&) const = default;
 };
@@ -103,7 +103,7 @@ struct SkippedPolicy {
 struct EvalTable {
   std::string ego;  // the ego spec, as given
   std::vector<scenario::GridCell> grid;
-  std::vector<TrafficPolicy> policies;  // run, in config order
+  std::vector<TrafficPolicy> policies;    // run, in config order
   std::vector<config::TrafficMix> mixes;  // run, in config order (test.traffic_mixes)
   std::vector<SkippedPolicy> skipped;
   std::vector<CellStats> rows;   // grid.size() * rows_per_cell(): per cell the policies, then mixes

@@ -49,8 +49,7 @@ SelectionRow score(const ShardResults& results) {
   for (const CellIdeal& i : results.ideal) ideal[i.cell] = &i;
   for (const CellStats& r : results.rows) {
     const auto it = ideal.find(r.cell);
-    if (it != ideal.end())
-      per_cell[r.cell].second += best_achievable(*it->second, r);
+    if (it != ideal.end()) per_cell[r.cell].second += best_achievable(*it->second, r);
   }
   s.mean_accel = s.accel_steps ? accel_sum / double(s.accel_steps) : 0.0;
   s.mean_decel = s.decel_steps ? decel_sum / double(s.decel_steps) : 0.0;

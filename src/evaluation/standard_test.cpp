@@ -45,8 +45,9 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
       } else if (ego.kind == EgoSpec::Kind::kCheckpoint) {
         reactive_ = load_network_policy(ego.checkpoint, Network::kTraffic, config);
       } else {
-        skipped_.push_back({p, "reactive traffic needs a traffic network: with the fixed ego '" +
-                                   ego.text() + "', give --traffic-checkpoint PATH",
+        skipped_.push_back({p,
+                            "reactive traffic needs a traffic network: with the fixed ego '" +
+                                ego.text() + "', give --traffic-checkpoint PATH",
                             ""});
         continue;
       }
@@ -134,8 +135,8 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
 
     // the ideal tables' verdicts; the ideal ego plays the ego_vs_constant plan
     const ideal::CellSolution sol = oracle_.solve(cell);
-    CellIdeal verdict{int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0,
-                      {}};
+    CellIdeal verdict{
+        int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0, {}};
 
     // the episodes of one row: `per_episode_bound`, the ideal ego plays each episode's best plan
     // and the row's bound counts the episodes no merge controller keeps free of a collision

@@ -95,9 +95,10 @@ class Oracle {
   // as the SUMO episode does (see Drivers), and the ego's plans are searched against that one
   // realization. Every traffic vehicle drives the policy its spec names (Driver::kSpecPolicy), so
   // a mix of constant and random traffic (config::TrafficMix) is solved the same way; reactive
-  // traffic is not in the oracle's world (precondition: no reactive vehicle). As in every table, a merge collision fails a plan (a traffic-only collision or
-  // a stall avoids), so `unavoidable` says that no merge controller, however good, keeps this
-  // episode out of the test's collision count (its plans reach every crossing time; docs).
+  // traffic is not in the oracle's world (precondition: no reactive vehicle). As in every table, a
+  // merge collision fails a plan (a traffic-only collision or a stall avoids), so `unavoidable`
+  // says that no merge controller, however good, keeps this episode out of the test's collision
+  // count (its plans reach every crossing time; docs).
   Verdict solve_random_episode(const scenario::Scenario& scenario, uint64_t seed);
 
   // The traffic strategies of the cooperative table for a scenario (the constant rule first).
@@ -144,8 +145,8 @@ class Oracle {
   std::vector<Plan> front_plans_;
   // by ramp length and initial speed (test.speeds_mps: the grid's speeds share one oracle)
   std::map<std::pair<double, double>, std::vector<Track>> tracks_;
-  double local_window_m_ = 0.0;                  // see judge()
-  TrafficSnapshot before_, after_;               // scratch snapshots for judge()
+  double local_window_m_ = 0.0;     // see judge()
+  TrafficSnapshot before_, after_;  // scratch snapshots for judge()
   reward::StepEvents events_;
 };
 

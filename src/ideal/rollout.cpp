@@ -93,8 +93,8 @@ void Rollout::step() {
     if (kind == Driver::Kind::kSpecPolicy) {
       const config::TrafficPolicy p = specs_[size_t(v.slot)].policy;
       RM_ASSERT(p != config::TrafficPolicy::kReactive, "reactive traffic in the oracle's world");
-      kind = p == config::TrafficPolicy::kRandom ? Driver::Kind::kRandom
-                                                 : Driver::Kind::kConstantRule;
+      kind =
+          p == config::TrafficPolicy::kRandom ? Driver::Kind::kRandom : Driver::Kind::kConstantRule;
     }
     double& a = accel_[size_t(v.slot)];
     if (kind == Driver::Kind::kPlan) {

@@ -23,7 +23,7 @@ struct Driver {
   enum class Kind : uint8_t {
     kPlan,          // an open-loop plan
     kConstantRule,  // the test's traffic `constant` policy (policy::TivConstant itself)
-    kRandom,  // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
+    kRandom,      // the test's traffic `random` policy: a ~ U[a_min, a_max] from the episode's RNG
     kSpecPolicy,  // the rule its scenario spec names: kConstantRule or kRandom (mixed traffic)
   };
   Kind kind = Kind::kConstantRule;

@@ -106,7 +106,7 @@ PYBIND11_MODULE(_core, m) {
              std::optional<double> differential, std::optional<double> gap,
              std::vector<std::string> policies, bool standard_test,
              std::optional<uint64_t> episode_seed, std::optional<double> speed, std::string mix) {
-            Core::Pin pin{ramp_length,   differential, gap,  std::move(policies),
+            Core::Pin pin{ramp_length,   differential, gap,   std::move(policies),
                           standard_test, episode_seed, speed, std::move(mix)};
             return c.reset(seed, pin);
           },

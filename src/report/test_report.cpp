@@ -275,12 +275,11 @@ std::string collisions_csv(const EvalTable& t) {
     const auto& cell = t.grid[c];
     for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       const CellStats& r = t.at(c, p);
-      s += cell_columns(t, cell) + t.row_name(p) + "," +
-           std::to_string(r.episodes) + "," + std::to_string(r.collisions) + "," +
-           std::to_string(r.front_collisions) + "," + std::to_string(r.stalls) + "," +
-           std::to_string(r.traffic_collisions) + "," + format::number(r.mean_accel()) + "," +
-           format::number(r.mean_decel()) + "," + std::to_string(r.accel_steps) + "," +
-           std::to_string(r.decel_steps) + "\n";
+      s += cell_columns(t, cell) + t.row_name(p) + "," + std::to_string(r.episodes) + "," +
+           std::to_string(r.collisions) + "," + std::to_string(r.front_collisions) + "," +
+           std::to_string(r.stalls) + "," + std::to_string(r.traffic_collisions) + "," +
+           format::number(r.mean_accel()) + "," + format::number(r.mean_decel()) + "," +
+           std::to_string(r.accel_steps) + "," + std::to_string(r.decel_steps) + "\n";
     }
   }
   return s;
@@ -325,8 +324,7 @@ std::string safety_csv(const EvalTable& t) {
     for (size_t p = 0; p < t.rows_per_cell(); ++p) {
       const CellStats& r = t.at(c, p);
       s += cell_columns(t, cell) + t.row_name(p) + "," + std::to_string(r.episodes) + "," +
-           std::to_string(r.merges) + "," +
-           std::to_string(r.rss_violations) + "," +
+           std::to_string(r.merges) + "," + std::to_string(r.rss_violations) + "," +
            format::number(r.merges ? r.rss_violation_time_s / double(r.merges) : 0.0) + "," +
            finite(r.rss_min_margin_m) + "," + finite(r.min_ttc_s) + "," +
            std::to_string(r.post_merge_collisions) + "," + std::to_string(r.shield_interventions) +
@@ -543,7 +541,8 @@ std::string safety_markdown(const config::Config& config, const EvalTable& t,
                   {"SSM conflicts", "SSM min TTC (s)", "SSM max DRAC (m/s^2)", "SSM min PET (s)"});
   }
   std::ostringstream os;
-  os << "\n" << h << " Safety at and after the merge\n\n"
+  os << "\n"
+     << h << " Safety at and after the merge\n\n"
      << "RSS (rho " << format::brief(config.safety.rss_rho_s) << " s, a_max "
      << format::brief(config.safety.rss_a_max_mps2) << ", b_min "
      << format::brief(config.safety.rss_b_min_mps2) << ", b_max "
@@ -595,7 +594,9 @@ std::string tables_body(const config::Config& config, const EvalTable& t, const 
     summary_row(t.row_name(p), tot);
   }
   summary_row("all", all);
-  os << "\n" << h << " Summary\n\n"
+  os << "\n"
+     << h
+     << " Summary\n\n"
         "Collisions are merge collisions: the ego's, or in the full scene the front merge "
         "vehicle's (same "
         "network), whose share has its own column. A collision among traffic alone ends the "
@@ -621,7 +622,9 @@ std::string tables_body(const config::Config& config, const EvalTable& t, const 
                     x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
                     b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
     }
-    os << "\n" << h << " Excess over the ideal tables\n\n"
+    os << "\n"
+       << h
+       << " Excess over the ideal tables\n\n"
           "Cells where the ego collided more often than the table allows, and (in brackets) the "
           "collisions "
           "above it. *best achievable* is the fewest collisions any merge controller can have: the "
@@ -671,7 +674,8 @@ std::string tables_body(const config::Config& config, const EvalTable& t, const 
         }
         cells[i][k + 1] = v;
       }
-      os << "\n" << h << "# gap " << format::number(gap) << " m: " << col << " collisions in " << eps
+      os << "\n"
+         << h << "# gap " << format::number(gap) << " m: " << col << " collisions in " << eps
          << " episodes (" << format::percent(col, eps) << " %)\n\n"
          << markdown_table(header, cells);
     }
@@ -683,8 +687,9 @@ std::string tables_body(const config::Config& config, const EvalTable& t, const 
   os << "\n" << h << " All policies mixed\n";
   gap_tables(every);
   for (size_t p = 0; p < t.rows_per_cell(); ++p) {
-    os << "\n" << h << (p < t.policies.size() ? " Traffic policy " : " Traffic mix ")
-       << t.row_name(p) << "\n";
+    os << "\n"
+       << h << (p < t.policies.size() ? " Traffic policy " : " Traffic mix ") << t.row_name(p)
+       << "\n";
     gap_tables({p});
   }
   return os.str();
@@ -754,7 +759,8 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
                         "best achievable", "collisions above it"},
                        rows);
   for (double v : t.speeds) {
-    os << "\n## Speed " << format::number(v) << " m/s\n" << tables_body(config, speed_table(t, v), "###");
+    os << "\n## Speed " << format::number(v) << " m/s\n"
+       << tables_body(config, speed_table(t, v), "###");
   }
   return os.str();
 }

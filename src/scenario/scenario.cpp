@@ -88,8 +88,8 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
       double len_ahead = stream.front().length_m;
       while (x > x_ref - reach) {
         x -= len_ahead + gap_m;
-        behind.push_back(traffic(x, draws, draw(draws.traffic_length_m, rng),
-                                 -1 - int64_t(behind.size()), rng));
+        behind.push_back(
+            traffic(x, draws, draw(draws.traffic_length_m, rng), -1 - int64_t(behind.size()), rng));
         len_ahead = behind.back().length_m;
       }
       // traffic slots run upstream first

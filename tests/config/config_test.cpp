@@ -178,8 +178,8 @@ TEST(Config, SpeedsAndMixesAreOffByDefaultAndTheOldSpeedKeyStillReads) {
   const Config c = parse_config(kHeader, "x.toml", kConfigs);
   EXPECT_EQ(c.test.speeds_mps, (std::vector<double>{25.0}));
   EXPECT_TRUE(c.test.traffic_mixes.empty());
-  const Config old = parse_config(std::string(kHeader) + "[test]\nspeed_mps = 20\n", "x.toml",
-                                  kConfigs);
+  const Config old =
+      parse_config(std::string(kHeader) + "[test]\nspeed_mps = 20\n", "x.toml", kConfigs);
   EXPECT_EQ(old.test.speeds_mps, (std::vector<double>{20.0}));
   // the resolved config writes the list only, and reads back the same
   EXPECT_EQ(to_toml(old).find("speed_mps = 20"), std::string::npos);

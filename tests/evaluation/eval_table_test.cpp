@@ -114,7 +114,8 @@ TEST(ShardResults, RefusesTruncatedOrForeignText) {
         "rampmerge-shard 6\nrow 0 constant -1 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
         "inf 0 2 0 inf 0x0p+0 inf\nend\n",
         // a mix bound that is negative or missing, a mix index below -1 (issue 18)
-        "rampmerge-shard 6\nideal 0 1 1 0 1 -2\nend\n", "rampmerge-shard 6\nideal 0 1 1 0 2 1\nend\n",
+        "rampmerge-shard 6\nideal 0 1 1 0 1 -2\nend\n",
+        "rampmerge-shard 6\nideal 0 1 1 0 2 1\nend\n",
         "rampmerge-shard 6\nrow 0 constant -2 1 0 0 0 0 1 10 0 0 0x0p+0 0x0p+0 0 0 0 0x0p+0 inf "
         "inf 0 0 0 inf 0x0p+0 inf\nend\n"}) {
     EXPECT_THROW(parse_shard(bad, "shard.txt"), IoError) << bad;

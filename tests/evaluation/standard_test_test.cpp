@@ -95,7 +95,6 @@ TEST(StandardTest, RunsEveryCellUnderEachPolicyWithTheIdealVerdicts) {
   }
 }
 
-
 // Issue 18 items 4 and 5: a speed axis and mixed traffic. The speed-25 cells of a two-speed grid
 // are the one-speed test's, row for row (every speed replays the same seeds); every cell runs the
 // policies, then the mixes; the ideal ego reaches each mix's bound exactly where the per-episode
@@ -146,7 +145,8 @@ TEST(StandardTest, ASpeedAxisAndMixesRunBesideThePapersRows) {
   for (size_t i = 0; i < per_speed; ++i) {
     EXPECT_EQ(t1.grid()[i], t.grid()[i]);
     EXPECT_EQ(r1.ideal[i], r.ideal[i]);
-    for (size_t p = 0; p < per_cell; ++p) EXPECT_EQ(r1.rows[i * per_cell + p], r.rows[i * per_cell + p]);
+    for (size_t p = 0; p < per_cell; ++p)
+      EXPECT_EQ(r1.rows[i * per_cell + p], r.rows[i * per_cell + p]);
   }
   // and the other speed is another test: its cells start at 20 m/s and differ somewhere
   bool differs = false;

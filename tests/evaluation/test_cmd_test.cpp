@@ -372,8 +372,8 @@ TEST(IdealCommand, WritesBothTablesWithTheirSchema) {
 // still equals --jobs 1 byte for byte.
 TEST(TestCommand, ASpeedAxisAndAMixHaveTheirSchemas) {
   const fs::path dir = temp_dir("speeds");
-  const fs::path cfg = small_config(
-      dir, "speeds_mps = [20.0, 30.0]\ntraffic_mixes = [\"constant+random\"]\n");
+  const fs::path cfg =
+      small_config(dir, "speeds_mps = [20.0, 30.0]\ntraffic_mixes = [\"constant+random\"]\n");
   const fs::path out = dir / "out", two = dir / "two";
   auto r = run_rampmerge("test --config " + cfg.string() + " --ego ideal --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -386,11 +386,10 @@ TEST(TestCommand, ASpeedAxisAndAMixHaveTheirSchemas) {
   // collisions.csv: speed first, per cell constant, random, then the mix; speed-major
   const auto rows = read_csv(out / "collisions.csv");
   ASSERT_EQ(rows.size(), 1u + 2u * 18u * 3u);
-  EXPECT_EQ(rows[0], (std::vector<std::string>{"speed", "gap", "ramp_length", "differential",
-                                               "policy", "episodes", "collisions",
-                                               "front_collisions", "stalls", "traffic_collisions",
-                                               "mean_accel", "mean_decel", "accel_steps",
-                                               "decel_steps"}));
+  EXPECT_EQ(rows[0], (std::vector<std::string>{
+                         "speed", "gap", "ramp_length", "differential", "policy", "episodes",
+                         "collisions", "front_collisions", "stalls", "traffic_collisions",
+                         "mean_accel", "mean_decel", "accel_steps", "decel_steps"}));
   for (size_t i = 1; i < rows.size(); ++i) {
     ASSERT_EQ(rows[i].size(), 14u) << i;
     EXPECT_EQ(rows[i][0], i <= 54 ? "20" : "30") << i;
@@ -406,10 +405,10 @@ TEST(TestCommand, ASpeedAxisAndAMixHaveTheirSchemas) {
   // bounds.csv: the mix's bound column; the ideal ego reaches every bound exactly
   const auto bounds = read_csv(out / "bounds.csv");
   ASSERT_EQ(bounds.size(), 1u + 36u);
-  EXPECT_EQ(bounds[0], (std::vector<std::string>{
-                           "speed", "gap", "ramp_length", "differential", "cooperative",
-                           "ego_vs_constant", "ego_vs_random", "per_episode:constant+random",
-                           "episodes", "best_achievable", "collisions", "excess"}));
+  EXPECT_EQ(bounds[0], (std::vector<std::string>{"speed", "gap", "ramp_length", "differential",
+                                                 "cooperative", "ego_vs_constant", "ego_vs_random",
+                                                 "per_episode:constant+random", "episodes",
+                                                 "best_achievable", "collisions", "excess"}));
   for (size_t i = 1; i < bounds.size(); ++i) {
     EXPECT_EQ(bounds[i][8], "7") << i;  // 1 constant + 3 random + 3 mixed episodes
     EXPECT_LE(std::stoi(bounds[i][7]), 3) << i;
@@ -438,10 +437,10 @@ TEST(TestCommand, ASpeedAxisAndAMixHaveTheirSchemas) {
 
   // tables.md: per speed, each with its tables and the mix's
   const std::string md = slurp(out / "tables.md");
-  for (const char* s : {"speeds 20, 30 m/s", "mixes constant+random", "## Per speed",
-                        "## Speed 20 m/s", "## Speed 30 m/s", "### Summary",
-                        "### Traffic mix constant+random", "#### gap 25 m",
-                        "the per-episode search knowing the traffic's draws"}) {
+  for (const char* s :
+       {"speeds 20, 30 m/s", "mixes constant+random", "## Per speed", "## Speed 20 m/s",
+        "## Speed 30 m/s", "### Summary", "### Traffic mix constant+random", "#### gap 25 m",
+        "the per-episode search knowing the traffic's draws"}) {
     EXPECT_THAT(md, ::testing::HasSubstr(s)) << s;
   }
 }

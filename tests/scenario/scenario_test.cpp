@@ -134,7 +134,6 @@ TEST(Scenario, GridIsGapMajorAndComplete) {
   EXPECT_EQ(cells.back(), (GridCell{100, 150, 20}));
 }
 
-
 // Issue 18 item 4: one speed (the default) is the paper's grid cell for cell; several speeds are
 // the outermost axis, each a copy of it at its speed, which the scenario's vehicles start at.
 TEST(Scenario, OneSpeedGridHasTheCellsOfThePaperGrid) {
@@ -160,8 +159,8 @@ TEST(Scenario, SpeedsAreTheOutermostGridAxis) {
   const auto paper = test_grid(one);
   for (size_t i = 0; i < cells.size(); ++i) {
     const GridCell& p = paper[i % per_speed];
-    EXPECT_EQ(cells[i], (GridCell{p.gap_m, p.ramp_length_m, p.differential_m,
-                                  i < per_speed ? 20.0 : 30.0}))
+    EXPECT_EQ(cells[i],
+              (GridCell{p.gap_m, p.ramp_length_m, p.differential_m, i < per_speed ? 20.0 : 30.0}))
         << i;
   }
   for (const auto& v : test_scenario(c, cells.back(), TrafficPolicy::kConstant).vehicles) {
@@ -178,8 +177,8 @@ TEST(Scenario, MixedTrafficTakesTheNamesInTurnFromTheReferenceVehicle) {
   EXPECT_EQ(s.vehicles[1].policy, TrafficPolicy::kConstant);  // R
   EXPECT_EQ(s.vehicles[2].policy, TrafficPolicy::kRandom);    // F
   // the geometry is the one-policy scenario's
-  const auto one = test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0},
-                                 TrafficPolicy::kConstant);
+  const auto one =
+      test_scenario(base(SceneKind::kThreeVehicle), {15.0, 60.0, -10.0}, TrafficPolicy::kConstant);
   for (size_t i = 0; i < 3; ++i) EXPECT_EQ(s.vehicles[i].x_m, one.vehicles[i].x_m);
 
   // the full scene: downstream of R the names repeat, upstream they count backwards, and the
