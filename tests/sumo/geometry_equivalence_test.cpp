@@ -183,8 +183,10 @@ TEST(GeometryEquivalence, ThreeVehicleEpisodesEqualTheTapersStepCountAndFinalSta
   });
   for (const auto& [name, dir] : others()) {
     SCOPED_TRACE(name);
+    // (a lambda may not capture a structured binding before C++20's P1091 reached clang 16)
+    const auto& net = dir;
     expect_same_episodes(
-        taper, in_child([&] { return episodes(dir, config::SceneKind::kThreeVehicle, grid); }),
+        taper, in_child([&] { return episodes(net, config::SceneKind::kThreeVehicle, grid); }),
         name);
   }
 }
@@ -202,8 +204,9 @@ TEST(GeometryEquivalence, FullSceneStreamsEqualTheTapers) {
   });
   for (const auto& [name, dir] : others()) {
     SCOPED_TRACE(name);
+    const auto& net = dir;  // (as above)
     expect_same_episodes(
-        taper, in_child([&] { return episodes(dir, config::SceneKind::kFullScene, grid); }), name);
+        taper, in_child([&] { return episodes(net, config::SceneKind::kFullScene, grid); }), name);
   }
 }
 
