@@ -115,6 +115,11 @@ void visit_schema(Config& c, V& v) {
   v.boolean("noise_in_test", c.observation.noise_in_test, D,
             "the standard test adds the sensor noise too (training, simulate and the Python env "
             "always do)");
+  v.choice("include_previous_action", c.observation.include_previous_action, kPreviousActionNames,
+           D,
+           "the merge and/or traffic network's state ends in the vehicle's previous action (its "
+           "applied acceleration of the last step, 0 at the first, scaled from [a_min, a_max] "
+           "onto [-1, 1]) (none: off, Table 1; the paper's Future Work)");
 
   v.table("reward");
   v.number("success", c.reward.success, -1e9, 1e9, "", P, "successful merge");

@@ -87,17 +87,39 @@ struct TestConfig {
   bool operator==(const TestConfig&) const = default;
 };
 
-// Sensor noise on what the networks see (docs/model.md §5, "Variants"; the paper's Future
-// Work): Gaussian noise with these standard deviations, per feature group, added to each
-// variable before it is clipped. 0 is off.
+// Which networks' states end in the vehicle's previous action (observation.include_previous_action;
+// docs/model.md §5, "Variants"; the paper's Future Work): none (Table 1, the paper's), the merge
+// network's, the traffic network's, or both.
+enum class PreviousAction { kNone, kMerge, kTraffic, kBoth };
+inline constexpr NameTable<PreviousAction, 4> kPreviousActionNames{
+    {{{PreviousAction::kNone, "none"},
+      {PreviousAction::kMerge, "merge"},
+      {PreviousAction::kTraffic, "traffic"},
+      {PreviousAction::kBoth, "both"}}}};
+constexpr std::string_view to_string(PreviousAction p) { return kPreviousActionNames.name(p); }
+
+// Whether `p` puts the previous action in the merge network's state (merge) or the traffic's.
+constexpr bool includes(PreviousAction p, bool merge) {
+  return p == PreviousAction::kBoth ||
+         p == (merge ? PreviousAction::kMerge : PreviousAction::kTraffic);
+}
+
+// What the networks see beyond Table 1 (docs/model.md §5, "Variants"; the paper's Future Work).
+// Sensor noise: Gaussian noise with these standard deviations, per feature group, added to each
+// variable before it is clipped; 0 is off. The previous action: appended to the state of the
+// networks include_previous_action names; none is off.
 struct ObservationConfig {
   double noise_gap_m = 0.0;      // gaps, offsets and the gap to goal
   double noise_speed_mps = 0.0;  // closing and relative speeds, the speed
   double noise_time_s = 0.0;     // TIVs and the time to goal
   bool noise_in_test = false;    // the standard test adds the noise too (training always does)
+  PreviousAction include_previous_action = PreviousAction::kNone;
 
   // Whether any group is noisy.
   bool noisy() const { return noise_gap_m > 0.0 || noise_speed_mps > 0.0 || noise_time_s > 0.0; }
+  // Whether the merge network's (merge) or the traffic network's state ends in the previous
+  // action.
+  bool previous_action(bool merge) const { return includes(include_previous_action, merge); }
   bool operator==(const ObservationConfig&) const = default;
 };
 

@@ -128,17 +128,26 @@ void MergeEnv::regenerate_stream() {
 
 observation::Observation MergeEnv::observe(const VehicleState& v) const {
   const auto kind = config_.scene.kind;
+  const bool merge = scenario::is_merge(v.role);
   const config::ObservationConfig& sensor = config_.observation;
+  observation::Observation o;
   if (!sensor.noisy() || (in_test_ && !sensor.noise_in_test)) {
-    return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v)
-                                      : observation::observe_traffic(kind, now_, v);
+    o = merge ? observation::observe_merge(kind, now_, v)
+              : observation::observe_traffic(kind, now_, v);
+  } else {
+    // one engine per reading: the episode seed, the step and the slot (docs/model.md §5,
+    // "Variants")
+    Rng rng(derive_seed(seed_, "observation_noise",
+                        (uint64_t(uint32_t(now_.step)) << 32) | uint64_t(uint32_t(v.slot))));
+    const observation::SensorNoise noise{sensor, rng};
+    o = merge ? observation::observe_merge(kind, now_, v, &noise)
+              : observation::observe_traffic(kind, now_, v, &noise);
   }
-  // one engine per reading: the episode seed, the step and the slot (docs/model.md §5, "Variants")
-  Rng rng(derive_seed(seed_, "observation_noise",
-                      (uint64_t(uint32_t(now_.step)) << 32) | uint64_t(uint32_t(v.slot))));
-  const observation::SensorNoise noise{sensor, rng};
-  return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v, &noise)
-                                    : observation::observe_traffic(kind, now_, v, &noise);
+  // the previous action: what the step rule applied in the last step (0 after reset)
+  if (sensor.previous_action(merge)) {
+    observation::add_previous_action(o, applied_accel(v.slot), config_.scene.limits);
+  }
+  return o;
 }
 
 reward::RewardTerms MergeEnv::reward(int slot) const {

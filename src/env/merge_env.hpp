@@ -49,7 +49,8 @@ class MergeEnv {
   // The observation of a present vehicle, merge or traffic by its role. With sensor noise
   // (observation.noise_*; in test only if observation.noise_in_test) the draws come from an engine
   // seeded by the episode seed, the step and the slot, so the same reading repeats when asked
-  // again and the same seed gives the same noise.
+  // again and the same seed gives the same noise. With observation.include_previous_action for
+  // its network, the state ends in applied_accel(slot) of the last step (0 after reset).
   observation::Observation observe(const VehicleState& v) const;
 
   // Whether the environment runs the standard test rather than training (the default): in test

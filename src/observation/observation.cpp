@@ -116,6 +116,14 @@ int merge_size(SceneKind kind) {
 
 int traffic_size(SceneKind kind) { return kind == SceneKind::kFullScene ? 8 : 5; }
 
+int merge_size(const config::Config& config) {
+  return merge_size(config.scene.kind) + int(config.observation.previous_action(true));
+}
+
+int traffic_size(const config::Config& config) {
+  return traffic_size(config.scene.kind) + int(config.observation.previous_action(false));
+}
+
 std::vector<std::string_view> merge_names(SceneKind kind) {
   switch (kind) {
     case SceneKind::kTwoVehicle:
@@ -136,6 +144,13 @@ std::vector<std::string_view> traffic_names(SceneKind kind) {
             "tiv_s",     "time_to_goal_s",  "proximity_ego",     "proximity_front_merge"};
   }
   return {"gap_ego_m", "closing_ego_mps", "tiv_s", "time_to_goal_s", "proximity_ego"};
+}
+
+void add_previous_action(Observation& o, double accel_mps2, const Limits& limits) {
+  RM_ASSERT(o.size < kMaxSize, "observation too long");
+  o.raw[o.size] = accel_mps2;
+  o.scaled[o.size] = scale(accel_mps2, {limits.a_min_mps2, limits.a_max_mps2});
+  ++o.size;
 }
 
 double gap_to_leader(const TrafficSnapshot& snap, const VehicleState& self) {

@@ -15,8 +15,8 @@ using config::SceneKind;
 using scenario::TrafficSnapshot;
 using scenario::VehicleState;
 
-// The largest state vector (full-scene traffic).
-inline constexpr int kMaxSize = 8;
+// The largest state vector (full-scene traffic, with the previous action).
+inline constexpr int kMaxSize = 9;
 
 // The range of one state variable (paper Table 1); values are clipped to it, then scaled.
 struct VarRange {
@@ -50,13 +50,20 @@ struct Observation {
   bool operator==(const Observation&) const = default;
 };
 
-// State sizes per scene: merge 4 / 6 / 7, traffic 5 / 5 / 8.
+// State sizes per scene (paper Table 1): merge 4 / 6 / 7, traffic 5 / 5 / 8.
 int merge_size(SceneKind kind);
 int traffic_size(SceneKind kind);
 
-// Variable names, in vector order, for documentation and captures.
+// The state sizes the networks take under `config`: Table 1's for its scene, plus one where
+// observation.include_previous_action appends the previous action.
+int merge_size(const config::Config& config);
+int traffic_size(const config::Config& config);
+
+// Variable names, in vector order, for documentation and captures (Table 1's; the previous
+// action, when appended, is kPreviousActionName).
 std::vector<std::string_view> merge_names(SceneKind kind);
 std::vector<std::string_view> traffic_names(SceneKind kind);
+inline constexpr std::string_view kPreviousActionName = "previous_accel_mps2";
 
 // The merge network's state for merge vehicle `self` (the ego or the front merge vehicle).
 // Next-lane neighbours are the traffic-lane vehicles behind and ahead of its front; a missing one
@@ -71,6 +78,12 @@ Observation observe_merge(SceneKind kind, const TrafficSnapshot& snap, const Veh
 // proximity signs get none).
 Observation observe_traffic(SceneKind kind, const TrafficSnapshot& snap, const VehicleState& self,
                             const SensorNoise* noise = nullptr);
+
+// Appends the vehicle's previous action to `o` (observation.include_previous_action; docs/model.md
+// §5, "Variants"): its applied acceleration of the previous step (0 at the first), clipped to the
+// action bounds [limits.a_min_mps2, limits.a_max_mps2] and scaled onto [-1, 1] as the actor's
+// output is mapped. Sensor noise never applies to it: a vehicle knows its own command.
+void add_previous_action(Observation& o, double accel_mps2, const Limits& limits);
 
 // Bumper gap to the vehicle ahead in self's own lane (m); no vehicle ahead reads as 100 m.
 double gap_to_leader(const TrafficSnapshot& snap, const VehicleState& self);

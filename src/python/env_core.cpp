@@ -196,9 +196,8 @@ py::list Core::agents() const {
 int Core::observation_size(const std::string& agent) const {
   const auto it = possible_index_.find(agent);
   if (it == possible_index_.end()) throw py::value_error("unknown agent '" + agent + "'");
-  const auto kind = config_.scene.kind;
-  return agent == "ego" || agent == "front_merge" ? observation::merge_size(kind)
-                                                  : observation::traffic_size(kind);
+  return agent == "ego" || agent == "front_merge" ? observation::merge_size(config_)
+                                                  : observation::traffic_size(config_);
 }
 
 std::string Core::outcome() const {
@@ -306,7 +305,7 @@ py::tuple Core::reset(std::optional<uint64_t> seed, const Pin& pin) {
 
 void Core::observe_into(int slot, float* out) const {
   const auto* v = env().snapshot().find(slot);
-  auto& cache = const_cast<std::array<float, 8>&>(last_obs_[size_t(slot)]);
+  auto& cache = const_cast<std::array<float, observation::kMaxSize>&>(last_obs_[size_t(slot)]);
   if (v) {
     const auto o = env().observe(*v);
     std::copy(o.scaled.begin(), o.scaled.end(), cache.begin());
@@ -315,10 +314,9 @@ void Core::observe_into(int slot, float* out) const {
 }
 
 py::array_t<float> Core::obs_array(int slot) {
-  const auto kind = config_.scene.kind;
-  const int n = scenario::is_merge(env().spec(slot).role) ? observation::merge_size(kind)
-                                                          : observation::traffic_size(kind);
-  std::array<float, 8> buf{};
+  const int n = scenario::is_merge(env().spec(slot).role) ? observation::merge_size(config_)
+                                                          : observation::traffic_size(config_);
+  std::array<float, observation::kMaxSize> buf{};
   observe_into(slot, buf.data());
   py::array_t<float> a(n);
   std::copy(buf.begin(), buf.begin() + n, a.mutable_data());
@@ -483,7 +481,7 @@ unsigned char* row_bytes(const py::buffer& row, int obs_size) {
 bool Core::step_ego_into(const py::buffer& row) {
   check_steppable();
   const int ego = env::MergeEnv::kEgoSlot;
-  unsigned char* p = row_bytes(row, observation::merge_size(config_.scene.kind));
+  unsigned char* p = row_bytes(row, observation::merge_size(config_));
   double a = 0.0;
   std::memcpy(&a, p + kRowAction, sizeof a);
   auto& e = env();
@@ -501,7 +499,7 @@ void Core::ego_into(const py::buffer& row, double reward, bool terminated, bool 
   check_open();
   if (!started_) throw std::runtime_error("no episode: call reset() first");
   const int ego = env::MergeEnv::kEgoSlot;
-  const int n = observation::merge_size(config_.scene.kind);
+  const int n = observation::merge_size(config_);
   unsigned char* p = row_bytes(row, n);
   const auto* v = shown(ego);
   const double x = v ? v->x_m : std::nan(""), speed = v ? v->speed_mps : std::nan("");
@@ -511,7 +509,7 @@ void Core::ego_into(const py::buffer& row, double reward, bool terminated, bool 
   const auto code = static_cast<unsigned char>(env().outcome());
   const unsigned char flags[4] = {terminated, truncated, at_fault(ego), code};
   std::memcpy(p + kRowFlags, flags, sizeof flags);
-  std::array<float, 8> obs{};
+  std::array<float, observation::kMaxSize> obs{};
   observe_into(ego, obs.data());
   std::memcpy(p + kRowObs, obs.data(), sizeof(float) * size_t(n));
 }

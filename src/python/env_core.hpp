@@ -142,11 +142,11 @@ class Core {
   uint64_t base_seed_ = 0;
   uint64_t next_episode_ = 0;
   int merge_count_ = 0;
-  std::vector<int> agent_of_slot_;              // index into possible_, -1 when not an agent
-  std::vector<int> slot_of_agent_;              // by possible_ index, -1 when not in the episode
-  std::vector<int> live_;                       // live agents' slots, in slot order
-  std::vector<char> live_flag_;                 // by slot
-  std::vector<std::array<float, 8>> last_obs_;  // by slot
+  std::vector<int> agent_of_slot_;  // index into possible_, -1 when not an agent
+  std::vector<int> slot_of_agent_;  // by possible_ index, -1 when not in the episode
+  std::vector<int> live_;           // live agents' slots, in slot order
+  std::vector<char> live_flag_;     // by slot
+  std::vector<std::array<float, observation::kMaxSize>> last_obs_;  // by slot
   std::vector<double> accel_;
   std::vector<char> given_;
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "agent/state_record.hpp"
 #include "core/assert.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
@@ -39,11 +40,10 @@ Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
       env_(env),
       stream_seed_(config.seed),
       episodes_total_(config.train.episodes) {
-  const auto kind = config.scene.kind;
   const auto dcfg = ddpg_config(config.learner, config.scene.limits);
-  merge_ = std::make_unique<agent::DdpgAgent>(observation::merge_size(kind), dcfg,
+  merge_ = std::make_unique<agent::DdpgAgent>(observation::merge_size(config), dcfg,
                                               derive_seed(config.seed, "merge_agent"));
-  traffic_ = std::make_unique<agent::DdpgAgent>(observation::traffic_size(kind), dcfg,
+  traffic_ = std::make_unique<agent::DdpgAgent>(observation::traffic_size(config), dcfg,
                                                 derive_seed(config.seed, "traffic_agent"));
   constant_ = policy::make_traffic_policy(TrafficPolicy::kConstant, config.scene.limits);
   random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, config.scene.limits);
@@ -285,6 +285,7 @@ void Trainer::save(agent::CheckpointFile& file) const {
   traffic_->save(t);
   file.add_section("merge_agent", std::move(m));
   file.add_section("traffic_agent", std::move(t));
+  agent::write_state_record(file, config_.observation.include_previous_action);
 }
 
 void Trainer::load(const agent::CheckpointFile& file) {

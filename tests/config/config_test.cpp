@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include "config/schema.hpp"
 #include "core/error.hpp"
@@ -200,6 +201,33 @@ TEST(Config, EgoLimitsOutsideTrainingsAreRefused) {
   EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [1, 1]\n"),
               ::testing::HasSubstr("must have lo < hi"));
   EXPECT_EQ(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-5, 4]\n"), "");
+}
+
+// The previous action in the state (observation.include_previous_action): off by default, one of
+// four words, and round-trips through the resolved config.
+TEST(Config, PreviousActionIsOffByDefaultAndNamesItsNetworks) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_EQ(c.observation.include_previous_action, PreviousAction::kNone);
+  EXPECT_FALSE(c.observation.previous_action(true));
+  EXPECT_FALSE(c.observation.previous_action(false));
+  for (const auto& [word, merge, traffic] :
+       {std::tuple{"merge", true, false}, std::tuple{"traffic", false, true},
+        std::tuple{"both", true, true}}) {
+    const Config set = parse_config(
+        std::string(kHeader) + "[observation]\ninclude_previous_action = \"" + word + "\"\n",
+        "x.toml", kConfigs);
+    EXPECT_EQ(set.observation.previous_action(true), merge) << word;
+    EXPECT_EQ(set.observation.previous_action(false), traffic) << word;
+    EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set) << word;
+    EXPECT_NE(config_hash(set), config_hash(c)) << word;
+  }
+  const std::string e =
+      error_of(std::string(kHeader) + "[observation]\ninclude_previous_action = \"ego\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'observation.include_previous_action'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("none, merge, traffic, both")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[observation]\ninclude_previous_action = true\n"),
+              ::testing::HasSubstr("must be one of"));
 }
 
 TEST(Config, MissingOrAbsentNetworkIsReported) {

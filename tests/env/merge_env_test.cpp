@@ -227,5 +227,53 @@ TEST(MergeEnv, SensorNoiseFollowsTheEpisodeSeedAndStaysOutOfTheTestUnlessAsked) 
   EXPECT_EQ(env.observe(ego()), first[0]);
 }
 
+// The previous action in the state (observation.include_previous_action): after reset it reads 0;
+// after a step in SUMO it is what the step rule applied (the ego's clipped +9), scaled by the
+// action bounds, on both networks' states; a vehicle's own command gets no sensor noise.
+TEST(MergeEnv, ThePreviousActionIsWhatTheLastStepApplied) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.observation.include_previous_action = config::PreviousAction::kBoth;
+  cfg.observation.noise_gap_m = 1.0;
+  cfg.observation.noise_speed_mps = 1.0;
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  env.reset(three_vehicle(w.config, config::TrafficPolicy::kConstant), 1);
+  auto obs = [&](int slot) { return env.observe(*env.snapshot().find(slot)); };
+  auto scaled = [](double a) { return float((a + 5.0) / 9.0 * 2.0 - 1.0); };  // on [-5, 4]
+  ASSERT_EQ(obs(MergeEnv::kEgoSlot).size, 7);
+  ASSERT_EQ(obs(1).size, 6);
+  for (int slot = 0; slot < 3; ++slot) {
+    const auto o = obs(slot);
+    EXPECT_EQ(o.raw[size_t(o.size - 1)], 0.0) << slot;
+    EXPECT_FLOAT_EQ(o.scaled[size_t(o.size - 1)], scaled(0.0)) << slot;
+  }
+  std::vector<double> accel{9.0, -2.0, 0.5};
+  env.step(accel);
+  const double ego_speed = env.snapshot().find(MergeEnv::kEgoSlot)->speed_mps;
+  EXPECT_NEAR(ego_speed, 25.4, 1e-9);  // SUMO moved it at the clipped +4
+  const std::vector<double> applied{4.0, -2.0, 0.5};
+  for (int slot = 0; slot < 3; ++slot) {
+    const auto o = obs(slot);
+    EXPECT_EQ(env.applied_accel(slot), applied[size_t(slot)]);
+    EXPECT_EQ(o.raw[size_t(o.size - 1)], applied[size_t(slot)]) << slot;
+    EXPECT_FLOAT_EQ(o.scaled[size_t(o.size - 1)], scaled(applied[size_t(slot)])) << slot;
+  }
+  EXPECT_EQ(obs(MergeEnv::kEgoSlot).scaled[6], 1.0f);
+  // the Table-1 part is the noisy observation it would be without the previous action
+  auto table1 = w.config;
+  table1.observation.include_previous_action = config::PreviousAction::kNone;
+  w.config = table1;  // the env reads the world's config
+  const auto plain = obs(MergeEnv::kEgoSlot);
+  ASSERT_EQ(plain.size, 6);
+  w.config.observation.include_previous_action = config::PreviousAction::kBoth;
+  const auto with = obs(MergeEnv::kEgoSlot);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(with.raw[size_t(i)], plain.raw[size_t(i)]) << i;
+
+  // merge only: the traffic states stay Table 1's
+  w.config.observation.include_previous_action = config::PreviousAction::kMerge;
+  EXPECT_EQ(obs(MergeEnv::kEgoSlot).size, 7);
+  EXPECT_EQ(obs(1).size, 5);
+}
+
 }  // namespace
 }  // namespace rampmerge::env

@@ -6,8 +6,12 @@
 
 #include <fstream>
 
+#include "agent/ddpg_agent.hpp"
+#include "agent/state_record.hpp"
 #include "core/error.hpp"
 #include "evaluation/network_policy.hpp"
+#include "observation/observation.hpp"
+#include "scratch.hpp"
 #include "sumo_world.hpp"
 
 namespace rampmerge::evaluation {
@@ -50,6 +54,74 @@ TEST(StandardTest, MissingCheckpointsFailNamingTheFile) {
     }
   }
   EXPECT_THROW(load_network_policy(missing, Network::kTraffic, c), CheckpointError);
+}
+
+// A checkpoint of the trainer's layout: untrained merge and traffic networks of the sizes
+// `trained` gives them, and its state record.
+std::filesystem::path checkpoint_of(const config::Config& trained, const std::string& name) {
+  const auto path = testing::scratch_path("rampmerge_prev_action", name);
+  agent::DdpgConfig dcfg;
+  agent::CheckpointFile file;
+  for (const bool merge : {true, false}) {
+    const agent::DdpgAgent net(
+        merge ? observation::merge_size(trained) : observation::traffic_size(trained), dcfg, 7);
+    agent::BinaryWriter w;
+    net.save(w);
+    file.add_section(merge ? "merge_agent" : "traffic_agent", std::move(w));
+  }
+  agent::write_state_record(file, trained.observation.include_previous_action);
+  file.write(path);
+  return path;
+}
+
+// A checkpoint trained with the previous action in its state loads only into a config that
+// includes it for that network, and a Table-1 one only into a config without it: sizes alone
+// cannot tell (a three-vehicle merge state with the previous action has the full scene's 7).
+TEST(StandardTest, ACheckpointLoadsOnlyWithThePreviousActionItWasTrainedWith) {
+  using config::PreviousAction;
+  config::Config plain = small("three_vehicle");
+  config::Config both = plain;
+  both.observation.include_previous_action = PreviousAction::kBoth;
+  config::Config merge_only = plain;
+  merge_only.observation.include_previous_action = PreviousAction::kMerge;
+  const auto with = checkpoint_of(both, "both.ckpt");
+  const auto without = checkpoint_of(plain, "plain.ckpt");
+  auto error = [](const std::filesystem::path& p, Network n, const config::Config& c) {
+    try {
+      (void)load_network_policy(p, n, c);
+    } catch (const CheckpointError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // as trained: loads, and acts on a state of its size
+  for (const Network n : {Network::kMerge, Network::kTraffic}) {
+    EXPECT_EQ(error(with, n, both), "");
+    EXPECT_EQ(error(without, n, plain), "");
+  }
+  // trained with it, a config without it
+  std::string e = error(with, Network::kMerge, plain);
+  EXPECT_THAT(e, ::testing::HasSubstr("checkpoint '" + with.string() + "'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("merge network was trained with the previous action")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("include_previous_action = \"both\"")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("the config's \"none\" leaves it out")) << e;
+  e = error(with, Network::kTraffic, merge_only);
+  EXPECT_THAT(e, ::testing::HasSubstr("traffic network was trained with")) << e;
+  EXPECT_EQ(error(with, Network::kMerge, merge_only), "");
+  // trained without it, a config with it
+  e = error(without, Network::kMerge, both);
+  EXPECT_THAT(e, ::testing::HasSubstr("checkpoint '" + without.string() + "'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("merge network was trained without the previous action"))
+      << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("the config's \"both\" adds it")) << e;
+  EXPECT_EQ(error(without, Network::kTraffic, merge_only), "");
+  // a full-scene merge network has 7 inputs too, but no previous action: refused
+  config::Config fs = testing::shipped_config("full_scene");
+  const auto full = checkpoint_of(fs, "full.ckpt");
+  EXPECT_THAT(error(full, Network::kMerge, merge_only), ::testing::HasSubstr("trained without"));
+  // and the standard test refuses it before any episode
+  EXPECT_THROW(StandardTest(plain, EgoSpec::parse("checkpoint:" + with.string()), std::nullopt),
+               CheckpointError);
 }
 
 TEST(StandardTest, ReactiveIsSkippedWithAFixedEgoAndNoTrafficNetwork) {

@@ -149,6 +149,57 @@ TEST(Observation, TwoVehicleMergeStateHasFourValues) {
   EXPECT_EQ(traffic_names(SceneKind::kFullScene).size(), 8u);
 }
 
+// The previous action in the state (observation.include_previous_action): one more input for the
+// networks it names, in every scene, and the full scene's traffic state with it is the longest.
+TEST(Observation, ThePreviousActionAddsOneInputToTheNetworksItNames) {
+  config::Config c;
+  for (const SceneKind kind :
+       {SceneKind::kTwoVehicle, SceneKind::kThreeVehicle, SceneKind::kFullScene}) {
+    c.scene.kind = kind;
+    c.observation.include_previous_action = config::PreviousAction::kNone;
+    EXPECT_EQ(merge_size(c), merge_size(kind));
+    EXPECT_EQ(traffic_size(c), traffic_size(kind));
+    c.observation.include_previous_action = config::PreviousAction::kMerge;
+    EXPECT_EQ(merge_size(c), merge_size(kind) + 1);
+    EXPECT_EQ(traffic_size(c), traffic_size(kind));
+    c.observation.include_previous_action = config::PreviousAction::kTraffic;
+    EXPECT_EQ(merge_size(c), merge_size(kind));
+    EXPECT_EQ(traffic_size(c), traffic_size(kind) + 1);
+    c.observation.include_previous_action = config::PreviousAction::kBoth;
+    EXPECT_EQ(merge_size(c), merge_size(kind) + 1);
+    EXPECT_EQ(traffic_size(c), traffic_size(kind) + 1);
+  }
+  c.scene.kind = SceneKind::kThreeVehicle;
+  EXPECT_EQ(merge_size(c), 7);
+  EXPECT_EQ(traffic_size(c), 6);
+  c.scene.kind = SceneKind::kFullScene;
+  EXPECT_EQ(traffic_size(c), kMaxSize);
+}
+
+// The appended value: the applied acceleration, clipped to the action bounds and scaled onto
+// [-1, 1] as the actor's output is mapped (a_min -> -1, a_max -> +1).
+TEST(Observation, ThePreviousActionIsScaledByTheActionBounds) {
+  TrafficSnapshot s;
+  s.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -40.0, 24.0),
+                veh(1, Role::kTraffic, LaneGroup::kTraffic, -46.0, 27.0),
+                veh(2, Role::kTraffic, LaneGroup::kTraffic, -28.0, 22.0, 4.5)};
+  const Limits lim;  // [-5, 4]
+  const Observation table1 = observe_merge(SceneKind::kThreeVehicle, s, s.vehicles[0]);
+  for (const double a : {-5.0, -2.5, 0.0, 1.5, 4.0, 7.0}) {
+    Observation o = table1;
+    add_previous_action(o, a, lim);
+    ASSERT_EQ(o.size, 7);
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(o.scaled[size_t(i)], table1.scaled[size_t(i)]);
+    EXPECT_DOUBLE_EQ(o.raw[6], a);
+    EXPECT_FLOAT_EQ(o.scaled[6], expect_scaled(a, -5.0, 4.0)) << a;
+  }
+  Observation o = table1;
+  add_previous_action(o, 0.0, lim);
+  EXPECT_FLOAT_EQ(o.scaled[6], 1.0f / 9.0f);  // 0 m/s^2 on [-5, 4]
+  add_previous_action(o, -5.0, lim);          // room for the longest state's one more
+  EXPECT_EQ(o.scaled[7], -1.0f);
+}
+
 TEST(Observation, TivAtStandstill) {
   TrafficSnapshot s;
   s.vehicles = {veh(1, Role::kTraffic, LaneGroup::kTraffic, -40.0, 0.0),

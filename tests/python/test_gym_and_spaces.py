@@ -141,3 +141,37 @@ def test_gymnasium_boxes_when_gymnasium_is_importable(monkeypatch):
         assert len(made) == 2
     finally:
         env.close()
+
+
+def test_the_previous_action_widens_the_observation_space():
+    # observation.include_previous_action (the paper's Future Work): the ego's state ends in its
+    # applied acceleration of the last step, scaled from [-5, 4] onto [-1, 1] (0 after reset)
+    prev = {"observation.include_previous_action": "merge"}
+    env = rampmerge.gym_env(config=THREE_VEHICLE, seed=5, traffic_policy="constant", overrides=prev)
+    try:
+        assert env.observation_space.shape == (7,)
+        obs, _ = env.reset(seed=1)
+        assert obs.shape == (7,) and obs in env.observation_space
+        assert obs[6] == pytest.approx(1.0 / 9.0, abs=1e-6)
+        obs, *_ = env.step(np.array([9.0], np.float32))  # clipped to +4
+        assert obs[6] == pytest.approx(1.0, abs=1e-6)
+        obs, *_ = env.step(np.array([-2.0], np.float32))
+        assert obs[6] == pytest.approx(-1.0 / 3.0, abs=1e-6)
+    finally:
+        env.close()
+    # the parallel API and a worker process report the same sizes
+    for worker in (False, True):
+        penv = rampmerge.parallel_env(config=THREE_VEHICLE, traffic_policy="constant",
+                                      overrides={"observation.include_previous_action": "both"},
+                                      worker=worker)
+        try:
+            assert penv.observation_space("ego").shape == (7,)
+            obs, _ = penv.reset(seed=2)
+            assert obs["ego"].shape == (7,)
+        finally:
+            penv.close()
+    plain = rampmerge.gym_env(config=THREE_VEHICLE, seed=5)
+    try:
+        assert plain.observation_space.shape == (6,)
+    finally:
+        plain.close()

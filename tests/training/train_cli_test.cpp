@@ -297,5 +297,47 @@ TEST(TrainCli, CapturesEveryNthEpisode) {
   EXPECT_FALSE(fs::exists(caps / "train_000038.capture"));
 }
 
+// A small test grid for the runs below: 2 x 2 x 2 cells, 2 random episodes each.
+constexpr const char* kSmallGrid =
+    "[test]\ngaps_m = [5.0, 25.0]\nramp_lengths_m = [30.0, 100.0]\ndifferentials_m = [-10.0, 5.0]\n"
+    "random_episodes = 2\n";
+
+// The previous action in the state (observation.include_previous_action) through train (its
+// checkpoints scored by the standard test), test and replay; a checkpoint trained with it is
+// refused by a config without it, naming the file.
+TEST(TrainCli, ThePreviousActionTrainsTestsAndReplays) {
+  const std::string prev = "eval_grid_fraction = 1.0\nfinalists = 1\n" + std::string(kSmallGrid) +
+                           "[observation]\ninclude_previous_action = \"both\"\n";
+  const fs::path out = temp("prev_action");
+  const auto r = run_rampmerge("train --config " + quick_config(prev).string() + " --out " +
+                               out.string() + " --episodes 200 --checkpoint-every 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(fs::exists(out / "best.ckpt")) << r.err;
+  EXPECT_EQ(count_lines(slurp(out / "selection.csv")), 3);  // header + 2 scored checkpoints
+  EXPECT_TRUE(agent::CheckpointFile::read(out / "best.ckpt").has_section("observation"));
+
+  // the standard test with its own config, capturing every episode, and a replay of one
+  const fs::path test_dir = temp("prev_action_test"), caps = temp("prev_action_caps");
+  const auto t =
+      run_rampmerge("test --config " + (out / "config.toml").string() +
+                    " --ego checkpoint:" + (out / "best.ckpt").string() + " --out " +
+                    test_dir.string() + " --capture " + caps.string() + " --capture-all --no-fcd");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_THAT(slurp(test_dir / "collisions.csv"), ::testing::HasSubstr(",reactive,"));
+  std::vector<fs::path> captures;
+  for (const auto& e : fs::directory_iterator(caps)) captures.push_back(e.path());
+  ASSERT_FALSE(captures.empty());
+  const auto rp = run_rampmerge("replay " + captures.front().string());
+  EXPECT_EQ(rp.exit_code, 0) << rp.out << rp.err;
+
+  // a config without the previous action refuses the checkpoint, naming it
+  const auto bad = run_rampmerge("test --config " + quick_config(kSmallGrid).string() +
+                                 " --ego checkpoint:" + (out / "best.ckpt").string() + " --out " +
+                                 temp("prev_action_bad").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, ::testing::HasSubstr((out / "best.ckpt").string())) << bad.err;
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("trained with the previous action")) << bad.err;
+}
+
 }  // namespace
 }  // namespace rampmerge

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "agent/checkpoint.hpp"
+#include "agent/state_record.hpp"
 #include "core/error.hpp"
 #include "sumo_world.hpp"
 #include "training/run_folder.hpp"
@@ -201,6 +202,39 @@ TEST(Trainer, RefusesACheckpointOfAnotherSceneOrConfig) {
     EXPECT_THAT(std::string(e.what()), ::testing::HasSubstr("another config")) << e.what();
   }
   EXPECT_EQ(t.episodes_done(), 0);
+}
+
+// The previous action in the state (observation.include_previous_action): the networks take one
+// more input, the replays hold it, and the checkpoint records it (a section only then, so a
+// default checkpoint is as before).
+TEST(Trainer, ThePreviousActionWidensTheNetworksAndTheCheckpointRecordsIt) {
+  auto c = small("three_vehicle", 20);
+  c.observation.include_previous_action = config::PreviousAction::kMerge;
+  agent::CheckpointFile f;
+  {
+    testing::SumoWorld w(c);
+    Trainer t(w.config, *w.env);
+    EXPECT_EQ(t.merge_agent().state_dim(), 7);
+    EXPECT_EQ(t.traffic_agent().state_dim(), 5);
+    while (!t.step()) {
+    }
+    EXPECT_GT(t.merge_agent().updates(), 0u);
+    t.save(f);
+  }
+  EXPECT_TRUE(f.has_section(agent::kStateSection));
+  const auto read = agent::CheckpointFile::parse(f.serialize(), "prev.ckpt");
+  EXPECT_EQ(agent::read_state_record(read), config::PreviousAction::kMerge);
+
+  agent::CheckpointFile plain;
+  {
+    testing::SumoWorld w(small("three_vehicle", 2));
+    Trainer t(w.config, *w.env);
+    while (!t.step()) {
+    }
+    t.save(plain);
+  }
+  EXPECT_FALSE(plain.has_section(agent::kStateSection));
+  EXPECT_EQ(agent::read_state_record(plain), config::PreviousAction::kNone);
 }
 
 TEST(RunFolder, MetricsRowsFollowTheHeader) {
