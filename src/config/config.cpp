@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <toml++/toml.h>
 
@@ -84,6 +85,13 @@ void visit_schema(Config& c, V& v) {
           "full scene: bumper gap from the ego to the front merge vehicle");
   v.policies("traffic_policies", c.sampling.traffic_policies, P,
              "policies a traffic vehicle draws from, uniformly");
+  v.range("ego_a_min_mps2", c.sampling.ego_a_min_mps2, -20.0, 20.0, "m/s^2", D,
+          "domain randomization of the ego's limits: each training episode draws its strongest "
+          "braking from [lo, hi], within [scene.a_min_mps2, scene.a_max_mps2] ([0, 0]: off, the "
+          "scene's; the paper's Future Work)");
+  v.range("ego_a_max_mps2", c.sampling.ego_a_max_mps2, -20.0, 20.0, "m/s^2", D,
+          "domain randomization: each training episode draws the ego's strongest acceleration "
+          "from [lo, hi], above every a_min draw ([0, 0]: off, the scene's)");
 
   v.table("test");
   v.list("ramp_lengths_m", c.test.ramp_lengths_m, 0.0, 1000.0, "m", D, "grid: ramp lengths L");
@@ -573,6 +581,32 @@ void validate(const Config& c, const std::string& file) {
       bad(shown + ": an under-powered ego's limits must lie within training's [scene.a_min_mps2, " +
           "scene.a_max_mps2] = " +
           toml_range(c.scene.limits.a_min_mps2, c.scene.limits.a_max_mps2));
+    }
+  }
+  if (c.sampling.ego_limits_drawn()) {
+    // each limit drawn (or the scene's, when its key is off) lies within the scene's, and every
+    // draw has a_min < a_max
+    const Limits& lim = c.scene.limits;
+    const Range scene{lim.a_min_mps2, lim.a_max_mps2};
+    const Range& lo = c.sampling.ego_a_min_mps2;
+    const Range& hi = c.sampling.ego_a_max_mps2;
+    const bool lo_on = !(lo == Range{}), hi_on = !(hi == Range{});
+    for (const auto& [on, r, key] : {std::tuple{lo_on, lo, "sampling.ego_a_min_mps2"},
+                                     std::tuple{hi_on, hi, "sampling.ego_a_max_mps2"}}) {
+      if (on && (r.lo < scene.lo || r.hi > scene.hi)) {
+        bad("key '" + std::string(key) + "' = " + toml_range(r) +
+            ": the ego's drawn limits must lie within the scene's [scene.a_min_mps2, "
+            "scene.a_max_mps2] = " +
+            toml_range(scene));
+      }
+    }
+    const double lo_max = lo_on ? lo.hi : scene.lo, hi_min = hi_on ? hi.lo : scene.hi;
+    if (lo_max >= hi_min) {
+      bad(std::string(lo_on ? "key 'sampling.ego_a_min_mps2' = " + toml_range(lo)
+                            : "scene.a_min_mps2 = " + toml_number(scene.lo)) +
+          (hi_on ? " and key 'sampling.ego_a_max_mps2' = " + toml_range(hi)
+                 : " and scene.a_max_mps2 = " + toml_number(scene.hi)) +
+          ": every draw must have a_min < a_max, so a_min's hi must lie below a_max's lo");
     }
   }
   for (double g : c.test.gaps_m) {

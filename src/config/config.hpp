@@ -61,6 +61,16 @@ struct SamplingConfig {
   Range front_merge_gap_m{5.0, 50.0};
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
+  // domain randomization of the ego's acceleration limits (the paper's Future Work): each
+  // episode its a_min ~ U[ego_a_min_mps2] and its a_max ~ U[ego_a_max_mps2], within the scene's
+  // limits ([0, 0]: off, that limit is the scene's)
+  Range ego_a_min_mps2{0.0, 0.0};
+  Range ego_a_max_mps2{0.0, 0.0};
+
+  // Whether training draws the ego's limits per episode.
+  bool ego_limits_drawn() const {
+    return !(ego_a_min_mps2 == Range{}) || !(ego_a_max_mps2 == Range{});
+  }
 
   bool operator==(const SamplingConfig&) const = default;
 };

@@ -15,9 +15,9 @@ using scenario::Role;
 MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
     : config_(config), bridge_(bridge), rules_(reward::step_rules(config.scene)) {
   if (config.test.ego_limited()) {
-    ego_limits_ = config.scene.limits;
-    ego_limits_->a_min_mps2 = config.test.ego_limits_mps2.lo;
-    ego_limits_->a_max_mps2 = config.test.ego_limits_mps2.hi;
+    test_limits_ = config.scene.limits;
+    test_limits_->a_min_mps2 = config.test.ego_limits_mps2.lo;
+    test_limits_->a_max_mps2 = config.test.ego_limits_mps2.hi;
   }
   // the ramp must hold the ego at the largest L the config can ask for
   const double ramp = -bridge.layout().ramp_start_x();
@@ -64,6 +64,12 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   rng_.seed(seed);
   merge_rng_.seed(derive_seed(seed, "merge"));
   seed_ = seed;
+  // domain randomization of the ego's limits in training, from an engine of its own
+  drawn_limits_.reset();
+  if (!in_test_ && config_.sampling.ego_limits_drawn()) {
+    Rng draw(derive_seed(seed, "ego_limits"));
+    drawn_limits_ = scenario::sample_ego_limits(config_, draw);
+  }
   outcome_ = Outcome::kRunning;
   post_left_ = 0;
   post_collision_ = false;

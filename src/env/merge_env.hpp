@@ -34,7 +34,9 @@ class MergeEnv {
   MergeEnv& operator=(const MergeEnv&) = delete;
 
   // Starts an episode: removes the last one's vehicles (one empty SUMO step), places this one's,
-  // and seeds the episode RNG (random policies and stream regeneration draw from it).
+  // and seeds the episode RNG (random policies and stream regeneration draw from it). In
+  // training with sampling.ego_a_min_mps2 / ego_a_max_mps2 it draws the ego's limits from an
+  // engine seeded by derive_seed(seed, "ego_limits").
   void reset(const scenario::Scenario& scenario, uint64_t seed);
 
   // Applies one acceleration per slot (entries of absent vehicles are ignored; values are
@@ -55,12 +57,17 @@ class MergeEnv {
 
   // Whether the environment runs the standard test rather than training (the default): in test
   // the ego's acceleration is clipped to test.ego_limits_mps2 when set, and the sensor noise
-  // applies only if observation.noise_in_test.
+  // applies only if observation.noise_in_test; in training each reset draws the ego's limits
+  // when sampling.ego_a_min_mps2 / ego_a_max_mps2 are set. Set it before reset.
   void set_in_test(bool in_test) { in_test_ = in_test; }
   bool in_test() const { return in_test_; }
-  // The ego's own limits where they are narrower than the scene's (in test with
-  // test.ego_limits_mps2), else nullptr.
-  const Limits* ego_limits() const { return in_test_ && ego_limits_ ? &*ego_limits_ : nullptr; }
+  // The ego's own limits where they differ from the scene's, else nullptr: in test
+  // test.ego_limits_mps2, in training this episode's draw (docs/model.md §5, "Variants"). The step
+  // rule clips the ego's command to them, and a capture records them.
+  const Limits* ego_limits() const {
+    const std::optional<Limits>& l = in_test_ ? test_limits_ : drawn_limits_;
+    return l ? &*l : nullptr;
+  }
 
   // The events, outcome and rewards of the last step.
   const reward::StepEvents& events() const { return events_; }
@@ -77,8 +84,8 @@ class MergeEnv {
   bool post_merge_collision() const { return post_collision_; }
   reward::RewardTerms reward(int slot) const;
 
-  // The clipped acceleration slot applied in the last step (0 if it did not act); in test with
-  // test.ego_limits_mps2, the ego's is clipped to those.
+  // The clipped acceleration slot applied in the last step (0 if it did not act); the ego's is
+  // clipped to ego_limits() when set.
   double applied_accel(int slot) const {
     return slot < int(applied_.size()) ? applied_[slot] : 0.0;
   }
@@ -117,7 +124,8 @@ class MergeEnv {
   reward::StepEvents events_;
   Outcome outcome_ = Outcome::kRunning;
   std::vector<double> applied_;
-  std::optional<Limits> ego_limits_;       // test.ego_limits_mps2, when set
+  std::optional<Limits> test_limits_;      // test.ego_limits_mps2, when set
+  std::optional<Limits> drawn_limits_;     // this training episode's, with sampling.ego_a_*
   std::vector<reward::Command> commands_;  // of the last step
   reward::StepRules rules_;
   Rng rng_;

@@ -120,6 +120,14 @@ Scenario sample_training_scenario(const config::Config& c, Rng& rng) {
   return build_scenario(c.scene.kind, L, d, gap, fm_gap, c.scene.stream_extent_m, draws, rng);
 }
 
+Limits sample_ego_limits(const config::Config& c, Rng& rng) {
+  Limits lim = c.scene.limits;
+  const auto& sm = c.sampling;
+  if (!(sm.ego_a_min_mps2 == Range{})) lim.a_min_mps2 = draw(sm.ego_a_min_mps2, rng);
+  if (!(sm.ego_a_max_mps2 == Range{})) lim.a_max_mps2 = draw(sm.ego_a_max_mps2, rng);
+  return lim;
+}
+
 Scenario test_scenario(const config::Config& c, const GridCell& cell, TrafficPolicy policy) {
   const auto& t = c.test;
   VehicleDraws draws;

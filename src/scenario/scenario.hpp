@@ -79,6 +79,12 @@ Scenario build_scenario(SceneKind kind, double ramp_length_m, double differentia
 // A training scenario, sampled as docs/model.md §7 says (simulate uses the same).
 Scenario sample_training_scenario(const config::Config& config, Rng& rng);
 
+// The ego's acceleration limits in one training episode with sampling.ego_a_min_mps2 /
+// ego_a_max_mps2 (domain randomization; docs/model.md §5, "Variants"): a_min ~ U[ego_a_min_mps2],
+// then a_max ~ U[ego_a_max_mps2]; a limit whose key is off is the scene's and draws nothing, and
+// dt and v_max are the scene's. MergeEnv seeds `rng` from the episode seed.
+Limits sample_ego_limits(const config::Config& config, Rng& rng);
+
 // A standard-test scenario: test speed, length and TIV threshold; every traffic vehicle uses
 // `policy` (docs/model.md §8).
 Scenario test_scenario(const config::Config& config, const GridCell& cell, TrafficPolicy policy);

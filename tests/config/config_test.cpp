@@ -230,6 +230,50 @@ TEST(Config, PreviousActionIsOffByDefaultAndNamesItsNetworks) {
               ::testing::HasSubstr("must be one of"));
 }
 
+// Domain randomization of the ego's limits (sampling.ego_a_min_mps2 / ego_a_max_mps2): off by
+// default; limits outside the scene's, empty ranges and draws that could give a_min >= a_max are
+// refused naming the file and the key.
+TEST(Config, DrawnEgoLimitsAreOffByDefaultAndBadOnesAreRefused) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_FALSE(c.sampling.ego_limits_drawn());
+  const Config set = parse_config(std::string(kHeader) +
+                                      "[sampling]\nego_a_min_mps2 = [-5, -3]\n"
+                                      "ego_a_max_mps2 = [2, 4]\n",
+                                  "x.toml", kConfigs);
+  EXPECT_TRUE(set.sampling.ego_limits_drawn());
+  EXPECT_EQ(set.sampling.ego_a_min_mps2, (Range{-5, -3}));
+  EXPECT_EQ(set.sampling.ego_a_max_mps2, (Range{2, 4}));
+  EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set);
+  EXPECT_NE(config_hash(set), config_hash(c));
+  // one limit alone may be drawn; the other stays the scene's
+  EXPECT_EQ(error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [1, 4]\n"), "");
+
+  // outside the scene's limits
+  std::string e = error_of(std::string(kHeader) + "[sampling]\nego_a_min_mps2 = [-6, -3]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml: key 'sampling.ego_a_min_mps2' = [-6.0, -3.0]"))
+      << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("within the scene's")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("[-5.0, 4.0]")) << e;
+  e = error_of(std::string(kHeader) + "a_max_mps2 = 3.0\n[sampling]\nego_a_max_mps2 = [2, 4]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'sampling.ego_a_max_mps2' = [2.0, 4.0]")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("[-5.0, 3.0]")) << e;
+  // an empty range
+  e = error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [4, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'sampling.ego_a_max_mps2'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("must have lo <= hi")) << e;
+  // ranges that overlap: a draw could have a_min >= a_max
+  e = error_of(std::string(kHeader) +
+               "[sampling]\nego_a_min_mps2 = [-3, 1]\nego_a_max_mps2 = [0.5, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml: key 'sampling.ego_a_min_mps2' = [-3.0, 1.0] and "
+                                      "key 'sampling.ego_a_max_mps2' = [0.5, 2.0]"))
+      << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("a_min < a_max")) << e;
+  e = error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [-5, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("scene.a_min_mps2 = -5.0 and key 'sampling.ego_a_max_mps2'"))
+      << e;
+}
+
 TEST(Config, MissingOrAbsentNetworkIsReported) {
   EXPECT_THAT(error_of("seed = 1\n"), ::testing::HasSubstr("'scene.network' is missing"));
   const std::string e = error_of("[scene]\nnetwork = \"../sumo_networks/nowhere\"\n");

@@ -275,5 +275,60 @@ TEST(MergeEnv, ThePreviousActionIsWhatTheLastStepApplied) {
   EXPECT_EQ(obs(1).size, 5);
 }
 
+// Domain randomization of the ego's limits (sampling.ego_a_min_mps2 / ego_a_max_mps2): each
+// training reset draws them from the episode seed, within their ranges; the step rule clips the
+// ego's command to them and SUMO moves it so; the standard test keeps its own limits.
+TEST(MergeEnv, DrawnEgoLimitsClipTheEgoInTrainingEpisodes) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.sampling.ego_a_min_mps2 = {-4.0, -2.0};
+  cfg.sampling.ego_a_max_mps2 = {1.0, 3.0};
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  const auto sc = three_vehicle(w.config, config::TrafficPolicy::kConstant);
+  auto ego_speed = [&] { return env.snapshot().find(MergeEnv::kEgoSlot)->speed_mps; };
+
+  std::vector<Limits> drawn;
+  for (uint64_t seed : {1, 2, 3}) {
+    env.reset(sc, seed);
+    ASSERT_NE(env.ego_limits(), nullptr);
+    const Limits lim = *env.ego_limits();
+    drawn.push_back(lim);
+    EXPECT_GE(lim.a_min_mps2, -4.0);
+    EXPECT_LE(lim.a_min_mps2, -2.0);
+    EXPECT_GE(lim.a_max_mps2, 1.0);
+    EXPECT_LE(lim.a_max_mps2, 3.0);
+    EXPECT_EQ(lim.dt_s, w.config.scene.limits.dt_s);
+    EXPECT_EQ(lim.v_max_mps, w.config.scene.limits.v_max_mps);
+    // asked for +4: it gets its drawn a_max, the traffic the scene's +4
+    std::vector<double> accel{4.0, 4.0, 0.0};
+    env.step(accel);
+    EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), lim.a_max_mps2);
+    EXPECT_EQ(env.applied_accel(1), 4.0);
+    EXPECT_NEAR(ego_speed(), 25.0 + lim.a_max_mps2 * 0.1, 1e-9);
+    // asked for -5: its drawn a_min
+    const double v = ego_speed();
+    accel = {-5.0, 0.0, 0.0};
+    env.step(accel);
+    EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), lim.a_min_mps2);
+    EXPECT_NEAR(ego_speed(), v + lim.a_min_mps2 * 0.1, 1e-9);
+  }
+  EXPECT_NE(drawn[0], drawn[1]);
+  EXPECT_NE(drawn[1], drawn[2]);
+  // the same seed draws the same limits
+  env.reset(sc, 2);
+  EXPECT_EQ(*env.ego_limits(), drawn[1]);
+  // and they are the pure draw from derive_seed(seed, "ego_limits")
+  Rng rng(derive_seed(2, "ego_limits"));
+  EXPECT_EQ(scenario::sample_ego_limits(w.config, rng), drawn[1]);
+
+  // the standard test: no drawn limits (test.ego_limits_mps2 is off here)
+  env.set_in_test(true);
+  env.reset(sc, 2);
+  EXPECT_EQ(env.ego_limits(), nullptr);
+  std::vector<double> accel{4.0, 0.0, 0.0};
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 4.0);
+}
+
 }  // namespace
 }  // namespace rampmerge::env

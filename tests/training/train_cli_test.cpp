@@ -339,5 +339,30 @@ TEST(TrainCli, ThePreviousActionTrainsTestsAndReplays) {
   EXPECT_THAT(bad.err, ::testing::HasSubstr("trained with the previous action")) << bad.err;
 }
 
+// Domain randomization of the ego's limits (sampling.ego_a_min_mps2 / ego_a_max_mps2) through
+// train: a captured training episode records the episode's drawn limits and replays to the
+// captured positions; the default run records none.
+TEST(TrainCli, DrawnEgoLimitsAreCapturedAndReplay) {
+  const std::string drawn =
+      "capture_every = 20\n[sampling]\nego_a_min_mps2 = [-4.0, -2.0]\n"
+      "ego_a_max_mps2 = [1.0, 3.0]\n";
+  const fs::path out = temp("drawn_limits"), caps = temp("drawn_limits_caps");
+  const auto r =
+      run_rampmerge("train --config " + quick_config(drawn).string() + " --out " + out.string() +
+                    " --episodes 40 --capture " + caps.string() + " --no-fcd");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<std::string> headers;
+  for (const char* f : {"train_000019.capture", "train_000039.capture"}) {
+    ASSERT_TRUE(fs::exists(caps / f)) << f;
+    const std::string text = slurp(caps / f);
+    headers.push_back(text.substr(0, text.find('\n')));
+    EXPECT_THAT(headers.back(), ::testing::HasSubstr("\"ego_limits\"")) << f;
+    const auto rp = run_rampmerge("replay " + (caps / f).string());
+    EXPECT_EQ(rp.exit_code, 0) << rp.out << rp.err;
+  }
+  const auto limits = [](const std::string& h) { return h.substr(h.find("\"ego_limits\"")); };
+  EXPECT_NE(limits(headers[0]).substr(0, 80), limits(headers[1]).substr(0, 80));
+}
+
 }  // namespace
 }  // namespace rampmerge

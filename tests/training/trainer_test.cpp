@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "agent/checkpoint.hpp"
 #include "agent/state_record.hpp"
 #include "core/error.hpp"
@@ -235,6 +237,53 @@ TEST(Trainer, ThePreviousActionWidensTheNetworksAndTheCheckpointRecordsIt) {
   }
   EXPECT_FALSE(plain.has_section(agent::kStateSection));
   EXPECT_EQ(agent::read_state_record(plain), config::PreviousAction::kNone);
+}
+
+// Domain randomization of the ego's limits in a training episode: every step's applied action
+// lies within the episode's drawn limits, a command beyond them is clipped to them, and SUMO
+// moves the ego at the clipped acceleration.
+TEST(Trainer, DrawnEgoLimitsClipTheEgoInSumoInTrainingEpisodes) {
+  auto c = small("three_vehicle", 6);
+  c.sampling.ego_a_min_mps2 = {-3.0, -2.0};
+  c.sampling.ego_a_max_mps2 = {1.0, 2.0};
+  testing::SumoWorld w(c);
+  struct Check : env::StepObserver {
+    std::vector<Limits> limits;
+    int steps = 0, clipped = 0;
+    void on_reset(const env::MergeEnv& e) override {
+      ASSERT_NE(e.ego_limits(), nullptr);
+      limits.push_back(*e.ego_limits());
+    }
+    void on_step(const env::MergeEnv& e, std::span<const double> asked) override {
+      const Limits& lim = limits.back();
+      const double a = e.applied_accel(env::MergeEnv::kEgoSlot);
+      EXPECT_GE(a, lim.a_min_mps2);
+      EXPECT_LE(a, lim.a_max_mps2);
+      EXPECT_EQ(a, std::clamp(asked[0], lim.a_min_mps2, lim.a_max_mps2));
+      clipped += a != asked[0];
+      ++steps;
+      // SUMO's speed change is the clipped acceleration (away from the speed bounds)
+      const auto* before = e.previous().find(env::MergeEnv::kEgoSlot);
+      const auto* after = e.snapshot().find(env::MergeEnv::kEgoSlot);
+      if (before && after && after->speed_mps > 0.0 && after->speed_mps < lim.v_max_mps) {
+        EXPECT_NEAR(after->speed_mps - before->speed_mps, a * lim.dt_s, 1e-9);
+      }
+    }
+  } check;
+  Trainer t(w.config, *w.env);
+  t.set_episode_hook([&](int64_t, uint64_t) { return &check; });
+  while (!t.step()) {
+  }
+  ASSERT_EQ(check.limits.size(), 6u);
+  for (const Limits& lim : check.limits) {
+    EXPECT_GE(lim.a_min_mps2, -3.0);
+    EXPECT_LE(lim.a_min_mps2, -2.0);
+    EXPECT_GE(lim.a_max_mps2, 1.0);
+    EXPECT_LE(lim.a_max_mps2, 2.0);
+  }
+  EXPECT_NE(check.limits[0], check.limits[1]);
+  EXPECT_GT(check.steps, 0);
+  EXPECT_GT(check.clipped, 0);  // exploration asks beyond the narrower limits
 }
 
 TEST(RunFolder, MetricsRowsFollowTheHeader) {
