@@ -100,7 +100,7 @@ struct Capture {
   uint64_t sumo_seed = 0;          // SUMO's --seed
   double sumo_start_time_s = 0.0;  // the capturing session's SUMO time when the episode began
   Limits limits;
-  std::optional<Limits> ego_limits;  // the ego's own, narrower limits (test.ego_limits_mps2)
+  std::optional<Limits> ego_limits;  // the ego's own limits (test.ego_limits_mps2, or drawn)
   double collision_tolerance_m = 1e-6;
   int max_steps = 300;
   scenario::Scenario scenario;

@@ -46,7 +46,8 @@ inline Command command_for(const VehicleState& v, double accel_mps2, const Limit
 
 // The commands of one step, one per vehicle of `now` and in its order, from one requested
 // acceleration per slot. `ego_limits`, when given, are the ego's own (an under-powered ego in
-// test, test.ego_limits_mps2; docs/model.md §5, "Variants"); every other vehicle has `limits`.
+// test, test.ego_limits_mps2, or a training episode's drawn limits, sampling.ego_a_*_mps2;
+// docs/model.md §5, "Variants"); every other vehicle has `limits`.
 // Precondition: accel_by_slot covers every slot of `now`.
 void command_step(const TrafficSnapshot& now, std::span<const double> accel_by_slot,
                   const Limits& limits, std::vector<Command>& out,
