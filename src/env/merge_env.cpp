@@ -15,9 +15,9 @@ using scenario::Role;
 MergeEnv::MergeEnv(const config::Config& config, sumo::Bridge& bridge)
     : config_(config), bridge_(bridge), rules_(reward::step_rules(config.scene)) {
   if (config.test.ego_limited()) {
-    ego_limits_ = config.scene.limits;
-    ego_limits_->a_min_mps2 = config.test.ego_limits_mps2.lo;
-    ego_limits_->a_max_mps2 = config.test.ego_limits_mps2.hi;
+    test_limits_ = config.scene.limits;
+    test_limits_->a_min_mps2 = config.test.ego_limits_mps2.lo;
+    test_limits_->a_max_mps2 = config.test.ego_limits_mps2.hi;
   }
   // the ramp must hold the ego at the largest L the config can ask for
   const double ramp = -bridge.layout().ramp_start_x();
@@ -64,6 +64,12 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   rng_.seed(seed);
   merge_rng_.seed(derive_seed(seed, "merge"));
   seed_ = seed;
+  // domain randomization of the ego's limits in training, from an engine of its own
+  drawn_limits_.reset();
+  if (!in_test_ && config_.sampling.ego_limits_drawn()) {
+    Rng draw(derive_seed(seed, "ego_limits"));
+    drawn_limits_ = scenario::sample_ego_limits(config_, draw);
+  }
   outcome_ = Outcome::kRunning;
   post_left_ = 0;
   post_collision_ = false;
@@ -128,17 +134,26 @@ void MergeEnv::regenerate_stream() {
 
 observation::Observation MergeEnv::observe(const VehicleState& v) const {
   const auto kind = config_.scene.kind;
+  const bool merge = scenario::is_merge(v.role);
   const config::ObservationConfig& sensor = config_.observation;
+  observation::Observation o;
   if (!sensor.noisy() || (in_test_ && !sensor.noise_in_test)) {
-    return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v)
-                                      : observation::observe_traffic(kind, now_, v);
+    o = merge ? observation::observe_merge(kind, now_, v)
+              : observation::observe_traffic(kind, now_, v);
+  } else {
+    // one engine per reading: the episode seed, the step and the slot (docs/model.md §5,
+    // "Variants")
+    Rng rng(derive_seed(seed_, "observation_noise",
+                        (uint64_t(uint32_t(now_.step)) << 32) | uint64_t(uint32_t(v.slot))));
+    const observation::SensorNoise noise{sensor, rng};
+    o = merge ? observation::observe_merge(kind, now_, v, &noise)
+              : observation::observe_traffic(kind, now_, v, &noise);
   }
-  // one engine per reading: the episode seed, the step and the slot (docs/model.md §5, "Variants")
-  Rng rng(derive_seed(seed_, "observation_noise",
-                      (uint64_t(uint32_t(now_.step)) << 32) | uint64_t(uint32_t(v.slot))));
-  const observation::SensorNoise noise{sensor, rng};
-  return scenario::is_merge(v.role) ? observation::observe_merge(kind, now_, v, &noise)
-                                    : observation::observe_traffic(kind, now_, v, &noise);
+  // the previous action: what the step rule applied in the last step (0 after reset)
+  if (sensor.previous_action(merge)) {
+    observation::add_previous_action(o, applied_accel(v.slot), config_.scene.limits);
+  }
+  return o;
 }
 
 reward::RewardTerms MergeEnv::reward(int slot) const {

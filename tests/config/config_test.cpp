@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <tuple>
 
 #include "config/schema.hpp"
 #include "core/error.hpp"
@@ -273,6 +274,77 @@ TEST(Config, EgoLimitsOutsideTrainingsAreRefused) {
   EXPECT_THAT(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [1, 1]\n"),
               ::testing::HasSubstr("must have lo < hi"));
   EXPECT_EQ(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-5, 4]\n"), "");
+}
+
+// The previous action in the state (observation.include_previous_action): off by default, one of
+// four words, and round-trips through the resolved config.
+TEST(Config, PreviousActionIsOffByDefaultAndNamesItsNetworks) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_EQ(c.observation.include_previous_action, PreviousAction::kNone);
+  EXPECT_FALSE(c.observation.previous_action(true));
+  EXPECT_FALSE(c.observation.previous_action(false));
+  for (const auto& [word, merge, traffic] :
+       {std::tuple{"merge", true, false}, std::tuple{"traffic", false, true},
+        std::tuple{"both", true, true}}) {
+    const Config set = parse_config(
+        std::string(kHeader) + "[observation]\ninclude_previous_action = \"" + word + "\"\n",
+        "x.toml", kConfigs);
+    EXPECT_EQ(set.observation.previous_action(true), merge) << word;
+    EXPECT_EQ(set.observation.previous_action(false), traffic) << word;
+    EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set) << word;
+    EXPECT_NE(config_hash(set), config_hash(c)) << word;
+  }
+  const std::string e =
+      error_of(std::string(kHeader) + "[observation]\ninclude_previous_action = \"ego\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'observation.include_previous_action'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("none, merge, traffic, both")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[observation]\ninclude_previous_action = true\n"),
+              ::testing::HasSubstr("must be one of"));
+}
+
+// Domain randomization of the ego's limits (sampling.ego_a_min_mps2 / ego_a_max_mps2): off by
+// default; limits outside the scene's, empty ranges and draws that could give a_min >= a_max are
+// refused naming the file and the key.
+TEST(Config, DrawnEgoLimitsAreOffByDefaultAndBadOnesAreRefused) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_FALSE(c.sampling.ego_limits_drawn());
+  const Config set = parse_config(std::string(kHeader) +
+                                      "[sampling]\nego_a_min_mps2 = [-5, -3]\n"
+                                      "ego_a_max_mps2 = [2, 4]\n",
+                                  "x.toml", kConfigs);
+  EXPECT_TRUE(set.sampling.ego_limits_drawn());
+  EXPECT_EQ(set.sampling.ego_a_min_mps2, (Range{-5, -3}));
+  EXPECT_EQ(set.sampling.ego_a_max_mps2, (Range{2, 4}));
+  EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set);
+  EXPECT_NE(config_hash(set), config_hash(c));
+  // one limit alone may be drawn; the other stays the scene's
+  EXPECT_EQ(error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [1, 4]\n"), "");
+
+  // outside the scene's limits
+  std::string e = error_of(std::string(kHeader) + "[sampling]\nego_a_min_mps2 = [-6, -3]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml: key 'sampling.ego_a_min_mps2' = [-6.0, -3.0]"))
+      << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("within the scene's")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("[-5.0, 4.0]")) << e;
+  e = error_of(std::string(kHeader) + "a_max_mps2 = 3.0\n[sampling]\nego_a_max_mps2 = [2, 4]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'sampling.ego_a_max_mps2' = [2.0, 4.0]")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("[-5.0, 3.0]")) << e;
+  // an empty range
+  e = error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [4, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'sampling.ego_a_max_mps2'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("must have lo <= hi")) << e;
+  // ranges that overlap: a draw could have a_min >= a_max
+  e = error_of(std::string(kHeader) +
+               "[sampling]\nego_a_min_mps2 = [-3, 1]\nego_a_max_mps2 = [0.5, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml: key 'sampling.ego_a_min_mps2' = [-3.0, 1.0] and "
+                                      "key 'sampling.ego_a_max_mps2' = [0.5, 2.0]"))
+      << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("a_min < a_max")) << e;
+  e = error_of(std::string(kHeader) + "[sampling]\nego_a_max_mps2 = [-5, 2]\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("scene.a_min_mps2 = -5.0 and key 'sampling.ego_a_max_mps2'"))
+      << e;
 }
 
 TEST(Config, MissingOrAbsentNetworkIsReported) {

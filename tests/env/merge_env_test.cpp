@@ -227,5 +227,108 @@ TEST(MergeEnv, SensorNoiseFollowsTheEpisodeSeedAndStaysOutOfTheTestUnlessAsked) 
   EXPECT_EQ(env.observe(ego()), first[0]);
 }
 
+// The previous action in the state (observation.include_previous_action): after reset it reads 0;
+// after a step in SUMO it is what the step rule applied (the ego's clipped +9), scaled by the
+// action bounds, on both networks' states; a vehicle's own command gets no sensor noise.
+TEST(MergeEnv, ThePreviousActionIsWhatTheLastStepApplied) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.observation.include_previous_action = config::PreviousAction::kBoth;
+  cfg.observation.noise_gap_m = 1.0;
+  cfg.observation.noise_speed_mps = 1.0;
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  env.reset(three_vehicle(w.config, config::TrafficPolicy::kConstant), 1);
+  auto obs = [&](int slot) { return env.observe(*env.snapshot().find(slot)); };
+  auto scaled = [](double a) { return float((a + 5.0) / 9.0 * 2.0 - 1.0); };  // on [-5, 4]
+  ASSERT_EQ(obs(MergeEnv::kEgoSlot).size, 7);
+  ASSERT_EQ(obs(1).size, 6);
+  for (int slot = 0; slot < 3; ++slot) {
+    const auto o = obs(slot);
+    EXPECT_EQ(o.raw[size_t(o.size - 1)], 0.0) << slot;
+    EXPECT_FLOAT_EQ(o.scaled[size_t(o.size - 1)], scaled(0.0)) << slot;
+  }
+  std::vector<double> accel{9.0, -2.0, 0.5};
+  env.step(accel);
+  const double ego_speed = env.snapshot().find(MergeEnv::kEgoSlot)->speed_mps;
+  EXPECT_NEAR(ego_speed, 25.4, 1e-9);  // SUMO moved it at the clipped +4
+  const std::vector<double> applied{4.0, -2.0, 0.5};
+  for (int slot = 0; slot < 3; ++slot) {
+    const auto o = obs(slot);
+    EXPECT_EQ(env.applied_accel(slot), applied[size_t(slot)]);
+    EXPECT_EQ(o.raw[size_t(o.size - 1)], applied[size_t(slot)]) << slot;
+    EXPECT_FLOAT_EQ(o.scaled[size_t(o.size - 1)], scaled(applied[size_t(slot)])) << slot;
+  }
+  EXPECT_EQ(obs(MergeEnv::kEgoSlot).scaled[6], 1.0f);
+  // the Table-1 part is the noisy observation it would be without the previous action
+  auto table1 = w.config;
+  table1.observation.include_previous_action = config::PreviousAction::kNone;
+  w.config = table1;  // the env reads the world's config
+  const auto plain = obs(MergeEnv::kEgoSlot);
+  ASSERT_EQ(plain.size, 6);
+  w.config.observation.include_previous_action = config::PreviousAction::kBoth;
+  const auto with = obs(MergeEnv::kEgoSlot);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(with.raw[size_t(i)], plain.raw[size_t(i)]) << i;
+
+  // merge only: the traffic states stay Table 1's
+  w.config.observation.include_previous_action = config::PreviousAction::kMerge;
+  EXPECT_EQ(obs(MergeEnv::kEgoSlot).size, 7);
+  EXPECT_EQ(obs(1).size, 5);
+}
+
+// Domain randomization of the ego's limits (sampling.ego_a_min_mps2 / ego_a_max_mps2): each
+// training reset draws them from the episode seed, within their ranges; the step rule clips the
+// ego's command to them and SUMO moves it so; the standard test keeps its own limits.
+TEST(MergeEnv, DrawnEgoLimitsClipTheEgoInTrainingEpisodes) {
+  config::Config cfg = testing::shipped_config("three_vehicle");
+  cfg.sampling.ego_a_min_mps2 = {-4.0, -2.0};
+  cfg.sampling.ego_a_max_mps2 = {1.0, 3.0};
+  testing::SumoWorld w(cfg);
+  MergeEnv& env = *w.env;
+  const auto sc = three_vehicle(w.config, config::TrafficPolicy::kConstant);
+  auto ego_speed = [&] { return env.snapshot().find(MergeEnv::kEgoSlot)->speed_mps; };
+
+  std::vector<Limits> drawn;
+  for (uint64_t seed : {1, 2, 3}) {
+    env.reset(sc, seed);
+    ASSERT_NE(env.ego_limits(), nullptr);
+    const Limits lim = *env.ego_limits();
+    drawn.push_back(lim);
+    EXPECT_GE(lim.a_min_mps2, -4.0);
+    EXPECT_LE(lim.a_min_mps2, -2.0);
+    EXPECT_GE(lim.a_max_mps2, 1.0);
+    EXPECT_LE(lim.a_max_mps2, 3.0);
+    EXPECT_EQ(lim.dt_s, w.config.scene.limits.dt_s);
+    EXPECT_EQ(lim.v_max_mps, w.config.scene.limits.v_max_mps);
+    // asked for +4: it gets its drawn a_max, the traffic the scene's +4
+    std::vector<double> accel{4.0, 4.0, 0.0};
+    env.step(accel);
+    EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), lim.a_max_mps2);
+    EXPECT_EQ(env.applied_accel(1), 4.0);
+    EXPECT_NEAR(ego_speed(), 25.0 + lim.a_max_mps2 * 0.1, 1e-9);
+    // asked for -5: its drawn a_min
+    const double v = ego_speed();
+    accel = {-5.0, 0.0, 0.0};
+    env.step(accel);
+    EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), lim.a_min_mps2);
+    EXPECT_NEAR(ego_speed(), v + lim.a_min_mps2 * 0.1, 1e-9);
+  }
+  EXPECT_NE(drawn[0], drawn[1]);
+  EXPECT_NE(drawn[1], drawn[2]);
+  // the same seed draws the same limits
+  env.reset(sc, 2);
+  EXPECT_EQ(*env.ego_limits(), drawn[1]);
+  // and they are the pure draw from derive_seed(seed, "ego_limits")
+  Rng rng(derive_seed(2, "ego_limits"));
+  EXPECT_EQ(scenario::sample_ego_limits(w.config, rng), drawn[1]);
+
+  // the standard test: no drawn limits (test.ego_limits_mps2 is off here)
+  env.set_in_test(true);
+  env.reset(sc, 2);
+  EXPECT_EQ(env.ego_limits(), nullptr);
+  std::vector<double> accel{4.0, 0.0, 0.0};
+  env.step(accel);
+  EXPECT_EQ(env.applied_accel(MergeEnv::kEgoSlot), 4.0);
+}
+
 }  // namespace
 }  // namespace rampmerge::env
