@@ -62,6 +62,7 @@ sumo::Color role_color(const scenario::VehicleSpec& s) {
     case config::TrafficPolicy::kConstant: return {40, 100, 235};
     case config::TrafficPolicy::kRandom: return {40, 170, 60};
     case config::TrafficPolicy::kReactive: return {150, 60, 200};
+    case config::TrafficPolicy::kSumo: return {200, 120, 30};
   }
   return {128, 128, 128};
 }

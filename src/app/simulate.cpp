@@ -39,6 +39,8 @@ config::Config simulate_config(const SimulateArgs& a) {
     cfg.sampling.traffic_policies = {TrafficPolicy::kConstant};
   } else if (a.traffic_policy == "random") {
     cfg.sampling.traffic_policies = {TrafficPolicy::kRandom};
+  } else if (a.traffic_policy == "sumo") {
+    cfg.sampling.traffic_policies = {TrafficPolicy::kSumo};
   } else {  // mixed: each vehicle draws one of the rule-based policies
     cfg.sampling.traffic_policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom};
   }
@@ -139,8 +141,9 @@ void add_simulate(CLI::App& app, std::function<int()>& run) {
   cmd->add_option("--ego-policy", a->ego_policy, "Ego policy")
       ->check(CLI::IsMember({"constant", "random", "accel", "brake"}));
   cmd->add_option("--traffic-policy", a->traffic_policy,
-                  "Traffic policy; mixed: each vehicle draws constant or random")
-      ->check(CLI::IsMember({"constant", "random", "mixed"}));
+                  "Traffic policy; mixed: each vehicle draws constant or random; sumo: SUMO's "
+                  "own drivers (traffic.sumo_car_follow_model)")
+      ->check(CLI::IsMember({"constant", "random", "sumo", "mixed"}));
   cmd->add_flag("--json", a->json, "Print one JSON object on stdout instead of the summary");
   cmd->add_option("--capture", a->capture,
                   "Capture every episode into this folder (see rampmerge replay)");

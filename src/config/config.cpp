@@ -207,6 +207,11 @@ void visit_schema(Config& c, V& v) {
            "SUMO's SSM device: PET below which an encounter is a conflict (SUMO's default)");
   v.number("ssm_range_m", c.safety.ssm_range_m, 1.0, 1000.0, "m", D,
            "SUMO's SSM device: how far it looks for foes (SUMO's default)");
+
+  v.table("traffic");
+  v.choice("sumo_car_follow_model", c.traffic.sumo_car_follow_model, kCarFollowModelNames, D,
+           "car-following model of `sumo` traffic, which SUMO drives itself (SUMO's default "
+           "speed and lane-change modes, LC2013 lane changes; the paper's Future Work)");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -654,6 +659,13 @@ std::string to_toml(const Config& config) {
   Writer w;
   visit_schema(c, w);
   return "# rampmerge resolved config\n" + w.str();
+}
+
+bool uses_sumo_traffic(const Config& config) {
+  auto has = [](const std::vector<TrafficPolicy>& ps) {
+    return std::find(ps.begin(), ps.end(), TrafficPolicy::kSumo) != ps.end();
+  };
+  return has(config.sampling.traffic_policies) || has(config.test.traffic_policies);
 }
 
 std::string config_hash(const Config& config) {

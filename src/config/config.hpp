@@ -19,12 +19,14 @@ inline constexpr NameTable<SceneKind, 3> kSceneKindNames{
       {SceneKind::kFullScene, "full_scene"}}}};
 constexpr std::string_view to_string(SceneKind kind) { return kSceneKindNames.name(kind); }
 
-// A traffic vehicle's policy, picked at episode start and kept (docs/model.md §4).
-enum class TrafficPolicy { kConstant, kRandom, kReactive };
-inline constexpr NameTable<TrafficPolicy, 3> kTrafficPolicyNames{
+// A traffic vehicle's policy, picked at episode start and kept (docs/model.md §4). `sumo` is not
+// commanded: SUMO's own driver models drive it (the paper's Future Work, issue 18).
+enum class TrafficPolicy { kConstant, kRandom, kReactive, kSumo };
+inline constexpr NameTable<TrafficPolicy, 4> kTrafficPolicyNames{
     {{{TrafficPolicy::kConstant, "constant"},
       {TrafficPolicy::kRandom, "random"},
-      {TrafficPolicy::kReactive, "reactive"}}}};
+      {TrafficPolicy::kReactive, "reactive"},
+      {TrafficPolicy::kSumo, "sumo"}}}};
 constexpr std::string_view to_string(TrafficPolicy policy) {
   return kTrafficPolicyNames.name(policy);
 }
@@ -99,6 +101,20 @@ struct ObservationConfig {
   // Whether any group is noisy.
   bool noisy() const { return noise_gap_m > 0.0 || noise_speed_mps > 0.0 || noise_time_s > 0.0; }
   bool operator==(const ObservationConfig&) const = default;
+};
+
+// SUMO's car-following model for `sumo` traffic, spelled as SUMO's vType attribute
+// carFollowModel spells it.
+enum class CarFollowModel { kKrauss, kIdm };
+inline constexpr NameTable<CarFollowModel, 2> kCarFollowModelNames{
+    {{{CarFollowModel::kKrauss, "Krauss"}, {CarFollowModel::kIdm, "IDM"}}}};
+constexpr std::string_view to_string(CarFollowModel m) { return kCarFollowModelNames.name(m); }
+
+// Traffic driven by SUMO itself (the `sumo` policy; docs/model.md §4, "SUMO-driven traffic").
+struct TrafficConfig {
+  CarFollowModel sumo_car_follow_model = CarFollowModel::kKrauss;
+
+  bool operator==(const TrafficConfig&) const = default;
 };
 
 // Rewards in paper units (docs/model.md §6).
@@ -201,13 +217,18 @@ struct Config {
   TrainConfig train;
   SelectConfig select;
   SafetyConfig safety;
+  TrafficConfig traffic;
 
   bool operator==(const Config& o) const {
     return seed == o.seed && scene == o.scene && sampling == o.sampling && test == o.test &&
            observation == o.observation && reward == o.reward && learner == o.learner &&
-           train == o.train && select == o.select && safety == o.safety;
+           train == o.train && select == o.select && safety == o.safety && traffic == o.traffic;
   }
 };
+
+// Whether any traffic vehicle of training or the test may be driven by SUMO (the `sumo` policy in
+// sampling.traffic_policies or test.traffic_policies): SUMO must then be started with its drivers.
+bool uses_sumo_traffic(const Config& config);
 
 // Reads and validates a config file. Relative paths in it resolve against the file's folder.
 // Throws: ConfigError naming the file, the key and the bad value (unknown key, wrong type,

@@ -69,7 +69,7 @@ void MergeEnv::reset(const scenario::Scenario& scenario, uint64_t seed) {
   post_collision_ = false;
   front_merged_ = false;
   events_.clear();
-  bridge_.begin_episode();
+  bridge_.begin_episode(scenario.has_sumo_traffic());
   for (int slot = 0; slot < int(specs_.size()); ++slot) bridge_.insert(slot, specs_[slot]);
   bridge_.read(now_);
   now_.step = 0;
@@ -86,7 +86,12 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   // this same step
   reward::command_step(now_, accel_by_slot, config_.scene.limits, commands_, ego_limits());
   std::fill(applied_.begin(), applied_.end(), 0.0);
+  bool sumo_driven = false;
   for (const reward::Command& c : commands_) {
+    if (scenario::sumo_driven(specs_[size_t(c.slot)])) {
+      sumo_driven = true;  // SUMO's driver: no command
+      continue;
+    }
     applied_[size_t(c.slot)] = c.accel_mps2;
     bridge_.command_speed(c.slot, c.speed_mps);
     if (c.merges) bridge_.request_merge(c.slot);
@@ -96,6 +101,15 @@ void MergeEnv::step(std::span<const double> accel_by_slot) {
   std::swap(before_, now_);
   bridge_.step(now_);
   now_.step = before_.step + 1;
+  if (sumo_driven) {
+    // what SUMO's drivers did: their acceleration over the step
+    for (const VehicleState& v : now_.vehicles) {
+      const VehicleState* v0 = before_.find(v.slot);
+      if (v0 != nullptr && scenario::sumo_driven(specs_[size_t(v.slot)])) {
+        applied_[size_t(v.slot)] = (v.speed_mps - v0->speed_mps) / config_.scene.limits.dt_s;
+      }
+    }
+  }
   const Outcome judged = reward::judge_step(before_, now_, rules_, events_);
   if (post_left_ > 0) {
     // the post-merge horizon: the outcome stays a success; a collision ends the horizon, and

@@ -21,7 +21,8 @@ using scenario::TrafficSnapshot;
 using scenario::VehicleState;
 
 // The taper-merge environment: SUMO in the loop through the bridge, observations, events,
-// rewards and the episode-end rules. One step is 100 ms of SUMO time; every vehicle is commanded.
+// rewards and the episode-end rules. One step is 100 ms of SUMO time; every vehicle is commanded,
+// except traffic of policy `sumo`, which SUMO's own drivers drive.
 //
 //   env.reset(scenario, seed);
 //   while (!env.done()) { fill accel_by_slot from policies; env.step(accel_by_slot); }
@@ -37,8 +38,8 @@ class MergeEnv {
   // and seeds the episode RNG (random policies and stream regeneration draw from it).
   void reset(const scenario::Scenario& scenario, uint64_t seed);
 
-  // Applies one acceleration per slot (entries of absent vehicles are ignored; values are
-  // clipped to the action bounds, NaN reads as 0), steps SUMO and evaluates the step.
+  // Applies one acceleration per slot (entries of absent and SUMO-driven vehicles are ignored;
+  // values are clipped to the action bounds, NaN reads as 0), steps SUMO and evaluates the step.
   // Precondition: !done() and accel_by_slot.size() >= num_slots().
   void step(std::span<const double> accel_by_slot);
 
@@ -77,7 +78,8 @@ class MergeEnv {
   reward::RewardTerms reward(int slot) const;
 
   // The clipped acceleration slot applied in the last step (0 if it did not act); in test with
-  // test.ego_limits_mps2, the ego's is clipped to those.
+  // test.ego_limits_mps2, the ego's is clipped to those. For SUMO-driven traffic (policy `sumo`),
+  // which takes no command, the speed change SUMO gave it over the step, per dt.
   double applied_accel(int slot) const {
     return slot < int(applied_.size()) ? applied_[slot] : 0.0;
   }

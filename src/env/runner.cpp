@@ -24,7 +24,8 @@ EpisodeStats EpisodeRunner::run_episode(MergeEnv& env, const scenario::Scenario&
                                         StepObserver* observer) {
   if (c.merge == nullptr) throw ConfigError("no controller for the merge vehicles");
   for (const auto& v : scenario.vehicles) {
-    if (v.role == Role::kTraffic && c.for_traffic(v.policy) == nullptr) {
+    if (v.role == Role::kTraffic && !scenario::sumo_driven(v) &&
+        c.for_traffic(v.policy) == nullptr) {
       throw ConfigError("traffic policy '" + std::string(config::to_string(v.policy)) +
                         "' has no controller (reactive traffic needs a trained traffic network)");
     }
@@ -40,6 +41,7 @@ EpisodeStats EpisodeRunner::run_episode(MergeEnv& env, const scenario::Scenario&
     accel_.assign(size_t(env.num_slots()), 0.0);
     for (const auto& v : env.snapshot().vehicles) {
       const auto& spec = env.spec(v.slot);
+      if (scenario::sumo_driven(spec)) continue;  // SUMO's driver acts by itself
       policy::Policy* p = scenario::is_merge(v.role) ? c.merge : c.for_traffic(spec.policy);
       if (p == nullptr) {
         throw ConfigError("traffic policy '" + std::string(config::to_string(spec.policy)) +

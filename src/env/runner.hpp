@@ -11,10 +11,11 @@
 namespace rampmerge::env {
 
 // The controllers of an episode: one for the merge vehicles (ego and front merge vehicle share
-// the merge network), one per traffic policy kind. A null entry is a kind that cannot be run.
+// the merge network), one per traffic policy kind. A null entry is a kind that cannot be run;
+// `sumo` needs none (SUMO's own drivers drive it).
 struct Controllers {
   policy::Policy* merge = nullptr;
-  std::array<policy::Policy*, 3> traffic{};  // indexed by config::TrafficPolicy
+  std::array<policy::Policy*, config::kTrafficPolicyNames.size()> traffic{};  // by TrafficPolicy
 
   policy::Policy* for_traffic(config::TrafficPolicy p) const {
     return traffic[static_cast<size_t>(p)];

@@ -28,7 +28,8 @@ struct World {
 };
 
 // Checks the network folder before SUMO starts, then starts SUMO with the network's own inputs
-// (its route files) and the seed derive_seed(config.seed, "sumo"), and builds the environment.
+// (its route files) and the seed derive_seed(config.seed, "sumo"), with SUMO's own drivers
+// (traffic.sumo_car_follow_model) when the config has `sumo` traffic, and builds the environment.
 // `options` may add SUMO options (FCD output, GUI); its network, seed and step are set here.
 // Throws: NetworkError, SumoError.
 World make_world(const config::Config& config, sumo::SessionOptions options = {});

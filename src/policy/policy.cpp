@@ -19,6 +19,8 @@ std::unique_ptr<Policy> make_traffic_policy(config::TrafficPolicy kind, const Li
     case config::TrafficPolicy::kRandom: return std::make_unique<UniformRandom>(lim);
     case config::TrafficPolicy::kReactive:
       throw ConfigError("reactive traffic needs a trained traffic network (a checkpoint)");
+    case config::TrafficPolicy::kSumo:
+      throw ConfigError("sumo traffic has no policy of ours: SUMO's own drivers drive it");
   }
   throw ConfigError("unknown traffic policy");
 }

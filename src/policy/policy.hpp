@@ -89,7 +89,7 @@ class TivConstant final : public Policy {
 std::unique_ptr<Policy> make_fixed_ego_policy(std::string_view name, const Limits& lim);
 
 // The rule-based traffic policies: constant (TIV rule) and random. Reactive traffic needs a
-// trained network and is built by the caller.
+// trained network and is built by the caller; `sumo` traffic has no policy (SUMO drives it).
 std::unique_ptr<Policy> make_traffic_policy(config::TrafficPolicy kind, const Limits& lim);
 
 }  // namespace rampmerge::policy

@@ -32,12 +32,9 @@ config::Config load_config(const std::filesystem::path& file,
 namespace {
 
 TrafficPolicy parse_policy(const std::string& name) {
-  for (TrafficPolicy p :
-       {TrafficPolicy::kConstant, TrafficPolicy::kRandom, TrafficPolicy::kReactive}) {
-    if (config::to_string(p) == name) return p;
-  }
-  throw py::value_error("unknown traffic policy '" + name +
-                        "' (expected constant, random, reactive or mixed)");
+  if (const auto p = config::kTrafficPolicyNames.parse(name)) return *p;
+  throw py::value_error("unknown traffic policy '" + name + "' (expected " +
+                        config::kTrafficPolicyNames.words() + " or mixed)");
 }
 
 std::vector<TrafficPolicy> parse_policies(const std::vector<std::string>& names) {
@@ -376,6 +373,7 @@ void Core::advance() {
     for (const auto& v : e.snapshot().vehicles) {
       if (agent_of_slot_[size_t(v.slot)] >= 0) continue;
       const auto& spec = e.spec(v.slot);
+      if (scenario::sumo_driven(spec)) continue;  // SUMO's driver acts by itself
       const bool merge = scenario::is_merge(v.role);
       policy::Policy* p = merge                                     ? front_merge_.get()
                           : spec.policy == TrafficPolicy::kConstant ? constant_.get()

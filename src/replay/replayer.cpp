@@ -287,6 +287,13 @@ scenario::Geometry resolve_network(const Capture& c, const std::string& file,
 ReplayReport replay_in_sumo(const Capture& c, const std::string& file, const SumoReplayOptions& o,
                             ReplayHooks* hooks) {
   namespace fs = std::filesystem;
+  if (c.scenario.has_sumo_traffic()) {
+    // SUMO's drivers take no commands, so there is nothing to re-apply, and on a network with
+    // background traffic their episode starts from a SUMO state the capture does not hold
+    throw CaptureError(file +
+                       ": the episode has `sumo` traffic (SUMO's own drivers), which a replay "
+                       "cannot command; replay is for episodes whose every vehicle was commanded");
+  }
   const scenario::Geometry geometry = resolve_network(c, file, o.network_dir);
 
   // SUMO writes FCD as it runs and closes it with the session: write beside, publish after

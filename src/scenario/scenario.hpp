@@ -26,6 +26,12 @@ struct VehicleSpec {
   bool operator==(const VehicleSpec&) const = default;
 };
 
+// Whether SUMO's own drivers drive the vehicle (traffic of policy `sumo`): the bridge commands it
+// never, and no policy of ours acts for it (docs/model.md §4).
+inline bool sumo_driven(const VehicleSpec& spec) {
+  return spec.role == Role::kTraffic && spec.policy == TrafficPolicy::kSumo;
+}
+
 // How the full scene's stream regenerates: a new vehicle enters upstream whenever the rearmost
 // one has moved a spacing beyond the insertion line.
 struct StreamSpec {
@@ -48,6 +54,17 @@ struct Scenario {
   double gap_m = 0.0;           // bumper-to-bumper traffic gap
   std::vector<VehicleSpec> vehicles;
   StreamSpec stream;
+
+  // Whether a vehicle of the episode is or may become SUMO-driven (the stream's new ones too).
+  bool has_sumo_traffic() const {
+    for (const VehicleSpec& v : vehicles) {
+      if (sumo_driven(v)) return true;
+    }
+    for (TrafficPolicy p : stream.policies) {
+      if (stream.regenerate && p == TrafficPolicy::kSumo) return true;
+    }
+    return false;
+  }
 
   bool operator==(const Scenario&) const = default;
 };

@@ -20,9 +20,12 @@ constexpr std::string_view to_string(Role r) { return kRoleNames.name(r); }
 
 // Which lane a vehicle drives in: the ramp (acceleration) lane before the goal line, or the
 // traffic lane. A merge vehicle moves from kRamp to kTraffic in the step it crosses the goal.
-enum class LaneGroup : uint8_t { kRamp, kTraffic };
-inline constexpr NameTable<LaneGroup, 2> kLaneGroupNames{
-    {{{LaneGroup::kRamp, "ramp"}, {LaneGroup::kTraffic, "traffic"}}}};
+// kOther is a lane of neither path beside them (another lane of a multi-lane highway), where
+// only SUMO-driven traffic goes, by its own lane changes: no vehicle of the scene sees it there,
+// and it takes part in no merge-point or in-lane collision (docs/model.md §6).
+enum class LaneGroup : uint8_t { kRamp, kTraffic, kOther };
+inline constexpr NameTable<LaneGroup, 3> kLaneGroupNames{
+    {{{LaneGroup::kRamp, "ramp"}, {LaneGroup::kTraffic, "traffic"}, {LaneGroup::kOther, "other"}}}};
 constexpr std::string_view to_string(LaneGroup l) { return kLaneGroupNames.name(l); }
 
 inline bool is_merge(Role r) { return r != Role::kTraffic; }

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <set>
 
+#include <unistd.h>
+
 #include "core/assert.hpp"
 #include "core/format.hpp"
 #include "sumo/guard.hpp"
@@ -74,18 +76,22 @@ Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const L
     libsumo::Route::add(traffic_route_, traffic_edges);
   });
 
-  // one vehicle type: no speed deviation, the project's speed cap; lengths are set per vehicle
+  // one vehicle type: no speed deviation, the project's speed cap and action bounds; lengths are
+  // set per vehicle
+  auto set_limits = [&](const std::string& type) {
+    libsumo::VehicleType::setMaxSpeed(type, limits_.v_max_mps);
+    libsumo::VehicleType::setSpeedFactor(type, 1.0);
+    libsumo::VehicleType::setSpeedDeviation(type, 0.0);
+    libsumo::VehicleType::setAccel(type, std::max(1.0, limits_.a_max_mps2));
+    libsumo::VehicleType::setDecel(type, std::max(1.0, -limits_.a_min_mps2));
+    libsumo::VehicleType::setEmergencyDecel(type, std::max(1.0, -limits_.a_min_mps2));
+  };
   vtype_ = "rampmerge.car";
   guarded("VehicleType::copy", "", [&] {
     libsumo::VehicleType::copy("DEFAULT_VEHTYPE", vtype_);
     libsumo::VehicleType::setLength(vtype_, 5.0);
     libsumo::VehicleType::setMinGap(vtype_, 0.0);
-    libsumo::VehicleType::setMaxSpeed(vtype_, limits_.v_max_mps);
-    libsumo::VehicleType::setSpeedFactor(vtype_, 1.0);
-    libsumo::VehicleType::setSpeedDeviation(vtype_, 0.0);
-    libsumo::VehicleType::setAccel(vtype_, std::max(1.0, limits_.a_max_mps2));
-    libsumo::VehicleType::setDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
-    libsumo::VehicleType::setEmergencyDecel(vtype_, std::max(1.0, -limits_.a_min_mps2));
+    set_limits(vtype_);
   });
   // SUMO's SSM device on the merge vehicles alone: a copy of the type that asks for it (a device
   // is chosen when the vehicle is built, so a parameter set after Vehicle::add would be too late)
@@ -97,6 +103,34 @@ Bridge::Bridge(SumoSession& session, const scenario::Geometry& geometry, const L
       libsumo::VehicleType::setParameter(merge_vtype_, "has.ssm.device", "true");
     });
   }
+
+  // SUMO's own drivers (`sumo` traffic): the session loaded their type with its car-following
+  // model; they get the same speed cap and action bounds, and keep SUMO's minGap (2.5 m) and
+  // tau (1 s)
+  if (!session_.options().driver_car_follow_model.empty()) {
+    driver_vtype_ = kDriverVehicleType;
+    guarded("VehicleType::setAccel", "", [&] { set_limits(driver_vtype_); });
+    // x of any lane of a path edge: SUMO's drivers may change to a lane beside the paths
+    for (const auto* path : {&layout_.traffic, &layout_.ramp}) {
+      for (const LaneSpan& l : *path) {
+        const std::string edge =
+            guarded("Lane::getEdgeID", "", [&] { return libsumo::Lane::getEdgeID(l.id); });
+        edge_x_.emplace(edge, l.x_start_m);
+      }
+    }
+    if (!geometry_.route_files.empty()) {
+      // every `sumo` episode starts from this one state: the background just entering upstream
+      state_file_ = std::filesystem::temp_directory_path() /
+                    ("rampmerge_state_" + std::to_string(::getpid()) + ".xml");
+      guarded("Simulation::saveState", "",
+              [&] { libsumo::Simulation::saveState(state_file_.string()); });
+    }
+  }
+}
+
+Bridge::~Bridge() {
+  std::error_code ec;
+  if (!state_file_.empty()) std::filesystem::remove(state_file_, ec);
 }
 
 std::vector<LaneSpan> Bridge::walk(const std::vector<std::string>& lanes, bool traffic,
@@ -258,10 +292,15 @@ const std::string& Bridge::vehicle_id(int slot) const {
   return slots_[slot].id;
 }
 
-void Bridge::begin_episode() {
-  // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo slower);
-  // vehicles may have left the network since the bridge last stepped, so ask SUMO who is there
-  if (!present_slots_.empty()) {
+void Bridge::begin_episode(bool sumo_traffic) {
+  if (sumo_traffic && !state_file_.empty()) {
+    // back to the saved state: it holds none of the last episode's vehicles
+    guarded("Simulation::loadState", "",
+            [&] { libsumo::Simulation::loadState(state_file_.string()); });
+  } else if (!present_slots_.empty()) {
+    // unsubscribe is not needed: the bridge never subscribes (subscriptions make libsumo
+    // slower); vehicles may have left the network since the bridge last stepped, so ask SUMO who
+    // is there
     const auto live =
         guarded("Vehicle::getIDList", "", [] { return libsumo::Vehicle::getIDList(); });
     for (int slot : present_slots_) {
@@ -273,7 +312,7 @@ void Bridge::begin_episode() {
   }
   present_slots_.clear();
   slots_.clear();
-  session_.step();  // the empty step between removing and re-adding
+  if (!sumo_traffic || state_file_.empty()) session_.step();  // between removing and re-adding
   ++episode_;
   episode_step_ = 0;
   prefix_ = "e" + std::to_string(episode_) + ".";
@@ -288,6 +327,7 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   s.role = spec.role;
   s.length_m = spec.length_m;
   s.on_traffic = spec.lane == LaneGroup::kTraffic;
+  s.sumo_driven = spec.role == Role::kTraffic && spec.policy == config::TrafficPolicy::kSumo;
   s.last_x_m = spec.x_m;
 
   // validate before SUMO sees it: moveTo with a position off the lane aborts the process
@@ -316,28 +356,45 @@ void Bridge::insert(int slot, const scenario::VehicleSpec& spec) {
   const std::string& route = s.on_traffic && is_merge(spec.role) ? merge_route_
                              : s.on_traffic                      ? traffic_route_
                                                                  : merge_route_;
+  if (s.sumo_driven && driver_vtype_.empty()) {
+    refuse("insert", slot,
+           "a `sumo` traffic vehicle needs SUMO's drivers, but SUMO was started without them: set "
+           "SessionOptions::driver_car_follow_model (env::make_world does when the config uses "
+           "`sumo` traffic)");
+  }
   const std::string& id = s.id;
-  guarded("Vehicle::add", id, [&] {
-    libsumo::Vehicle::add(id, route, is_merge(spec.role) ? merge_vtype_ : vtype_, "now", "first",
-                          "base", "0");
-  });
+  const std::string& type = is_merge(spec.role) ? merge_vtype_
+                            : s.sumo_driven     ? driver_vtype_
+                                                : vtype_;
+  guarded("Vehicle::add", id,
+          [&] { libsumo::Vehicle::add(id, route, type, "now", "first", "base", "0"); });
   // the length before the placement: SUMO 1.15 aborts (getBackPositionOnLane) when a body placed
   // at the default length spans other lanes than at its own, e.g. across a 0.1 m junction lane
   if (spec.length_m != 5.0) {
     guarded("Vehicle::setLength", id, [&] { libsumo::Vehicle::setLength(id, spec.length_m); });
   }
   guarded("Vehicle::moveTo", id, [&] { libsumo::Vehicle::moveTo(id, lane->id, pos); });
-  guarded("Vehicle::setSpeedMode", id, [&] {
-    libsumo::Vehicle::setSpeedMode(id, 0);
-    libsumo::Vehicle::setLaneChangeMode(id, 0);
-    libsumo::Vehicle::setPreviousSpeed(id, spec.speed_mps);
-  });
+  if (s.sumo_driven) {
+    // SUMO's driver: default speed mode (it brakes for what is ahead in its lane) and lane-change
+    // mode (LC2013), cruising at its start speed
+    guarded("Vehicle::setMaxSpeed", id, [&] {
+      libsumo::Vehicle::setMaxSpeed(id, spec.speed_mps);
+      libsumo::Vehicle::setPreviousSpeed(id, spec.speed_mps);
+    });
+  } else {
+    guarded("Vehicle::setSpeedMode", id, [&] {
+      libsumo::Vehicle::setSpeedMode(id, 0);
+      libsumo::Vehicle::setLaneChangeMode(id, 0);
+      libsumo::Vehicle::setPreviousSpeed(id, spec.speed_mps);
+    });
+  }
   s.present = true;
   present_slots_.insert(std::upper_bound(present_slots_.begin(), present_slots_.end(), slot), slot);
 }
 
 void Bridge::command_speed(int slot, double speed_mps) {
   if (!present(slot)) refuse("setSpeed", slot, "vehicle is not in the simulation");
+  if (slots_[slot].sumo_driven) refuse("setSpeed", slot, "SUMO drives it (policy `sumo`)");
   if (!std::isfinite(speed_mps) || speed_mps < 0.0 || speed_mps > limits_.v_max_mps + 1e-9) {
     refuse("setSpeed", slot, "speed " + format::fixed3(speed_mps) + " m/s is outside [0, v_max]");
   }
@@ -413,18 +470,31 @@ scenario::VehicleState Bridge::read_slot(int slot) {
   v.length_m = s.length_m;
   const std::string lane =
       guarded("Vehicle::getLaneID", id, [&] { return libsumo::Vehicle::getLaneID(id); });
-  const auto it = lanes_.find(lane);
-  if (it == lanes_.end()) {
-    refuse("getLaneID", slot,
-           "SUMO reports lane '" + lane + "', which is on neither path of geometry.toml");
-  }
   const double pos = guarded("Vehicle::getLanePosition", id,
                              [&] { return libsumo::Vehicle::getLanePosition(id); });
   v.speed_mps = guarded("Vehicle::getSpeed", id, [&] { return libsumo::Vehicle::getSpeed(id); });
-  v.x_m = it->second.x_start_m + pos;
+  const auto it = lanes_.find(lane);
+  if (it != lanes_.end()) {
+    v.x_m = it->second.x_start_m + pos;
+    s.on_traffic = it->second.traffic;
+    v.lane = s.on_traffic ? LaneGroup::kTraffic : LaneGroup::kRamp;
+  } else {
+    // only SUMO's drivers change lanes: to a lane beside the paths, on one of their edges (whose
+    // lanes have one length, so x runs on as along the path)
+    const std::string edge =
+        s.sumo_driven
+            ? guarded("Vehicle::getRoadID", id, [&] { return libsumo::Vehicle::getRoadID(id); })
+            : std::string();
+    const auto e = edge_x_.find(edge);
+    if (e == edge_x_.end()) {
+      refuse("getLaneID", slot,
+             "SUMO reports lane '" + lane + "', which is on neither path of geometry.toml" +
+                 (s.sumo_driven ? " nor beside one" : ""));
+    }
+    v.x_m = e->second + pos;
+    v.lane = LaneGroup::kOther;
+  }
   s.last_x_m = v.x_m;
-  s.on_traffic = it->second.traffic;
-  v.lane = s.on_traffic ? LaneGroup::kTraffic : LaneGroup::kRamp;
   return v;
 }
 

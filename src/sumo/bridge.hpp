@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -34,7 +35,12 @@ class Bridge {
   // lane with the same length, and SUMO was started with the network's route files (if any).
   // x is laid from the goal line outwards: the goal lane starts at exactly -goal_pos_m.
   // Throws: NetworkError naming the file and what does not fit.
+  // With SUMO's drivers in the session (SessionOptions::driver_car_follow_model) on a network
+  // with SUMO-driven background traffic, it also saves SUMO's state as it is now (the background
+  // just entering at the network's upstream end), from which every episode with `sumo` traffic
+  // starts (begin_episode).
   Bridge(SumoSession& session, const scenario::Geometry& geometry, const Limits& limits);
+  ~Bridge();
 
   Bridge(const Bridge&) = delete;
   Bridge& operator=(const Bridge&) = delete;
@@ -45,15 +51,22 @@ class Bridge {
 
   // Removes the previous episode's vehicles, runs one empty step (SUMO_NOTES: removing and
   // re-adding in one step aborts), and starts a fresh id prefix. Never reloads the network.
-  void begin_episode();
+  // `sumo_traffic`: the episode has SUMO-driven traffic; on a network with background traffic
+  // SUMO then goes back to the state saved at construction instead, so that what SUMO's drivers
+  // meet in the other lanes depends on nothing that ran before (docs/model.md §4).
+  void begin_episode(bool sumo_traffic = false);
 
   // Places a vehicle at once, front bumper at spec.x_m, under bridge control: speed mode 0 and
-  // lane-change mode 0, so SUMO neither prevents collisions nor changes lanes on its own.
-  // Throws: SumoError if the slot is taken or x lies off its path.
+  // lane-change mode 0, so SUMO neither prevents collisions nor changes lanes on its own. A
+  // traffic vehicle of policy `sumo` is SUMO's instead: the drivers' vehicle type, SUMO's default
+  // speed and lane-change modes, and its start speed as its desired speed; it takes no command.
+  // Throws: SumoError if the slot is taken, x lies off its path, or a `sumo` vehicle is asked
+  // for in a session started without SUMO's drivers.
   void insert(int slot, const scenario::VehicleSpec& spec);
 
   // Commands the speed the vehicle reaches at the end of the coming step.
-  // Throws: SumoError if the vehicle is absent or the speed is negative or not finite.
+  // Throws: SumoError if the vehicle is absent, driven by SUMO, or the speed is negative or not
+  // finite.
   void command_speed(int slot, double speed_mps);
 
   // Moves a merge vehicle on the ramp into the traffic lane in the coming step.
@@ -96,7 +109,8 @@ class Bridge {
     bool present = false;
     bool merge_requested = false;
     bool on_traffic = false;
-    double last_x_m = 0.0;  // where the bridge last saw it
+    bool sumo_driven = false;  // policy `sumo`: SUMO's drivers, no commands
+    double last_x_m = 0.0;     // where the bridge last saw it
   };
   struct LaneRef {
     bool traffic = false;
@@ -115,10 +129,13 @@ class Bridge {
   Limits limits_;
   scenario::Layout layout_;
   std::unordered_map<std::string, LaneRef> lanes_;
+  std::unordered_map<std::string, double> edge_x_;  // x of each path edge's start (any lane)
   std::string merge_route_;
   std::string traffic_route_;
   std::string vtype_;
-  std::string merge_vtype_;  // vtype_, or its copy with SUMO's SSM device (SsmOptions)
+  std::string merge_vtype_;   // vtype_, or its copy with SUMO's SSM device (SsmOptions)
+  std::string driver_vtype_;  // SUMO's drivers (SessionOptions::driver_car_follow_model), or ""
+  std::filesystem::path state_file_;  // the state `sumo` episodes start from, or "" (no background)
   uint64_t episode_ = 0;
   int episode_step_ = 0;
   struct Vanish {

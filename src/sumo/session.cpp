@@ -1,9 +1,13 @@
 #include "sumo/session.hpp"
-#include "core/format.hpp"
+
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+
+#include "core/atomic_file.hpp"
+#include "core/format.hpp"
 
 #include "sumo/guard.hpp"
 
@@ -12,6 +16,21 @@ namespace {
 
 // libsumo holds one simulation per process; this flag makes that rule explicit.
 std::atomic<bool> g_session_live{false};
+
+// The additional file that defines SUMO's drivers' vehicle type, one per process (a process holds
+// at most one session); it lives only while SUMO loads it.
+std::filesystem::path drivers_file() {
+  return std::filesystem::temp_directory_path() /
+         ("rampmerge_drivers_" + std::to_string(::getpid()) + ".add.xml");
+}
+
+// Its text: the model, and for Krauss no driver imperfection (sigma 0), so that SUMO's drivers
+// are deterministic and an episode depends on its seed alone (docs/model.md §4).
+std::string drivers_xml(const std::string& model) {
+  return std::string("<additional>\n    <vType id=\"") + kDriverVehicleType +
+         "\" carFollowModel=\"" + model + "\"" + (model == "Krauss" ? " sigma=\"0\"" : "") +
+         "/>\n</additional>\n";
+}
 
 }  // namespace
 
@@ -69,6 +88,9 @@ std::vector<std::string> sumo_args(const SessionOptions& o) {
                            format::number(o.ssm.pet_s),
                        "--device.ssm.range", format::number(o.ssm.range_m)});
   }
+  if (!o.driver_car_follow_model.empty()) {
+    a.insert(a.end(), {"--additional-files", drivers_file().string()});
+  }
   if (o.gui) {
     a.insert(a.end(), {"--start", "true", "--quit-on-end", "true"});
     if (!o.gui_settings.empty())
@@ -99,12 +121,16 @@ SumoSession::SumoSession(const SessionOptions& options) : options_(options) {
   // netconvert and sumo warn without SUMO_HOME; Debian installs SUMO here
   ::setenv("SUMO_HOME", "/usr/share/sumo", 0);
   args_ = sumo_args(options);
+  const bool drivers = !options.driver_car_follow_model.empty();
   try {
+    if (drivers) write_file_atomic(drivers_file(), drivers_xml(options.driver_car_follow_model));
     detail::guarded("Simulation::start", "", [&] { libsumo::Simulation::start(args_); });
   } catch (...) {
+    if (drivers) std::filesystem::remove(drivers_file(), ec);
     g_session_live = false;
     throw;
   }
+  if (drivers) std::filesystem::remove(drivers_file(), ec);  // SUMO has read it
 }
 
 SumoSession::~SumoSession() {

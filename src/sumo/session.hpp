@@ -22,10 +22,13 @@ struct SessionOptions {
   std::filesystem::path net_file;
   uint64_t seed = 1;
   double step_length_s = 0.1;
-  bool gui = false;                     // sumo-gui in-process (needs a display, e.g. Xvfb)
-  std::filesystem::path fcd_output;     // SUMO's own trajectory output (empty: none)
-  std::filesystem::path gui_settings;   // sumo-gui view settings file (empty: default)
-  SsmOptions ssm;                       // SUMO's SSM device on the merge vehicles (Bridge)
+  bool gui = false;                    // sumo-gui in-process (needs a display, e.g. Xvfb)
+  std::filesystem::path fcd_output;    // SUMO's own trajectory output (empty: none)
+  std::filesystem::path gui_settings;  // sumo-gui view settings file (empty: default)
+  SsmOptions ssm;                      // SUMO's SSM device on the merge vehicles (Bridge)
+  // SUMO's own drivers for `sumo` traffic: the car-following model of their vehicle type,
+  // spelled as SUMO's carFollowModel ("Krauss", "IDM"); empty: none (the default)
+  std::string driver_car_follow_model;
   std::vector<std::string> extra_args;  // passed on verbatim, after the project's options
 };
 
@@ -64,5 +67,11 @@ class SumoSession {
 
 // The project's fixed SUMO options (SUMO_NOTES.md) for `options`, starting with the binary name.
 std::vector<std::string> sumo_args(const SessionOptions& options);
+
+// The vehicle type of SUMO's own drivers (`sumo` traffic), which a session started with
+// SessionOptions::driver_car_follow_model defines: a car-following model can only be chosen
+// when a type is loaded (libsumo 1.15 has no setter for it), so the session writes the type to a
+// file of its own and loads it as an additional file.
+inline constexpr const char* kDriverVehicleType = "rampmerge.driver";
 
 }  // namespace rampmerge::sumo

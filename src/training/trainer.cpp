@@ -150,6 +150,7 @@ bool Trainer::step() {
   for (const auto& v : snap.vehicles) {
     const auto& spec = env_.spec(v.slot);
     const size_t s = size_t(v.slot);
+    if (scenario::sumo_driven(spec)) continue;  // SUMO's driver acts by itself
     agent::DdpgAgent* learner = nullptr;
     if (scenario::is_merge(v.role)) {
       learner = merge_.get();

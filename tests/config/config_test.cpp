@@ -202,6 +202,38 @@ TEST(Config, EgoLimitsOutsideTrainingsAreRefused) {
   EXPECT_EQ(error_of(std::string(kHeader) + "[test]\nego_limits_mps2 = [-5, 4]\n"), "");
 }
 
+// SUMO-driven traffic (issue 18 item 6): off by default (no policy list names `sumo`), Krauss
+// unless traffic.sumo_car_follow_model says IDM, and an unknown model refused naming file and key.
+TEST(Config, SumoTrafficIsOffByDefaultAndItsModelIsChecked) {
+  const Config c = parse_config(kHeader, "x.toml", kConfigs);
+  EXPECT_FALSE(uses_sumo_traffic(c));
+  EXPECT_EQ(c.traffic.sumo_car_follow_model, CarFollowModel::kKrauss);
+  const Config set = parse_config(std::string(kHeader) +
+                                      "[sampling]\ntraffic_policies = [\"sumo\", \"constant\"]\n"
+                                      "[test]\ntraffic_policies = [\"constant\", \"sumo\"]\n"
+                                      "[traffic]\nsumo_car_follow_model = \"IDM\"\n",
+                                  "x.toml", kConfigs);
+  EXPECT_TRUE(uses_sumo_traffic(set));
+  EXPECT_EQ(set.sampling.traffic_policies,
+            (std::vector<TrafficPolicy>{TrafficPolicy::kSumo, TrafficPolicy::kConstant}));
+  EXPECT_EQ(set.test.traffic_policies.back(), TrafficPolicy::kSumo);
+  EXPECT_EQ(set.traffic.sumo_car_follow_model, CarFollowModel::kIdm);
+  EXPECT_EQ(parse_config(to_toml(set), "resolved.toml", kConfigs), set);
+  // only the test's list is enough
+  EXPECT_TRUE(uses_sumo_traffic(parse_config(
+      std::string(kHeader) + "[test]\ntraffic_policies = [\"sumo\"]\n", "x.toml", kConfigs)));
+
+  const std::string e =
+      error_of(std::string(kHeader) + "[traffic]\nsumo_car_follow_model = \"Wiedemann\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'traffic.sumo_car_follow_model' = 'Wiedemann'")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("Krauss, IDM")) << e;
+  EXPECT_THAT(error_of(std::string(kHeader) + "[traffic]\nsumo_car_follow_model = \"idm\"\n"),
+              ::testing::HasSubstr("must be one of Krauss, IDM"));
+  EXPECT_THAT(error_of(std::string(kHeader) + "[test]\ntraffic_policies = [\"sumo2\"]\n"),
+              ::testing::HasSubstr("constant, random, reactive, sumo"));
+}
+
 TEST(Config, MissingOrAbsentNetworkIsReported) {
   EXPECT_THAT(error_of("seed = 1\n"), ::testing::HasSubstr("'scene.network' is missing"));
   const std::string e = error_of("[scene]\nnetwork = \"../sumo_networks/nowhere\"\n");

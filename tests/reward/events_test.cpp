@@ -30,6 +30,44 @@ StepEvents crossing_next_to(double x_at_crossing, double traffic_speed = 20.0) {
   return ev;
 }
 
+// The same crossing with the traffic vehicle in `before` and `after` lanes: SUMO's drivers
+// (`sumo` traffic) may change lanes, which SUMO does at the end of a step, after moving them.
+StepEvents crossing_with_lanes(double x_at_crossing, LaneGroup before_lane, LaneGroup after_lane) {
+  TrafficSnapshot before, after;
+  const double x0 = x_at_crossing - 20.0 * 0.05;
+  before.vehicles = {veh(0, Role::kEgo, LaneGroup::kRamp, -1.0, 20.0),
+                     veh(1, Role::kTraffic, before_lane, x0, 20.0)};
+  after.vehicles = {veh(0, Role::kEgo, LaneGroup::kTraffic, 1.0, 20.0),
+                    veh(1, Role::kTraffic, after_lane, x0 + 20.0 * kDt, 20.0)};
+  StepEvents ev;
+  detect_events(before, after, kDt, kTol, ev);
+  return ev;
+}
+
+// A merge collision when the traffic vehicle has left the lane (docs/model.md §6): one that was in
+// another lane at the step's start drove the whole step beside the goal's target lane, so an
+// overlap along x is no collision; one that leaves in the very step drove it in the traffic lane
+// up to the step's end, so the overlap at the crossing instant is one.
+TEST(Events, AVehicleThatLeftTheTrafficLaneIsNoMergePointFoe) {
+  EXPECT_TRUE(crossing_with_lanes(-2.0, LaneGroup::kOther, LaneGroup::kOther).collisions.empty());
+  EXPECT_TRUE(crossing_with_lanes(0.0, LaneGroup::kOther, LaneGroup::kOther).collisions.empty());
+  const StepEvents leaving = crossing_with_lanes(-2.0, LaneGroup::kTraffic, LaneGroup::kOther);
+  ASSERT_EQ(leaving.collisions.size(), 1u);
+  EXPECT_EQ(leaving.collisions[0].kind, CollisionKind::kMergePoint);
+  EXPECT_NEAR(leaving.collisions[0].overlap_m, 3.0, 1e-9);
+  // and in another lane at the step's end it is in no in-lane collision with the merged ego
+  EXPECT_TRUE(crossing_with_lanes(-30.0, LaneGroup::kOther, LaneGroup::kOther).collisions.empty());
+  TrafficSnapshot side;
+  side.vehicles = {veh(0, Role::kEgo, LaneGroup::kTraffic, 10.0, 20.0),
+                   veh(1, Role::kTraffic, LaneGroup::kOther, 8.0, 20.0)};
+  StepEvents ev;
+  detect_events(side, side, kDt, kTol, ev);
+  EXPECT_TRUE(ev.collisions.empty());
+  side.vehicles[1].lane = LaneGroup::kTraffic;  // the same bodies in one lane do collide
+  detect_events(side, side, kDt, kTol, ev);
+  EXPECT_EQ(ev.collisions.size(), 1u);
+}
+
 TEST(Events, MergeIsDetectedAtTheInterpolatedCrossing) {
   const StepEvents ev = crossing_next_to(-30.0);
   ASSERT_EQ(ev.merges.size(), 1u);

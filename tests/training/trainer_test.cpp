@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "agent/checkpoint.hpp"
 #include "core/error.hpp"
 #include "sumo_world.hpp"
@@ -41,6 +43,35 @@ TEST(Trainer, EveryControlledVehicleStepMakesOneUpdate) {
   EXPECT_GT(reactive, 0);
   EXPECT_GT(traffic_updates, 0);
   EXPECT_LT(t.merge_agent().sigma(), w.config.learner.sigma0_mps2);
+}
+
+// Training with `sumo` traffic (issue 18 item 6): SUMO's drivers act by themselves, so only the
+// merge network learns; half the traffic drawn from `sumo`, half `reactive`, and both occur.
+TEST(Trainer, TrainsAgainstSumoDrivenTraffic) {
+  auto c = small("three_vehicle", 40);
+  c.sampling.traffic_policies = {config::TrafficPolicy::kSumo, config::TrafficPolicy::kReactive};
+  testing::SumoWorld w(c);
+  Trainer t(w.config, *w.env);
+  int64_t sumo_vehicles = 0, reactive = 0, traffic_updates = 0, merge_updates = 0;
+  std::map<reward::Outcome, int> outcomes;
+  while (!t.step()) {
+    if (!t.episode_finished()) continue;
+    const auto& r = t.last_episode();
+    reactive += r.reactive_vehicles;
+    traffic_updates += r.traffic_updates;
+    merge_updates += r.merge_updates;
+    ++outcomes[r.outcome];
+    for (int s = 0; s < w.env->num_slots(); ++s)
+      sumo_vehicles += scenario::sumo_driven(w.env->spec(s));
+  }
+  EXPECT_EQ(t.episodes_done(), 40);
+  EXPECT_GT(sumo_vehicles, 10);
+  EXPECT_GT(reactive, 10);
+  EXPECT_EQ(sumo_vehicles + reactive, 80);  // two traffic vehicles an episode
+  EXPECT_GT(merge_updates, 0);
+  EXPECT_GT(traffic_updates, 0);  // from the reactive ones alone
+  EXPECT_EQ(outcomes.count(reward::Outcome::kRunning), 0u);
+  EXPECT_GE(outcomes.size(), 2u);  // episodes end in more than one way
 }
 
 // With n-step returns (the default n = 3) a transition waits until its window is complete, and
