@@ -11,13 +11,14 @@
 
 namespace rampmerge::evaluation {
 
-int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
   switch (p) {
     case TrafficPolicy::kConstant: return ideal.ego_vs_constant ? episodes : 0;
     case TrafficPolicy::kRandom: return ideal.ego_vs_random;
     case TrafficPolicy::kReactive: return ideal.cooperative ? episodes : 0;
+    case TrafficPolicy::kSumo: return std::nullopt;
   }
-  return 0;
+  return std::nullopt;
 }
 
 std::string serialize(const ShardResults& shard) {
@@ -85,15 +86,9 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
           r.shield_interventions >> ssm >> r.ssm_conflicts >> sttc >> sdrac >> spet;
       if (!ls || (ssm != 0 && ssm != 1)) fail("malformed row line");
       r.ssm = ssm == 1;
-      if (policy == "constant") {
-        r.policy = TrafficPolicy::kConstant;
-      } else if (policy == "random") {
-        r.policy = TrafficPolicy::kRandom;
-      } else if (policy == "reactive") {
-        r.policy = TrafficPolicy::kReactive;
-      } else {
-        fail("unknown policy '" + policy + "'");
-      }
+      const auto p = config::kTrafficPolicyNames.parse(policy);
+      if (!p) fail("unknown policy '" + policy + "'");
+      r.policy = *p;
       char* end = nullptr;
       r.accel_sum = std::strtod(a.c_str(), &end);
       if (*end != '\0') fail("bad number '" + a + "'");

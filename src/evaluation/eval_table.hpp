@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,7 +70,10 @@ struct CellIdeal {
 // under traffic policy `p` (docs/model.md §8, best achievable): ego_vs_constant against constant
 // traffic, ego_vs_random (the unavoidable episodes, knowing their draws) against random traffic,
 // the cooperative table against reactive traffic (a learned controller that could make room).
-int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
+// nullopt against `sumo` traffic: the oracle's kinematics do not cover SUMO's drivers (their
+// car-following and lane changes), so no bound is known and their rows are left out of every
+// comparison with the ideal tables.
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
 
 // A traffic policy of the test config that was not run, and why.
 struct SkippedPolicy {

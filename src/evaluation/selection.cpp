@@ -32,7 +32,8 @@ std::vector<size_t> evaluation_cells(size_t grid_size, double fraction) {
 SelectionRow score(const ShardResults& results) {
   SelectionRow s;
   double accel_sum = 0.0, decel_sum = 0.0;
-  std::map<int64_t, std::pair<int64_t, int64_t>> per_cell;  // cell -> (collisions, bound)
+  // cell -> (collisions of the rows with a bound, bound)
+  std::map<int64_t, std::pair<int64_t, int64_t>> per_cell;
   for (const CellStats& r : results.rows) {
     s.episodes += r.episodes;
     s.collisions += r.collisions;
@@ -42,15 +43,19 @@ SelectionRow score(const ShardResults& results) {
     s.decel_steps += r.decel_steps;
     accel_sum += r.accel_sum;
     decel_sum += r.decel_sum;
-    per_cell[r.cell].first += r.collisions;
+    per_cell[r.cell];
   }
   // the fewest collisions any merge controller can have in each cell's episodes
   std::map<int64_t, const CellIdeal*> ideal;
   for (const CellIdeal& i : results.ideal) ideal[i.cell] = &i;
   for (const CellStats& r : results.rows) {
     const auto it = ideal.find(r.cell);
-    if (it != ideal.end())
-      per_cell[r.cell].second += best_achievable(*it->second, r.policy, r.episodes);
+    if (it == ideal.end()) continue;
+    // rows without a bound (`sumo` traffic) take no part in the excess
+    if (const auto bound = best_achievable(*it->second, r.policy, r.episodes)) {
+      per_cell[r.cell].first += r.collisions;
+      per_cell[r.cell].second += *bound;
+    }
   }
   s.mean_accel = s.accel_steps ? accel_sum / double(s.accel_steps) : 0.0;
   s.mean_decel = s.decel_steps ? decel_sum / double(s.decel_steps) : 0.0;

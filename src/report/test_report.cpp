@@ -152,10 +152,11 @@ struct IdealExcess {
 };
 
 // What one cell's ideal verdicts allow: the fewest collisions any merge controller can have over
-// the cell's episodes of every policy run (ego_vs_constant for the constant episode,
-// ego_vs_random for the random ones, cooperative for the reactive one).
+// the cell's episodes of every policy run that has a bound (ego_vs_constant for the constant
+// episode, ego_vs_random for the random ones, cooperative for the reactive one; `sumo` traffic
+// has none and is left out).
 struct CellBound {
-  int64_t collisions = 0;  // the controller's, every policy
+  int64_t collisions = 0;  // the controller's, every policy with a bound
   int64_t episodes = 0;
   int64_t bound = 0;
 };
@@ -165,11 +166,22 @@ CellBound cell_bound(const EvalTable& t, size_t c) {
   const evaluation::CellIdeal& ideal = t.ideal[c];
   for (size_t p = 0; p < t.policies.size(); ++p) {
     const CellStats& r = t.at(c, p);
+    const auto bound = evaluation::best_achievable(ideal, r.policy, r.episodes);
+    if (!bound) continue;
     b.collisions += r.collisions;
     b.episodes += r.episodes;
-    b.bound += evaluation::best_achievable(ideal, r.policy, r.episodes);
+    b.bound += *bound;
   }
   return b;
+}
+
+// The policies of the table that no ideal table bounds (`sumo`), in table order.
+std::vector<config::TrafficPolicy> unbounded_policies(const EvalTable& t) {
+  std::vector<config::TrafficPolicy> out;
+  for (auto p : t.policies) {
+    if (!evaluation::best_achievable({}, p, 1)) out.push_back(p);
+  }
+  return out;
 }
 
 IdealExcess ideal_excess(const EvalTable& t) {
@@ -225,7 +237,13 @@ Standing standing_of(const EvalTable& t) {
   }
   if (!t.ideal.empty()) {
     s.bound = 0;
-    for (size_t c = 0; c < t.grid.size(); ++c) s.bound += cell_bound(t, c).bound;
+    int64_t bounded = 0;
+    for (size_t c = 0; c < t.grid.size(); ++c) {
+      const CellBound b = cell_bound(t, c);
+      s.bound += b.bound;
+      bounded += b.collisions;
+    }
+    s.unbounded_collisions = s.collisions - bounded;
   }
   return s;
 }
@@ -234,7 +252,9 @@ std::string standing_markdown(const Standing& mine, const std::vector<Standing>&
   std::vector<std::vector<std::string>> rows;
   auto row = [&](const std::string& name, const Standing& s) {
     const std::string excess =
-        s.bound >= 0 && mine.bound >= 0 ? std::to_string(s.collisions - mine.bound) : "-";
+        s.bound >= 0 && mine.bound >= 0
+            ? std::to_string(s.collisions - s.unbounded_collisions - mine.bound)
+            : "-";
     rows.push_back({name, std::to_string(s.collisions),
                     std::to_string(s.stalls) + " (" + format::percent(s.stalls, s.episodes) + " %)",
                     excess});
@@ -397,6 +417,17 @@ std::string summary_json(const config::Config& config, const EvalTable& t,
                    "collisions over every policy's episodes, against the fewest any merge "
                    "controller can have: ego_vs_constant for constant traffic, ego_vs_random "
                    "for random traffic, cooperative for reactive traffic");
+    // policies no table bounds: their rows are in no excess above (n/a), rather than a number
+    const auto unbounded = unbounded_policies(t);
+    if (!unbounded.empty()) {
+      json u = json::array();
+      for (auto p : unbounded) u.push_back(config::to_string(p));
+      ideal["not_covered"] = {
+          {"policies", u},
+          {"reason",
+           "the ideal tables' kinematics do not model SUMO's own drivers (car-following, lane "
+           "changes): no best achievable is known for these rows, which every excess leaves out"}};
+    }
     j["ideal"] = ideal;
   } else {
     j["ideal"] = nullptr;
@@ -559,6 +590,17 @@ std::string tables_markdown(const config::Config& config, const EvalTable& t,
                     x.has_constant ? entry(x.evc_gap, gap) : "-",
                     x.has_random ? entry(x.evr_gap, gap) : "-", entry(x.best_gap, gap),
                     b == x.best_gap.end() ? "-" : std::to_string(b->second.unavoidable_episodes)});
+    }
+    std::string not_covered;
+    for (auto p : unbounded_policies(t)) {
+      not_covered += (not_covered.empty() ? "" : ", ") + std::string("`") +
+                     std::string(config::to_string(p)) + "`";
+    }
+    if (!not_covered.empty()) {
+      os << "\n> Best achievable: n/a for " << not_covered
+         << " traffic. The ideal tables' kinematics do not model SUMO's own drivers "
+            "(car-following, lane changes), so no bound is known there: the excess below, "
+            "bounds.csv and the standing leave those rows out.\n";
     }
     os << "\n## Excess over the ideal tables\n\n"
           "Cells where the ego collided more often than the table allows, and (in brackets) the "

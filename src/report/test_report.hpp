@@ -15,6 +15,7 @@ struct Standing {
   std::string ego;
   int64_t episodes = 0, collisions = 0, stalls = 0, traffic_collisions = 0;
   int64_t bound = -1;  // the fewest collisions any merge controller can have (-1: not known)
+  int64_t unbounded_collisions = 0;  // of the collisions, those in rows no bound covers (`sumo`)
 
   bool operator==(const Standing&) const = default;
 };

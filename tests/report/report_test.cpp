@@ -173,6 +173,55 @@ TEST(Standing, TheEgoNextToTheBestAchievableAndTheBaselines) {
   EXPECT_FALSE(nlohmann::json::parse(summary_json(c, t)).contains("standing"));
 }
 
+// A fourth policy row, `sumo` (issue 18 item 6): no ideal table bounds SUMO's drivers, so the
+// outputs say n/a there and every comparison with a bound leaves those rows out, rather than
+// inventing a number.
+TEST(Summary, SumoTrafficRowsHaveNoBestAchievable) {
+  auto c = grid_config();
+  c.test.traffic_policies = {TrafficPolicy::kConstant, TrafficPolicy::kRandom,
+                             TrafficPolicy::kSumo};
+  EvalTable t = table(1, 3, 0, 1);
+  t.policies.push_back(TrafficPolicy::kSumo);
+  auto sumo_row = [](int64_t cell, int64_t col) {
+    CellStats r;
+    r.cell = cell;
+    r.policy = TrafficPolicy::kSumo;
+    r.episodes = 1;
+    r.collisions = col;
+    return r;
+  };
+  t.rows.insert(t.rows.begin() + 2, sumo_row(0, 1));
+  t.rows.push_back(sumo_row(1, 1));
+  t.ideal = {{0, true, true, 2}, {1, false, false, 1}};
+  // the bound is the three-policy one of BestAchievableCountsWhatNoControllerAvoids
+  EXPECT_EQ(evaluation::best_achievable(t.ideal[0], TrafficPolicy::kSumo, 1), std::nullopt);
+  EXPECT_EQ(bounds_csv(t),
+            "gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
+            "episodes,best_achievable,collisions,excess\n"
+            "5,10,0,1,1,2,5,3,4,1\n"
+            "25,10,0,0,0,1,5,1,1,0\n");
+  const auto j = nlohmann::json::parse(summary_json(c, t));
+  EXPECT_EQ(j["collisions"], 4 + 1 + 2);  // the raw counts keep every row
+  EXPECT_EQ(j["per_policy"]["sumo"]["collisions"], 2);
+  EXPECT_EQ(j["ideal"]["best_achievable"]["excess"], 1);
+  EXPECT_EQ(j["ideal"]["cooperative"]["excess"], (4 - 5) + 1);
+  EXPECT_EQ(j["ideal"]["not_covered"]["policies"], nlohmann::json::array({"sumo"}));
+  const Standing mine = standing_of(t);
+  EXPECT_EQ(mine.collisions, 7);
+  EXPECT_EQ(mine.unbounded_collisions, 2);
+  EXPECT_THAT(standing_markdown(mine, {}),
+              ::testing::HasSubstr("| **constant** | 7 | 0 (0.0 %) | 1 |"));
+  const std::string md = tables_markdown(c, t);
+  EXPECT_THAT(md, ::testing::HasSubstr("Best achievable: n/a for `sumo` traffic")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("## Traffic policy sumo")) << md;
+  EXPECT_THAT(md, ::testing::HasSubstr("| sumo | 2 | 2 |")) << md;
+  // without a `sumo` row none of it appears
+  EvalTable plain = table(1, 3, 0, 1);
+  plain.ideal = t.ideal;
+  EXPECT_FALSE(nlohmann::json::parse(summary_json(c, plain))["ideal"].contains("not_covered"));
+  EXPECT_THAT(tables_markdown(c, plain), ::testing::Not(::testing::HasSubstr("n/a")));
+}
+
 TEST(IdealCsv, ReadsBackAndRefusesMalformedFiles) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("rampmerge_report_" + std::to_string(::getpid()));
