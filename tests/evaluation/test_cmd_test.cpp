@@ -51,6 +51,43 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   return rows;
 }
 
+// A fourth policy row, `sumo` (issue 18 item 6), on taper_2lane (SUMO's drivers can change lanes
+// there): every cell gets its row, --jobs 2 gives the same bytes (each `sumo` episode starts from
+// one saved SUMO state, whatever its worker ran before), and the outputs say the best achievable is
+// n/a for it.
+TEST(TestCommand, SumoTrafficIsAFourthPolicyRowWithoutABound) {
+  const fs::path dir = temp_dir("sumo");
+  fs::path cfg = small_config(dir, "traffic_policies = [\"constant\", \"random\", \"sumo\"]\n");
+  {
+    std::string text = slurp(cfg);
+    text.replace(text.find("sumo_networks/taper\""), 20, "sumo_networks/taper_2lane\"");
+    std::ofstream(cfg) << text;
+  }
+  const fs::path one = dir / "one", two = dir / "two";
+  const auto r1 =
+      run_rampmerge("test --config " + cfg.string() + " --ego constant --out " + one.string());
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  const auto r2 = run_rampmerge("test --config " + cfg.string() +
+                                " --ego constant --jobs 2 --out " + two.string());
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  for (const char* f : {"collisions.csv", "bounds.csv", "safety.csv", "tables.md"}) {
+    EXPECT_EQ(slurp(one / f), slurp(two / f)) << f;
+  }
+  const auto rows = read_csv(one / "collisions.csv");
+  int sumo = 0;
+  for (const auto& r : rows) sumo += r.size() > 4 && r[3] == "sumo" && r[4] == "1";
+  EXPECT_EQ(sumo, 18);  // one episode in each of the 18 cells
+  const auto j = nlohmann::json::parse(slurp(one / "summary.json"));
+  EXPECT_EQ(j["policies"], nlohmann::json::array({"constant", "random", "sumo"}));
+  EXPECT_EQ(j["per_policy"]["sumo"]["episodes"], 18);
+  EXPECT_EQ(j["ideal"]["not_covered"]["policies"], nlohmann::json::array({"sumo"}));
+  EXPECT_THAT(slurp(one / "tables.md"), ::testing::HasSubstr("n/a for `sumo` traffic"));
+  // bounds.csv counts the constant and random episodes only: 1 + 3 per cell
+  const auto bounds = read_csv(one / "bounds.csv");
+  ASSERT_EQ(bounds.size(), 19u);
+  for (size_t i = 1; i < bounds.size(); ++i) EXPECT_EQ(bounds[i][6], "4") << i;
+}
+
 TEST(TestCommand, JobsTwoEqualsJobsOneByteForByte) {
   const fs::path dir = temp_dir("jobs");
   const fs::path cfg = small_config(dir);

@@ -70,6 +70,23 @@ TEST(TrainCli, ShortRunWritesEveryFile) {
   EXPECT_THAT(again.err, ::testing::HasSubstr("--resume")) << again.err;
 }
 
+// Training with `sumo` traffic (issue 18 item 6): half the traffic SUMO's drivers, and the
+// checkpoints scored on a test with a `sumo` row (in the scorer's process too).
+TEST(TrainCli, TrainsWithSumoTrafficAndScoresOnASumoRow) {
+  const fs::path out = temp("sumo");
+  const auto r = run_rampmerge(
+      "train --config " +
+      quick_config("eval_grid_fraction = 0.02\n[sampling]\ntraffic_policies = [\"sumo\", "
+                   "\"constant\"]\n[test]\ntraffic_policies = [\"constant\", \"sumo\"]\n")
+          .string() +
+      " --out " + out.string() + " --episodes 200 --checkpoint-every 100");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(count_lines(slurp(out / "metrics.csv")), 201);
+  const std::string selection = slurp(out / "selection.csv");
+  EXPECT_EQ(count_lines(selection), 3) << selection;  // the header and two scored checkpoints
+  EXPECT_THAT(slurp(out / "config.toml"), ::testing::HasSubstr("\"sumo\""));
+}
+
 TEST(TrainCli, SameSeedSameMetrics) {
   const fs::path a = temp("seed_a"), b = temp("seed_b"), c = temp("seed_c");
   const std::string cfg = quick_config().string();
