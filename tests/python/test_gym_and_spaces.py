@@ -141,3 +141,23 @@ def test_gymnasium_boxes_when_gymnasium_is_importable(monkeypatch):
         assert len(made) == 2
     finally:
         env.close()
+
+
+def test_sumo_traffic_is_driven_by_sumo_and_no_agent():
+    """traffic_policy='sumo' (issue 18 item 6): SUMO's own drivers, so no traffic agent, and an
+    episode runs to its end; an unknown name is refused, listing sumo among the choices."""
+    env = rampmerge.parallel_env(config=THREE_VEHICLE, seed=2, traffic_policy="sumo")
+    try:
+        assert env.possible_agents == ["ego"]
+        env.reset(seed=4)
+        traffic = [v for v in env.scenario()["vehicles"] if v["role"] == "traffic"]
+        assert len(traffic) == 2 and all(v["policy"] == "sumo" for v in traffic)
+        steps = 0
+        while env.agents and steps < 400:
+            env.step({"ego": np.array([0.0], dtype=np.float32)})
+            steps += 1
+        assert not env.agents and 0 < steps < 400
+    finally:
+        env.close()
+    with pytest.raises(ValueError, match="reactive, sumo, mixed"):
+        rampmerge.parallel_env(config=THREE_VEHICLE, seed=2, traffic_policy="krauss")

@@ -15,7 +15,7 @@ from typing import Any, Mapping, Optional, Sequence, Union
 from . import _core
 
 DEFAULT_CONFIG = "configs/three_vehicle.toml"
-POLICIES = ("constant", "random", "reactive")
+POLICIES = ("constant", "random", "reactive", "sumo")  # sumo: SUMO's own drivers
 PathLike = Union[str, os.PathLike]
 
 
@@ -103,7 +103,7 @@ def traffic_policies(traffic_policy: Any) -> list:
     for n in names:
         if n not in POLICIES:
             raise ValueError(f"traffic_policy: unknown policy {n!r} (expected constant, random, "
-                             "reactive, mixed, or a list of those)")
+                             "reactive, sumo, mixed, or a list of those)")
     return names
 
 
