@@ -12,16 +12,17 @@
 
 namespace rampmerge::evaluation {
 
-int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes) {
   switch (p) {
     case TrafficPolicy::kConstant: return ideal.ego_vs_constant ? episodes : 0;
     case TrafficPolicy::kRandom: return ideal.ego_vs_random;
     case TrafficPolicy::kReactive: return ideal.cooperative ? episodes : 0;
+    case TrafficPolicy::kSumo: return std::nullopt;
   }
-  return 0;
+  return std::nullopt;
 }
 
-int64_t best_achievable(const CellIdeal& ideal, const CellStats& row) {
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, const CellStats& row) {
   if (row.mix < 0) return best_achievable(ideal, row.policy, row.episodes);
   RM_ASSERT(size_t(row.mix) < ideal.mix_bound.size(), "a mix row without its bound");
   return ideal.mix_bound[size_t(row.mix)];
@@ -119,15 +120,9 @@ ShardResults parse_shard(const std::string& text, const std::string& source) {
           spet;
       if (!ls || (ssm != 0 && ssm != 1) || r.mix < -1) fail("malformed row line");
       r.ssm = ssm == 1;
-      if (policy == "constant") {
-        r.policy = TrafficPolicy::kConstant;
-      } else if (policy == "random") {
-        r.policy = TrafficPolicy::kRandom;
-      } else if (policy == "reactive") {
-        r.policy = TrafficPolicy::kReactive;
-      } else {
-        fail("unknown policy '" + policy + "'");
-      }
+      const auto p = config::kTrafficPolicyNames.parse(policy);
+      if (!p) fail("unknown policy '" + policy + "'");
+      r.policy = *p;
       char* end = nullptr;
       r.accel_sum = std::strtod(a.c_str(), &end);
       if (*end != '\0') fail("bad number '" + a + "'");

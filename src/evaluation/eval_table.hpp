@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -74,10 +75,14 @@ struct CellIdeal {
 // under traffic policy `p` (docs/model.md §8, best achievable): ego_vs_constant against constant
 // traffic, ego_vs_random (the unavoidable episodes, knowing their draws) against random traffic,
 // the cooperative table against reactive traffic (a learned controller that could make room).
-int64_t best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
+// nullopt against `sumo` traffic: the oracle's kinematics do not cover SUMO's drivers (their
+// car-following and lane changes), so no bound is known and their rows are left out of every
+// comparison with the ideal tables.
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, TrafficPolicy p, int64_t episodes);
 
-// The same for one row of a table, a paper row or a mix (CellIdeal::mix_bound).
-int64_t best_achievable(const CellIdeal& ideal, const CellStats& row);
+// The same for one row of a table, a paper row or a mix (CellIdeal::mix_bound; a mix never
+// holds `sumo` traffic, config refuses it).
+std::optional<int64_t> best_achievable(const CellIdeal& ideal, const CellStats& row);
 
 // Which bound covers a mix: with a reactive vehicle, the cooperative table (the reactive vehicle
 // could make room, as for the reactive rows; a loose bound, since the mix's rule-based vehicles do
