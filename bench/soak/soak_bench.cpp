@@ -140,8 +140,8 @@ std::vector<std::string> replay_once(const std::string& bin, const fs::path& cap
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2), ::close(fd);
     const std::string cap = capture.string(), out = video.string();
-    ::execl(bin.c_str(), bin.c_str(), "replay", cap.c_str(), "--video", out.c_str(),
-            "--frame-size", "320x180", static_cast<char*>(nullptr));
+    ::execl(bin.c_str(), bin.c_str(), "replay", cap.c_str(), "--video", out.c_str(), "--frame-size",
+            "320x180", static_cast<char*>(nullptr));
     ::_exit(127);
   }
   int status = 0;
@@ -219,8 +219,9 @@ int main(int argc, char** argv) {
   cfg.train.progress_interval_s = 0.0;
   const fs::path dir = fs::temp_directory_path() / ("rampmerge_soak_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  std::printf("soak: %lld training episodes sampled every %lld, then %lld resets, then %lld replays; %s\n",
-              episodes, every, resets, replays, bench::machine().c_str());
+  std::printf(
+      "soak: %lld training episodes sampled every %lld, then %lld resets, then %lld replays; %s\n",
+      episodes, every, resets, replays, bench::machine().c_str());
   std::fflush(stdout);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -259,7 +260,8 @@ int main(int argc, char** argv) {
   long long leftovers = 0;
   if (replays > 0) {
     const fs::path captures = dir / "captures";
-    const std::string cmd = "'" + bin + "' simulate --config '" RAMPMERGE_SOURCE_DIR
+    const std::string cmd = "'" + bin +
+                            "' simulate --config '" RAMPMERGE_SOURCE_DIR
                             "/configs/quickstart.toml' --episodes 1 --no-fcd --capture '" +
                             captures.string() + "' >/dev/null";
     fs::path capture;
