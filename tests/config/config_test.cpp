@@ -36,14 +36,15 @@ TEST(Config, ShippedConfigsLoadWithTheirScenes) {
   EXPECT_EQ(load_config(kConfigs / "two_vehicle.toml").scene.kind, SceneKind::kTwoVehicle);
   EXPECT_EQ(load_config(kConfigs / "three_vehicle.toml").scene.kind, SceneKind::kThreeVehicle);
   EXPECT_EQ(load_config(kConfigs / "full_scene.toml").scene.kind, SceneKind::kFullScene);
-  // and every other file there loads too (a shipped config with a stale key fails here)
+  // and every other file there and below (paper/, variants/) loads too (a shipped config with a
+  // stale key fails here)
   int n = 0;
-  for (const auto& e : fs::directory_iterator(kConfigs)) {
+  for (const auto& e : fs::recursive_directory_iterator(kConfigs)) {
     if (e.path().extension() != ".toml") continue;
     EXPECT_NO_THROW(load_config(e.path())) << e.path();
     ++n;
   }
-  EXPECT_GE(n, 7);
+  EXPECT_GE(n, 19);
 }
 
 // The defaults are the SPEC's values, but for the departures (tests/config/paper_config_test.cpp).
