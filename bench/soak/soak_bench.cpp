@@ -80,7 +80,7 @@ int count_fds() {
   return n - 1;  // the iterator's own descriptor
 }
 
-// Live processes whose /proc/PID/stat matches `keep(ppid, sid)`, with their names.
+// Processes whose /proc/PID/stat matches `keep(state, ppid, sid)`, with their names.
 template <class Keep>
 std::vector<std::string> processes(Keep keep) {
   std::vector<std::string> found;
@@ -95,7 +95,7 @@ std::vector<std::string> processes(Keep keep) {
     char state = 0;
     long ppid = 0, pgrp = 0, sid = 0;
     if (std::sscanf(line.c_str() + close + 1, " %c %ld %ld %ld", &state, &ppid, &pgrp, &sid) == 4 &&
-        state != 'Z' && keep(ppid, sid)) {
+        keep(state, ppid, sid)) {
       found.push_back(pid + " " + line.substr(open + 1, close - open - 1));
     }
   }
@@ -105,7 +105,8 @@ std::vector<std::string> processes(Keep keep) {
 // Processes whose parent is this one (SUMO helpers, replays: none should be left).
 int count_children() {
   const long me = long(::getpid());
-  return int(processes([me](long ppid, long) { return ppid == me; }).size());
+  // an unreaped (zombie) child counts: it is a leak too
+  return int(processes([me](char, long ppid, long) { return ppid == me; }).size());
 }
 
 // The replay GUI settings files in the temp folder (rampmerge_gui_<pid>.xml).
@@ -155,7 +156,9 @@ std::vector<std::string> replay_once(const std::string& bin, const fs::path& cap
   // xvfb-run stops its Xvfb before it exits, but give a process on its way out a moment
   std::vector<std::string> left;
   for (int tries = 0; tries < 20; ++tries) {
-    left = processes([pid](long, long sid) { return sid == long(pid); });
+    // alive in its session; a zombie there is on its way out, its parent reaps it
+    left =
+        processes([pid](char state, long, long sid) { return state != 'Z' && sid == long(pid); });
     if (left.empty()) break;
     ::usleep(50000);
   }
