@@ -195,3 +195,39 @@ def test_sumo_traffic_is_driven_by_sumo_and_no_agent():
         env.close()
     with pytest.raises(ValueError, match="reactive, sumo, mixed"):
         rampmerge.parallel_env(config=THREE_VEHICLE, seed=2, traffic_policy="krauss")
+
+
+def _ego_run(overrides, actions):
+    """The ego's observations and speeds over a constant-traffic episode (seeds 5 and 3)."""
+    env = rampmerge.gym_env(config=THREE_VEHICLE, seed=5, traffic_policy="constant",
+                            overrides=overrides)
+    try:
+        obs, info = env.reset(seed=3)
+        seen, speeds = [obs], [info["speed"]]
+        for a in actions:
+            obs, _, _, _, info = env.step(np.array([a], np.float32))
+            seen.append(obs)
+            speeds.append(info["speed"])
+        return np.array(seen), np.array(speeds)
+    finally:
+        env.close()
+
+
+def test_sensor_noise_and_ego_limits_run_through_the_binding():
+    """observation.noise_* and sampling.ego_a_*_mps2 (the paper's Future Work) reach the Python
+    env: the noise moves the observed gaps but not SUMO's vehicles, the same seed gives the same
+    noise, and the drawn limits clip the ego's commands in SUMO."""
+    actions = [0.0, 0.0, 0.0]
+    clean, v_clean = _ego_run({}, actions)
+    noisy, v_noisy = _ego_run({"observation.noise_gap_m": 1.0}, actions)
+    again, _ = _ego_run({"observation.noise_gap_m": 1.0}, actions)
+    np.testing.assert_array_equal(noisy, again)
+    np.testing.assert_array_equal(v_noisy, v_clean)
+    moved = np.abs(noisy - clean) > 1e-6
+    # the gap to the rear vehicle is noisy, its closing speed (a speed) is not
+    assert moved[:, 0].all() and not moved[:, 1].any()
+    limits = {"sampling.ego_a_min_mps2": [-3.0, -3.0], "sampling.ego_a_max_mps2": [2.0, 2.0]}
+    _, full = _ego_run({}, [9.0, -9.0])
+    _, weak = _ego_run(limits, [9.0, -9.0])
+    np.testing.assert_allclose(np.diff(full), [0.4, -0.5], atol=1e-6)  # dt 0.1 s x [-5, 4]
+    np.testing.assert_allclose(np.diff(weak), [0.2, -0.3], atol=1e-6)  # x [-3, 2]
