@@ -1,18 +1,16 @@
 #!/usr/bin/python3
 """bench/mpi: what MPI ranks buy on this machine, side by side in one run.
 
-1. Training env steps/s of `mpirun -n 2 rampmerge train` (a learner and a collector in
-   synchronous rounds, docs/training.md) against one process `rampmerge train`, same config
-   (configs/three_vehicle.toml, checkpoint scoring off so that nothing else competes for the
-   cores) and the same episode count; the 2-rank run twice: the learner only learning, and the
-   learner also stepping its own SUMO (`--learner-steps`, the RESULT's ratio).
+1. Training env steps/s of `mpirun -n 2 rampmerge train` (synchronous data-parallel, docs/training.md)
+   against one process `rampmerge train`, same config (configs/three_vehicle.toml, checkpoint
+   scoring off so that nothing else competes for the cores) and the same episode count.
 2. Wall time of the full standard test (648 cells, constant ego, all three traffic policies)
    at `mpirun -n 2 rampmerge test` against `rampmerge test --jobs 2`.
 
 Both sides of each comparison run interleaved (the order alternates per repeat); medians. Builds
 nothing: it expects build/rampmerge and mpirun (tools/install.sh). Ends with two RESULT lines.
 
-  /usr/bin/python3 bench/mpi/run_bench.py [--episodes 20000] [--repeats 3] [--learner-steps 50]
+  /usr/bin/python3 bench/mpi/run_bench.py [--episodes 20000] [--repeats 3]
 """
 
 import argparse
@@ -49,12 +47,12 @@ def last_global_step(run):
     return int(lines[-1].split(",")[1]), len(lines) - 1
 
 
-def train(binary, config, tmp, episodes, ranks, learner_steps=0):
-    out = os.path.join(tmp, f"train{ranks}_{learner_steps}")
+def train(binary, config, tmp, episodes, ranks):
+    out = os.path.join(tmp, f"train{ranks}")
     shutil.rmtree(out, ignore_errors=True)
     cmd = [binary, "train", "--config", config, "--out", out, "--episodes", str(episodes)]
     if ranks > 1:
-        cmd = MPIRUN + ["-n", str(ranks)] + cmd + ["--learner-steps", str(learner_steps)]
+        cmd = MPIRUN + ["-n", str(ranks)] + cmd
     start = time.perf_counter()
     subprocess.run(cmd, check=True, capture_output=True)
     wall = time.perf_counter() - start
@@ -77,8 +75,6 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=20000)
     p.add_argument("--repeats", type=int, default=3)
-    p.add_argument("--learner-steps", type=int, default=50,
-                   help="the learner's own env steps per round (of 250) in the third arm")
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "rampmerge"))
     a = p.parse_args()
     if not os.access(a.binary, os.X_OK):
@@ -97,21 +93,17 @@ def main():
         config = write_config(tmp)
         print(f"\ntraining: three_vehicle, {a.episodes} episodes, checkpoint scoring off, "
               f"{a.repeats} interleaved repeats")
-        k = a.learner_steps
-        print(f"{'repeat':>6} {'1 rank steps/s':>15} {'2 ranks steps/s':>16} {'ratio':>6} "
-              f"{'2 ranks, learner ' + str(k):>19} {'ratio':>6}")
-        arms = [(1, 0), (2, 0), (2, k)]
-        got = {arm: [] for arm in arms}
+        print(f"{'repeat':>6} {'1 rank steps/s':>15} {'2 ranks steps/s':>16} {'ratio':>6}")
+        one, two = [], []
         for i in range(a.repeats):
-            order = arms[i % 3:] + arms[:i % 3]  # each arm takes each place in turn
-            for arm in order:
-                got[arm].append(train(a.binary, config, tmp, a.episodes, *arm)["steps_per_s"])
-            one, two, mix = (got[arm][-1] for arm in arms)
-            print(f"{i + 1:>6} {one:>15.0f} {two:>16.0f} {two / one:>6.2f} {mix:>19.0f} "
-                  f"{mix / one:>6.2f}")
-        traffic = os.path.join(tmp, "train1_0", "resume.ckpt")
-        s1, s2, sk = (statistics.median(got[arm]) for arm in arms)
-        print(f"median {s1:>15.0f} {s2:>16.0f} {s2 / s1:>6.2f} {sk:>19.0f} {sk / s1:>6.2f}")
+            order = [1, 2] if i % 2 == 0 else [2, 1]
+            res = {n: train(a.binary, config, tmp, a.episodes, n) for n in order}
+            one.append(res[1]["steps_per_s"])
+            two.append(res[2]["steps_per_s"])
+            print(f"{i + 1:>6} {one[-1]:>15.0f} {two[-1]:>16.0f} {two[-1] / one[-1]:>6.2f}")
+        traffic = os.path.join(tmp, "train1", "resume.ckpt")
+        s1, s2 = statistics.median(one), statistics.median(two)
+        print(f"median {s1:>15.0f} {s2:>16.0f} {s2 / s1:>6.2f}")
 
         print(f"\nstandard test: constant ego, traffic network of the 1-rank run, "
               f"{a.repeats} interleaved repeats")
@@ -130,8 +122,7 @@ def main():
         j, m = statistics.median(jobs), statistics.median(mpis)
         print(f"median {j:>11.2f} {m:>14.2f} {j / m:>6.2f}  (collisions.csv identical in every repeat)")
     print(f"load average {load()} at the end")
-    print(f"RESULT name=mpi_train ratio={sk / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={sk:.0f} "
-          f"learner_steps={k} ratio_learner_only={s2 / s1:.3f} steps_per_s_2_learner_only={s2:.0f}")
+    print(f"RESULT name=mpi_train ratio={s2 / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={s2:.0f}")
     print(f"RESULT name=mpi_test ratio={j / m:.3f} jobs2_s={j:.2f} mpi2_s={m:.2f}")
 
 

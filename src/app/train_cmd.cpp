@@ -29,7 +29,6 @@ struct TrainArgs {
   std::string capture;
   bool no_fcd = false;
   int round_steps = training::ParallelOptions{}.round_steps;
-  int learner_steps = training::ParallelOptions{}.learner_steps;
 };
 
 // Moving statistics over the last `n` episodes, for the progress line.
@@ -129,11 +128,8 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
       "train: {} episodes of {} on '{}', seed {}, checkpoint every {}, into '{}'{}",
       cfg.train.episodes, config::to_string(cfg.scene.kind), world.geometry.name, cfg.seed,
       cfg.train.checkpoint_every, run ? run->dir().string() : a.request.out.string(),
-      parallel
-          ? fmt::format(
-                " ({} ranks, rounds of {} steps each{})", ranks.size(), a.round_steps,
-                a.learner_steps > 0 ? fmt::format(", the learner's own {}", a.learner_steps) : "")
-          : "");
+      parallel ? fmt::format(" ({} ranks, rounds of {} steps each)", ranks.size(), a.round_steps)
+               : "");
 
   // a time budget: --minutes sets it (on resume: replaces it), else the run's own, if any
   std::optional<training::TimeBudget> budget;
@@ -171,11 +167,9 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
       .out_of_time = [&] { return budget && spent_s() >= 60.0 * budget->minutes; }};
   training::LoopEnd end;
   if (parallel) {
-    end = training::train_parallel(trainer, run ? &*run : nullptr, cfg, ranks,
-                                   {.round_steps = a.round_steps,
-                                    .learner_steps = a.learner_steps,
-                                    .resume = a.request.resume},
-                                   hooks);
+    end =
+        training::train_parallel(trainer, run ? &*run : nullptr, cfg, ranks,
+                                 {.round_steps = a.round_steps, .resume = a.request.resume}, hooks);
   } else {
     end = training::train_loop(trainer, *run, cfg.train, hooks);
     done = trainer.episodes_done();
@@ -230,10 +224,6 @@ void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
          "Under mpirun: env steps each collector rank takes per round of parallel training "
          "(docs/training.md)")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--learner-steps", a->learner_steps,
-                  "Under mpirun: env steps the learner rank (rank 0) takes per round after its "
-                  "updates, in its own SUMO (default 0: it only learns; docs/training.md)")
-      ->check(CLI::Range(0, 1000000));
   cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_train(*a, ranks); }; });
 }
 

@@ -12,14 +12,12 @@ namespace rampmerge::training {
 
 namespace {
 
-// 2: the learner's own env steps per round (format 1, before them, read as 0)
-constexpr uint32_t kParallelFormat = 2;
+constexpr uint32_t kParallelFormat = 1;
 
 // What the ranks share in one section of the checkpoint.
 struct Shared {
   int32_t ranks = 1;
   int32_t round_steps = 0;
-  int32_t learner_steps = 0;
   int64_t episodes = 0;  // over all ranks
   int64_t steps = 0;     // env steps over all ranks
   int64_t rounds = 0;
@@ -32,18 +30,16 @@ std::string encode(const Shared& s) {
   w.write_u32(kParallelFormat);
   w.write_i32(s.ranks);
   w.write_i32(s.round_steps);
-  w.write_i32(s.learner_steps);
   for (int64_t v : {s.episodes, s.steps, s.rounds, s.merge_owed, s.traffic_owed}) w.write_i64(v);
   return std::move(w).take();
 }
 
 Shared decode(agent::BinaryReader r) {
-  const uint32_t format = r.read_u32("parallel-training section format");
-  if (format != 1 && format != kParallelFormat) r.fail("unknown parallel-training section format");
+  if (r.read_u32("parallel-training section format") != kParallelFormat)
+    r.fail("unknown parallel-training section format");
   Shared s;
   s.ranks = r.read_i32("ranks");
   s.round_steps = r.read_i32("round steps");
-  if (format >= 2) s.learner_steps = r.read_i32("learner steps");
   s.episodes = r.read_i64("episodes");
   s.steps = r.read_i64("steps");
   s.rounds = r.read_i64("rounds");
@@ -53,8 +49,7 @@ Shared decode(agent::BinaryReader r) {
   return s;
 }
 
-// One rank's report of a round: the episodes and transitions it collected (the learner's too, with
-// --learner-steps); everyone's stop flag.
+// One rank's report of a round: a collector's episodes and transitions; everyone's stop flag.
 struct Report {
   bool stop = false;
   std::vector<EpisodeRecord> records;
@@ -161,8 +156,7 @@ void agree(const dist::Ranks& ranks, const std::string& error_on_root) {
 }
 
 // Resumes every rank from rank 0's latest checkpoint; returns the shared state.
-Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks,
-              const ParallelOptions& options) {
+Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int round_steps) {
   std::string error;
   std::vector<std::string> parts;
   Shared shared;
@@ -183,15 +177,10 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks,
           throw CheckpointError(file.source() + ": written by " + std::to_string(shared.ranks) +
                                 " ranks; resume with mpirun -n " + std::to_string(shared.ranks));
         }
-        if (shared.round_steps != options.round_steps) {
+        if (shared.round_steps != round_steps) {
           throw CheckpointError(file.source() + ": written with --round-steps " +
                                 std::to_string(shared.round_steps) + ", not " +
-                                std::to_string(options.round_steps));
-        }
-        if (shared.learner_steps != options.learner_steps) {
-          throw CheckpointError(file.source() + ": written with --learner-steps " +
-                                std::to_string(shared.learner_steps) + ", not " +
-                                std::to_string(options.learner_steps));
+                                std::to_string(round_steps));
         }
         parts.push_back(file.serialize());
         for (int r = 1; r < ranks.size(); ++r) {
@@ -249,13 +238,12 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
                        const dist::Ranks& ranks, const ParallelOptions& options,
                        const LoopHooks& hooks) {
   if (options.round_steps < 1) throw ConfigError("train --round-steps: must be at least 1");
-  if (options.learner_steps < 0) throw ConfigError("train --learner-steps: must be at least 0");
   if (ranks.size() < 2) throw ConfigError("train: parallel training needs at least 2 ranks");
   const int n = ranks.size();
   const bool learner = ranks.root();
   trainer.set_rank_stream(ranks.rank());
   std::string transitions;
-  if (!learner || options.learner_steps > 0) {
+  if (!learner) {
     trainer.set_transition_sink([&transitions](bool merge, std::span<const float> s, double a,
                                                double r, std::span<const float> s1, bool done,
                                                int steps) {
@@ -265,8 +253,7 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   Shared shared;
   shared.ranks = n;
   shared.round_steps = options.round_steps;
-  shared.learner_steps = options.learner_steps;
-  if (options.resume) shared = resume(trainer, run, ranks, options);
+  if (options.resume) shared = resume(trainer, run, ranks, options.round_steps);
   trainer.set_episodes_total(std::numeric_limits<int64_t>::max());
   const int64_t total = config.train.episodes;
   const int64_t every = config.train.checkpoint_every;
@@ -275,22 +262,20 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   trainer.set_actor_parameters(ranks.broadcast(learner ? trainer.actor_parameters() : ""));
   while (shared.episodes < total) {
     // the round: collectors step their environments while the learner makes the updates the
-    // previous round's transitions owe, then (--learner-steps) steps its own
+    // previous round's transitions owe
     Report mine;
-    const auto collect = [&](int64_t at_least) {
-      transitions.clear();
-      for (int64_t steps = 0; steps < at_least || trainer.in_episode(); ++steps) {
-        trainer.step();
-        if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
-      }
-      mine.transitions = std::move(transitions);
-    };
     if (learner) {
       trainer.learn(shared.merge_owed, shared.traffic_owed);
       shared.merge_owed = shared.traffic_owed = 0;
-      if (options.learner_steps > 0) collect(options.learner_steps);
     } else {
-      collect(options.round_steps);
+      transitions.clear();
+      int64_t steps = 0;
+      while (steps < options.round_steps || trainer.in_episode()) {
+        trainer.step();
+        ++steps;
+        if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
+      }
+      mine.transitions = std::move(transitions);
     }
     mine.stop = stop.raised();
     const auto all = ranks.gather(encode(mine));

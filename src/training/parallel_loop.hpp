@@ -18,32 +18,24 @@ namespace rampmerge::training {
 // actors the learner last sent, until it has taken `round_steps` env steps and is between
 // episodes; meanwhile the learner makes the updates the previous round's transitions owe. Then
 // the collectors' transitions and episodes go to the learner, which stores them in its replays
-// in rank order (with learner_steps > 0 the learner, after its updates, also steps its own SUMO
-// and scenario stream for at least that many env steps, and its transitions come first), owing one
-// update per transition once its replay holds a batch (one update per controlled vehicle-step, as
-// in one process and the paper), and sends its actors back. The collectors act with networks that
-// have seen the transitions of two rounds back.
+// in rank order, owing one update per transition once its replay holds a batch (one update per
+// controlled vehicle-step, as in one process and the paper), and sends its actors back. The
+// collectors act with networks that have seen the transitions of two rounds back.
 //
-// metrics.csv: round by round, the learner's own episodes of the round (learner_steps > 0), then
-// rank 1's in order, then rank 2's, and so on; `episode` and `global_step` count over all
-// collectors in that order. A checkpoint is written after the round in which the episode count
-// reaches a multiple of train.checkpoint_every (named by the count reached) and after the last
-// round; training ends after the round that reaches train.episodes, with its updates made. The
-// checkpoint holds the learner's sections as a single-process run's (so test, select and replay
-// read it as any other), one section per collector and the round state; a run resumes only with the
-// same N, round_steps and learner_steps. Deterministic for a given N, round_steps, learner_steps
-// and seed.
-
+// metrics.csv: round by round, rank 1's episodes of the round in order, then rank 2's, and so
+// on; `episode` and `global_step` count over all collectors in that order. A checkpoint is
+// written after the round in which the episode count reaches a multiple of
+// train.checkpoint_every (named by the count reached) and after the last round; training ends
+// after the round that reaches train.episodes, with its updates made. The checkpoint holds the
+// learner's sections as a single-process run's (so test, select and replay read it as any
+// other), one section per collector and the round state; a run resumes only with the same N.
+// Deterministic for a given N, round_steps and seed.
 // The checkpoint section that marks a parallel run (and holds its round state).
 inline constexpr std::string_view kParallelSection = "parallel_training";
 
 struct ParallelOptions {
   int round_steps =
       250;  // env steps per collector per round (at least; rounds end between episodes)
-  // env steps the learner takes per round after its updates (at least; 0: it only learns). On a
-  // machine with as many cores as ranks this keeps the learner's core busy while the collectors
-  // step (bench/mpi measures it).
-  int learner_steps = 0;
   bool resume = false;
 };
 

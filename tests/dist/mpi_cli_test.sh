@@ -4,7 +4,6 @@
 #   2. `mpirun -n 2 rampmerge train` run twice gives the same metrics.csv and checkpoints;
 #   3. kill -9 of one rank stops the job within seconds, and --resume under mpirun continues
 #      bit-exactly (the finished run equals the uninterrupted one);
-#   2b/3b. the same with the learner collecting too (--learner-steps), whose rank is then killed;
 #   4. a parallel-training checkpoint is refused by a single-process --resume, and the wrong rank
 #      count is refused, each with a message naming the file.
 # usage: mpi_cli_test.sh RAMPMERGE_BIN MPIEXEC SOURCE_DIR
@@ -61,17 +60,6 @@ awk -F, 'NR > 1 && $1 != NR - 1 { exit 1 }' ta/metrics.csv || fail "metrics.csv 
 [ "$(ls ta/checkpoints | wc -l)" -ge 3 ] || fail "fewer than 3 checkpoints"
 echo "ok: mpirun -n 2 train twice: identical"
 
-# 2b. the learner steps its own SUMO too: reproducible, and its episodes join metrics.csv
-for d in a b; do
-  "${mpirun[@]}" -n 2 "$bin" train --config small.toml --out "l$d" --round-steps 40 --learner-steps 10 > "l$d.log" 2>&1 || { cat "l$d.log"; fail "mpirun train --learner-steps $d"; }
-done
-same la/metrics.csv lb/metrics.csv
-same la/resume.ckpt lb/resume.ckpt
-grep -q "the learner's own 10" la.log || { cat la.log; fail "the log does not say the learner collects"; }
-cmp -s ta/metrics.csv la/metrics.csv && fail "--learner-steps 10 gave the same metrics.csv as 0"
-awk -F, 'NR > 1 && $1 != NR - 1 { exit 1 }' la/metrics.csv || fail "--learner-steps: episodes are not 1..n in order"
-echo "ok: mpirun -n 2 train --learner-steps 10 twice: identical"
-
 # 3. kill -9 one rank mid-run: the job stops within seconds; --resume is bit-exact
 "${mpirun[@]}" -n 2 "$bin" train --config small.toml --out tk --round-steps 40 --episodes 900 > tk.log 2>&1 &
 job=$!
@@ -94,23 +82,6 @@ same ta/metrics.csv tk/metrics.csv
 same ta/resume.ckpt tk/resume.ckpt
 echo "ok: kill -9 of a rank stopped the job in $elapsed_ms ms; --resume is bit-exact"
 
-# 3b. kill -9 of the learner while it collects too: --resume is bit-exact
-"${mpirun[@]}" -n 2 "$bin" train --config small.toml --out lk --round-steps 40 --learner-steps 10 > lk.log 2>&1 &
-job=$!
-for _ in $(seq 1 600); do
-  [ -n "$(ls lk/checkpoints 2>/dev/null)" ] && break
-  sleep 0.05
-done
-[ -n "$(ls lk/checkpoints 2>/dev/null)" ] || fail "no checkpoint appeared (--learner-steps)"
-victim=$(pgrep -f "^$bin train --config small.toml --out lk" | head -1)
-[ -n "$victim" ] || fail "no rank to kill (the --learner-steps run finished too fast)"
-kill -9 "$victim"
-if wait "$job"; then fail "mpirun exited 0 after a rank was killed (--learner-steps)"; fi
-"${mpirun[@]}" -n 2 "$bin" train --out lk --resume --round-steps 40 --learner-steps 10 > lk2.log 2>&1 || { cat lk2.log; fail "resume --learner-steps"; }
-same la/metrics.csv lk/metrics.csv
-same la/resume.ckpt lk/resume.ckpt
-echo "ok: kill -9 with --learner-steps; --resume is bit-exact"
-
 # 4. refusals
 if "$bin" train --out ta --resume > r1.log 2>&1; then fail "single-process resume of a parallel run"; fi
 grep -q "ta/resume.ckpt.*parallel run" r1.log || { cat r1.log; fail "message does not name the file"; }
@@ -118,6 +89,4 @@ if "${mpirun[@]}" -n 3 "$bin" train --out ta --resume --round-steps 40 > r2.log 
 grep -q "written by 2 ranks; resume with mpirun -n 2" r2.log || { cat r2.log; fail "rank count message"; }
 if "${mpirun[@]}" -n 2 "$bin" test --config small.toml --ego constant --out m2 --jobs 2 > r3.log 2>&1; then fail "--jobs under mpirun"; fi
 grep -q "under mpirun" r3.log || { cat r3.log; fail "--jobs message"; }
-if "${mpirun[@]}" -n 2 "$bin" train --out la --resume --round-steps 40 > r4.log 2>&1; then fail "resume with another --learner-steps"; fi
-grep -q "la/resume.ckpt.*written with --learner-steps 10, not 0" r4.log || { cat r4.log; fail "learner-steps message"; }
 echo "ok: refusals"

@@ -93,7 +93,6 @@ TEST(BadCommandLine, Train) {
           {"garbage", "train " + kCfg + " --out a --episodes 1.5", "1.5"},
           {"garbage", "train " + kCfg + " --out a --checkpoint-every 0", "--checkpoint-every"},
           {"garbage", "train " + kCfg + " --out a --round-steps many", "many"},
-          {"garbage", "train " + kCfg + " --out a --learner-steps -1", "--learner-steps"},
           {"garbage", "train " + kCfg + " --out a --seed ' '", "--seed"},
           {"garbage", "train " + kCfg + " --out a --minutes 0", "--minutes"},
           {"garbage", "train " + kCfg + " --out a --minutes soon", "soon"},
