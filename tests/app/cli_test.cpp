@@ -103,6 +103,21 @@ TEST(Cli, SimulateRunsEveryShippedSceneAndPolicy) {
   EXPECT_THAT(r.out, ::testing::HasSubstr("success"));
 }
 
+// Every variant config of configs/variants/ (the paper's Future Work, docs/results.md) runs
+// through simulate: all of its episodes end, each with an outcome.
+TEST(Cli, SimulateRunsEveryVariantConfig) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(RAMPMERGE_SOURCE_DIR "/configs/variants")) {
+    if (e.path().extension() != ".toml") continue;
+    ++n;
+    const auto r = run_rampmerge("simulate --config " + e.path().string() + " --episodes 3 --json");
+    ASSERT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["episodes"], 3) << e.path();
+  }
+  EXPECT_GE(n, 9);
+}
+
 // A config in a temp folder whose network points at the shipped taper network.
 fs::path temp_config(const std::string& name, const std::string& body) {
   const fs::path p = fs::temp_directory_path() / ("rampmerge_cli_" + name + ".toml");
