@@ -114,6 +114,10 @@ TEST(Cli, SimulateRunsEveryVariantConfig) {
     ASSERT_EQ(r.exit_code, 0) << e.path() << ": " << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["episodes"], 3) << e.path();
+    EXPECT_EQ(j["success"].get<int>() + j["collision"].get<int>() + j["stall"].get<int>() +
+                  j["traffic_collision"].get<int>(),
+              3)
+        << e.path();
   }
   EXPECT_GE(n, 9);
 }
