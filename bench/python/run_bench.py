@@ -18,9 +18,10 @@ repeat, as bench_bridge).
   --bench-bridge or the build folder), run here on this machine.
 - vector: vector_env(2) against vector_env(1) and against one in-process gym_env (sampled
   scenarios, mixed traffic, action 0, same number of steps), with the wall time per round and
-  the CPU time of the parent and the workers per round. Beside it the ceiling of the transport
-  on this machine at that moment: forked children that answer a one-byte request after burning
-  one gym_env step's CPU time (no SUMO, no Python env code), 2 children against 1.
+  the CPU time of the parent and the workers per round. By default environment 0 runs in the
+  calling process, so vector_env(1) is one in-process environment and vector_env(2) adds one
+  worker. Beside them the same with every environment in a worker (worker=True): vector_env(1)
+  then measures the hand-off to a worker, and vector_env(2) three processes on the cores.
 
 Each measurement runs in its own process (libsumo: one simulation per process; and Debian's
 libsumo module and our core never share one). Medians of interleaved repeats.
@@ -146,9 +147,9 @@ def part_libsumo(bare: bool) -> dict:
     return {"steps_per_s": steps / dt, "sink": float(sink)}
 
 
-def part_gym(total_steps: int) -> dict:
+def part_gym(total_steps: int, seed: int = 1) -> dict:
     import rampmerge
-    env = rampmerge.gym_env(config=CONFIG, seed=1)
+    env = rampmerge.gym_env(config=CONFIG, seed=seed)
     env.reset()
     t0 = time.perf_counter()
     for _ in range(total_steps):
@@ -175,14 +176,14 @@ def machine_busy_s() -> float:
     return (sum(t[:8]) - t[3] - t[4]) / os.sysconf("SC_CLK_TCK")
 
 
-def part_vector(n: int, total_steps: int) -> dict:
+def part_vector(n: int, total_steps: int, worker: bool) -> dict:
     import numpy as np
     import rampmerge
-    venv = rampmerge.vector_env(n, config=CONFIG, seed=1)
+    venv = rampmerge.vector_env(n, config=CONFIG, seed=1, worker=True if worker else None)
     venv.reset()
     a = np.zeros(n)
     rounds = total_steps // n
-    pids = venv.worker_pids
+    pids = [p for p in venv.worker_pids if p is not None]
     w0 = [cpu_s(p) for p in pids]
     m0 = machine_busy_s()
     c0 = time.process_time()
@@ -197,44 +198,23 @@ def part_vector(n: int, total_steps: int) -> dict:
     ours = parent + sum(workers)
     return {"steps_per_s": rounds * n / dt, "round_us": dt / rounds * 1e6,
             "parent_cpu_us": parent / rounds * 1e6,
-            "worker_cpu_us": sum(workers) / len(workers) / rounds * 1e6,
+            "worker_cpu_us": sum(workers) / max(1, len(workers)) / rounds * 1e6,
             "cpu_busy": ours / dt, "others_busy": max(0.0, machine_busy - ours) / dt}
 
 
-def part_fanout(n: int, work_us: float, rounds: int = 4000) -> dict:
-    """The machine's ceiling for this transport: n forked children that each busy-wait work_us
-    (one env step's CPU) per one-byte request over a socket pair, the parent asleep in read()."""
-    import socket
-    socks, pids = [], []
-    for _ in range(n):
-        a, b = socket.socketpair()
-        pid = os.fork()
-        if pid == 0:
-            a.close()
-            fd = b.fileno()
-            while True:
-                if not os.read(fd, 1):
-                    os._exit(0)
-                end = time.thread_time() + work_us * 1e-6  # CPU time, as a step costs
-                while time.thread_time() < end:
-                    pass
-                os.write(fd, b".")
-        b.close()
-        socks.append(a)
-        pids.append(pid)
-    fds = [s.fileno() for s in socks]
-    t0 = time.perf_counter()
-    for _ in range(rounds):
-        for fd in fds:
-            os.write(fd, b"s")
-        for fd in fds:
-            os.read(fd, 1)
-    dt = time.perf_counter() - t0
-    for s_ in socks:
-        s_.close()
-    for pid in pids:
-        os.waitpid(pid, 0)
-    return {"steps_per_s": rounds * n / dt, "round_us": dt / rounds * 1e6}
+def run_pair(*args: str) -> dict:
+    """The same part in two processes at once (seeds 1 and 2): the sum of their steps/s. Two
+    environments that never talk to each other: no vector environment can beat this pair."""
+    procs = [subprocess.Popen([sys.executable, __file__, "--part", *args, str(seed)],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for seed in (1, 2)]
+    total = 0.0
+    for p in procs:
+        out, err = p.communicate()
+        if p.returncode != 0:
+            sys.exit(f"run_bench: part {' '.join(args)} failed:\n{err}")
+        total += json.loads(out.strip().splitlines()[-1])["steps_per_s"]
+    return {"steps_per_s": total}
 
 
 def run_part(*args: str) -> dict:
@@ -290,11 +270,9 @@ def main() -> int:
         elif kind == "bare":
             res = part_libsumo(bare=True)
         elif kind == "gym":
-            res = part_gym(int(a.part[1]))
+            res = part_gym(int(a.part[1]), int(a.part[2]) if len(a.part) > 2 else 1)
         elif kind == "vector":
-            res = part_vector(int(a.part[1]), int(a.part[2]))
-        elif kind == "fanout":
-            res = part_fanout(int(a.part[1]), float(a.part[2]))
+            res = part_vector(int(a.part[1]), int(a.part[2]), a.part[3:] == ["worker"])
         else:
             sys.exit(f"unknown part {kind}")
         print(json.dumps(res))
@@ -317,45 +295,53 @@ def main() -> int:
     print(f"C++ bridge (bench_bridge): {cpp:.0f} steps/s; parallel_env reaches {o / cpp:.3f} of it")
 
     n = a.vector_steps
-    gym, v1, v2, f1, f2 = [], [], [], [], []
+    gym, v1, v2, w1, w2, pair = [], [], [], [], [], []
     load0 = os.getloadavg()[0]
     for rep in range(a.repeats):
         gym.append(run_part("gym", str(n)))
         v1.append(run_part("vector", "1", str(n)))
         v2.append(run_part("vector", "2", str(n)))
-        work_us = 1e6 / gym[-1]["steps_per_s"]
-        f1.append(run_part("fanout", "1", f"{work_us:.1f}"))
-        f2.append(run_part("fanout", "2", f"{work_us:.1f}"))
+        w1.append(run_part("vector", "1", str(n), "worker"))
+        w2.append(run_part("vector", "2", str(n), "worker"))
+        pair.append(run_pair("gym", str(n // 2)))
         print(f"  vector repeat {rep} (load {os.getloadavg()[0]:.2f}): gym_env "
               f"{gym[-1]['steps_per_s']:.0f}, vector_env(1) {v1[-1]['steps_per_s']:.0f}, "
-              f"vector_env(2) {v2[-1]['steps_per_s']:.0f} steps/s; bare fan-out of "
-              f"{work_us:.0f} us steps: 1 child {f1[-1]['steps_per_s']:.0f}, 2 children "
-              f"{f2[-1]['steps_per_s']:.0f}")
+              f"vector_env(2) {v2[-1]['steps_per_s']:.0f} steps/s; every env in a worker: "
+              f"vector_env(1) {w1[-1]['steps_per_s']:.0f}, vector_env(2) "
+              f"{w2[-1]['steps_per_s']:.0f}; two independent gym_envs at once "
+              f"{pair[-1]['steps_per_s']:.0f}")
 
     def med(rows, key="steps_per_s"):
         return statistics.median(r[key] for r in rows)
 
-    g, m1, m2 = med(gym), med(v1), med(v2)
-    fr = med(f2) / med(f1)
+    g, m1, m2, mw1, mw2, mp = med(gym), med(v1), med(v2), med(w1), med(w2), med(pair)
+    ceiling = statistics.median(p["steps_per_s"] / r["steps_per_s"] for p, r in zip(pair, gym))
+    # the machine's speed drifts between repeats: ratios of runs next to each other are steadier
+    v21 = statistics.median(b["steps_per_s"] / a["steps_per_s"] for a, b in zip(v1, v2))
     print(f"median: vector_env(2) {m2:.0f} steps/s = {m2 / m1:.2f}x vector_env(1) "
-          f"(target >= 1.6), {m2 / g:.2f}x one in-process gym_env ({g:.0f} steps/s)")
+          f"(median of the per-repeat ratios {v21:.2f}; target >= 1.6), {m2 / g:.2f}x one in-process gym_env ({g:.0f} steps/s), "
+          f"{m2 / mw1:.2f}x vector_env(1) in a worker ({mw1:.0f})")
+    print(f"  the machine's ceiling now: two independent gym_envs in two processes (no hand-off "
+          f"at all) reach {mp:.0f} steps/s, {ceiling:.2f}x one (median of the per-repeat ratios)")
+    print(f"  every env in a worker: vector_env(2) {mw2:.0f} steps/s = {mw2 / mw1:.2f}x "
+          f"vector_env(1) (three processes on {len(os.sched_getaffinity(0))} cores: no spinning)")
+
+    def rounds(name, rows):
+        return (f"{name} {med(rows, 'round_us'):.1f} us wall, parent CPU "
+                f"{med(rows, 'parent_cpu_us'):.1f} us, worker CPU {med(rows, 'worker_cpu_us'):.1f} "
+                f"us each, {med(rows, 'cpu_busy'):.2f} cores busy")
+
     print(f"  per round (n env steps): gym_env step {1e6 / g:.1f} us in process; "
-          f"vector_env(1) {med(v1, 'round_us'):.1f} us wall, parent CPU "
-          f"{med(v1, 'parent_cpu_us'):.1f} us, worker CPU {med(v1, 'worker_cpu_us'):.1f} us, "
-          f"{med(v1, 'cpu_busy'):.2f} cores busy; vector_env(2) {med(v2, 'round_us'):.1f} us "
-          f"wall, parent CPU {med(v2, 'parent_cpu_us'):.1f} us, worker CPU "
-          f"{med(v2, 'worker_cpu_us'):.1f} us each, {med(v2, 'cpu_busy'):.2f} cores busy; "
+          f"{rounds('vector_env(1)', v1)}; {rounds('vector_env(2)', v2)}; "
+          f"{rounds('in workers vector_env(1)', w1)}; {rounds('vector_env(2)', w2)}; "
           f"other processes kept {med(v2, 'others_busy'):.2f} of the {os.cpu_count()} cores busy "
-          f"meanwhile")
-    print(f"  ceiling of a one-byte socket transport on this machine now (forked children that "
-          f"only burn one step's CPU): 2 children = {fr:.2f}x 1 child "
-          f"({med(f1, 'round_us'):.1f} / {med(f2, 'round_us'):.1f} us per round); "
-          f"load average {load0:.2f} before the vector runs")
+          f"meanwhile; load average {load0:.2f} before the vector runs")
     print(f"load average at the end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"RESULT name=python_env ratio={o / l:.2f} ours_steps_per_s={o:.0f} "
-          f"libsumo_loop_steps_per_s={l:.0f} vs_cpp={o / cpp:.3f} vector2_vs_vector1={m2 / m1:.2f} "
-          f"vector2_vs_gym={m2 / g:.2f} bare_libsumo_steps_per_s={b:.0f} "
-          f"fanout2_vs_fanout1={fr:.2f} load={os.getloadavg()[0]:.2f}")
+          f"libsumo_loop_steps_per_s={l:.0f} vs_cpp={o / cpp:.3f} vector2_vs_vector1={v21:.2f} "
+          f"vector2_vs_gym={m2 / g:.2f} vector2_vs_worker1={m2 / mw1:.2f} "
+          f"workers2_vs_workers1={mw2 / mw1:.2f} pair_vs_gym={ceiling:.2f} bare_libsumo_steps_per_s={b:.0f} "
+          f"load={os.getloadavg()[0]:.2f}")
     return 0
 
 

@@ -16,7 +16,7 @@ endif()
 
 set(RAMPMERGE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/rampmerge)
 pybind11_add_module(rampmerge_python MODULE NO_EXTRAS
-  module.cpp env_core.cpp policies.cpp test_shards.cpp)
+  module.cpp env_core.cpp policies.cpp test_shards.cpp vector_sync.cpp)
 set_target_properties(rampmerge_python PROPERTIES
   OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${RAMPMERGE_PYTHON_DIR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

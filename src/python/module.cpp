@@ -12,6 +12,7 @@
 #include "python/env_core.hpp"
 #include "python/policies.hpp"
 #include "python/test_shards.hpp"
+#include "python/vector_sync.hpp"
 #include "rampmerge/version.hpp"
 #include "reward/reward.hpp"
 #include "sumo/session.hpp"
@@ -153,6 +154,21 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("network", &Network::which)
       .def("act", &Network::act, py::arg("obs"))
       .def("act_batch", &Network::act_batch, py::arg("obs"));
+
+  // the vector environment's hand-off (vector_sync.hpp; rampmerge/_vector.py, _worker.py)
+  m.attr("sync_slot_size") = int(SyncSlot::kSize);
+  m.attr("sync_status_offset") = int(SyncSlot::kStatus);
+  m.attr("sync_step") = int(kStepCmd);
+  m.attr("sync_call") = int(kCallCmd);
+  m.attr("sync_done") = int(kStepDone);
+  m.attr("sync_final") = int(kStepFinal);
+  m.attr("sync_error") = int(kStepError);
+  m.def("sync_post", &sync_post, py::arg("block"), py::arg("index"), py::arg("cmd"));
+  m.def("sync_wait", &sync_wait, py::arg("block"), py::arg("indices"), py::arg("fds"),
+        py::arg("spin_us"));
+  m.def("sync_finish", &sync_finish, py::arg("block"), py::arg("index"), py::arg("status"));
+  m.def("sync_serve", &sync_serve, py::arg("core"), py::arg("block"), py::arg("index"),
+        py::arg("row"), py::arg("fd"), py::arg("spin_us"));
 
   m.def(
       "test_cells",

@@ -54,10 +54,23 @@ def test_an_evaluation_env_beside_a_training_env(checkpoint):
         train.close()
 
 
-def test_vector_env_equals_single_envs():
-    n, steps = 2, 60
+@pytest.mark.parametrize("where, n", [("here", 2), ("workers", 2), ("here", 3), ("taken", 2)])
+def test_vector_env_equals_single_envs(where, n):
+    # environment 0 in this process (its SUMO free) or in a worker (worker=True, or the SUMO
+    # taken by another environment); with 2 environments on 2 cores the hand-off spins, with 3
+    # processes it sleeps at once
+    steps = 60
     actions = np.random.default_rng(0).uniform(-5, 4, (steps, n))
-    with rampmerge.vector_env(n, config=THREE_VEHICLE, seed=20) as venv:
+    other = rampmerge.gym_env(config=THREE_VEHICLE, seed=1) if where == "taken" else None
+    try:
+        venv = rampmerge.vector_env(n, config=THREE_VEHICLE, seed=20,
+                                    worker=True if where == "workers" else None)
+    finally:
+        if other is not None:
+            other.close()
+    with venv:
+        assert venv.in_worker == [where != "here"] + [True] * (n - 1)
+        assert (venv.spin_us > 0) == (n == 2 and where == "here")
         obs, infos = venv.reset()
         assert obs.shape == (n, 6) and obs.dtype == np.float32
         rows = [(obs.copy(), None, None, None, infos["x"].copy())]
@@ -185,15 +198,21 @@ def test_vector_env_close_frees_its_shared_memory_and_workers():
     venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=3)
     try:
         pids = venv.worker_pids
+        assert pids[0] is None and pids[1] is not None  # environment 0 runs here
         venv.reset()
         venv.step(np.zeros(2))
         assert _memfd_links() != []  # the descriptor (and mmap's copy of it), the mapping
-        assert all(_alive(p) for p in pids)
+        assert _alive(pids[1])
     finally:
         venv.close()
     venv.close()  # idempotent
     assert _memfd_links() == []
-    assert not any(_alive(p) for p in pids)
+    assert not _alive(pids[1])
+    env = rampmerge.gym_env(config=THREE_VEHICLE, seed=3)  # this process's SUMO is free again
+    try:
+        assert not env.in_worker
+    finally:
+        env.close()
     assert set(os.listdir("/dev/shm")) == shm_before  # an anonymous memfd: no name was made
     with pytest.raises(RuntimeError, match="closed"):
         venv.step(np.zeros(2))
@@ -211,10 +230,9 @@ def test_vector_env_worker_death_is_a_clear_exception():
         with pytest.raises(rampmerge.WorkerError,
                            match=f"worker process {pids[1]} ended \\(exit status -9\\)"):
             venv.step(np.zeros(2))
-        # the vector environment closed itself: the other worker and the shared memory are gone
+        # the vector environment closed itself: its SUMO here and the shared memory are gone
         with pytest.raises(RuntimeError, match="closed"):
             venv.step(np.zeros(2))
-        assert not _alive(pids[0])
         assert _memfd_links() == []
     finally:
         venv.close()
@@ -224,23 +242,20 @@ def test_vector_env_worker_death_is_a_clear_exception():
         again.step(np.zeros(2))
 
 
-def test_vector_env_worker_error_keeps_the_protocol_in_step():
-    # an exception raised by one worker's step reaches the caller once every worker answered;
-    # the next step works. (A NaN cannot pass step()'s checks, so it is written to the shared
-    # row directly to make the worker's core refuse it.)
+@pytest.mark.parametrize("bad", [0, 1])
+def test_vector_env_step_error_keeps_the_hand_off_in_step(bad):
+    # an exception raised by one environment's step (here: bad = 0, or a worker: bad = 1) reaches
+    # the caller once every environment answered; the next step works. (A NaN cannot pass
+    # step()'s checks, so it is written to the shared row directly to make the core refuse it.)
     venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=5)
     try:
+        assert venv.in_worker == [False, True]
         venv.reset()
-        venv._rows["action"] = [0.0, float("nan")]
-        for c in venv._cores:
-            c.worker.send_tag(b"s")
-        answers = []
-        for c in venv._cores:
-            try:
-                answers.append(c.worker.receive_step())
-            except ValueError as e:
-                answers.append(e)
-        assert "finite" in str(answers[1])
+        action = [0.0, 0.0]
+        action[bad] = float("nan")
+        venv._rows["action"] = action
+        extras, error = venv._round()
+        assert isinstance(error, ValueError) and "finite" in str(error)
         obs, rew, te, tr, infos = venv.step(np.zeros(2))
         assert obs.shape == (2, 6) and np.all(np.isfinite(obs))
     finally:
@@ -270,21 +285,60 @@ def test_an_interrupted_call_is_not_answered_by_the_next_one():
 
 
 def test_an_interrupted_vector_step_closes_the_vector_env():
+    # Ctrl-C while this process waits for a worker (stopped here, so it cannot answer): the
+    # KeyboardInterrupt comes out of the wait, and the vector environment closes itself
+    import os
+    import signal
     venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=7)
+    pid = venv.worker_pids[1]
+
+    def interrupt(signum, frame):
+        os.kill(pid, signal.SIGCONT)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
     try:
-        pids = venv.worker_pids
         venv.reset()
-        worker = venv._cores[1].worker
-
-        def interrupted():
-            raise KeyboardInterrupt
-
-        worker.receive_step = interrupted
+        os.kill(pid, signal.SIGSTOP)
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
         with pytest.raises(KeyboardInterrupt):
             venv.step(np.zeros(2))
         with pytest.raises(RuntimeError, match="closed"):
             venv.step(np.zeros(2))
-        assert not any(_alive(p) for p in pids)
+        assert not _alive(pid)
         assert _memfd_links() == []
     finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        if _alive(pid):
+            os.kill(pid, signal.SIGCONT)
         venv.close()
+
+
+def test_the_workers_of_a_killed_process_exit():
+    # a worker waits for its next step in C++ (spinning, then asleep on a futex); it looks at its
+    # socket between sleeps, so it exits soon after its parent is killed
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    code = ("import numpy as np, rampmerge, sys, time\n"
+            f"v = rampmerge.vector_env(2, config={str(THREE_VEHICLE)!r}, seed=8)\n"
+            "v.reset(); v.step(np.zeros(2))\n"
+            "print(v.worker_pids[1], flush=True)\n"
+            "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                              env=dict(os.environ))
+    try:
+        pid = int(parent.stdout.readline())
+        assert _alive(pid)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while _alive(pid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(pid)
+    finally:
+        parent.kill()
+        parent.wait()

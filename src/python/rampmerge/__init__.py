@@ -51,7 +51,10 @@ def gym_env(config=_DEFAULT_CONFIG, seed=None, traffic_policy="mixed",
 
 def vector_env(n, config=_DEFAULT_CONFIG, seed=None, traffic_policy="mixed",
                **kwargs) -> VectorEnv:
-    """n ego environments, one worker process each, stepped together; see VectorEnv."""
+    """n ego environments stepped together: environment 0 in this process when its SUMO is free,
+    every other one in a worker process; see VectorEnv. More keywords: traffic_checkpoint,
+    max_steps, front_merge_policy, overrides, worker (True: every environment in a worker),
+    spin_us."""
     return VectorEnv(n, config=config, seed=seed, traffic_policy=traffic_policy, **kwargs)
 
 

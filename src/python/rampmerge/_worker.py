@@ -6,11 +6,14 @@ talking over a socket pair. The child is a fresh interpreter, never a fork: it i
 state and does not re-import the user's ``__main__``. It exits when its parent closes the socket
 (or dies).
 
-The protocol: every request starts with one tag byte. ``c`` is a call, a pickled (name, args,
-kwargs) follows and a pickled (ok, value) answers it. ``s`` is a vector environment's step
-(see StepBuffer): the action and the results live in a shared memory block, so the request and
-its answer are one byte each: ``.`` (results in the block), ``F`` (and a pickled dict follows:
-the ended episode's final_obs and final_info) or ``E`` (a pickled exception follows).
+The protocol: every request starts with one tag byte, ``c`` (a call): a pickled (name, args,
+kwargs) follows and a pickled (ok, value) answers it. A vector environment's steps do not use the
+socket: the action and the results live in a shared memory block (StepBuffer), and the two sides
+hand a step over through a slot of counters in that block (rampmerge._core.sync_*, see
+src/python/vector_sync.hpp): spinning while each process has a core of its own, else sleeping on
+a futex. Only what is rare goes over the socket: calls (the parent posts the slot to make the
+worker read one), the pickled final_obs and final_info of an ended episode, and a step's
+exception.
 """
 from __future__ import annotations
 
@@ -35,8 +38,7 @@ class WorkerError(RuntimeError):
 
 # an episode's outcome is one byte of the shared block: its index here (the C++ enum's order)
 OUTCOMES = tuple(_core.outcome_names)
-_CALL, STEP = b"c", b"s"  # the tags of a request (a call; a vector step)
-_DONE, _FINAL, _ERROR = b".", b"F", b"E"
+_CALL = b"c"  # the tag of a request (a call)
 
 
 class Worker:
@@ -117,27 +119,6 @@ class Worker:
             os.write(self.fd, tag)
         except OSError:
             raise self._ended() from None
-
-    def receive_step(self) -> Optional[dict]:
-        """The answer to a step: None, or the extras of an ended episode; re-raises the worker's
-        exception. Blocks (without the GIL) until the worker answers."""
-        self._check()
-        try:
-            tag = os.read(self.fd, 1)
-            if tag not in (_DONE, b""):
-                value = self.conn.recv()
-        except (EOFError, OSError):
-            raise self._ended() from None
-        except BaseException as e:
-            self._interrupted(e)
-            raise
-        if tag == _DONE:
-            return None
-        if not tag:
-            raise self._ended()
-        if tag == _ERROR:
-            raise value
-        return value
 
     def call(self, name: str, *args: Any, **kwargs: Any) -> Any:
         self.request(name, *args, **kwargs)
@@ -220,8 +201,9 @@ class RemoteCore:
 
 
 class StepBuffer:
-    """The shared memory of a vector environment: one row per environment holding its action and
-    its step's results (obs, reward, terminated, truncated, x, speed, fault, outcome code).
+    """The shared memory of a vector environment: a 64-byte hand-off slot per environment (see
+    the module comment), then one row per environment holding its action and its step's results
+    (obs, reward, terminated, truncated, x, speed, fault, outcome code).
 
     It is an anonymous memfd mapped by the parent and by each worker (which inherits the
     descriptor), so no name exists in /dev/shm and the memory is freed once the last process
@@ -231,21 +213,32 @@ class StepBuffer:
     def __init__(self, n: int, obs_size: int, fd: int, owner: bool):
         self.n, self.obs_size, self.fd, self.owner = n, obs_size, fd, owner
         self.dtype = row_dtype(obs_size)
-        self.size = n * self.dtype.itemsize
+        self.header = n * _core.sync_slot_size
+        self.size = self.header + n * self.dtype.itemsize
         if owner:
             os.ftruncate(fd, self.size)
         self._map = mmap.mmap(fd, self.size)
-        self.rows = np.ndarray((n,), dtype=self.dtype, buffer=self._map)
+        self.block = np.ndarray((self.size,), np.uint8, buffer=self._map)
+        self.rows = np.ndarray((n,), dtype=self.dtype, buffer=self._map, offset=self.header)
 
     @staticmethod
     def new_fd() -> int:
         """An empty memfd for a StepBuffer (sized once the observation size is known)."""
         return os.memfd_create("rampmerge-vector", os.MFD_CLOEXEC)
 
+    def row_bytes(self, index: int) -> np.ndarray:
+        """Environment `index`'s row as bytes (what Core.step_ego_into writes into)."""
+        size = self.dtype.itemsize
+        return np.ndarray((size,), np.uint8, buffer=self._map, offset=self.header + index * size)
+
+    def status(self, index: int) -> int:
+        """How worker `index` answered its last step (rampmerge._core.sync_done, ...)."""
+        return int(self.block[index * _core.sync_slot_size + _core.sync_status_offset])
+
     def close(self) -> None:
         """Unmaps the block (and closes the descriptor, if this process created it)."""
         if self._map is not None:
-            self.rows = None
+            self.rows = self.block = None
             self._map.close()
             self._map = None
             if self.owner:
@@ -285,15 +278,14 @@ def _describe(core) -> dict:
 class _StepRow:
     """A worker's row of the vector environment's StepBuffer, as bytes the core writes into."""
 
-    def __init__(self, fd: int, index: int, n: int, obs_size: int):
+    def __init__(self, fd: int, index: int, n: int, obs_size: int, spin_us: int):
         self.buffer = StepBuffer(n, obs_size, fd, owner=False)
-        size = self.buffer.dtype.itemsize
-        self.bytes = np.ndarray((size,), np.uint8, buffer=self.buffer._map, offset=index * size)
-        self.reward = self.bytes[8:16].view("<f8")
-        self.flags = self.bytes[32:34]  # terminated, truncated
+        self.index, self.spin_us = index, spin_us
+        self.block = self.buffer.block
+        self.bytes = self.buffer.row_bytes(index)
 
     def close(self) -> None:
-        self.bytes = self.reward = self.flags = None
+        self.block = self.bytes = None
         self.buffer.close()
 
 
@@ -304,29 +296,34 @@ def _send_exception(conn: Connection, e: BaseException) -> None:
         conn.send(RuntimeError(f"{type(e).__name__}: {e}"))
 
 
-def _fast_step(core, row: _StepRow, conn: Connection) -> None:
-    """One step of a vector environment: the core reads the action from the shared row and
-    writes the results into it; one byte answers (see the module comment). An episode that ended
-    is reset at once (same-step autoreset): the row then holds the new episode's observation and
-    info beside the ended step's reward and flags, and the ended episode's last observation and
-    info follow the answer as final_obs and final_info."""
-    try:
-        extras = None
-        if core.step_ego_into(row.bytes):
-            final_obs, final_info = core.ego_now()
-            reward, (terminated, truncated) = float(row.reward[0]), row.flags.astype(bool)
-            core.reset()
-            core.ego_into(row.bytes, reward, bool(terminated), bool(truncated))
-            extras = {"final_obs": final_obs, "final_info": final_info}
-    except BaseException as e:  # noqa: BLE001 - sent back to the parent
-        os.write(conn.fileno(), _ERROR)
-        _send_exception(conn, e)
-        return
-    if extras is not None:
-        os.write(conn.fileno(), _FINAL)
-        conn.send(extras)
-    else:
-        os.write(conn.fileno(), _DONE)
+def autoreset(core, row: np.ndarray) -> dict:
+    """After a vector step that ended its episode (its results are in `row`): resets the core at
+    once (same-step autoreset), so that the row holds the new episode's observation and info beside
+    the ended step's reward and flags; returns the ended episode's final_obs and final_info."""
+    final_obs, final_info = core.ego_now()
+    reward = float(row[8:16].view("<f8")[0])
+    terminated, truncated = (bool(f) for f in row[32:34])
+    core.reset()
+    core.ego_into(row, reward, terminated, truncated)
+    return {"final_obs": final_obs, "final_info": final_info}
+
+
+def _serve_steps(core, row: _StepRow, conn: Connection) -> bool:
+    """A vector environment's steps (in C++, _core.sync_serve) until a call comes; False once the
+    parent is gone. An ended episode's extras and a step's exception go over the socket before
+    the step is answered."""
+    while True:
+        try:
+            why = _core.sync_serve(core, row.block, row.index, row.bytes, conn.fileno(),
+                                   row.spin_us)
+            if why != "ended":
+                return why == "call"
+            conn.send(autoreset(core, row.bytes))
+            status = _core.sync_final
+        except BaseException as e:  # noqa: BLE001 - sent back to the parent
+            _send_exception(conn, e)
+            status = _core.sync_error
+        _core.sync_finish(row.block, row.index, status)
 
 
 def serve(conn: Connection) -> None:
@@ -347,15 +344,14 @@ def serve(conn: Connection) -> None:
     fd = conn.fileno()
     row: Optional[_StepRow] = None
     while True:
+        if row is not None and not _serve_steps(core, row, conn):
+            break
         try:
             tag = os.read(fd, 1)
         except OSError:
             break
         if not tag:
             break
-        if tag == STEP and row is not None:
-            _fast_step(core, row, conn)
-            continue
         if tag != _CALL:
             break  # not our protocol: give up rather than guess
         try:
@@ -365,7 +361,7 @@ def serve(conn: Connection) -> None:
         try:
             if name == "__get__":
                 result = getattr(core, args[0])
-            elif name == "__attach__":  # (fd, index, n, obs_size) of a StepBuffer
+            elif name == "__attach__":  # (fd, index, n, obs_size, spin_us) of a StepBuffer
                 row = _StepRow(*args)
                 result = None
             else:
