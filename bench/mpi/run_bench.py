@@ -4,6 +4,9 @@
 1. Training env steps/s of `mpirun -n 2 rampmerge train` (synchronous data-parallel, docs/training.md)
    against one process `rampmerge train`, same config (configs/three_vehicle.toml, checkpoint
    scoring off so that nothing else competes for the cores) and the same episode count.
+   Beside them, two independent one-process trainings at once (seeds 1 and 2): what two
+   processes that never talk to each other reach on this machine at that moment, the ceiling of
+   any scheme with 2 ranks.
 2. Wall time of the full standard test (648 cells, constant ego, all three traffic policies)
    at `mpirun -n 2 rampmerge test` against `rampmerge test --jobs 2`.
 
@@ -60,6 +63,25 @@ def train(binary, config, tmp, episodes, ranks):
     return {"steps_per_s": steps / wall, "wall_s": wall, "steps": steps, "episodes": rows, "dir": out}
 
 
+def train_pair(binary, config, tmp, episodes):
+    """Two one-process trainings at once (seeds 1 and 2) that share nothing: the sum of their env
+    steps/s is what two processes can do on this machine now, the ceiling of any 2-rank scheme."""
+    procs = []
+    for seed in (1, 2):
+        out = os.path.join(tmp, f"pair{seed}")
+        shutil.rmtree(out, ignore_errors=True)
+        cmd = [binary, "train", "--config", config, "--out", out, "--episodes", str(episodes),
+               "--seed", str(seed)]
+        procs.append((subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+                      out, time.perf_counter()))
+    total = 0.0
+    for proc, out, start in procs:
+        if proc.wait() != 0:
+            sys.exit(f"bench/mpi: the pair's training into {out} failed")
+        total += last_global_step(out)[0] / (time.perf_counter() - start)
+    return total
+
+
 def test(binary, config, tmp, traffic, mpi):
     out = os.path.join(tmp, "test_mpi" if mpi else "test_jobs")
     shutil.rmtree(out, ignore_errors=True)
@@ -93,17 +115,22 @@ def main():
         config = write_config(tmp)
         print(f"\ntraining: three_vehicle, {a.episodes} episodes, checkpoint scoring off, "
               f"{a.repeats} interleaved repeats")
-        print(f"{'repeat':>6} {'1 rank steps/s':>15} {'2 ranks steps/s':>16} {'ratio':>6}")
-        one, two = [], []
+        print("  (pair: two independent one-process trainings at once, seeds 1 and 2, the sum of "
+              "their steps/s: the machine's ceiling for two processes)")
+        print(f"{'repeat':>6} {'1 rank steps/s':>15} {'2 ranks steps/s':>16} {'ratio':>6} "
+              f"{'pair steps/s':>13} {'pair ratio':>10}")
+        one, two, pair = [], [], []
         for i in range(a.repeats):
             order = [1, 2] if i % 2 == 0 else [2, 1]
             res = {n: train(a.binary, config, tmp, a.episodes, n) for n in order}
             one.append(res[1]["steps_per_s"])
             two.append(res[2]["steps_per_s"])
-            print(f"{i + 1:>6} {one[-1]:>15.0f} {two[-1]:>16.0f} {two[-1] / one[-1]:>6.2f}")
+            pair.append(train_pair(a.binary, config, tmp, a.episodes))
+            print(f"{i + 1:>6} {one[-1]:>15.0f} {two[-1]:>16.0f} {two[-1] / one[-1]:>6.2f} "
+                  f"{pair[-1]:>13.0f} {pair[-1] / one[-1]:>10.2f}")
         traffic = os.path.join(tmp, "train1", "resume.ckpt")
-        s1, s2 = statistics.median(one), statistics.median(two)
-        print(f"median {s1:>15.0f} {s2:>16.0f} {s2 / s1:>6.2f}")
+        s1, s2, sp = statistics.median(one), statistics.median(two), statistics.median(pair)
+        print(f"median {s1:>15.0f} {s2:>16.0f} {s2 / s1:>6.2f} {sp:>13.0f} {sp / s1:>10.2f}")
 
         print(f"\nstandard test: constant ego, traffic network of the 1-rank run, "
               f"{a.repeats} interleaved repeats")
@@ -122,7 +149,8 @@ def main():
         j, m = statistics.median(jobs), statistics.median(mpis)
         print(f"median {j:>11.2f} {m:>14.2f} {j / m:>6.2f}  (collisions.csv identical in every repeat)")
     print(f"load average {load()} at the end")
-    print(f"RESULT name=mpi_train ratio={s2 / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={s2:.0f}")
+    print(f"RESULT name=mpi_train ratio={s2 / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={s2:.0f} "
+          f"pair_ratio={sp / s1:.3f}")
     print(f"RESULT name=mpi_test ratio={j / m:.3f} jobs2_s={j:.2f} mpi2_s={m:.2f}")
 
 
