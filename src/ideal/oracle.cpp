@@ -77,7 +77,12 @@ struct Oracle::Background {
 
 Oracle::Oracle(const config::Config& config, SearchOptions options)
     : config_(config), options_(std::move(options)) {
-  ego_plans_ = merge_strategies(config_.scene.limits, config_.scene.max_steps, options_.ego);
+  ego_limits_ = config_.scene.limits;
+  if (config_.test.ego_limited()) {
+    ego_limits_.a_min_mps2 = config_.test.ego_limits_mps2.lo;
+    ego_limits_.a_max_mps2 = config_.test.ego_limits_mps2.hi;
+  }
+  ego_plans_ = merge_strategies(ego_limits_, config_.scene.max_steps, options_.ego);
   // farther than this from the ego's front at a step's end, no body can touch the ego within the
   // step: two of the longest bodies, two steps at v_max, and room to spare
   const double longest = std::max({config_.test.length_m, config_.sampling.traffic_length_m.hi,
@@ -88,8 +93,8 @@ Oracle::Oracle(const config::Config& config, SearchOptions options)
       merge_strategies(config_.scene.limits, config_.scene.max_steps, options_.front_merge);
 }
 
-Oracle::Track Oracle::make_track(const Plan& plan, const scenario::VehicleSpec& v) const {
-  const Limits& lim = config_.scene.limits;
+Oracle::Track Oracle::make_track(const Plan& plan, const scenario::VehicleSpec& v,
+                                 const Limits& lim) const {
   Track t;
   t.plan = plan;
   VehicleState e{0, Role::kEgo, LaneGroup::kRamp, v.x_m, v.speed_mps, v.length_m};
@@ -116,7 +121,7 @@ const std::vector<Oracle::Track>& Oracle::tracks_for(double ramp_length_m,
   std::map<double, Track> constant;  // the constant plans' tracks, by a
   for (const Plan& p : ego_plans_) {
     if (p.is_constant()) {
-      tracks.push_back(make_track(p, ego));
+      tracks.push_back(make_track(p, ego, ego_limits_));
       constant.emplace(p.a1_mps2, tracks.back());
       continue;
     }
@@ -130,7 +135,7 @@ const std::vector<Oracle::Track>& Oracle::tracks_for(double ramp_length_m,
         b.states[size_t(p.switch_step)].v_mps == 0.0) {
       continue;
     }
-    tracks.push_back(make_track(p, ego));
+    tracks.push_back(make_track(p, ego, ego_limits_));
   }
   return tracks_.emplace(key, std::move(tracks)).first->second;
 }
@@ -313,25 +318,25 @@ Verdict Oracle::refine(const scenario::Scenario& sc, Background& bg,
     for (int it = 0; it < options_.refine_iterations && best.unavoidable; ++it) {
       const double mid = 0.5 * (lo + hi);
       if (mid <= lo || mid >= hi) break;
-      const Judgement j = judge(bg, make_track(Plan::constant(mid), ego), ego);
+      const Judgement j = judge(bg, make_track(Plan::constant(mid), ego, ego_limits_), ego);
       if (avoids(j.outcome)) {
         consider(mid, j);
         // widen to the window's middle: bisect both of its edges, then try the centre
         double l_hit = lo, l_free = mid, r_free = mid, r_hit = hi;
         for (int k = 0; k < options_.refine_iterations; ++k) {
           const double m1 = 0.5 * (l_hit + l_free);
-          if (avoids(judge(bg, make_track(Plan::constant(m1), ego), ego).outcome))
+          if (avoids(judge(bg, make_track(Plan::constant(m1), ego, ego_limits_), ego).outcome))
             l_free = m1;
           else
             l_hit = m1;
           const double m2 = 0.5 * (r_free + r_hit);
-          if (avoids(judge(bg, make_track(Plan::constant(m2), ego), ego).outcome))
+          if (avoids(judge(bg, make_track(Plan::constant(m2), ego, ego_limits_), ego).outcome))
             r_free = m2;
           else
             r_hit = m2;
         }
         const double centre = 0.5 * (l_free + r_free);
-        consider(centre, judge(bg, make_track(Plan::constant(centre), ego), ego));
+        consider(centre, judge(bg, make_track(Plan::constant(centre), ego, ego_limits_), ego));
         break;
       }
       (j.hit_slot == j_lo.hit_slot ? lo : hi) = mid;
@@ -351,7 +356,7 @@ Verdict Oracle::search(const scenario::Scenario& sc, const std::vector<TrafficSt
     std::map<double, int> crosses;
     for (const Plan& p : front_plans_) {
       if (p.is_constant()) {
-        crosses[p.a1_mps2] = make_track(p, sc.vehicles[1]).cross_step;
+        crosses[p.a1_mps2] = make_track(p, sc.vehicles[1], config_.scene.limits).cross_step;
       } else {
         const int c = crosses.at(p.a1_mps2);
         if (c > 0 && p.switch_step >= c) continue;

@@ -124,7 +124,8 @@ class Oracle {
   };
 
   const std::vector<Track>& tracks_for(double ramp_length_m, const scenario::VehicleSpec& ego);
-  Track make_track(const Plan& plan, const scenario::VehicleSpec& ego) const;
+  // The plan's track under the step rule with `lim` (the ego's own limits, or the scene's).
+  Track make_track(const Plan& plan, const scenario::VehicleSpec& v, const Limits& lim) const;
   Judgement judge(Background& bg, const Track& track, const scenario::VehicleSpec& ego);
   // What fails a plan: a merge collision (the ego's, or the front merge vehicle's), exactly what
   // the standard test counts (docs/model.md §6). A collision among traffic alone ends the episode
@@ -141,6 +142,8 @@ class Oracle {
 
   config::Config config_;
   SearchOptions options_;
+  Limits
+      ego_limits_;  // the scene's, with test.ego_limits_mps2 when set (the test clips the ego so)
   std::vector<Plan> ego_plans_;
   std::vector<Plan> front_plans_;
   // by ramp length and initial speed (test.speeds_mps: the grid's speeds share one oracle)

@@ -22,8 +22,8 @@ struct IdealEgoWorld {
   env::Controllers controllers;
   env::EpisodeRunner runner;
 
-  IdealEgoWorld(const std::string& scene, config::TrafficPolicy p)
-      : world(testing::shipped_config(scene)),
+  IdealEgoWorld(config::Config c, config::TrafficPolicy p)
+      : world(std::move(c)),
         oracle(world.config),
         traffic(policy::make_traffic_policy(p, world.config.scene.limits)) {
     controllers.merge = &plan;
@@ -35,8 +35,11 @@ struct IdealEgoWorld {
   }
 };
 
-void expect_sumo_reproduces_the_table(const std::string& scene) {
-  IdealEgoWorld w(scene, config::TrafficPolicy::kConstant);
+void expect_sumo_reproduces_the_table(const std::string& scene, config::Range ego_limits = {}) {
+  config::Config config = testing::shipped_config(scene);
+  config.test.ego_limits_mps2 = ego_limits;
+  IdealEgoWorld w(std::move(config), config::TrafficPolicy::kConstant);
+  w.world.env->set_in_test(true);  // the test's ego limits apply in the test
   const config::Config& c = w.world.config;
   int unavoidable = 0, cells = 0;
   for (const auto& cell : scenario::test_grid(c.test)) {
@@ -64,7 +67,7 @@ void expect_sumo_reproduces_the_table(const std::string& scene) {
 // checks the oracle's random drivers against SUMO's (the same draws in the same order) and that
 // ego_vs_random's unavoidable episodes are collisions of a real controller, not of the search.
 void expect_sumo_reproduces_random_episodes(const std::string& scene, int episodes_per_cell) {
-  IdealEgoWorld w(scene, config::TrafficPolicy::kRandom);
+  IdealEgoWorld w(testing::shipped_config(scene), config::TrafficPolicy::kRandom);
   const config::Config& c = w.world.config;
   int unavoidable = 0, episodes = 0;
   const auto grid = scenario::test_grid(c.test);
@@ -97,6 +100,12 @@ TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) {
 
 TEST(IdealEgoInSumo, ReproducesTheTwoVehicleTable) {
   expect_sumo_reproduces_the_table("two_vehicle");
+}
+
+// An under-powered ego: the oracle plans within test.ego_limits_mps2 and SUMO, clipping the
+// ego's commands to them, ends every cell as the oracle says.
+TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTableForAnUnderPoweredEgo) {
+  expect_sumo_reproduces_the_table("three_vehicle", config::Range{-3.0, 2.0});
 }
 
 // Both merge vehicles play the oracle's plans against a regenerating constant stream; this held

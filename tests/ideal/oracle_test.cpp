@@ -209,6 +209,32 @@ TEST(Oracle, CooperativeAvoidsWhateverTheEgoAvoidsAgainstConstantTraffic) {
   }
 }
 
+// An under-powered ego (test.ego_limits_mps2): its plans stay inside its own limits, and with
+// fewer plans to choose from no cell of either table becomes avoidable that was not before.
+// Against constant traffic some become unavoidable (the table is not simply the scene's); in the
+// cooperative table traffic makes room for it in the same cells as for a full-power ego.
+TEST(Oracle, AnUnderPoweredEgoPlansWithinItsLimitsAndAvoidsNoMore) {
+  const auto full = scene("three_vehicle");
+  auto weak = full;
+  weak.test.ego_limits_mps2 = {-3.0, 2.0};
+  const auto strong_cells = solve_grid(full);
+  const auto weak_cells = solve_grid(weak);
+  ASSERT_EQ(strong_cells.size(), weak_cells.size());
+  for (const auto& s : weak_cells) {
+    for (const Plan& p : {s.ego_vs_constant.ego, s.cooperative.ego}) {
+      EXPECT_GE(std::min(p.a1_mps2, p.a2_mps2), -3.0) << p.describe();
+      EXPECT_LE(std::max(p.a1_mps2, p.a2_mps2), 2.0) << p.describe();
+    }
+  }
+  for (Table t : {Table::kEgoVsConstant, Table::kCooperative}) {
+    const auto strong = unavoidable(strong_cells, t), weakened = unavoidable(weak_cells, t);
+    for (const auto& cell : strong) EXPECT_TRUE(weakened.count(cell)) << to_string(t);
+    if (t == Table::kEgoVsConstant) {
+      EXPECT_GT(weakened.size(), strong.size());
+    }
+  }
+}
+
 // Every avoiding verdict's strategy, run as one whole episode with every vehicle in the scene
 // all along (no shortcut), ends as the verdict says; for ego_vs_constant with the constant rule.
 TEST(Oracle, ChosenStrategiesReplayAsWholeEpisodes) {
