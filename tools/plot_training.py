@@ -4,9 +4,11 @@
 For each agent (the ego on the merge network, the front merge vehicle in the full scene, and
 the traffic vehicles on the traffic network) it plots the episode returns' moving mean and
 cumulative average against the episode, from RUN_DIR/metrics.csv, into RUN_DIR/training.png.
-With several run folders (an exploration study, seeds) every run gets its colour and a legend
-entry (its folder name, or --labels), moving mean solid and cumulative average dashed, in one
-PNG given by --out. Every folder must hold a metrics.csv; none is drawn otherwise.
+With several run folders (an exploration study, seeds) every label gets its colour and one
+legend entry (a run's label is its folder name, or its name in --labels; runs with the same label,
+e.g. the seeds of one variant, share them), moving mean solid and cumulative average dashed, in
+one PNG given by --out. The y axes leave out the first 2 % of each run, where an untrained start
+would squash the rest. Every folder must hold a metrics.csv; none is drawn otherwise.
 
 Usage: tools/plot_training.py RUN_DIR [--out FILE] [--window N]
        tools/plot_training.py RUN_DIR RUN_DIR... --out FILE [--labels A,B,...] [--window N]
@@ -69,22 +71,28 @@ def main():
         series.insert(1, ("merge network: front merge vehicle", "front_return"))
     fig, axes = plt.subplots(len(series), 1, figsize=(10, 3.2 * len(series)), sharex=True, squeeze=False)
     several = len(runs) > 1
+    groups = list(dict.fromkeys(labels))  # the legend entries, in order of first appearance
     titles = []
-    for i, (cols, label) in enumerate(zip(runs, labels)):
+    shown = {key: [] for _, key in series}  # each axis's plotted values past each run's start
+    windows = set()
+    for cols, label in zip(runs, labels):
         ep = np.array(cols["episode"], dtype=float)
         n = len(ep)
         window = args.window or max(10, n // 100)
         w = min(window, n)
-        color = f"C{i % 10}"
+        windows.add(w)
+        color = f"C{groups.index(label) % 10}"
+        skip = n // 50
         for ax, (title, key) in zip(axes[:, 0], series):
             if key not in cols:
                 continue
             r = np.array(cols[key], dtype=float)
             cum = np.cumsum(r) / np.arange(1, n + 1)
             mov = np.convolve(r, np.ones(w) / w, mode="valid")
+            shown[key] += [cum[skip:], mov[max(0, skip - (n - len(mov))):]]
             if several:
-                ax.plot(ep[n - len(mov):], mov, lw=1.0, color=color, label=f"{label}: moving mean ({w})")
-                ax.plot(ep, cum, lw=1.6, ls="--", color=color, label=f"{label}: cumulative average")
+                ax.plot(ep[n - len(mov):], mov, lw=0.9, color=color)
+                ax.plot(ep, cum, lw=1.6, ls="--", color=color)
             else:
                 ax.plot(ep[n - len(mov):], mov, lw=1.0, label=f"moving mean ({w} episodes)")
                 ax.plot(ep, cum, lw=1.6, label="cumulative average")
@@ -94,15 +102,32 @@ def main():
         ax.set_title(title)
         ax.set_ylabel("return (paper units)")
         ax.grid(alpha=0.3)
-        ax.legend(loc="lower right", fontsize=7 if several else 8)
+        values = np.concatenate(shown[key]) if shown[key] else np.array([])
+        if values.size:
+            lo, hi = float(values.min()), float(values.max())
+            pad = 0.05 * (hi - lo) if hi > lo else 1.0
+            ax.set_ylim(lo - pad, hi + pad)
+        if several:
+            from matplotlib.lines import Line2D
+            handles = [Line2D([], [], color=f"C{i % 10}", lw=2) for i in range(len(groups))]
+            ax.legend(handles, groups, loc="lower right", fontsize=8,
+                      ncol=max(1, (len(groups) + 5) // 6))
+        else:
+            ax.legend(loc="lower right", fontsize=8)
     axes[-1, 0].set_xlabel("episode")
-    fig.suptitle("; ".join(titles) if len(titles) <= 2 else f"{len(titles)} runs")
+    if several:
+        w = "/".join(str(v) for v in sorted(windows))
+        fig.suptitle(f"{len(runs)} runs, {len(groups)} labels: solid moving mean ({w} episodes), "
+                     "dashed cumulative average")
+    else:
+        fig.suptitle("; ".join(titles))
     fig.tight_layout()
     out = args.out or os.path.join(args.run_dirs[0], "training.png")
     tmp = out + ".tmp.png"
     fig.savefig(tmp, dpi=110)
     os.replace(tmp, out)
-    print(out)
+    print(f"{out}: {len(runs)} run{'s' if len(runs) > 1 else ''}, "
+          f"{len(groups)} label{'s' if len(groups) > 1 else ''}")
 
 
 if __name__ == "__main__":

@@ -55,6 +55,11 @@ with tempfile.TemporaryDirectory() as tmp:
         w1, h1 = png_size(os.path.join(a, "training.png"))
         if h <= h1:  # the full-scene run adds the front vehicle's panel
             failures.append(f"three runs: expected a third panel, heights {h} vs {h1}")
+    # the seeds of one variant share a label: one colour and one legend entry per label
+    grouped = os.path.join(tmp, "grouped.png")
+    r = plot(a, b, c, "--out", grouped, "--labels", "x,x,y")
+    if r.returncode != 0 or not os.path.isfile(grouped) or "3 runs, 2 labels" not in r.stdout:
+        failures.append(f"grouped labels: exit {r.returncode}, {r.stdout!r} {r.stderr!r}")
     # refusals, none of which writes a file
     empty = os.path.join(tmp, "empty")
     os.makedirs(empty)
