@@ -142,8 +142,8 @@ class Oracle {
 
   config::Config config_;
   SearchOptions options_;
-  Limits
-      ego_limits_;  // the scene's, with test.ego_limits_mps2 when set (the test clips the ego so)
+  // the scene's, with test.ego_limits_mps2 when set (the test clips the ego so)
+  Limits ego_limits_;
   std::vector<Plan> ego_plans_;
   std::vector<Plan> front_plans_;
   // by ramp length and initial speed (test.speeds_mps: the grid's speeds share one oracle)

@@ -127,10 +127,15 @@ int sync_wait(const py::buffer& block, const std::vector<int>& indices, const st
   return dead;
 }
 
-void sync_finish(const py::buffer& block, int index, int status) {
-  unsigned char* s = slot_of(block, index);
+namespace {
+void finish(unsigned char* s, int status) {
   s[SyncSlot::kStatus] = static_cast<unsigned char>(status);
   bump(s, SyncSlot::kDone, SyncSlot::kDoneWaiters);
+}
+}  // namespace
+
+void sync_finish(const py::buffer& block, int index, int status) {
+  finish(slot_of(block, index), status);
 }
 
 std::string sync_serve(Core& core, const py::buffer& block, int index, const py::buffer& row,
@@ -148,11 +153,11 @@ std::string sync_serve(Core& core, const py::buffer& block, int index, const py:
     if (!go) return "closed";
     word(s, SyncSlot::kSeen).store(seen + 1);  // the parent posts once, then waits for the answer
     if (s[SyncSlot::kCmd] == kCallCmd) {
-      sync_finish(block, index, kCallAck);
+      finish(s, kCallAck);
       return "call";
     }
     if (core.step_ego_into(row)) return "ended";
-    sync_finish(block, index, kStepDone);
+    finish(s, kStepDone);
   }
 }
 
