@@ -833,13 +833,48 @@ bool uses_sumo_traffic(const Config& config) {
   return has(config.sampling.traffic_policies) || has(config.test.traffic_policies);
 }
 
-std::string config_hash(const Config& config) {
-  const std::string text = to_toml(config);
-  uint64_t h = derive_seed(0, text);
+namespace {
+
+std::string hex_hash(const std::string& text) {
+  const uint64_t h = derive_seed(0, text);
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
 }
+
+}  // namespace
+
+std::string config_hash(const Config& config) { return hex_hash(to_toml(config)); }
+
+std::string departures_toml(const Config& config) {
+  // (table, line) pairs of a to_toml text; the top level is table ""
+  auto lines = [](const std::string& text) {
+    std::vector<std::pair<std::string, std::string>> out;
+    std::istringstream in(text);
+    std::string table, line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      if (line[0] == '[') {
+        table = line;
+      } else {
+        out.emplace_back(table, line);
+      }
+    }
+    return out;
+  };
+  const auto defaults = lines(to_toml(Config{}));
+  const std::set<std::pair<std::string, std::string>> is_default(defaults.begin(), defaults.end());
+  std::string out, table;
+  for (const auto& [t, line] : lines(to_toml(config))) {
+    if (is_default.count({t, line})) continue;
+    if (t != table) out += (t.empty() ? "" : t + "\n");
+    table = t;
+    out += line + "\n";
+  }
+  return out;
+}
+
+std::string departures_hash(const Config& config) { return hex_hash(departures_toml(config)); }
 
 const std::vector<PaperValue>& paper_departures() {
   // the recipe measured on the full standard test, 3 and 5 seeds (docs/results.md)

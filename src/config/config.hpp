@@ -310,4 +310,12 @@ Config with_override(const Config& config, const std::string& assignment, const 
 // A stable hash of the resolved config (hex), for run folders and captures.
 std::string config_hash(const Config& config);
 
+// The lines of to_toml(config) whose value differs from the default's, each under its table's
+// header: empty for Config{}. A key added later at a default that keeps the old behaviour leaves
+// it unchanged, so hashing it (as a run's resume key does) stays valid across such additions.
+std::string departures_toml(const Config& config);
+
+// A stable hash (hex) of departures_toml(config).
+std::string departures_hash(const Config& config);
+
 }  // namespace rampmerge::config

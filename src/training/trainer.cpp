@@ -32,7 +32,9 @@ std::string Trainer::resume_key(const config::Config& config) {
   config::Config c = config;
   c.train.episodes = 0;
   c.train.progress_interval_s = 0;
-  return config::config_hash(c);
+  // over the departures from the defaults: a key added in a later build (at a default that keeps
+  // the old behaviour) does not orphan an older run's resume.ckpt
+  return config::departures_hash(c);
 }
 
 Trainer::Trainer(const config::Config& config, env::MergeEnv& env)

@@ -90,6 +90,24 @@ TEST(Config, ResolvedTomlReadsBackToTheSameConfig) {
   EXPECT_NE(config_hash(back), config_hash(c));
 }
 
+TEST(Config, DeparturesListOnlyTheKeysThatDifferFromTheirDefaults) {
+  EXPECT_EQ(departures_toml(Config{}), "");
+  Config c;
+  c.learner.n_step = 1;
+  c.test.gaps_m = {5.0, 15.0};
+  c.seed = c.seed + 1;
+  EXPECT_EQ(departures_toml(c), "seed = " + std::to_string(c.seed) +
+                                    "\n[test]\ngaps_m = [5.0, 15.0]  # m\n"
+                                    "[learner]\nn_step = 1  # steps\n");
+  // the hash follows the departures: equal configs agree, a changed key disagrees
+  EXPECT_NE(departures_hash(Config{}), departures_hash(c));
+  Config a = load_config(kConfigs / "three_vehicle.toml");
+  const Config back = parse_config(to_toml(a), "resolved.toml", kConfigs);
+  EXPECT_EQ(departures_hash(back), departures_hash(a));
+  a.learner.n_step = 2;
+  EXPECT_NE(departures_hash(back), departures_hash(a));
+}
+
 TEST(Config, UnknownKeyNamesFileKeyAndValue) {
   const std::string e = error_of(std::string(kHeader) + "dt = 0.2\n");
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:3")) << e;
