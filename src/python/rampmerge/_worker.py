@@ -257,6 +257,13 @@ def row_dtype(obs_size: int) -> np.dtype:
                      "itemsize": itemsize})
 
 
+def _row_field(row: np.ndarray, name: str):
+    """One scalar field of a row's bytes, read through row_dtype (its scalar fields' offsets do
+    not depend on the observation's size)."""
+    dtype, offset = row_dtype(0).fields[name][:2]
+    return np.ndarray((), dtype=dtype, buffer=row, offset=offset).item()
+
+
 def run_test_shards(spec: dict, jobs: int) -> list:
     """The standard test's cells split over `jobs` worker processes; their results as text."""
     workers = [Worker("test_shard", dict(spec, index=i, count=jobs)) for i in range(jobs)]
@@ -301,8 +308,8 @@ def autoreset(core, row: np.ndarray) -> dict:
     once (same-step autoreset), so that the row holds the new episode's observation and info beside
     the ended step's reward and flags; returns the ended episode's final_obs and final_info."""
     final_obs, final_info = core.ego_now()
-    reward = float(row[8:16].view("<f8")[0])
-    terminated, truncated = (bool(f) for f in row[32:34])
+    reward = float(_row_field(row, "reward"))
+    terminated, truncated = (bool(_row_field(row, f)) for f in ("terminated", "truncated"))
     core.reset()
     core.ego_into(row, reward, terminated, truncated)
     return {"final_obs": final_obs, "final_info": final_info}
