@@ -33,6 +33,15 @@ class NStepReturns {
   template <class Emit>
   void add(std::span<const float> s, double a, double r, std::span<const float> s_next,
            bool terminal, Emit&& emit) {
+    add(s, a, r, s_next, terminal, false, emit);
+  }
+
+  // The same, where `truncated` (without `terminal`) also ends the episode, but from outside the
+  // vehicle: every pending transition is emitted then, not terminal, so its target bootstraps from
+  // s_next after its k < n steps.
+  template <class Emit>
+  void add(std::span<const float> s, double a, double r, std::span<const float> s_next,
+           bool terminal, bool truncated, Emit&& emit) {
     RM_ASSERT(int(s.size()) == dim_ && int(s_next.size()) == dim_,
               "n-step returns: state of the wrong size");
     const int slot = (head_ + count_) % n_;
@@ -40,8 +49,8 @@ class NStepReturns {
     actions_[size_t(slot)] = a;
     rewards_[size_t(slot)] = r;
     ++count_;
-    if (terminal) {
-      while (count_ > 0) emit_front(s_next, true, emit);
+    if (terminal || truncated) {
+      while (count_ > 0) emit_front(s_next, terminal, emit);
     } else if (count_ == n_) {
       emit_front(s_next, false, emit);
     }

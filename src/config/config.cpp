@@ -176,6 +176,9 @@ void visit_schema(Config& c, V& v) {
            "actor loss adds this * mean log cosh of its tanh pre-activation (0: off)");
   v.number("sigma_min_mps2", c.learner.sigma_min_mps2, 0.0, 100.0, "m/s^2", D,
            "exploration noise std never decays below this (0: pure decay)");
+  v.boolean("bootstrap_external_ends", c.learner.bootstrap_external_ends, D,
+            "a merge vehicle's episode ended by another vehicle's event (a traffic-only "
+            "collision, the other merge vehicle's collision or merge) bootstraps, not terminal");
   v.integer(
       "n_step", c.learner.n_step, 1, 255, "steps", D,
       "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");

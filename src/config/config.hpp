@@ -213,6 +213,10 @@ struct LearnerConfig {
   int policy_delay = 2;                    // TD3: critic updates per actor and target update
   int n_step = 3;                          // transitions carry n-step returns [default; paper: 1]
   double sigma_min_mps2 = 0.0;             // exploration std floor
+  // a merge vehicle whose episode ends by another vehicle's event (a traffic-only collision, the
+  // other merge vehicle's collision, the ego's merge for the front one) bootstraps its last
+  // transitions from its next state instead of ending them (Pardo et al. 2018) [default: off]
+  bool bootstrap_external_ends = false;
 
   bool operator==(const LearnerConfig&) const = default;
 };

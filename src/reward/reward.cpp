@@ -14,6 +14,11 @@ bool merge_collided(const StepEvents& events, const TrafficSnapshot& after) {
   return false;
 }
 
+bool own_end(const StepEvents& events, int slot, bool ego, Outcome outcome) {
+  if (events.collided(slot)) return true;
+  return ego && (outcome == Outcome::kSuccess || outcome == Outcome::kStall);
+}
+
 Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int steps_done,
                      int max_steps) {
   if (!events.collisions.empty()) {

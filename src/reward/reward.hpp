@@ -33,6 +33,12 @@ Outcome step_outcome(const StepEvents& events, const TrafficSnapshot& after, int
 // True if one of the step's collisions involves a merge vehicle of `after`.
 bool merge_collided(const StepEvents& events, const TrafficSnapshot& after);
 
+// Whether an episode that ended (`outcome`) after a step with `events` ended for merge vehicle
+// `slot` itself: its own collision, or for the ego its merge or a stall. Otherwise the end came
+// from outside it: a traffic-only collision, the other merge vehicle's collision, or (for the
+// full scene's front merge vehicle) the ego's merge (learner.bootstrap_external_ends).
+bool own_end(const StepEvents& events, int slot, bool ego, Outcome outcome);
+
 // One vehicle's reward for one step, as named terms in paper units.
 struct RewardTerms {
   double action = 0.0;  // -action_weight * |a|

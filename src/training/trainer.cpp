@@ -201,7 +201,12 @@ bool Trainer::step() {
       returns_[s] = fresh;
     }
     const bool merge = p.agent == merge_.get();
-    returns_[s].add(p.obs.values(), p.action, r, next.values(), done || gone,
+    // an end from outside the vehicle may bootstrap instead (learner.bootstrap_external_ends)
+    const bool external = done && !gone && merge && config_.learner.bootstrap_external_ends &&
+                          !reward::own_end(env_.events(), p.slot,
+                                           env_.spec(p.slot).role == Role::kEgo, env_.outcome());
+    returns_[s].add(p.obs.values(), p.action, r, next.values(), (done || gone) && !external,
+                    external,
                     [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
                         bool terminal, int k) {
                       if (sink_) {

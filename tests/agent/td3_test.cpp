@@ -245,11 +245,12 @@ struct Emitted {
   int k;
 };
 
-std::vector<Emitted> feed(NStepReturns& n, const std::vector<double>& rewards, int terminal_at) {
+std::vector<Emitted> feed(NStepReturns& n, const std::vector<double>& rewards, int terminal_at,
+                          int truncated_at = -1) {
   std::vector<Emitted> out;
   for (int t = 0; t < int(rewards.size()); ++t) {
     const std::vector<float> s{float(t)}, sn{float(t + 1)};
-    n.add(s, 10.0 + t, rewards[size_t(t)], sn, t == terminal_at,
+    n.add(s, 10.0 + t, rewards[size_t(t)], sn, t == terminal_at, t == truncated_at,
           [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
               bool done, int k) {
             out.push_back({{s0.begin(), s0.end()}, a0, ret, {s1.begin(), s1.end()}, done, k});
@@ -282,6 +283,32 @@ TEST(NStep, WindowsOfNAndTheRestAtTheEnd) {
     EXPECT_EQ(e[i].s1[0], 5.0f);
   }
   EXPECT_EQ(three.pending(), 0);
+}
+
+// An end from outside the vehicle flushes the window too, with the same returns, but its
+// transitions are not terminal: their targets bootstrap from the last next state.
+TEST(NStep, ATruncatedEndFlushesTheWindowWithoutEndingTheValue) {
+  NStepReturns three(3, 0.5, 1), same(3, 0.5, 1);
+  const auto e = feed(three, {1, 2, 4, 8, 16}, -1, 4);
+  const auto t = feed(same, {1, 2, 4, 8, 16}, 4);
+  ASSERT_EQ(e.size(), 5u);
+  ASSERT_EQ(t.size(), 5u);
+  for (size_t i = 0; i < 5; ++i) {
+    EXPECT_EQ(e[i].ret, t[i].ret) << i;
+    EXPECT_EQ(e[i].k, t[i].k) << i;
+    EXPECT_EQ(e[i].s1, t[i].s1) << i;
+    EXPECT_FALSE(e[i].done) << i;
+  }
+  EXPECT_EQ(e[4].k, 1);
+  EXPECT_EQ(three.pending(), 0);
+  // terminal wins over truncated when both are given
+  NStepReturns both(2, 0.5, 1);
+  std::vector<bool> done;
+  const std::vector<float> s{0.0f}, sn{1.0f};
+  both.add(s, 0.0, 1.0, sn, true, true,
+           [&](auto, double, double, auto, bool d, int) { done.push_back(d); });
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_TRUE(done[0]);
 }
 
 TEST(NStep, OneStepIsThePlainTransitionBitForBit) {

@@ -53,6 +53,26 @@ TEST(Outcome, FrontMergeCollisionIsAMergeCollision) {
   EXPECT_EQ(step_outcome(both, snap, 7, 300), Outcome::kCollision);
 }
 
+// learner.bootstrap_external_ends: whose end an episode's end is (ego slot 0, front merge 1).
+TEST(Outcome, OwnEndIsTheVehiclesCollisionOrTheEgosMergeOrStall) {
+  StepEvents merged;
+  merged.merges.push_back({0, 0.05});
+  // the ego's merge ends it for the ego, from outside for the front merge vehicle
+  EXPECT_TRUE(own_end(merged, 0, true, Outcome::kSuccess));
+  EXPECT_FALSE(own_end(merged, 1, false, Outcome::kSuccess));
+  // a stall is the ego's (the task's time limit), not the front vehicle's
+  EXPECT_TRUE(own_end(StepEvents{}, 0, true, Outcome::kStall));
+  EXPECT_FALSE(own_end(StepEvents{}, 1, false, Outcome::kStall));
+  // a collision is the end of the vehicles in it, at fault or not, and of no other merge vehicle
+  EXPECT_TRUE(own_end(with_collision(1, 3, 3), 1, false, Outcome::kCollision));
+  EXPECT_FALSE(own_end(with_collision(1, 3, 3), 0, true, Outcome::kCollision));
+  EXPECT_TRUE(own_end(with_collision(0, 2, 2), 0, true, Outcome::kCollision));
+  EXPECT_TRUE(own_end(with_collision(0, 1, 0), 1, false, Outcome::kCollision));
+  // a traffic-only collision is nobody's on the ramp
+  EXPECT_FALSE(own_end(with_collision(2, 3, 2), 0, true, Outcome::kTrafficCollision));
+  EXPECT_FALSE(own_end(with_collision(2, 3, 2), 1, false, Outcome::kTrafficCollision));
+}
+
 TEST(Reward, SuccessAndActionCostInPaperUnits) {
   StepEvents merged;
   merged.merges.push_back({0, 0.05});

@@ -98,6 +98,43 @@ TEST(Trainer, NStepReturnsKeepOneTransitionPerVehicleStep) {
   EXPECT_EQ(t.traffic_agent().updates(), uint64_t(traffic_updates));
 }
 
+// learner.bootstrap_external_ends: an episode ended by a traffic-only collision leaves no
+// terminal transition in the merge replay (both merge vehicles bootstrap); without the key it
+// ends every merge vehicle's value there, as the paper's DDPG does.
+TEST(Trainer, ExternalEndsBootstrapWhenAsked) {
+  for (const bool bootstrap : {false, true}) {
+    auto c = small("full_scene", 40);
+    c.learner.n_step = 1;
+    c.learner.replay_capacity = 100000;
+    c.learner.bootstrap_external_ends = bootstrap;
+    testing::SumoWorld w(c);
+    Trainer t(w.config, *w.env);
+    int traffic_ends = 0, success_ends = 0;
+    int from = 0;
+    while (!t.step()) {
+      if (!t.episode_finished()) continue;
+      const auto& replay = t.merge_agent().replay();
+      int dones = 0;
+      for (int i = from; i < replay.size(); ++i) dones += replay.done(i);
+      from = replay.size();
+      const auto out = t.last_episode().outcome;
+      if (out == reward::Outcome::kTrafficCollision) {
+        ++traffic_ends;
+        if (bootstrap) {
+          EXPECT_EQ(dones, 0) << "episode " << t.episodes_done();
+        } else {
+          EXPECT_GE(dones, 1) << "episode " << t.episodes_done();
+        }
+      } else if (out == reward::Outcome::kSuccess) {
+        ++success_ends;
+        EXPECT_GE(dones, 1) << "the ego's merge is its own end";
+      }
+    }
+    EXPECT_GT(traffic_ends, 0);
+    EXPECT_GT(success_ends, 0);
+  }
+}
+
 // Parallel training: a collector's transitions go to a sink and it makes no update; a learner
 // stores them and owes an update per transition once its replay holds a batch; the actors travel
 // as bytes; a rank's stream gives other scenarios around the same networks.
