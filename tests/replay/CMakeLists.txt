@@ -13,3 +13,12 @@ rampmerge_add_test(replay_sumo_test
   LABELS sumo
   TIMEOUT 300
   NEEDS_BIN)
+
+# tools/collision_kinds.py on captures of a real full-scene test: its counts equal collisions.csv.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME CollisionKinds.CountsEqualTheTestsOwn
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/collision_kinds_test.py
+                   ${PROJECT_SOURCE_DIR}/tools/collision_kinds.py $<TARGET_FILE:rampmerge>
+                   ${PROJECT_SOURCE_DIR}/sumo_networks/taper)
+  set_tests_properties(CollisionKinds.CountsEqualTheTestsOwn PROPERTIES LABELS sumo TIMEOUT 300)
+endif()
