@@ -89,6 +89,10 @@ void visit_schema(Config& c, V& v) {
           "constant policy brakes below this TIV");
   v.range("front_merge_gap_m", c.sampling.front_merge_gap_m, 0.0, 500.0, "m", D,
           "full scene: bumper gap from the ego to the front merge vehicle");
+  v.boolean("shared_traffic_speed", c.sampling.shared_traffic_speed, D,
+            "the traffic vehicles of an episode share one speed draw from speed_mps (the full "
+            "scene's stream then drives at one speed, as in the test); false: each vehicle draws "
+            "its own [paper]");
   v.policies("traffic_policies", c.sampling.traffic_policies, P,
              "policies a traffic vehicle draws from, uniformly");
   v.range("ego_a_min_mps2", c.sampling.ego_a_min_mps2, -20.0, 20.0, "m/s^2", D,

@@ -84,6 +84,9 @@ struct SamplingConfig {
   double merge_length_m = 5.0;
   Range tiv_threshold_s{0.5, 2.5};
   Range front_merge_gap_m{5.0, 50.0};
+  // the traffic vehicles of an episode share one speed draw, as the test's stream drives at one
+  // speed [default: off, each draws its own, the paper's]
+  bool shared_traffic_speed = false;
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
   // domain randomization of the ego's acceleration limits (the paper's Future Work): each

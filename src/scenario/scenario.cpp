@@ -22,7 +22,7 @@ VehicleSpec traffic(double x, const VehicleDraws& d, double length, int64_t k, R
   v.lane = LaneGroup::kTraffic;
   v.x_m = x;
   v.length_m = length;
-  v.speed_mps = draw(d.speed_mps, rng);
+  v.speed_mps = draw(d.traffic_speed_mps.value_or(d.speed_mps), rng);
   v.policy = d.mix ? d.mix->at(k) : draw_policy(d.policies, rng);
   v.tiv_threshold_s = draw(d.tiv_threshold_s, rng);
   return v;
@@ -116,6 +116,10 @@ Scenario sample_training_scenario(const config::Config& c, Rng& rng) {
   const double fm_gap = draw(sm.front_merge_gap_m, rng);
   VehicleDraws draws;
   draws.speed_mps = sm.speed_mps;
+  if (sm.shared_traffic_speed) {  // (drawn only then: the default's draws stay as they were)
+    const double v = draw(sm.speed_mps, rng);
+    draws.traffic_speed_mps = Range{v, v};
+  }
   draws.traffic_length_m = sm.traffic_length_m;
   draws.merge_length_m = sm.merge_length_m;
   draws.tiv_threshold_s = sm.tiv_threshold_s;

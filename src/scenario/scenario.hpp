@@ -82,6 +82,7 @@ struct GridCell {
 // The draws that make a scenario's vehicles; degenerate ranges give fixed values.
 struct VehicleDraws {
   Range speed_mps{25.0, 25.0};
+  std::optional<Range> traffic_speed_mps;  // the traffic vehicles' speeds (none: speed_mps)
   Range traffic_length_m{5.0, 5.0};
   double merge_length_m = 5.0;
   Range tiv_threshold_s{0.8, 0.8};

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
+#include <vector>
 
 namespace rampmerge::scenario {
 namespace {
@@ -114,6 +116,50 @@ TEST(Scenario, TrainingDrawsStayInTheirRangesAndDependOnTheSeed) {
     }
   }
   EXPECT_NE(sample_training_scenario(c, a), sample_training_scenario(c, other));
+}
+
+// sampling.shared_traffic_speed: the stream drives at one drawn speed, the merge vehicles draw
+// their own; off (the paper's), every traffic vehicle draws its own.
+TEST(Scenario, SharedTrafficSpeedGivesTheStreamOneSpeed) {
+  config::Config c = base(SceneKind::kFullScene);
+  Rng rng(21);
+  int distinct_streams = 0, merge_differs = 0;
+  for (int i = 0; i < 100; ++i) {
+    const auto s = sample_training_scenario(c, rng);
+    std::vector<double> speeds;
+    for (const auto& v : s.vehicles)
+      if (v.role == Role::kTraffic) speeds.push_back(v.speed_mps);
+    ASSERT_GT(speeds.size(), 2u);
+    distinct_streams += *std::max_element(speeds.begin(), speeds.end()) >
+                        *std::min_element(speeds.begin(), speeds.end());
+  }
+  EXPECT_EQ(distinct_streams, 100);  // the paper's: each vehicle its own speed
+
+  c.sampling.shared_traffic_speed = true;
+  std::vector<double> stream_speeds;
+  for (int i = 0; i < 100; ++i) {
+    const auto s = sample_training_scenario(c, rng);
+    std::optional<double> stream;
+    for (const auto& v : s.vehicles) {
+      if (v.role != Role::kTraffic) continue;
+      if (!stream) stream = v.speed_mps;
+      EXPECT_EQ(v.speed_mps, *stream);
+    }
+    ASSERT_TRUE(stream.has_value());
+    EXPECT_GE(*stream, 20.0);
+    EXPECT_LE(*stream, 30.0);
+    stream_speeds.push_back(*stream);
+    merge_differs += s.vehicles[0].speed_mps != *stream;
+  }
+  EXPECT_EQ(merge_differs, 100);
+  std::sort(stream_speeds.begin(), stream_speeds.end());
+  EXPECT_LT(stream_speeds.front(), 22.0);  // a fresh draw per episode, over the whole range
+  EXPECT_GT(stream_speeds.back(), 28.0);
+
+  // the three-vehicle scene's R and F share it too, so their gap holds
+  c.scene.kind = SceneKind::kThreeVehicle;
+  const auto s = sample_training_scenario(c, rng);
+  EXPECT_EQ(s.vehicles[1].speed_mps, s.vehicles[2].speed_mps);
 }
 
 TEST(Scenario, TrainingPoliciesAreDrawnUniformly) {
