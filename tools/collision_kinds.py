@@ -80,7 +80,7 @@ def cell_of(header, path):
         fail(f"{path}: the header has no scenario with 'gap_m' and 'vehicles'")
     policies = {v.get("policy") for v in sc["vehicles"] if v.get("role") == "traffic"}
     policy = policies.pop() if len(policies) == 1 else "mixed"
-    return sc["kind"], float(sc["gap_m"]), policy
+    return float(sc["gap_m"]), policy
 
 
 def vehicles_of(header, steps):
@@ -92,14 +92,15 @@ def vehicles_of(header, steps):
     return out
 
 
-def ahead_of(vehicles, slot):
-    """(gap m, closing speed m/s) to the nearest traffic-lane vehicle ahead of slot, or None."""
-    me = next(v for v in vehicles if v[0] == slot)
-    ahead = [v for v in vehicles if v[0] != slot and v[2] == "traffic" and v[1] > me[1]]
+def ahead_of(step_vehicles, slot, lengths):
+    """(bumper gap m, closing speed m/s) from slot to the nearest traffic-lane vehicle ahead of it
+    in one step's vehicle rows, or (None, None) when none is ahead."""
+    me = next(v for v in step_vehicles if v[0] == slot)
+    ahead = [v for v in step_vehicles if v[0] != slot and v[2] == "traffic" and v[1] > me[1]]
     if not ahead:
-        return None
+        return None, None
     lead = min(ahead, key=lambda v: v[1])
-    return lead, me
+    return lead[1] - lengths[lead[0]] - me[1], me[3] - lead[3]
 
 
 def classify(path, header, steps, end):
@@ -132,12 +133,8 @@ def classify(path, header, steps, end):
             if not merged:
                 fail(f"{path}: the front merge vehicle collides in the traffic lane, but no step merges it")
             at = merged[0]
-            found = ahead_of(steps[at]["vehicles"], front)
-            gap = closing = None
-            if found:
-                lead, me = found
-                gap = lead[1] - vehicles[lead[0]][1] - me[1]
-                closing = me[3] - lead[3]
+            lengths = {s: length for s, (_, length) in vehicles.items()}
+            gap, closing = ahead_of(steps[at]["vehicles"], front, lengths)
             detail = (len(steps) - 1 - at, gap, closing)
         out.append((kind, fault, detail))
     return out
@@ -160,11 +157,9 @@ def main():
 
     rows = {}  # (gap, policy) -> counts
     after = []  # (steps, gap, closing) of front collisions after its merge
-    scene = None
     for path in paths:
         header, steps, end = read_capture(path)
-        kind_of_scene, gap, policy = cell_of(header, path)
-        scene = scene or kind_of_scene
+        gap, policy = cell_of(header, path)
         r = rows.setdefault((gap, policy), {"episodes": 0, "collision episodes": 0, "front's": 0,
                                             **{k: [0, 0] for k in KINDS}})
         r["episodes"] += 1
