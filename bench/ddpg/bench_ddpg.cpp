@@ -291,8 +291,10 @@ ArchResult run_td3(const std::string& arch, int state_dim, int repeats, double m
   const std::vector<agent::Batch> batches =
       make_batches(state_dim, 64, cfg.batch_size, derive_seed(seed, "batches"));
   const int nb = static_cast<int>(batches.size());
-  auto f32 = [](const std::vector<double>& v) { return std::vector<float>(v.begin(), v.end()); };
-  auto torch_spec = [&](const agent::DdpgAgent& a, double noise) {
+  [[maybe_unused]] auto f32 = [](const std::vector<double>& v) {
+    return std::vector<float>(v.begin(), v.end());
+  };
+  [[maybe_unused]] auto torch_spec = [&](const agent::DdpgAgent& a, double noise) {
 #ifdef RAMPMERGE_HAVE_LIBTORCH
     TorchDdpgSpec spec;
     spec.state_dim = state_dim;

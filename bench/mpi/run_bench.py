@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """bench/mpi: what MPI ranks buy on this machine, side by side in one run.
 
-1. Training env steps/s of `mpirun -n 2 rampmerge train` (synchronous data-parallel, docs/training.md)
+1. Training env steps/s of `mpirun -n 2 rampmerge train` (a learner rank per network, every rank
+   collecting, in synchronous rounds; docs/training.md)
    against one process `rampmerge train`, same config (configs/three_vehicle.toml, checkpoint
    scoring off so that nothing else competes for the cores) and the same episode count.
    Beside them, two independent one-process trainings at once (seeds 1 and 2): what two

@@ -272,4 +272,11 @@ BinaryReader CheckpointFile::section(std::string_view name) const {
   throw CheckpointError(source_ + ": no section '" + std::string(name) + "'");
 }
 
+const std::string& CheckpointFile::payload(std::string_view name) const {
+  for (const Section& s : sections_) {
+    if (s.name == name) return s.payload;
+  }
+  throw CheckpointError(source_ + ": no section '" + std::string(name) + "'");
+}
+
 }  // namespace rampmerge::agent

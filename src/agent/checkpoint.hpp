@@ -149,6 +149,9 @@ class CheckpointFile {
   std::vector<std::string> section_names() const;
   // A reader over one section. Throws: CheckpointError naming the file if it is missing.
   BinaryReader section(std::string_view name) const;
+  // One section's bytes as they are stored (to copy it into another file). Throws:
+  // CheckpointError naming the file if it is missing.
+  const std::string& payload(std::string_view name) const;
   // Where this checkpoint came from ("checkpoint 'path'"), for messages.
   const std::string& source() const { return source_; }
 

@@ -221,8 +221,8 @@ void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& rank
                 "With --capture: skip SUMO's FCD output beside each capture");
   cmd->add_option(
          "--round-steps", a->round_steps,
-         "Under mpirun: env steps each collector rank takes per round of parallel training "
-         "(docs/training.md)")
+         "Under mpirun: env steps per rank per round of parallel training, on average (the "
+         "ranks with fewer updates to make take more; docs/training.md)")
       ->check(CLI::Range(1, 1000000));
   cmd->callback([&run, &ranks, a] { run = [a, &ranks] { return run_train(*a, ranks); }; });
 }

@@ -22,24 +22,49 @@ void check(int rc, const char* what) {
   std::abort();
 }
 
+// Where each rank's bytes start in the concatenation of all; returns the total. Throws: Error
+// beyond what one MPI call can move.
+int64_t offsets_of(const std::vector<int>& lengths, std::vector<int>& offsets) {
+  offsets.assign(lengths.size(), 0);
+  int64_t total = 0;
+  for (size_t r = 0; r < lengths.size(); ++r) {
+    offsets[r] = static_cast<int>(total);
+    total += lengths[r];
+  }
+  if (total > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to gather in one call");
+  return total;
+}
+
 // Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
 std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank) {
   const int n = static_cast<int>(mine.size());
   std::vector<int> lengths(size_t(size), 0);
   check(MPI_Gather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "gather");
-  std::vector<int> offsets(size_t(size), 0);
-  int64_t total = 0;
-  for (int r = 0; r < size; ++r) {
-    offsets[size_t(r)] = static_cast<int>(total);
-    total += lengths[size_t(r)];
-  }
-  if (total > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to gather in one call");
+  std::vector<int> offsets;
+  const int64_t total = offsets_of(lengths, offsets);
   std::string all(rank == 0 ? size_t(total) : 0, '\0');
   check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(), MPI_BYTE,
                     0, MPI_COMM_WORLD),
         "gatherv");
   std::vector<std::string> out;
   if (rank != 0) return out;
+  for (int r = 0; r < size; ++r)
+    out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
+  return out;
+}
+
+// Every rank's bytes, in rank order, on every rank.
+std::vector<std::string> all_gather_bytes(std::string_view mine, int size) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> lengths(size_t(size), 0);
+  check(MPI_Allgather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
+  std::vector<int> offsets;
+  const int64_t total = offsets_of(lengths, offsets);
+  std::string all(size_t(total), '\0');
+  check(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
+                       MPI_BYTE, MPI_COMM_WORLD),
+        "allgatherv");
+  std::vector<std::string> out;
   for (int r = 0; r < size; ++r)
     out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
   return out;
@@ -88,6 +113,11 @@ std::string Ranks::describe() const {
 std::vector<std::string> Ranks::gather(std::string_view mine) const {
   if (!mpi_) return {std::string(mine)};
   return gather_bytes(mine, size_, rank_);
+}
+
+std::vector<std::string> Ranks::all_gather(std::string_view mine) const {
+  if (!mpi_) return {std::string(mine)};
+  return all_gather_bytes(mine, size_);
 }
 
 std::string Ranks::broadcast(std::string_view mine) const {

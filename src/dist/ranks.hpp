@@ -34,6 +34,8 @@ class Ranks {
 
   // Every rank's bytes, in rank order, on rank 0; an empty vector elsewhere.
   std::vector<std::string> gather(std::string_view mine) const;
+  // Every rank's bytes, in rank order, on every rank.
+  std::vector<std::string> all_gather(std::string_view mine) const;
   // Rank 0's bytes on every rank (`mine` is ignored elsewhere).
   std::string broadcast(std::string_view mine) const;
   // Rank 0 hands each rank its element of `parts` (size() of them, ignored elsewhere).

@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstring>
 #include <limits>
 
+#include "core/assert.hpp"
 #include "core/error.hpp"
 #include "training/stop_signals.hpp"
 
@@ -12,7 +14,17 @@ namespace rampmerge::training {
 
 namespace {
 
-constexpr uint32_t kParallelFormat = 1;
+// 2: a learner rank per network, every rank collecting (1: rank 0 learned both, ranks 1..
+// collected)
+constexpr uint32_t kParallelFormat = 2;
+
+// The rank that learns a network (n >= 2 ranks).
+int learner_of(bool merge) { return merge ? 0 : 1; }
+// The rank whose section a checkpoint's own sections hold: each agent's from its learner, the
+// rest (trainer, state record) from rank 0.
+int owner_of(std::string_view section) {
+  return section == "traffic_agent" ? learner_of(false) : 0;
+}
 
 // What the ranks share in one section of the checkpoint.
 struct Shared {
@@ -21,8 +33,16 @@ struct Shared {
   int64_t episodes = 0;  // over all ranks
   int64_t steps = 0;     // env steps over all ranks
   int64_t rounds = 0;
-  int64_t merge_owed = 0;  // the learner's updates for the last round's transitions, not made yet
+  int64_t merge_owed = 0;  // the learners' updates for the last round's transitions, not made yet
   int64_t traffic_owed = 0;
+
+  // the updates each rank owes
+  std::vector<int64_t> owed() const {
+    std::vector<int64_t> v(size_t(ranks), 0);
+    v[size_t(learner_of(true))] += merge_owed;
+    v[size_t(learner_of(false))] += traffic_owed;
+    return v;
+  }
 };
 
 std::string encode(const Shared& s) {
@@ -35,8 +55,13 @@ std::string encode(const Shared& s) {
 }
 
 Shared decode(agent::BinaryReader r) {
-  if (r.read_u32("parallel-training section format") != kParallelFormat)
-    r.fail("unknown parallel-training section format");
+  const uint32_t format = r.read_u32("parallel-training section format");
+  if (format == 1) {
+    r.fail(
+        "written by an earlier build's parallel scheme (one learner rank); resume it with that "
+        "build, or train afresh");
+  }
+  if (format != kParallelFormat) r.fail("unknown parallel-training section format");
   Shared s;
   s.ranks = r.read_i32("ranks");
   s.round_steps = r.read_i32("round steps");
@@ -49,11 +74,14 @@ Shared decode(agent::BinaryReader r) {
   return s;
 }
 
-// One rank's report of a round: a collector's episodes and transitions; everyone's stop flag.
+// One rank's report of a round: its episodes, transitions and stop flag, and the actor it learns.
 struct Report {
   bool stop = false;
   std::vector<EpisodeRecord> records;
-  std::string transitions;  // encoded by a collector's sink, in the order they were made
+  std::string transitions;   // encoded by the rank's sink, in the order they were made
+  std::string actor;         // a learner's actor parameters (empty on other ranks)
+  int64_t merge_decays = 0;  // the round's vehicle-steps of each network (sigma decays)
+  int64_t traffic_decays = 0;
 };
 
 void write_record(agent::BinaryWriter& w, const EpisodeRecord& r) {
@@ -94,6 +122,9 @@ std::string encode(const Report& rep) {
   w.write_u64(rep.records.size());
   for (const auto& r : rep.records) write_record(w, r);
   w.write_string(rep.transitions);
+  w.write_string(rep.actor);
+  w.write_i64(rep.merge_decays);
+  w.write_i64(rep.traffic_decays);
   return std::move(w).take();
 }
 
@@ -104,6 +135,9 @@ Report decode_report(const std::string& bytes, int rank) {
   const uint64_t n = rd.read_u64("records");
   for (uint64_t i = 0; i < n; ++i) rep.records.push_back(read_record(rd));
   rep.transitions = rd.read_string("transitions");
+  rep.actor = rd.read_string("actor");
+  rep.merge_decays = rd.read_i64("merge decays");
+  rep.traffic_decays = rd.read_i64("traffic decays");
   rd.expect_end();
   return rep;
 }
@@ -120,9 +154,10 @@ void write_transition(std::string& out, bool merge, std::span<const float> s, do
   put(s1.data(), s1.size() * sizeof(float));
 }
 
-// Stores every transition of `bytes` in the learner's replays, in order; the updates they owe.
-void insert_transitions(Trainer& learner, const std::string& bytes, int rank, int64_t& merge_owed,
-                        int64_t& traffic_owed) {
+// Stores the transitions of `bytes` of the networks this rank learns in its replays, in order;
+// counts the updates they owe.
+void insert_transitions(Trainer& learner, const std::string& bytes, int rank, bool learns_merge,
+                        bool learns_traffic, int64_t& merge_owed, int64_t& traffic_owed) {
   std::vector<float> s, s1;
   size_t at = 0;
   while (at < bytes.size()) {
@@ -143,11 +178,16 @@ void insert_transitions(Trainer& learner, const std::string& bytes, int rank, in
     std::memcpy(s.data(), bytes.data() + at, n);
     std::memcpy(s1.data(), bytes.data() + at + n, n);
     at += 2 * n;
+    if (!(merge ? learns_merge : learns_traffic)) continue;
     if (learner.remember(merge, s, a, r, s1, done, steps)) ++(merge ? merge_owed : traffic_owed);
   }
 }
 
 std::string rank_section(int r) { return "rank" + std::to_string(r); }
+
+bool own_section(std::string_view name) {
+  return name != kParallelSection && name.substr(0, 4) != "rank";
+}
 
 // Every rank learns whether rank 0 succeeded at something only it does, and why not.
 void agree(const dist::Ranks& ranks, const std::string& error_on_root) {
@@ -182,11 +222,7 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
                                 std::to_string(shared.round_steps) + ", not " +
                                 std::to_string(round_steps));
         }
-        parts.push_back(file.serialize());
-        for (int r = 1; r < ranks.size(); ++r) {
-          auto rd = file.section(rank_section(r));
-          parts.push_back(rd.read_string("rank checkpoint"));
-        }
+        for (int r = 0; r < ranks.size(); ++r) parts.push_back(rank_checkpoint(file, r));
         found = true;
         spdlog::info("resuming '{}' from {} after episode {} ({} ranks)", run->dir().string(),
                      ckpt->filename().string(), shared.episodes, ranks.size());
@@ -213,43 +249,96 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
 
 void checkpoint(const Trainer& trainer, RunFolder* run, const dist::Ranks& ranks,
                 const Shared& shared, bool periodic) {
-  std::string mine;  // a collector's whole checkpoint; the learner's sections go in the file itself
-  if (!ranks.root()) {
-    agent::CheckpointFile file;
-    trainer.save(file);
-    mine = file.serialize();
-  }
-  const auto all = ranks.gather(mine);
+  agent::CheckpointFile own;
+  trainer.save(own);
+  const auto all = ranks.gather(own.serialize());
   if (!ranks.root()) return;
-  agent::CheckpointFile file;
-  trainer.save(file);
-  file.add_section(std::string(kParallelSection), encode(shared));
-  for (int r = 1; r < ranks.size(); ++r) {
-    agent::BinaryWriter w;
-    w.write_string(all[size_t(r)]);
-    file.add_section(rank_section(r), std::move(w));
+  std::vector<agent::CheckpointFile> files;
+  for (int r = 0; r < ranks.size(); ++r) {
+    files.push_back(
+        agent::CheckpointFile::parse(all[size_t(r)], "checkpoint of rank " + std::to_string(r)));
   }
+  agent::CheckpointFile file = compose_checkpoint(files);
+  file.add_section(std::string(kParallelSection), encode(shared));
   run->write_checkpoint(file.serialize(), shared.episodes, periodic);
 }
 
 }  // namespace
+
+agent::CheckpointFile compose_checkpoint(const std::vector<agent::CheckpointFile>& ranks) {
+  RM_ASSERT(ranks.size() >= 2, "compose_checkpoint: 2 ranks or more");
+  agent::CheckpointFile file;
+  for (const auto& name : ranks[0].section_names())
+    file.add_section(name, ranks[size_t(owner_of(name))].payload(name));
+  for (size_t r = 0; r < ranks.size(); ++r) {
+    agent::CheckpointFile rest;
+    for (const auto& name : ranks[r].section_names())
+      if (owner_of(name) != int(r)) rest.add_section(name, ranks[r].payload(name));
+    agent::BinaryWriter w;
+    w.write_string(rest.serialize());
+    file.add_section(rank_section(int(r)), std::move(w));
+  }
+  return file;
+}
+
+std::string rank_checkpoint(const agent::CheckpointFile& file, int r) {
+  auto rd = file.section(rank_section(r));
+  const auto rest = agent::CheckpointFile::parse(
+      rd.read_string("rank checkpoint"), file.source() + ", section '" + rank_section(r) + "'");
+  rd.expect_end();
+  agent::CheckpointFile mine;
+  for (const auto& name : file.section_names()) {
+    if (!own_section(name)) continue;
+    mine.add_section(name, owner_of(name) == r ? file.payload(name) : rest.payload(name));
+  }
+  return mine.serialize();
+}
+
+std::vector<int64_t> round_shares(int64_t total, const std::vector<int64_t>& owed) {
+  RM_ASSERT(total >= 0 && !owed.empty(), "round_shares: a total and one rank or more");
+  // f(L) = sum max(0, L - owed[r]): the smallest level L with f(L) >= total
+  auto f = [&owed](int64_t level) {
+    int64_t sum = 0;
+    for (int64_t o : owed) sum += std::max<int64_t>(0, level - o);
+    return sum;
+  };
+  int64_t lo = *std::min_element(owed.begin(), owed.end()), hi = lo + total;
+  while (lo < hi) {
+    const int64_t mid = lo + (hi - lo) / 2;
+    if (f(mid) >= total)
+      hi = mid;
+    else
+      lo = mid + 1;
+  }
+  std::vector<int64_t> shares;
+  int64_t rest = total;
+  for (int64_t o : owed) {
+    shares.push_back(std::max<int64_t>(0, lo - 1 - o));
+    rest -= shares.back();
+  }
+  for (size_t r = 0; r < owed.size() && rest > 0; ++r) {
+    if (owed[r] < lo) {
+      ++shares[r];
+      --rest;
+    }
+  }
+  return shares;
+}
 
 LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& config,
                        const dist::Ranks& ranks, const ParallelOptions& options,
                        const LoopHooks& hooks) {
   if (options.round_steps < 1) throw ConfigError("train --round-steps: must be at least 1");
   if (ranks.size() < 2) throw ConfigError("train: parallel training needs at least 2 ranks");
-  const int n = ranks.size();
-  const bool learner = ranks.root();
-  trainer.set_rank_stream(ranks.rank());
+  const int n = ranks.size(), rank = ranks.rank();
+  const bool learns_merge = rank == learner_of(true), learns_traffic = rank == learner_of(false);
+  trainer.set_rank_stream(rank);
   std::string transitions;
-  if (!learner) {
-    trainer.set_transition_sink([&transitions](bool merge, std::span<const float> s, double a,
-                                               double r, std::span<const float> s1, bool done,
-                                               int steps) {
-      write_transition(transitions, merge, s, a, r, s1, done, steps);
-    });
-  }
+  trainer.set_transition_sink([&transitions](bool merge, std::span<const float> s, double a,
+                                             double r, std::span<const float> s1, bool done,
+                                             int steps) {
+    write_transition(transitions, merge, s, a, r, s1, done, steps);
+  });
   Shared shared;
   shared.ranks = n;
   shared.round_steps = options.round_steps;
@@ -258,74 +347,78 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   const int64_t total = config.train.episodes;
   const int64_t every = config.train.checkpoint_every;
   const StopSignals stop;
-  // the collectors act with the learner's actors
-  trainer.set_actor_parameters(ranks.broadcast(learner ? trainer.actor_parameters() : ""));
+  auto my_actor = [&] {
+    return learns_merge     ? trainer.actor_parameters(true)
+           : learns_traffic ? trainer.actor_parameters(false)
+                            : std::string();
+  };
+  // each rank takes the other learners' actors
+  auto take_actors = [&](const std::vector<std::string>& actors) {
+    if (!learns_merge) trainer.set_actor_parameters(true, actors[size_t(learner_of(true))]);
+    if (!learns_traffic) trainer.set_actor_parameters(false, actors[size_t(learner_of(false))]);
+  };
+  // the updates this rank owes for the last round's transitions
+  auto learn_owed = [&] {
+    trainer.learn(learns_merge ? shared.merge_owed : 0, learns_traffic ? shared.traffic_owed : 0);
+    shared.merge_owed = shared.traffic_owed = 0;
+  };
+  take_actors(ranks.all_gather(my_actor()));
   while (shared.episodes < total) {
-    // the round: collectors step their environments while the learner makes the updates the
-    // previous round's transitions owe
+    // the round: the updates owed, then this rank's share of the env steps
+    const int64_t share =
+        round_shares(int64_t(n) * options.round_steps, shared.owed())[size_t(rank)];
+    learn_owed();
     Report mine;
-    if (learner) {
-      trainer.learn(shared.merge_owed, shared.traffic_owed);
-      shared.merge_owed = shared.traffic_owed = 0;
-    } else {
-      transitions.clear();
-      int64_t steps = 0;
-      while (steps < options.round_steps || trainer.in_episode()) {
-        trainer.step();
-        ++steps;
-        if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
-      }
-      mine.transitions = std::move(transitions);
+    transitions.clear();
+    const uint64_t merge_decays = trainer.merge_agent().noise().decays();
+    const uint64_t traffic_decays = trainer.traffic_agent().noise().decays();
+    for (int64_t steps = 0; steps < share || trainer.in_episode(); ++steps) {
+      trainer.step();
+      if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
     }
+    mine.transitions = std::move(transitions);
+    mine.actor = my_actor();
+    mine.merge_decays = int64_t(trainer.merge_agent().noise().decays() - merge_decays);
+    mine.traffic_decays = int64_t(trainer.traffic_agent().noise().decays() - traffic_decays);
     mine.stop = stop.raised();
-    const auto all = ranks.gather(encode(mine));
+    const auto all = ranks.all_gather(encode(mine));
 
-    // the learner stores the round's transitions and episodes in rank order
-    std::string state;
-    if (learner) {
-      bool stop_now = false;
-      const int64_t before = shared.episodes;
-      for (int r = 0; r < n; ++r) {
-        Report rep = decode_report(all[size_t(r)], r);
-        stop_now |= rep.stop;
-        insert_transitions(trainer, rep.transitions, r, shared.merge_owed, shared.traffic_owed);
-        for (auto& e : rep.records) {
-          shared.steps += e.steps;
-          e.episode = ++shared.episodes;
-          e.global_step = shared.steps;
-          run->append_metrics(e);
-          if (hooks.on_episode) hooks.on_episode(e);
-        }
+    // every rank reads the round in rank order: the learners store its transitions; rank 0
+    // numbers its episodes and writes them
+    bool stop_now = false;
+    const int64_t before = shared.episodes;
+    std::vector<std::string> actors;
+    int64_t merge_owed = 0, traffic_owed = 0;
+    for (int r = 0; r < n; ++r) {
+      Report rep = decode_report(all[size_t(r)], r);
+      stop_now |= rep.stop;
+      actors.push_back(std::move(rep.actor));
+      if (r != rank) trainer.decay_noise(rep.merge_decays, rep.traffic_decays);
+      insert_transitions(trainer, rep.transitions, r, learns_merge, learns_traffic, merge_owed,
+                         traffic_owed);
+      for (auto& e : rep.records) {
+        shared.steps += e.steps;
+        e.episode = ++shared.episodes;
+        e.global_step = shared.steps;
+        if (!ranks.root()) continue;
+        run->append_metrics(e);
+        if (hooks.on_episode) hooks.on_episode(e);
       }
-      ++shared.rounds;
-      const bool finished = shared.episodes >= total;
-      if (finished) {  // the last round's updates, before the last checkpoint
-        trainer.learn(shared.merge_owed, shared.traffic_owed);
-        shared.merge_owed = shared.traffic_owed = 0;
-      }
-      const bool periodic = shared.episodes / every != before / every || finished;
-      agent::BinaryWriter w;
-      w.write_string(encode(shared));
-      w.write_bool(periodic);
-      w.write_bool(stop_now);
-      w.write_string(trainer.actor_parameters());
-      state = std::move(w).take();
     }
-    // everyone learns the round's outcome and the learner's actors
-    const std::string got = ranks.broadcast(state);
-    agent::BinaryReader rd(got, "round state");
-    shared = decode(agent::BinaryReader(rd.read_string("shared"), "parallel-training state"));
-    const bool periodic = rd.read_bool("periodic");
-    const bool stop_now = rd.read_bool("stop");
-    const std::string actors = rd.read_string("actors");
-    if (!learner) trainer.set_actor_parameters(actors);
+    take_actors(actors);
+    shared.merge_owed = ranks.sum(learns_merge ? merge_owed : 0);
+    shared.traffic_owed = ranks.sum(learns_traffic ? traffic_owed : 0);
+    ++shared.rounds;
+    const bool finished = shared.episodes >= total;
+    if (finished) learn_owed();  // the last round's updates, before the last checkpoint
+    const bool periodic = shared.episodes / every != before / every || finished;
     if (periodic || stop_now) {
       checkpoint(trainer, run, ranks, shared, periodic);
-      if (periodic && learner && hooks.on_checkpoint)
+      if (periodic && ranks.root() && hooks.on_checkpoint)
         hooks.on_checkpoint(run->checkpoint_file(shared.episodes));
     }
     if (stop_now && shared.episodes < total) {
-      if (learner) {
+      if (ranks.root()) {
         spdlog::info("interrupted after episode {}: checkpoint written; continue with --resume",
                      shared.episodes);
       }

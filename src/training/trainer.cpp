@@ -80,25 +80,22 @@ bool Trainer::remember(bool merge, std::span<const float> s, double a, double r,
   return agent.replay().size() >= config_.learner.batch_size;
 }
 
-std::string Trainer::actor_parameters() const {
-  std::string out;
-  for (const auto* a : {merge_.get(), traffic_.get()}) {
-    const auto& flat = a->actor().flat();
-    out.append(reinterpret_cast<const char*>(flat.data()), size_t(flat.size()) * sizeof(float));
-  }
-  return out;
+void Trainer::decay_noise(int64_t merge, int64_t traffic) {
+  for (int64_t i = 0; i < merge; ++i) merge_->decay_noise();
+  for (int64_t i = 0; i < traffic; ++i) traffic_->decay_noise();
 }
 
-void Trainer::set_actor_parameters(const std::string& bytes) {
-  size_t at = 0;
-  for (auto* a : {merge_.get(), traffic_.get()}) {
-    auto& flat = a->actor().flat();
-    const size_t n = size_t(flat.size()) * sizeof(float);
-    RM_ASSERT(at + n <= bytes.size(), "set_actor_parameters: too few bytes");
-    std::memcpy(flat.data(), bytes.data() + at, n);
-    at += n;
-  }
-  RM_ASSERT(at == bytes.size(), "set_actor_parameters: too many bytes");
+std::string Trainer::actor_parameters(bool merge) const {
+  const auto& flat = (merge ? *merge_ : *traffic_).actor().flat();
+  return std::string(reinterpret_cast<const char*>(flat.data()),
+                     size_t(flat.size()) * sizeof(float));
+}
+
+void Trainer::set_actor_parameters(bool merge, std::string_view bytes) {
+  auto& flat = (merge ? *merge_ : *traffic_).actor().flat();
+  RM_ASSERT(bytes.size() == size_t(flat.size()) * sizeof(float),
+            "set_actor_parameters: the bytes of another network shape");
+  std::memcpy(flat.data(), bytes.data(), bytes.size());
 }
 
 void Trainer::begin_episode() {

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -103,9 +105,13 @@ class Trainer {
   // `merge` updates of the merge network, then `traffic` of the traffic network (each a
   // minibatch from its replay). Precondition: both replays hold a batch if asked to update.
   void learn(int64_t merge, int64_t traffic);
-  // The actors' parameters (merge, then traffic, flat()), to send to collectors, and to set.
-  std::string actor_parameters() const;
-  void set_actor_parameters(const std::string& bytes);
+  // Decays each network's exploration sigma as `merge` and `traffic` more of its vehicle-steps
+  // would (other ranks' steps, so that sigma follows the run's steps as in one process).
+  void decay_noise(int64_t merge, int64_t traffic);
+  // One actor's parameters (the merge network's, else the traffic network's; flat()), to send
+  // to the other ranks, and to set from a rank that learns that network.
+  std::string actor_parameters(bool merge) const;
+  void set_actor_parameters(bool merge, std::string_view bytes);
 
   // Keeps the state at the start of each episode from the next one on (both agents mark it, see
   // DdpgAgent::mark), so that abandon_episode() can return to it. Off by default: a learner fed

@@ -167,6 +167,17 @@ TEST(CheckpointFile, MissingAndRepeatedSectionsAreRefused) {
   expect_refused([&] { f.add_section("alpha", std::string("again")); }, {"alpha", "twice"});
   const CheckpointFile g = CheckpointFile::parse(f.serialize(), "checkpoint 'mem'");
   expect_refused([&] { g.section("gamma"); }, {"checkpoint 'mem'", "no section 'gamma'"});
+  expect_refused([&] { (void)g.payload("gamma"); }, {"checkpoint 'mem'", "no section 'gamma'"});
+}
+
+TEST(CheckpointFile, APayloadCopiesASectionIntoAnotherFile) {
+  const CheckpointFile f = small_file();
+  CheckpointFile g;
+  g.add_section("beta", f.payload("beta"));
+  const CheckpointFile h = CheckpointFile::parse(g.serialize(), "copy");
+  EXPECT_EQ(h.section_names(), (std::vector<std::string>{"beta"}));
+  EXPECT_EQ(h.section("beta").read_f64("z"), 3.5);
+  EXPECT_EQ(h.payload("beta"), f.payload("beta"));
 }
 
 TEST(CheckpointFile, EveryTruncationIsRefused) {

@@ -48,6 +48,10 @@ TEST(RanksCollectives, BytesGoWhereTheySayInRankOrder) {
   } else {
     EXPECT_TRUE(at_root.empty());
   }
+  const auto everywhere = r.all_gather(mine);
+  ASSERT_EQ(int(everywhere.size()), r.size());
+  for (int k = 0; k < r.size(); ++k)
+    EXPECT_EQ(everywhere[size_t(k)], std::string(size_t(k) * 3, 'x') + std::to_string(k));
   EXPECT_EQ(r.broadcast(r.root() ? "from the root" : "ignored"), "from the root");
   std::vector<std::string> parts;
   if (r.root())

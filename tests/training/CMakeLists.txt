@@ -15,3 +15,7 @@ if(EXISTS /usr/bin/python3)
                    ${PROJECT_SOURCE_DIR}/tools/plot_training.py)
   set_tests_properties(PlotTraining.OneRunAndSeveralOverlaid PROPERTIES LABELS unit TIMEOUT 120)
 endif()
+rampmerge_add_test(parallel_loop_test
+  SOURCES parallel_loop_test.cpp
+  LIBS rampmerge_training
+  LABELS unit)

@@ -180,8 +180,11 @@ TEST(Trainer, CollectorSinksTransitionsAndALearnerStoresThem) {
   EXPECT_EQ(learner.merge_agent().updates(), 7u);
   EXPECT_EQ(learner.traffic_agent().updates(), 3u);
   EXPECT_NE(learner.merge_agent().actor().flat(), collector.merge_agent().actor().flat());
-  collector.set_actor_parameters(learner.actor_parameters());
+  EXPECT_NE(learner.traffic_agent().actor().flat(), collector.traffic_agent().actor().flat());
+  collector.set_actor_parameters(true, learner.actor_parameters(true));
   EXPECT_EQ(learner.merge_agent().actor().flat(), collector.merge_agent().actor().flat());
+  EXPECT_NE(learner.traffic_agent().actor().flat(), collector.traffic_agent().actor().flat());
+  collector.set_actor_parameters(false, learner.actor_parameters(false));
   EXPECT_EQ(learner.traffic_agent().actor().flat(), collector.traffic_agent().actor().flat());
 
   Trainer r1(w.config, *w.env);
