@@ -14,7 +14,7 @@
 Both sides of each comparison run interleaved (the order alternates per repeat); medians. Builds
 nothing: it expects build/rampmerge and mpirun (tools/install.sh). Ends with two RESULT lines.
 
-  /usr/bin/python3 bench/mpi/run_bench.py [--episodes 20000] [--repeats 3]
+  /usr/bin/python3 bench/mpi/run_bench.py [--episodes 20000] [--repeats 3] [--scene three_vehicle]
 """
 
 import argparse
@@ -34,8 +34,8 @@ from run_bench import busy_processes, load, machine  # noqa: E402  (the machine 
 MPIRUN = ["mpirun", "--allow-run-as-root", "--oversubscribe"]
 
 
-def write_config(tmp):
-    with open(os.path.join(ROOT, "configs", "three_vehicle.toml")) as f:
+def write_config(tmp, scene):
+    with open(os.path.join(ROOT, "configs", scene + ".toml")) as f:
         text = f.read().replace('"../sumo_networks/taper"',
                                 '"' + os.path.join(ROOT, "sumo_networks", "taper") + '"')
     text += "\n[train]\neval_grid_fraction = 0.0\nprogress_interval_s = 0.0\n"
@@ -98,6 +98,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=20000)
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--scene", default="three_vehicle", choices=["two_vehicle", "three_vehicle", "full_scene"],
+                   help="train on configs/SCENE.toml (default three_vehicle, the issue's figure)")
     p.add_argument("--binary", default=os.path.join(ROOT, "build", "rampmerge"))
     a = p.parse_args()
     if not os.access(a.binary, os.X_OK):
@@ -113,8 +115,8 @@ def main():
         print(f"  busy: {b}")
     print(f"ours: {version}; {mpi}")
     with tempfile.TemporaryDirectory(prefix="rampmerge_bench_mpi_") as tmp:
-        config = write_config(tmp)
-        print(f"\ntraining: three_vehicle, {a.episodes} episodes, checkpoint scoring off, "
+        config = write_config(tmp, a.scene)
+        print(f"\ntraining: {a.scene}, {a.episodes} episodes, checkpoint scoring off, "
               f"{a.repeats} interleaved repeats")
         print("  (pair: two independent one-process trainings at once, seeds 1 and 2, the sum of "
               "their steps/s: the machine's ceiling for two processes)")
@@ -150,7 +152,7 @@ def main():
         j, m = statistics.median(jobs), statistics.median(mpis)
         print(f"median {j:>11.2f} {m:>14.2f} {j / m:>6.2f}  (collisions.csv identical in every repeat)")
     print(f"load average {load()} at the end")
-    print(f"RESULT name=mpi_train ratio={s2 / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={s2:.0f} "
+    print(f"RESULT name=mpi_train ratio={s2 / s1:.3f} steps_per_s_1={s1:.0f} steps_per_s_2={s2:.0f} scene={a.scene} "
           f"pair_ratio={sp / s1:.3f}")
     print(f"RESULT name=mpi_test ratio={j / m:.3f} jobs2_s={j:.2f} mpi2_s={m:.2f}")
 

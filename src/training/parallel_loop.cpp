@@ -35,6 +35,8 @@ struct Shared {
   int64_t rounds = 0;
   int64_t merge_owed = 0;  // the learners' updates for the last round's transitions, not made yet
   int64_t traffic_owed = 0;
+  int64_t round_env_steps = 0;  // over all ranks in the last round, and the vehicles in them
+  int64_t round_vehicle_steps = 0;
 
   // the updates each rank owes
   std::vector<int64_t> owed() const {
@@ -50,7 +52,10 @@ std::string encode(const Shared& s) {
   w.write_u32(kParallelFormat);
   w.write_i32(s.ranks);
   w.write_i32(s.round_steps);
-  for (int64_t v : {s.episodes, s.steps, s.rounds, s.merge_owed, s.traffic_owed}) w.write_i64(v);
+  for (int64_t v : {s.episodes, s.steps, s.rounds, s.merge_owed, s.traffic_owed, s.round_env_steps,
+                    s.round_vehicle_steps}) {
+    w.write_i64(v);
+  }
   return std::move(w).take();
 }
 
@@ -70,8 +75,19 @@ Shared decode(agent::BinaryReader r) {
   s.rounds = r.read_i64("rounds");
   s.merge_owed = r.read_i64("merge updates owed");
   s.traffic_owed = r.read_i64("traffic updates owed");
+  s.round_env_steps = r.read_i64("last round's env steps");
+  s.round_vehicle_steps = r.read_i64("last round's vehicle-steps");
   r.expect_end();
   return s;
+}
+
+// What an env step costs in updates, as a fraction: a third of an update per vehicle present
+// (SUMO's side of a step costs ~2.6 us a vehicle, an update ~8.4 us; docs/training.md), from the
+// vehicles of the last round's steps; one update before the first round.
+constexpr int64_t kVehicleStepsPerUpdate = 3;
+StepCost step_cost(const Shared& s) {
+  if (s.round_env_steps <= 0 || s.round_vehicle_steps <= 0) return {};
+  return {s.round_vehicle_steps, kVehicleStepsPerUpdate * s.round_env_steps};
 }
 
 // One rank's report of a round: its episodes, transitions and stop flag, and the actor it learns.
@@ -82,6 +98,8 @@ struct Report {
   std::string actor;         // a learner's actor parameters (empty on other ranks)
   int64_t merge_decays = 0;  // the round's vehicle-steps of each network (sigma decays)
   int64_t traffic_decays = 0;
+  int64_t env_steps = 0;  // the round's env steps, and the vehicles present after each, summed
+  int64_t vehicle_steps = 0;
 };
 
 void write_record(agent::BinaryWriter& w, const EpisodeRecord& r) {
@@ -125,6 +143,8 @@ std::string encode(const Report& rep) {
   w.write_string(rep.actor);
   w.write_i64(rep.merge_decays);
   w.write_i64(rep.traffic_decays);
+  w.write_i64(rep.env_steps);
+  w.write_i64(rep.vehicle_steps);
   return std::move(w).take();
 }
 
@@ -138,6 +158,8 @@ Report decode_report(const std::string& bytes, int rank) {
   rep.actor = rd.read_string("actor");
   rep.merge_decays = rd.read_i64("merge decays");
   rep.traffic_decays = rd.read_i64("traffic decays");
+  rep.env_steps = rd.read_i64("env steps");
+  rep.vehicle_steps = rd.read_i64("vehicle-steps");
   rd.expect_end();
   return rep;
 }
@@ -294,32 +316,40 @@ std::string rank_checkpoint(const agent::CheckpointFile& file, int r) {
   return mine.serialize();
 }
 
-std::vector<int64_t> round_shares(int64_t total, const std::vector<int64_t>& owed) {
-  RM_ASSERT(total >= 0 && !owed.empty(), "round_shares: a total and one rank or more");
-  // f(L) = sum max(0, L - owed[r]): the smallest level L with f(L) >= total
-  auto f = [&owed](int64_t level) {
+std::vector<int64_t> round_shares(int64_t total, const std::vector<int64_t>& owed, StepCost cost) {
+  RM_ASSERT(total >= 0 && !owed.empty() && cost.num > 0 && cost.den > 0,
+            "round_shares: a total, one rank or more and a positive step cost");
+  // loads in units of 1/den update: rank r starts at owed[r] * den, a step adds num;
+  // g(L) = sum floor(max(0, L - start[r]) / num): the smallest level L with g(L) >= total
+  std::vector<int64_t> start;
+  for (int64_t o : owed) start.push_back(o * cost.den);
+  auto g = [&](int64_t level) {
     int64_t sum = 0;
-    for (int64_t o : owed) sum += std::max<int64_t>(0, level - o);
+    for (int64_t s0 : start) sum += std::max<int64_t>(0, level - s0) / cost.num;
     return sum;
   };
-  int64_t lo = *std::min_element(owed.begin(), owed.end()), hi = lo + total;
+  int64_t lo = *std::min_element(start.begin(), start.end()), hi = lo + total * cost.num;
   while (lo < hi) {
     const int64_t mid = lo + (hi - lo) / 2;
-    if (f(mid) >= total)
+    if (g(mid) >= total) {
       hi = mid;
-    else
+    } else {
       lo = mid + 1;
+    }
   }
   std::vector<int64_t> shares;
   int64_t rest = total;
-  for (int64_t o : owed) {
-    shares.push_back(std::max<int64_t>(0, lo - 1 - o));
+  for (int64_t s0 : start) {
+    shares.push_back(std::max<int64_t>(0, lo - 1 - s0) / cost.num);
     rest -= shares.back();
   }
-  for (size_t r = 0; r < owed.size() && rest > 0; ++r) {
-    if (owed[r] < lo) {
-      ++shares[r];
-      --rest;
+  // what the level below leaves, a step each to the ranks below the level, in rank order
+  while (rest > 0) {
+    for (size_t r = 0; r < start.size() && rest > 0; ++r) {
+      if (start[r] < lo) {
+        ++shares[r];
+        --rest;
+      }
     }
   }
   return shares;
@@ -365,17 +395,19 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   take_actors(ranks.all_gather(my_actor()));
   while (shared.episodes < total) {
     // the round: the updates owed, then this rank's share of the env steps
-    const int64_t share =
-        round_shares(int64_t(n) * options.round_steps, shared.owed())[size_t(rank)];
+    const int64_t share = round_shares(int64_t(n) * options.round_steps, shared.owed(),
+                                       step_cost(shared))[size_t(rank)];
     learn_owed();
     Report mine;
     transitions.clear();
     const uint64_t merge_decays = trainer.merge_agent().noise().decays();
     const uint64_t traffic_decays = trainer.traffic_agent().noise().decays();
-    for (int64_t steps = 0; steps < share || trainer.in_episode(); ++steps) {
+    const int64_t vehicle_steps = trainer.vehicle_steps();
+    for (; mine.env_steps < share || trainer.in_episode(); ++mine.env_steps) {
       trainer.step();
       if (trainer.episode_finished()) mine.records.push_back(trainer.last_episode());
     }
+    mine.vehicle_steps = trainer.vehicle_steps() - vehicle_steps;
     mine.transitions = std::move(transitions);
     mine.actor = my_actor();
     mine.merge_decays = int64_t(trainer.merge_agent().noise().decays() - merge_decays);
@@ -389,11 +421,14 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
     const int64_t before = shared.episodes;
     std::vector<std::string> actors;
     int64_t merge_owed = 0, traffic_owed = 0;
+    shared.round_env_steps = shared.round_vehicle_steps = 0;
     for (int r = 0; r < n; ++r) {
       Report rep = decode_report(all[size_t(r)], r);
       stop_now |= rep.stop;
       actors.push_back(std::move(rep.actor));
       if (r != rank) trainer.decay_noise(rep.merge_decays, rep.traffic_decays);
+      shared.round_env_steps += rep.env_steps;
+      shared.round_vehicle_steps += rep.vehicle_steps;
       insert_transitions(trainer, rep.transitions, r, learns_merge, learns_traffic, merge_owed,
                          traffic_owed);
       for (auto& e : rep.records) {

@@ -20,7 +20,8 @@ namespace rampmerge::training {
 // this rank learns (one per transition once its replay holds a batch: one update per controlled
 // vehicle-step, as in one process and the paper); then env steps, at least this rank's share of
 // N * round_steps and until it is between episodes. The shares (round_shares) give the most steps
-// to the ranks with the fewest updates to make, so that the ranks finish together; a learner
+// to the ranks with the fewest updates to make, so that the ranks finish together (a step
+// counted as a third of an update per vehicle present in the last round's steps); a learner
 // with many updates owed may get none (with one learned network and 2 ranks this is the Ape-X
 // split: rank 0 learns, rank 1 collects). Then every rank sends every other its episodes, its
 // transitions and the actor it learns: each learner stores the round's transitions of its network
@@ -45,12 +46,21 @@ struct ParallelOptions {
   bool resume = false;
 };
 
+// What one env step costs, in updates: num / den.
+struct StepCost {
+  int64_t num = 1;
+  int64_t den = 1;
+};
+
 // The env steps each rank takes in a round: `total` split so that the ranks finish together,
-// where rank r first makes owed[r] updates and an env step is taken to cost one update (both
-// about 9 us on the three-vehicle scene; docs/benchmarks.md). Water-filling: each rank gets
-// max(0, L - owed[r]) for the level L at which the shares sum to `total`, ties broken towards
-// lower ranks. Deterministic integers. Precondition: total >= 0, owed[r] >= 0, owed not empty.
-std::vector<int64_t> round_shares(int64_t total, const std::vector<int64_t>& owed);
+// where rank r first makes owed[r] updates and each env step costs `cost` updates (the loop
+// takes a third of an update per vehicle in the scene: about 1 on the three-vehicle scene, 3.9
+// on the full scene; docs/training.md). Water-filling: each rank gets about
+// max(0, (L - owed[r]) / cost) for the level L at which the shares sum to `total`, ties broken
+// towards lower ranks. Deterministic integers. Precondition: total >= 0, owed[r] >= 0, owed not
+// empty, cost.num and cost.den > 0 (and owed * den, total * num well inside int64).
+std::vector<int64_t> round_shares(int64_t total, const std::vector<int64_t>& owed,
+                                  StepCost cost = {});
 
 // A parallel checkpoint from every rank's own (Trainer::save, in rank order): each section of a
 // single-process checkpoint from the rank that owns it (the traffic agent's from its learner, rank

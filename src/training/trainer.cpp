@@ -171,6 +171,7 @@ bool Trainer::step() {
   env_.step(accel_);
   if (observer_) observer_->on_step(env_, accel_);
   ++global_steps_;
+  vehicle_steps_ += int64_t(env_.snapshot().vehicles.size());
   const bool done = env_.done();
 
   // the next observations (the stream may have added slots)

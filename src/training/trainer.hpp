@@ -77,6 +77,9 @@ class Trainer {
   int64_t episodes_total() const { return episodes_total_; }
   void set_episodes_total(int64_t n) { episodes_total_ = n; }
   int64_t global_steps() const { return global_steps_; }
+  // The vehicles present after each env step of this process, summed (what SUMO's side of a
+  // step costs grows with it; not saved in checkpoints).
+  int64_t vehicle_steps() const { return vehicle_steps_; }
   bool in_episode() const { return in_episode_; }
 
   const agent::DdpgAgent& merge_agent() const { return *merge_; }
@@ -157,6 +160,7 @@ class Trainer {
   int64_t episodes_total_;
   int64_t episodes_done_ = 0;
   int64_t global_steps_ = 0;
+  int64_t vehicle_steps_ = 0;
   bool in_episode_ = false;
   bool episode_finished_ = false;
   bool keep_start_ = false;  // keep_episode_start()

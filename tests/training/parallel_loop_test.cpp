@@ -40,24 +40,43 @@ TEST(RoundShares, ALearnerWithTooMuchWorkCollectsNothing) {
   EXPECT_EQ(sum(s), 1000);
 }
 
+TEST(RoundShares, DearerStepsGoToTheLearnersLess) {
+  // full-scene-like: a step costs 3.9 updates (11.8 vehicles); the traffic learner owes the most
+  const StepCost cost{39, 10};
+  const auto s = round_shares(500, {965, 1695}, cost);
+  EXPECT_EQ(sum(s), 500);
+  // both end at ~2,305 updates of work: 965 + 3.9 * 344 and 1,695 + 3.9 * 156
+  EXPECT_EQ(s, (std::vector<int64_t>{344, 156}));
+  // at one update a step the traffic learner, above the level, would collect nothing
+  EXPECT_EQ(round_shares(500, {965, 1695}), (std::vector<int64_t>{500, 0}));
+  // a cost of 2/2 is a cost of 1
+  EXPECT_EQ(round_shares(500, {500, 325}, {2, 2}), round_shares(500, {500, 325}));
+}
+
 TEST(RoundShares, AlwaysSumToTheTotalAndLevelTheLoads) {
   for (int64_t total : {0, 1, 13, 250, 1001}) {
     for (const auto& owed : std::vector<std::vector<int64_t>>{
              {0}, {5, 0}, {0, 5}, {1000, 1}, {3, 3, 3}, {10, 0, 7, 2}, {0, 0, 0, 0, 999}}) {
-      const auto s = round_shares(total, owed);
-      ASSERT_EQ(s.size(), owed.size());
-      EXPECT_EQ(sum(s), total);
-      // the ranks that take steps end within one step of each other, and every rank that takes
-      // none starts at that level already
-      int64_t top = 0;
-      for (size_t r = 0; r < s.size(); ++r)
-        if (s[r] > 0) top = std::max(top, owed[r] + s[r]);
-      for (size_t r = 0; r < s.size(); ++r) {
-        EXPECT_GE(s[r], 0);
-        if (s[r] > 0) {
-          EXPECT_GE(owed[r] + s[r], top - 1) << "total " << total << " rank " << r;
-        } else if (total > 0) {
-          EXPECT_GE(owed[r], top - 1) << "total " << total << " rank " << r;
+      for (const StepCost cost : {StepCost{}, StepCost{39, 10}, StepCost{1, 3}}) {
+        const auto s = round_shares(total, owed, cost);
+        ASSERT_EQ(s.size(), owed.size());
+        EXPECT_EQ(sum(s), total);
+        // loads in units of 1/den update; a step adds num
+        auto load = [&](size_t r) { return owed[r] * cost.den + s[r] * cost.num; };
+        // the ranks that take steps end close together, and every rank that takes none starts
+        // there already
+        int64_t top = 0;
+        for (size_t r = 0; r < s.size(); ++r)
+          if (s[r] > 0) top = std::max(top, load(r));
+        // every load lies in (L - num, L - 1 + num] for the level L: within two steps' cost
+        const int64_t slack = 2 * cost.num - 1;
+        for (size_t r = 0; r < s.size(); ++r) {
+          EXPECT_GE(s[r], 0);
+          if (s[r] > 0) {
+            EXPECT_GE(load(r), top - slack) << "total " << total << " rank " << r;
+          } else if (total > 0) {
+            EXPECT_GE(load(r), top - slack) << "total " << total << " rank " << r;
+          }
         }
       }
     }
