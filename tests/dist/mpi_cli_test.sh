@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The MPI claims of docs/training.md and docs/testing.md, end to end with SUMO:
 #   1. `mpirun -n 3 rampmerge test` writes the same result files, byte for byte, as --jobs 1;
-#   2. `mpirun -n 2 rampmerge train` run twice gives the same metrics.csv and checkpoints;
+#   2. `mpirun -n 2 rampmerge train` run twice gives the same metrics.csv and checkpoints (and
+#      `mpirun -n 3`, whose checkpoint `rampmerge test` reads);
 #   3. kill -9 of one rank stops the job within seconds, and --resume under mpirun continues
 #      bit-exactly (the finished run equals the uninterrupted one);
 #   4. a parallel-training checkpoint is refused by a single-process --resume, and the wrong rank
@@ -59,6 +60,16 @@ rows=$(($(wc -l < ta/metrics.csv) - 1))
 awk -F, 'NR > 1 && $1 != NR - 1 { exit 1 }' ta/metrics.csv || fail "metrics.csv episodes are not 1..n in order"
 [ "$(ls ta/checkpoints | wc -l)" -ge 3 ] || fail "fewer than 3 checkpoints"
 echo "ok: mpirun -n 2 train twice: identical"
+
+# 2b. with 3 ranks (rank 2 a collector only) too, and its checkpoint reads as any other
+for d in a b; do
+  "${mpirun[@]}" -n 3 "$bin" train --config small.toml --out "n3$d" --round-steps 40 --episodes 300 > "n3$d.log" 2>&1 || { cat "n3$d.log"; fail "mpirun -n 3 train $d"; }
+done
+same n3a/metrics.csv n3b/metrics.csv
+same n3a/resume.ckpt n3b/resume.ckpt
+[ "$(($(wc -l < n3a/metrics.csv) - 1))" -ge 300 ] || fail "the 3-rank run has fewer than 300 episodes"
+"$bin" test --config small.toml --ego checkpoint:n3a/resume.ckpt --traffic-checkpoint n3a/resume.ckpt --out n3t > n3t.log 2>&1 || { cat n3t.log; fail "test of a 3-rank checkpoint"; }
+echo "ok: mpirun -n 3 train twice: identical; its checkpoint tests"
 
 # 3. kill -9 one rank mid-run: the job stops within seconds; --resume is bit-exact
 "${mpirun[@]}" -n 2 "$bin" train --config small.toml --out tk --round-steps 40 --episodes 900 > tk.log 2>&1 &
