@@ -31,13 +31,19 @@ int64_t offsets_of(const std::vector<int>& lengths, std::vector<int>& offsets) {
     offsets[r] = static_cast<int>(total);
     total += lengths[r];
   }
-  if (total > int64_t(1) << 31) throw Error("MPI: more than 2 GiB to gather in one call");
+  if (total >= int64_t(1) << 31) throw Error("MPI: 2 GiB or more to gather in one call");
   return total;
 }
 
 // Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
+// One rank's byte count, as MPI counts them. Throws: Error from 2 GiB on.
+int count_of(std::string_view bytes) {
+  if (bytes.size() >= size_t(1) << 31) throw Error("MPI: 2 GiB or more from one rank in one call");
+  return static_cast<int>(bytes.size());
+}
+
 std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank) {
-  const int n = static_cast<int>(mine.size());
+  const int n = count_of(mine);
   std::vector<int> lengths(size_t(size), 0);
   check(MPI_Gather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "gather");
   std::vector<int> offsets;
@@ -55,7 +61,7 @@ std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank)
 
 // Every rank's bytes, in rank order, on every rank.
 std::vector<std::string> all_gather_bytes(std::string_view mine, int size) {
-  const int n = static_cast<int>(mine.size());
+  const int n = count_of(mine);
   std::vector<int> lengths(size_t(size), 0);
   check(MPI_Allgather(&n, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD), "allgather");
   std::vector<int> offsets;

@@ -14,9 +14,9 @@ namespace rampmerge::training {
 
 namespace {
 
-// 2: a learner rank per network, every rank collecting (1: rank 0 learned both, ranks 1..
-// collected)
-constexpr uint32_t kParallelFormat = 2;
+// 3: a learner rank per network, every rank collecting, the step cost's counts (1: rank 0 learned
+// both networks, ranks 1.. collected; 2: an unreleased form of 3 without the counts)
+constexpr uint32_t kParallelFormat = 3;
 
 // The rank that learns a network (n >= 2 ranks).
 int learner_of(bool merge) { return merge ? 0 : 1; }
@@ -61,10 +61,9 @@ std::string encode(const Shared& s) {
 
 Shared decode(agent::BinaryReader r) {
   const uint32_t format = r.read_u32("parallel-training section format");
-  if (format == 1) {
-    r.fail(
-        "written by an earlier build's parallel scheme (one learner rank); resume it with that "
-        "build, or train afresh");
+  if (format == 1 || format == 2) {
+    r.fail("written by an earlier build's parallel scheme (format " + std::to_string(format) +
+           "); resume it with that build, or train afresh");
   }
   if (format != kParallelFormat) r.fail("unknown parallel-training section format");
   Shared s;
@@ -85,9 +84,12 @@ Shared decode(agent::BinaryReader r) {
 // (SUMO's side of a step costs ~2.6 us a vehicle, an update ~8.4 us; docs/training.md), from the
 // vehicles of the last round's steps; one update before the first round.
 constexpr int64_t kVehicleStepsPerUpdate = 3;
+// In thousandths of an update, so that round_shares' products stay small whatever the counts.
 StepCost step_cost(const Shared& s) {
   if (s.round_env_steps <= 0 || s.round_vehicle_steps <= 0) return {};
-  return {s.round_vehicle_steps, kVehicleStepsPerUpdate * s.round_env_steps};
+  constexpr int64_t kDen = 1000;
+  const int64_t num = (kDen * s.round_vehicle_steps) / (kVehicleStepsPerUpdate * s.round_env_steps);
+  return {std::max<int64_t>(1, num), kDen};
 }
 
 // One rank's report of a round: its episodes, transitions and stop flag, and the actor it learns.
@@ -207,8 +209,11 @@ void insert_transitions(Trainer& learner, const std::string& bytes, int rank, bo
 
 std::string rank_section(int r) { return "rank" + std::to_string(r); }
 
+// A section of the checkpoint itself, not the round state nor a rank's ("rank<r>").
 bool own_section(std::string_view name) {
-  return name != kParallelSection && name.substr(0, 4) != "rank";
+  if (name == kParallelSection) return false;
+  if (name.size() <= 4 || name.substr(0, 4) != "rank") return true;
+  return name.find_first_not_of("0123456789", 4) != std::string_view::npos;
 }
 
 // Every rank learns whether rank 0 succeeded at something only it does, and why not.
@@ -263,8 +268,12 @@ Shared resume(Trainer& trainer, RunFolder* run, const dist::Ranks& ranks, int ro
   if (!mine.empty()) {
     trainer.load(agent::CheckpointFile::parse(mine, "checkpoint of " + ranks.describe()));
   }
-  shared = decode(agent::BinaryReader(ranks.broadcast(found ? encode(shared) : encode(Shared{})),
-                                      "parallel-training state"));
+  if (!found) {  // a fresh run's state
+    shared = Shared{};
+    shared.ranks = ranks.size();
+    shared.round_steps = round_steps;
+  }
+  shared = decode(agent::BinaryReader(ranks.broadcast(encode(shared)), "parallel-training state"));
   if (ranks.root()) run->truncate_metrics(shared.episodes);
   return shared;
 }

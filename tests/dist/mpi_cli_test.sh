@@ -93,6 +93,28 @@ same ta/metrics.csv tk/metrics.csv
 same ta/resume.ckpt tk/resume.ckpt
 echo "ok: kill -9 of a rank stopped the job in $elapsed_ms ms; --resume is bit-exact"
 
+# 3b. killed before its first checkpoint: --resume starts from episode 0 and equals a run never
+# killed (and its checkpoints resume: they record 2 ranks)
+sed -e 's/^episodes = 900/episodes = 3000/' -e 's/^checkpoint_every = 300/checkpoint_every = 3000/' small.toml > late.toml
+"${mpirun[@]}" -n 2 "$bin" train --config late.toml --out lr --round-steps 40 > lr.log 2>&1 || { cat lr.log; fail "train late.toml"; }
+"${mpirun[@]}" -n 2 "$bin" train --config late.toml --out lk --round-steps 40 > lk.log 2>&1 &
+job=$!
+for _ in $(seq 1 600); do
+  [ "$(wc -l < lk/metrics.csv 2>/dev/null || echo 0)" -ge 2 ] && break
+  sleep 0.05
+done
+victim=$(pgrep -f "^$bin train --config late.toml --out lk" | tail -1)
+[ -n "$victim" ] || fail "no rank to kill in the late-checkpoint run"
+kill -9 "$victim"
+if wait "$job"; then fail "mpirun exited 0 after a rank was killed"; fi
+[ -z "$(ls lk/checkpoints 2>/dev/null)" ] || fail "the late-checkpoint run wrote a checkpoint before the kill"
+"${mpirun[@]}" -n 2 "$bin" train --out lk --resume --round-steps 40 > lk2.log 2>&1 || { cat lk2.log; fail "resume without a checkpoint"; }
+grep -q "no checkpoint yet" lk2.log || { cat lk2.log; fail "the resume did not say it starts afresh"; }
+same lr/metrics.csv lk/metrics.csv
+same lr/resume.ckpt lk/resume.ckpt
+"${mpirun[@]}" -n 2 "$bin" train --out lk --resume --round-steps 40 > lk3.log 2>&1 || { cat lk3.log; fail "resume of the finished run"; }
+echo "ok: killed before its first checkpoint, --resume starts afresh and is exact"
+
 # 4. refusals
 if "$bin" train --out ta --resume > r1.log 2>&1; then fail "single-process resume of a parallel run"; fi
 grep -q "ta/resume.ckpt.*parallel run" r1.log || { cat r1.log; fail "message does not name the file"; }

@@ -72,11 +72,7 @@ TEST(RoundShares, AlwaysSumToTheTotalAndLevelTheLoads) {
         const int64_t slack = 2 * cost.num - 1;
         for (size_t r = 0; r < s.size(); ++r) {
           EXPECT_GE(s[r], 0);
-          if (s[r] > 0) {
-            EXPECT_GE(load(r), top - slack) << "total " << total << " rank " << r;
-          } else if (total > 0) {
-            EXPECT_GE(load(r), top - slack) << "total " << total << " rank " << r;
-          }
+          EXPECT_GE(load(r), top - slack) << "total " << total << " rank " << r;
         }
       }
     }
