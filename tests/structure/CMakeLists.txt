@@ -31,4 +31,10 @@ if(EXISTS /usr/bin/python3)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/links_test.py
                    ${PROJECT_SOURCE_DIR}/tools/check_links.py ${PROJECT_SOURCE_DIR})
   set_tests_properties(Structure.DocLinksResolve PROPERTIES LABELS unit TIMEOUT 60)
+  # every CI of README.md and docs/ that lists its seeds' values is the Student-t CI of them
+  add_test(NAME Structure.DocConfidenceIntervalsAgreeWithTheirSeeds
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cis_test.py
+                   ${PROJECT_SOURCE_DIR}/tools/check_cis.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Structure.DocConfidenceIntervalsAgreeWithTheirSeeds PROPERTIES LABELS unit
+                       TIMEOUT 60)
 endif()
