@@ -35,12 +35,13 @@ int64_t offsets_of(const std::vector<int>& lengths, std::vector<int>& offsets) {
   return total;
 }
 
-// Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
 // One rank's byte count, as MPI counts them. Throws: Error from 2 GiB on.
 int count_of(std::string_view bytes) {
   if (bytes.size() >= size_t(1) << 31) throw Error("MPI: 2 GiB or more from one rank in one call");
   return static_cast<int>(bytes.size());
 }
+
+// Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
 
 std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank) {
   const int n = count_of(mine);
