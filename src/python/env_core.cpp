@@ -229,6 +229,17 @@ void Core::add_agent(int slot) {
 }
 
 py::tuple Core::reset(std::optional<uint64_t> seed, const Pin& pin) {
+  start_episode(seed, pin);
+  py::dict obs, infos;
+  for (int slot : live_) {
+    const py::str name(possible_[size_t(agent_of_slot_[size_t(slot)])]);
+    obs[name] = obs_array(slot);
+    infos[name] = info(slot);
+  }
+  return py::make_tuple(std::move(obs), std::move(infos), agents());
+}
+
+void Core::start_episode(std::optional<uint64_t> seed, const Pin& pin) {
   check_open();
   if (seed) {
     base_seed_ = *seed;
@@ -308,14 +319,6 @@ py::tuple Core::reset(std::optional<uint64_t> seed, const Pin& pin) {
   slot_of_agent_.assign(possible_.size(), -1);
   live_.clear();
   for (int slot = 0; slot < env().num_slots(); ++slot) add_agent(slot);
-
-  py::dict obs, infos;
-  for (int slot : live_) {
-    const py::str name(possible_[size_t(agent_of_slot_[size_t(slot)])]);
-    obs[name] = obs_array(slot);
-    infos[name] = info(slot);
-  }
-  return py::make_tuple(std::move(obs), std::move(infos), agents());
 }
 
 void Core::observe_into(int slot, float* out) const {
@@ -478,13 +481,16 @@ py::tuple Core::step_ego(const py::handle& action) {
 
 namespace {
 
-// The byte offsets of a vector environment's row (_worker.row_dtype).
+// The byte offsets of a vector environment's row (_worker.row_dtype); the final observation
+// follows the observation.
 constexpr size_t kRowAction = 0, kRowReward = 8, kRowX = 16, kRowSpeed = 24, kRowFlags = 32,
-                 kRowObs = 40;
+                 kRowFinalStep = 36, kRowFinalX = 40, kRowFinalSpeed = 48, kRowFinalFlags = 56,
+                 kRowObs = 64;
+constexpr unsigned char kNoLane = 255;
 
 unsigned char* row_bytes(const py::buffer& row, int obs_size) {
   py::buffer_info b = row.request(true);
-  const size_t need = kRowObs + sizeof(float) * size_t(obs_size);
+  const size_t need = kRowObs + 2 * sizeof(float) * size_t(obs_size);
   if (size_t(b.size) * size_t(b.itemsize) < need) {
     throw py::value_error("step row: expected at least " + std::to_string(need) + " bytes, got " +
                           std::to_string(size_t(b.size) * size_t(b.itemsize)));
@@ -494,7 +500,7 @@ unsigned char* row_bytes(const py::buffer& row, int obs_size) {
 
 }  // namespace
 
-bool Core::step_ego_into(const py::buffer& row) {
+bool Core::step_ego_into(const py::buffer& row, bool autoreset) {
   check_steppable();
   const int ego = env::MergeEnv::kEgoSlot;
   unsigned char* p = row_bytes(row, observation::merge_size(config_));
@@ -506,27 +512,41 @@ bool Core::step_ego_into(const py::buffer& row) {
   advance();
   const bool done = e.done();
   const Outcome out = e.outcome();
-  ego_into(row, e.reward(ego).total(), done && out != Outcome::kStall,
-           done && out == Outcome::kStall);
+  const double reward = e.reward(ego).total();
+  const unsigned char flags[2] = {done && out != Outcome::kStall, done && out == Outcome::kStall};
+  std::memcpy(p + kRowReward, &reward, sizeof reward);
+  std::memcpy(p + kRowFlags, flags, sizeof flags);
+  if (done && autoreset) {
+    ego_into(p, true);
+    start_episode(std::nullopt, Pin{});
+  }
+  ego_into(p, false);
   return done;
 }
 
-void Core::ego_into(const py::buffer& row, double reward, bool terminated, bool truncated) {
-  check_open();
-  if (!started_) throw std::runtime_error("no episode: call reset() first");
+void Core::ego_into(unsigned char* p, bool final_part) const {
   const int ego = env::MergeEnv::kEgoSlot;
   const int n = observation::merge_size(config_);
-  unsigned char* p = row_bytes(row, n);
   const auto* v = shown(ego);
   const double x = v ? v->x_m : std::nan(""), speed = v ? v->speed_mps : std::nan("");
-  std::memcpy(p + kRowReward, &reward, sizeof reward);
-  std::memcpy(p + kRowX, &x, sizeof x);
-  std::memcpy(p + kRowSpeed, &speed, sizeof speed);
   const auto code = static_cast<unsigned char>(env().outcome());
-  const unsigned char flags[4] = {terminated, truncated, at_fault(ego), code};
-  std::memcpy(p + kRowFlags, flags, sizeof flags);
   std::array<float, observation::kMaxSize> obs{};
   observe_into(ego, obs.data());
+  if (final_part) {
+    const int32_t step = env().steps();
+    const unsigned char lane = v ? static_cast<unsigned char>(v->lane) : kNoLane;
+    const unsigned char flags[4] = {at_fault(ego), env().events().collided(ego), lane, code};
+    std::memcpy(p + kRowFinalStep, &step, sizeof step);
+    std::memcpy(p + kRowFinalX, &x, sizeof x);
+    std::memcpy(p + kRowFinalSpeed, &speed, sizeof speed);
+    std::memcpy(p + kRowFinalFlags, flags, sizeof flags);
+    std::memcpy(p + kRowObs + sizeof(float) * size_t(n), obs.data(), sizeof(float) * size_t(n));
+    return;
+  }
+  std::memcpy(p + kRowX, &x, sizeof x);
+  std::memcpy(p + kRowSpeed, &speed, sizeof speed);
+  const unsigned char flags[2] = {at_fault(ego), code};
+  std::memcpy(p + kRowFlags + 2, flags, sizeof flags);
   std::memcpy(p + kRowObs, obs.data(), sizeof(float) * size_t(n));
 }
 

@@ -70,6 +70,8 @@ class Core {
   // Starts an episode. Returns (observations, infos, agents): dicts keyed by agent, and the live
   // agents.
   py::tuple reset(std::optional<uint64_t> seed, const Pin& pin);
+  // reset() without its Python results.
+  void start_episode(std::optional<uint64_t> seed, const Pin& pin);
 
   // One step with one acceleration (m/s^2) per live agent. Returns (observations, rewards,
   // terminations, truncations, infos, agents): PettingZoo's five dicts and the agents still live.
@@ -84,18 +86,18 @@ class Core {
   // The ego's observation and info now (after reset or step).
   py::tuple ego_now();
 
-  // step_ego for a vector environment's worker, without Python objects: reads the action (a
-  // float64 at offset 0) from `row`, a writable buffer laid out as _worker.row_dtype, and
-  // writes the results into it: reward, x, speed (float64 at 8, 16, 24), terminated,
-  // truncated, fault, outcome (bytes at 32-35, the outcome as its index in kOutcomeNames) and
-  // the observation (float32 at 40). Returns whether the episode ended. Throws as step_ego, and
-  // ValueError for a buffer too small for the row.
-  bool step_ego_into(const py::buffer& row);
-
-  // The ego's observation, reward, flags and info now, written into `row` as step_ego_into
-  // does (after reset, reward 0 and both flags false).
-  void ego_into(const py::buffer& row, double reward, bool terminated, bool truncated);
-
+  // step_ego for a vector environment, without Python objects: reads the action (a float64 at
+  // offset 0) from `row`, a writable buffer laid out as _worker.row_dtype, and writes the results
+  // into it: reward, x, speed (float64 at 8, 16, 24), terminated, truncated, fault, outcome
+  // (bytes at 32-35, the outcome as its index in kOutcomeNames) and the observation (float32 at
+  // 64). Returns whether the episode ended. With `autoreset`, an ended episode is also reset at
+  // once (same-step autoreset, as reset() with no arguments): the row's observation, x, speed,
+  // fault and outcome are then the new episode's, beside the ended step's reward and flags, and
+  // the ended step's info and observation go to the row's final fields (final_step int32 at 36,
+  // final_x, final_speed float64 at 40, 48, final_fault, final_collided, final_lane (LaneGroup,
+  // 255: none), final_outcome bytes at 56-59, final_obs float32 after the observation). Throws as
+  // step_ego and reset, and ValueError for a buffer too small for the row.
+  bool step_ego_into(const py::buffer& row, bool autoreset = false);
   const std::vector<std::string>& possible_agents() const { return possible_; }
   py::list agents() const;
   int observation_size(const std::string& agent) const;
@@ -127,6 +129,8 @@ class Core {
   void observe_into(int slot, float* out) const;
   py::array_t<float> obs_array(int slot);
   py::dict info(int slot, const char* outcome_override = nullptr) const;
+  // The ego's results now into a row's bytes (see step_ego_into); `final_part`: its final fields.
+  void ego_into(unsigned char* row, bool final_part) const;
   // The vehicle of a slot now, else in the previous snapshot (one that just left), else null.
   const scenario::VehicleState* shown(int slot) const;
   // Whether the slot is at fault in a collision of the last step.

@@ -15,6 +15,7 @@
 #include "python/vector_sync.hpp"
 #include "rampmerge/version.hpp"
 #include "reward/reward.hpp"
+#include "scenario/snapshot.hpp"
 #include "sumo/session.hpp"
 
 namespace py = pybind11;
@@ -70,6 +71,13 @@ PYBIND11_MODULE(_core, m) {
       names.append(std::string(name));
     }
     m.attr("outcome_names") = py::tuple(names);
+    // the lane groups in enum order: a row's final_lane is an index here (255: none)
+    py::list lanes;
+    for (const auto& [value, name] : scenario::kLaneGroupNames.entries) {
+      if (size_t(value) != lanes.size()) throw std::logic_error("kLaneGroupNames is not in order");
+      lanes.append(std::string(name));
+    }
+    m.attr("lane_names") = py::tuple(lanes);
   }
   m.def("sumo_version", &sumo::SumoSession::version, "SUMO's version string");
   m.def(
@@ -119,9 +127,7 @@ PYBIND11_MODULE(_core, m) {
       .def("step", &Core::step, py::arg("actions"))
       .def("step_ego", &Core::step_ego, py::arg("action"))
       .def("ego_now", &Core::ego_now)
-      .def("step_ego_into", &Core::step_ego_into, py::arg("row"))
-      .def("ego_into", &Core::ego_into, py::arg("row"), py::arg("reward") = 0.0,
-           py::arg("terminated") = false, py::arg("truncated") = false)
+      .def("step_ego_into", &Core::step_ego_into, py::arg("row"), py::arg("autoreset") = false)
       .def_property_readonly("possible_agents", &Core::possible_agents)
       .def_property_readonly("agents", &Core::agents)
       .def("observation_size", &Core::observation_size, py::arg("agent"))
@@ -157,15 +163,19 @@ PYBIND11_MODULE(_core, m) {
 
   // the vector environment's hand-off (vector_sync.hpp; rampmerge/_vector.py, _worker.py)
   m.attr("sync_slot_size") = int(SyncSlot::kSize);
-  m.attr("sync_status_offset") = int(SyncSlot::kStatus);
   m.attr("sync_step") = int(kStepCmd);
   m.attr("sync_call") = int(kCallCmd);
   m.attr("sync_done") = int(kStepDone);
   m.attr("sync_final") = int(kStepFinal);
   m.attr("sync_error") = int(kStepError);
-  m.def("sync_post", &sync_post, py::arg("block"), py::arg("index"), py::arg("cmd"));
-  m.def("sync_wait", &sync_wait, py::arg("block"), py::arg("indices"), py::arg("fds"),
-        py::arg("spin_us"));
+  py::class_<SyncParent>(m, "SyncParent", "The parent's side of a vector's hand-off slots")
+      .def(py::init<const py::object&, const std::vector<int>&, const std::vector<int>&, int>(),
+           py::arg("block"), py::arg("indices"), py::arg("fds"), py::arg("spin_us"))
+      .def("post", &SyncParent::post, py::arg("index"), py::arg("cmd"))
+      .def("post_steps", &SyncParent::post_steps)
+      .def("wait", &SyncParent::wait)
+      .def("status", &SyncParent::status, py::arg("index"))
+      .def("all_plain", &SyncParent::all_plain);
   m.def("sync_finish", &sync_finish, py::arg("block"), py::arg("index"), py::arg("status"));
   m.def("sync_serve", &sync_serve, py::arg("core"), py::arg("block"), py::arg("index"),
         py::arg("row"), py::arg("fd"), py::arg("spin_us"));

@@ -93,38 +93,68 @@ bool peer_closed(int fd) {
 
 }  // namespace
 
-void sync_post(const py::buffer& block, int index, int cmd) {
-  unsigned char* s = slot_of(block, index);
+SyncParent::SyncParent(const py::object& block, const std::vector<int>& indices,
+                       const std::vector<int>& fds, int spin_us)
+    : block_(block), indices_(indices), fds_(fds), spin_us_(spin_us) {
+  if (fds.size() != indices.size()) throw py::value_error("vector sync: one socket per worker");
+  {
+    const py::buffer_info b = py::reinterpret_borrow<py::buffer>(block).request(true);
+    base_ = static_cast<unsigned char*>(b.ptr);
+    bytes_ = size_t(b.size) * size_t(b.itemsize);
+  }
+  if (reinterpret_cast<uintptr_t>(base_) % SyncSlot::kSize != 0) {
+    throw py::value_error("vector sync: the shared block is not 64-byte aligned");
+  }
+  for (int i : indices_) slot(i);
+}
+
+unsigned char* SyncParent::slot(int index) const {
+  if (index < 0 || (size_t(index) + 1) * SyncSlot::kSize > bytes_) {
+    throw py::value_error("vector sync: slot " + std::to_string(index) +
+                          " lies outside the shared block of " + std::to_string(bytes_) + " bytes");
+  }
+  return base_ + size_t(index) * SyncSlot::kSize;
+}
+
+void SyncParent::post(int index, int cmd) {
+  unsigned char* s = slot(index);
   s[SyncSlot::kCmd] = static_cast<unsigned char>(cmd);
   bump(s, SyncSlot::kGo, SyncSlot::kGoWaiters);
 }
 
-int sync_wait(const py::buffer& block, const std::vector<int>& indices, const std::vector<int>& fds,
-              int spin_us) {
-  if (fds.size() != indices.size()) throw py::value_error("vector sync: one socket per worker");
-  std::vector<unsigned char*> slots;
-  for (int i : indices) slots.push_back(slot_of(block, i));
+void SyncParent::post_steps() {
+  for (int i : indices_) post(i, kStepCmd);
+}
+
+int SyncParent::wait() {
   int dead = -1;
-  {
-    py::gil_scoped_release nogil;
-    for (size_t k = 0; k < slots.size() && dead < 0; ++k) {
-      unsigned char* s = slots[k];
-      const auto answered = [s] {
-        return word(s, SyncSlot::kDone).load() == word(s, SyncSlot::kGo).load();
-      };
-      const auto between = [&] {
-        if (peer_closed(fds[k])) {
-          dead = int(k);
-          return false;
-        }
-        py::gil_scoped_acquire gil;
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-        return true;
-      };
-      wait_until(s, SyncSlot::kDone, SyncSlot::kDoneWaiters, spin_us, answered, between);
-    }
+  py::gil_scoped_release nogil;
+  for (size_t k = 0; k < indices_.size() && dead < 0; ++k) {
+    unsigned char* s = base_ + size_t(indices_[k]) * SyncSlot::kSize;
+    const auto answered = [s] {
+      return word(s, SyncSlot::kDone).load() == word(s, SyncSlot::kGo).load();
+    };
+    const auto between = [&] {
+      if (peer_closed(fds_[k])) {
+        dead = int(k);
+        return false;
+      }
+      py::gil_scoped_acquire gil;
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      return true;
+    };
+    wait_until(s, SyncSlot::kDone, SyncSlot::kDoneWaiters, spin_us_, answered, between);
   }
   return dead;
+}
+
+int SyncParent::status(int index) const { return slot(index)[SyncSlot::kStatus]; }
+
+bool SyncParent::all_plain() const {
+  for (int i : indices_) {
+    if (base_[size_t(i) * SyncSlot::kSize + SyncSlot::kStatus] != kStepDone) return false;
+  }
+  return true;
 }
 
 namespace {
@@ -156,8 +186,7 @@ std::string sync_serve(Core& core, const py::buffer& block, int index, const py:
       finish(s, kCallAck);
       return "call";
     }
-    if (core.step_ego_into(row)) return "ended";
-    finish(s, kStepDone);
+    finish(s, core.step_ego_into(row, true) ? kStepFinal : kStepDone);
   }
 }
 

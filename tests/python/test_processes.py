@@ -80,6 +80,7 @@ def test_vector_env_equals_single_envs(where, n):
             rows.append((obs.copy(), rew, te, tr, infos))
     for i in range(n):
         env = rampmerge.gym_env(config=THREE_VEHICLE, seed=20 + i)
+        ended = 0
         try:
             obs, info = env.reset()
             np.testing.assert_array_equal(obs, rows[0][0][i])
@@ -91,11 +92,15 @@ def test_vector_env_equals_single_envs(where, n):
                 if te or tr:  # same-step autoreset: the ended episode is in final_*
                     assert vinfo["_final_obs"][i]
                     np.testing.assert_array_equal(vinfo["final_obs"][i], obs)
-                    assert vinfo["final_info"][i]["x"] == info["x"]
+                    assert vinfo["final_info"][i] == info  # every key, as gym_env's step gives it
+                    ended += 1
                     obs, info = env.reset()
+                else:
+                    assert not vinfo.get("_final_obs", np.zeros(n, bool))[i]
                 np.testing.assert_array_equal(obs, rows[t + 1][0][i])
         finally:
             env.close()
+        assert ended >= 1  # the autoreset was exercised
 
 
 def test_bad_input_is_a_clear_exception(penv):

@@ -8,7 +8,7 @@ import numpy as np
 
 from . import _common, spaces
 from . import _core
-from ._worker import OUTCOMES, RemoteCore, StepBuffer, WorkerError, autoreset
+from ._worker import OUTCOMES, RemoteCore, StepBuffer, WorkerError, final_extras
 
 # outcome codes of the shared rows back to names
 _OUTCOME_NAMES = np.array(OUTCOMES, dtype=object)
@@ -66,6 +66,7 @@ class VectorEnv:
         self._local = None  # environment 0's Core, when it runs in this process
         self._cores: list = []  # the RemoteCores of environments len(self._cores) - n ... n - 1
         self._buffer: Optional[StepBuffer] = None
+        self._sync = None  # the hand-off slots' parent side (_core.SyncParent)
         fd = StepBuffer.new_fd()
         try:
             if worker is not True and _common.claim_sumo(self):
@@ -95,13 +96,14 @@ class VectorEnv:
                 c.request("__attach__", fd, i, self.num_envs, d, self.spin_us)
             for c in self._cores:
                 c.receive()
+            self._sync = _core.SyncParent(self._buffer.block, self._remote, self._fds,
+                                          self.spin_us)
         except BaseException:
             self.close()
             raise
         rows = self._buffer.rows
         # the shared block's columns, as views made once (a step reads and copies them)
         self._rows = rows
-        self._block = self._buffer.block
         self._local_row = self._buffer.row_bytes(0) if self._local is not None else None
         self._columns = tuple(rows[k] for k in ("action", "obs", "reward", "terminated",
                                                  "truncated", "outcome", "x", "speed", "fault"))
@@ -130,7 +132,7 @@ class VectorEnv:
         for i, c in zip(self._remote, self._cores):
             args, kwargs = args_of(i)
             c.request(name, *args, **kwargs)
-            _core.sync_post(self._block, i, _core.sync_call)
+            self._sync.post(i, _core.sync_call)
         results, error = [], None
         for c in self._cores:
             try:
@@ -205,24 +207,26 @@ class VectorEnv:
         """Steps every environment on the actions in the shared rows: the workers' and this
         process's at once. Returns (extras of ended episodes by environment, the first error)."""
         extras, error = {}, None
-        block = self._block
+        sync = self._sync
         try:
-            for i in self._remote:
-                _core.sync_post(block, i, _core.sync_step)
+            sync.post_steps()
             if self._local is not None:
                 try:
-                    if self._local.step_ego_into(self._local_row):
-                        extras[0] = autoreset(self._local, self._local_row)
+                    if self._local.step_ego_into(self._local_row, True):
+                        extras[0] = final_extras(self._rows[0])
                 except Exception as exc:  # noqa: BLE001 - raised once every worker answered
                     error = exc
-            if self._cores:
-                dead = _core.sync_wait(block, self._remote, self._fds, self.spin_us)
-                if dead >= 0:
-                    raise self._cores[dead].worker._ended()
+            if not self._cores:
+                return extras, error
+            dead = sync.wait()
+            if dead >= 0:
+                raise self._cores[dead].worker._ended()
+            if sync.all_plain():
+                return extras, error
             for i, c in zip(self._remote, self._cores):
-                status = self._buffer.status(i)
+                status = sync.status(i)
                 if status == _core.sync_final:
-                    extras[i] = c.worker.conn.recv()
+                    extras[i] = final_extras(self._rows[i])
                 elif status == _core.sync_error:
                     exc = c.worker.conn.recv()
                     error = error or exc
@@ -263,7 +267,7 @@ class VectorEnv:
             return
         self._closed = True
         cores = getattr(self, "_cores", [])
-        if polite and getattr(self, "_block", None) is not None:
+        if polite and getattr(self, "_sync", None) is not None:
             try:  # each worker closes its SUMO and exits
                 self._call_workers("close", lambda i: ((), {}))
             except Exception:  # noqa: BLE001 - closing the sockets below ends them anyway
@@ -274,7 +278,7 @@ class VectorEnv:
             self._local.close()
             self._local = None
         _common.release_sumo(self)
-        self._rows = self._columns = self._block = self._local_row = None
+        self._rows = self._columns = self._local_row = self._sync = None
         if getattr(self, "_buffer", None) is not None:
             self._buffer.close()
             self._buffer = None

@@ -11,9 +11,9 @@ kwargs) follows and a pickled (ok, value) answers it. A vector environment's ste
 socket: the action and the results live in a shared memory block (StepBuffer), and the two sides
 hand a step over through a slot of counters in that block (rampmerge._core.sync_*, see
 src/python/vector_sync.hpp): spinning while each process has a core of its own, else sleeping on
-a futex. Only what is rare goes over the socket: calls (the parent posts the slot to make the
-worker read one), the pickled final_obs and final_info of an ended episode, and a step's
-exception.
+a futex. An ended episode is reset in C++ at once, its final observation and info written into
+the row beside the new episode's. Only what is rare goes over the socket: calls (the parent posts
+the slot to make the worker read one) and a step's exception.
 """
 from __future__ import annotations
 
@@ -38,6 +38,7 @@ class WorkerError(RuntimeError):
 
 # an episode's outcome is one byte of the shared block: its index here (the C++ enum's order)
 OUTCOMES = tuple(_core.outcome_names)
+LANES = tuple(_core.lane_names)  # a row's final_lane, likewise (255: none)
 _CALL = b"c"  # the tag of a request (a call)
 
 
@@ -231,10 +232,6 @@ class StepBuffer:
         size = self.dtype.itemsize
         return np.ndarray((size,), np.uint8, buffer=self._map, offset=self.header + index * size)
 
-    def status(self, index: int) -> int:
-        """How worker `index` answered its last step (rampmerge._core.sync_done, ...)."""
-        return int(self.block[index * _core.sync_slot_size + _core.sync_status_offset])
-
     def close(self) -> None:
         """Unmaps the block (and closes the descriptor, if this process created it)."""
         if self._map is not None:
@@ -246,22 +243,30 @@ class StepBuffer:
 
 
 def row_dtype(obs_size: int) -> np.dtype:
-    """One environment's row: action and results, padded to a 64-byte cache line.
-    Core.step_ego_into (env_core.cpp) writes it at these offsets."""
+    """One environment's row: action and results, and an ended episode's final observation and
+    info, padded to a 64-byte cache line. Core.step_ego_into (env_core.cpp) writes it at these
+    offsets."""
     names = ["action", "reward", "x", "speed", "terminated", "truncated", "fault", "outcome",
-             "obs"]
-    formats = ["<f8", "<f8", "<f8", "<f8", "u1", "u1", "u1", "u1", ("<f4", (obs_size,))]
-    offsets = [0, 8, 16, 24, 32, 33, 34, 35, 40]
-    itemsize = -(-(40 + 4 * obs_size) // 64) * 64
+             "final_step", "final_x", "final_speed", "final_fault", "final_collided", "final_lane",
+             "final_outcome", "obs", "final_obs"]
+    formats = ["<f8", "<f8", "<f8", "<f8", "u1", "u1", "u1", "u1", "<i4", "<f8", "<f8", "u1", "u1",
+               "u1", "u1", ("<f4", (obs_size,)), ("<f4", (obs_size,))]
+    offsets = [0, 8, 16, 24, 32, 33, 34, 35, 36, 40, 48, 56, 57, 58, 59, 64, 64 + 4 * obs_size]
+    itemsize = -(-(64 + 8 * obs_size) // 64) * 64
     return np.dtype({"names": names, "formats": formats, "offsets": offsets,
                      "itemsize": itemsize})
 
 
-def _row_field(row: np.ndarray, name: str):
-    """One scalar field of a row's bytes, read through row_dtype (its scalar fields' offsets do
-    not depend on the observation's size)."""
-    dtype, offset = row_dtype(0).fields[name][:2]
-    return np.ndarray((), dtype=dtype, buffer=row, offset=offset).item()
+def final_extras(row) -> dict:
+    """The ended episode's final_obs and final_info from a row (a record of row_dtype) that
+    Core.step_ego_into(autoreset=True) reset: the info as Core's (GymEnv.step's) for that step."""
+    lane = int(row["final_lane"])
+    info = {"outcome": OUTCOMES[row["final_outcome"]], "x": float(row["final_x"]),
+            "speed": float(row["final_speed"]),
+            "lane": LANES[lane] if lane < len(LANES) else "none",
+            "fault": bool(row["final_fault"]), "collided": bool(row["final_collided"]),
+            "step": int(row["final_step"])}
+    return {"final_obs": row["final_obs"].copy(), "final_info": info}
 
 
 def run_test_shards(spec: dict, jobs: int) -> list:
@@ -303,34 +308,16 @@ def _send_exception(conn: Connection, e: BaseException) -> None:
         conn.send(RuntimeError(f"{type(e).__name__}: {e}"))
 
 
-def autoreset(core, row: np.ndarray) -> dict:
-    """After a vector step that ended its episode (its results are in `row`): resets the core at
-    once (same-step autoreset), so that the row holds the new episode's observation and info beside
-    the ended step's reward and flags; returns the ended episode's final_obs and final_info."""
-    final_obs, final_info = core.ego_now()
-    reward = float(_row_field(row, "reward"))
-    terminated, truncated = (bool(_row_field(row, f)) for f in ("terminated", "truncated"))
-    core.reset()
-    core.ego_into(row, reward, terminated, truncated)
-    return {"final_obs": final_obs, "final_info": final_info}
-
-
 def _serve_steps(core, row: _StepRow, conn: Connection) -> bool:
     """A vector environment's steps (in C++, _core.sync_serve) until a call comes; False once the
-    parent is gone. An ended episode's extras and a step's exception go over the socket before
-    the step is answered."""
+    parent is gone. A step's exception goes over the socket before the step is answered."""
     while True:
         try:
-            why = _core.sync_serve(core, row.block, row.index, row.bytes, conn.fileno(),
-                                   row.spin_us)
-            if why != "ended":
-                return why == "call"
-            conn.send(autoreset(core, row.bytes))
-            status = _core.sync_final
+            return _core.sync_serve(core, row.block, row.index, row.bytes, conn.fileno(),
+                                    row.spin_us) == "call"
         except BaseException as e:  # noqa: BLE001 - sent back to the parent
             _send_exception(conn, e)
-            status = _core.sync_error
-        _core.sync_finish(row.block, row.index, status)
+        _core.sync_finish(row.block, row.index, _core.sync_error)
 
 
 def serve(conn: Connection) -> None:
