@@ -550,12 +550,6 @@ void Core::ego_into(unsigned char* p, bool final_part) const {
   std::memcpy(p + kRowObs, obs.data(), sizeof(float) * size_t(n));
 }
 
-py::tuple Core::ego_now() {
-  check_open();
-  if (!started_) throw std::runtime_error("no episode: call reset() first");
-  return py::make_tuple(obs_array(env::MergeEnv::kEgoSlot), info(env::MergeEnv::kEgoSlot));
-}
-
 py::array_t<double> Core::state() const {
   check_open();
   if (!started_) throw std::runtime_error("no episode: call reset() first");

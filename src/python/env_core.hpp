@@ -83,9 +83,6 @@ class Core {
   // info).
   py::tuple step_ego(const py::handle& action);
 
-  // The ego's observation and info now (after reset or step).
-  py::tuple ego_now();
-
   // step_ego for a vector environment, without Python objects: reads the action (a float64 at
   // offset 0) from `row`, a writable buffer laid out as _worker.row_dtype, and writes the results
   // into it: reward, x, speed (float64 at 8, 16, 24), terminated, truncated, fault, outcome
@@ -96,8 +93,10 @@ class Core {
   // the ended step's info and observation go to the row's final fields (final_step int32 at 36,
   // final_x, final_speed float64 at 40, 48, final_fault, final_collided, final_lane (LaneGroup,
   // 255: none), final_outcome bytes at 56-59, final_obs float32 after the observation). Throws as
-  // step_ego and reset, and ValueError for a buffer too small for the row.
+  // step_ego and reset, and ValueError for a buffer too small for the row (the whole row,
+  // final_obs included, also without autoreset).
   bool step_ego_into(const py::buffer& row, bool autoreset = false);
+
   const std::vector<std::string>& possible_agents() const { return possible_; }
   py::list agents() const;
   int observation_size(const std::string& agent) const;

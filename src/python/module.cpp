@@ -126,7 +126,6 @@ PYBIND11_MODULE(_core, m) {
           py::arg("mix") = std::string())
       .def("step", &Core::step, py::arg("actions"))
       .def("step_ego", &Core::step_ego, py::arg("action"))
-      .def("ego_now", &Core::ego_now)
       .def("step_ego_into", &Core::step_ego_into, py::arg("row"), py::arg("autoreset") = false)
       .def_property_readonly("possible_agents", &Core::possible_agents)
       .def_property_readonly("agents", &Core::agents)
@@ -163,9 +162,7 @@ PYBIND11_MODULE(_core, m) {
 
   // the vector environment's hand-off (vector_sync.hpp; rampmerge/_vector.py, _worker.py)
   m.attr("sync_slot_size") = int(SyncSlot::kSize);
-  m.attr("sync_step") = int(kStepCmd);
   m.attr("sync_call") = int(kCallCmd);
-  m.attr("sync_done") = int(kStepDone);
   m.attr("sync_final") = int(kStepFinal);
   m.attr("sync_error") = int(kStepError);
   py::class_<SyncParent>(m, "SyncParent", "The parent's side of a vector's hand-off slots")
@@ -175,7 +172,8 @@ PYBIND11_MODULE(_core, m) {
       .def("post_steps", &SyncParent::post_steps)
       .def("wait", &SyncParent::wait)
       .def("status", &SyncParent::status, py::arg("index"))
-      .def("all_plain", &SyncParent::all_plain);
+      .def("all_plain", &SyncParent::all_plain)
+      .def("release", &SyncParent::release);
   m.def("sync_finish", &sync_finish, py::arg("block"), py::arg("index"), py::arg("status"));
   m.def("sync_serve", &sync_serve, py::arg("core"), py::arg("block"), py::arg("index"),
         py::arg("row"), py::arg("fd"), py::arg("spin_us"));

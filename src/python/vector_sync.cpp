@@ -109,6 +109,7 @@ SyncParent::SyncParent(const py::object& block, const std::vector<int>& indices,
 }
 
 unsigned char* SyncParent::slot(int index) const {
+  if (base_ == nullptr) throw std::runtime_error("vector sync: the shared block was released");
   if (index < 0 || (size_t(index) + 1) * SyncSlot::kSize > bytes_) {
     throw py::value_error("vector sync: slot " + std::to_string(index) +
                           " lies outside the shared block of " + std::to_string(bytes_) + " bytes");
@@ -127,6 +128,7 @@ void SyncParent::post_steps() {
 }
 
 int SyncParent::wait() {
+  for (int i : indices_) slot(i);
   int dead = -1;
   py::gil_scoped_release nogil;
   for (size_t k = 0; k < indices_.size() && dead < 0; ++k) {
@@ -152,9 +154,15 @@ int SyncParent::status(int index) const { return slot(index)[SyncSlot::kStatus];
 
 bool SyncParent::all_plain() const {
   for (int i : indices_) {
-    if (base_[size_t(i) * SyncSlot::kSize + SyncSlot::kStatus] != kStepDone) return false;
+    if (slot(i)[SyncSlot::kStatus] != kStepDone) return false;
   }
   return true;
+}
+
+void SyncParent::release() {
+  base_ = nullptr;
+  bytes_ = 0;
+  block_ = py::none();
 }
 
 namespace {

@@ -31,8 +31,9 @@ enum SyncStatus : uint8_t { kStepDone = 0, kStepFinal = 1, kStepError = 2, kCall
 
 // The parent's side of the slots of a vector's shared block: made once per vector environment
 // (it holds the block's address, the workers' slots, their sockets and the spin time), so that a
-// step's hand-off costs a few cheap calls. It keeps a reference to the block; drop it before the
-// block's memory is unmapped.
+// step's hand-off costs a few cheap calls. It holds a reference to the block object, but that does
+// not keep the memory mapped: call release() before the block is unmapped (every method but
+// release() then throws).
 class SyncParent {
  public:
   // `block`: the shared block (a writable buffer, 64-byte aligned); `indices`: the workers' slots;
@@ -52,11 +53,13 @@ class SyncParent {
   int status(int index) const;
   // Whether every worker answered its last step with kStepDone (nothing to read).
   bool all_plain() const;
+  // Forgets the block (idempotent).
+  void release();
 
  private:
   unsigned char* slot(int index) const;
 
-  py::object block_;  // keeps the memory mapped while this lives
+  py::object block_;  // the block object, until release()
   unsigned char* base_ = nullptr;
   size_t bytes_ = 0;
   std::vector<int> indices_, fds_;

@@ -92,7 +92,11 @@ def test_vector_env_equals_single_envs(where, n):
                 if te or tr:  # same-step autoreset: the ended episode is in final_*
                     assert vinfo["_final_obs"][i]
                     np.testing.assert_array_equal(vinfo["final_obs"][i], obs)
-                    assert vinfo["final_info"][i] == info  # every key, as gym_env's step gives it
+                    # every key, as gym_env's step gives it (NaN x or speed: the ego is gone)
+                    final = vinfo["final_info"][i]
+                    assert final.keys() == info.keys()
+                    for k, v in info.items():
+                        assert final[k] == v or (v != v and final[k] != final[k]), k
                     ended += 1
                     obs, info = env.reset()
                 else:
@@ -265,6 +269,35 @@ def test_vector_env_step_error_keeps_the_hand_off_in_step(bad):
         assert obs.shape == (2, 6) and np.all(np.isfinite(obs))
     finally:
         venv.close()
+
+
+def test_a_ctrl_c_sent_to_the_workers_leaves_them_serving():
+    # Ctrl-C in a terminal reaches every process of the group, the workers too; the caller owns
+    # it, so a worker ignores it: the vector environment (steps, episode ends, reset, close) and a
+    # gym_env in a worker go on as if nothing happened
+    import os
+    import signal
+    venv = rampmerge.vector_env(2, config=THREE_VEHICLE, seed=8)
+    env = rampmerge.gym_env(config=THREE_VEHICLE, seed=8, worker=True)
+    try:
+        venv.reset()
+        env.reset()
+        for pid in venv.worker_pids[1:] + [env._core.pid]:
+            os.kill(pid, signal.SIGINT)
+        ends = 0
+        for _ in range(120):  # a few episode ends in each environment
+            _, _, te, tr, _ = venv.step(np.zeros(2))
+            ends += int(te[1] or tr[1])
+        assert ends >= 1
+        venv.reset(seed=3)  # a call after the signal
+        _, _, te, tr, _ = env.step([0.0])
+        env.reset()
+        assert all(_alive(p) for p in venv.worker_pids[1:] + [env._core.pid])
+    finally:
+        pids = venv.worker_pids[1:] + [env._core.pid]
+        venv.close()
+        env.close()
+    assert not any(_alive(p) for p in pids)
 
 
 def test_an_interrupted_call_is_not_answered_by_the_next_one():

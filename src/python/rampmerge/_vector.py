@@ -278,6 +278,8 @@ class VectorEnv:
             self._local.close()
             self._local = None
         _common.release_sumo(self)
+        if getattr(self, "_sync", None) is not None:
+            self._sync.release()  # before the unmap: a step's locals may still hold it
         self._rows = self._columns = self._local_row = self._sync = None
         if getattr(self, "_buffer", None) is not None:
             self._buffer.close()

@@ -203,8 +203,9 @@ class RemoteCore:
 
 class StepBuffer:
     """The shared memory of a vector environment: a 64-byte hand-off slot per environment (see
-    the module comment), then one row per environment holding its action and its step's results
-    (obs, reward, terminated, truncated, x, speed, fault, outcome code).
+    the module comment), then one row per environment holding its action, its step's results
+    (obs, reward, terminated, truncated, x, speed, fault, outcome code) and, when the step ended
+    the episode, the ended step's observation and info (row_dtype's final_* fields).
 
     It is an anonymous memfd mapped by the parent and by each worker (which inherits the
     descriptor), so no name exists in /dev/shm and the memory is freed once the last process
@@ -313,11 +314,13 @@ def _serve_steps(core, row: _StepRow, conn: Connection) -> bool:
     parent is gone. A step's exception goes over the socket before the step is answered."""
     while True:
         try:
-            return _core.sync_serve(core, row.block, row.index, row.bytes, conn.fileno(),
-                                    row.spin_us) == "call"
+            why = _core.sync_serve(core, row.block, row.index, row.bytes, conn.fileno(),
+                                   row.spin_us)
         except BaseException as e:  # noqa: BLE001 - sent back to the parent
             _send_exception(conn, e)
-        _core.sync_finish(row.block, row.index, _core.sync_error)
+            _core.sync_finish(row.block, row.index, _core.sync_error)
+            continue
+        return why == "call"
 
 
 def serve(conn: Connection) -> None:
