@@ -7,12 +7,19 @@ Reads DIR/summary.json (written by `rampmerge test`) for each NAME=DIR argument 
      achievable (the fewest collisions any controller can have; "—" in older summaries);
   2. per gap: the collision frequency (%, policies mixed) of every ego, the cooperatively
      unavoidable cells, the collisions no controller avoids, and the first ego's excess over the
-     cooperative ideal and over the best achievable, as "cells (collisions)".
+     cooperative ideal and over the best achievable, as "cells (collisions)";
+  3. when every DIR also holds bounds.csv and collisions.csv: per ego, the excess over the best
+     achievable at gaps >= --from-gap (15 m: where the paper calls its controller "essentially
+     optimal"), split by traffic policy, as "cells (collisions)" ("—": the grid has no such
+     rows). The bound is exact against constant traffic, clairvoyant against random traffic (it
+     knows each episode's draws) and cooperative against reactive traffic (every vehicle's best
+     joint plan), so only the constant column says what a causal ego surely could remove.
 All results must come from the same grid. README "Results" was made this way, e.g.
 
   tools/compare_tests.py trained=runs/3v/test constant=runs/fixed/constant brake=runs/fixed/brake
 """
 import argparse
+import csv
 import json
 import os
 import sys
@@ -41,6 +48,41 @@ def load(arg):
     return name, path, s
 
 
+BOUND_POLICIES = ("constant", "random", "reactive")
+
+
+def policy_excess(folder, from_gap):
+    """{policy: [cells with excess, excess collisions, rows]} over the cells at gaps >= from_gap,
+    and those cells' count; None when the folder has no bounds.csv or collisions.csv. The bound of a
+    policy's row is as in src/evaluation/eval_table.cpp: constant ego_vs_constant, random
+    ego_vs_random, reactive cooperative (0/1 verdicts times the row's episodes, or a count)."""
+    bounds_path, rows_path = os.path.join(folder, "bounds.csv"), os.path.join(folder, "collisions.csv")
+    if not (os.path.exists(bounds_path) and os.path.exists(rows_path)):
+        return None
+    key = ("gap", "ramp_length", "differential")
+    try:
+        with open(bounds_path) as f:
+            bounds = {tuple(float(r[k]) for k in key): r for r in csv.DictReader(f)}
+        with open(rows_path) as f:
+            rows = list(csv.DictReader(f))
+        cells = [c for c in bounds if c[0] >= from_gap]
+        out = {p: [0, 0, 0] for p in BOUND_POLICIES}
+        for r in rows:
+            cell = tuple(float(r[k]) for k in key)
+            if cell[0] < from_gap or r["policy"] not in out:
+                continue
+            b, episodes = bounds[cell], int(r["episodes"])
+            bound = {"constant": int(b["ego_vs_constant"]) * episodes, "random": int(b["ego_vs_random"]),
+                     "reactive": int(b["cooperative"]) * episodes}[r["policy"]]
+            excess = max(0, int(r["collisions"]) - bound)
+            out[r["policy"]][0] += excess > 0
+            out[r["policy"]][1] += excess
+            out[r["policy"]][2] += 1
+    except (KeyError, ValueError) as e:
+        fail(f"{rows_path} or {bounds_path}: not a `rampmerge test` table ({type(e).__name__}: {e})")
+    return out, len(cells)
+
+
 def gap_label(g):
     return f"{float(g):g}"
 
@@ -50,6 +92,8 @@ def main():
                                  epilog=__doc__.split("\n", 2)[2],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results", nargs="+", metavar="NAME=DIR", help="a name and a `rampmerge test` output folder")
+    ap.add_argument("--from-gap", type=float, default=15.0, metavar="M",
+                    help="table 3 counts the cells at gaps >= M metres (default 15)")
     a = ap.parse_args()
     runs = [load(r) for r in a.results]
 
@@ -87,6 +131,18 @@ def main():
         print("| collisions no controller avoids | " + " | ".join(str(b[g]["unavoidable_episodes"]) for g in gaps) + " |")
         print(f"| {first_name}: excess cells over the best achievable (collisions) | " +
               " | ".join(f"{b[g]['excess_cells']} ({b[g]['excess']})" for g in gaps) + " |")
+
+    split = [policy_excess(os.path.dirname(path), a.from_gap) for _, path, _ in runs]
+    if all(x is not None for x in split):
+        print()
+        kind = {"constant": "exact", "random": "clairvoyant", "reactive": "cooperative"}
+        print(f"| ego | gaps ≥ {a.from_gap:g} m: cells | " +
+              " | ".join(f"excess vs {p} ({kind[p]} bound)" for p in BOUND_POLICIES) + " |")
+        print("|---|---:|" + "---:|" * len(BOUND_POLICIES))
+        for (name, _, _), (out, cells) in zip(runs, split):
+            print(f"| {name} | {cells} | " +
+                  " | ".join(f"{out[p][0]} ({out[p][1]})" if out[p][2] else "—" for p in BOUND_POLICIES) +
+                  " |")
 
 
 if __name__ == "__main__":

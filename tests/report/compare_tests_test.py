@@ -72,6 +72,41 @@ def main():
         assert r.returncode != 0 and "NAME=DIR" in r.stderr, r.stderr
         r = run(tool, "--help")
         assert r.returncode == 0 and "summary.json" in r.stdout, r.stdout
+
+        # table 3, from bounds.csv and collisions.csv: the excess over the best achievable at
+        # gaps >= --from-gap by traffic policy, as "cells (collisions)"; hand-computed below
+        full = os.path.join(tmp, "full")
+        shutil.copytree(a, full)
+        with open(os.path.join(full, "bounds.csv"), "w") as f:
+            f.write("gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
+                    "episodes,best_achievable,collisions,excess\n"
+                    "5,10,0,1,1,3,5,4,5,1\n25,10,0,0,0,2,7,2,6,4\n")
+        with open(os.path.join(full, "collisions.csv"), "w") as f:
+            f.write("gap,ramp_length,differential,policy,episodes,collisions\n"
+                    "5,10,0,constant,1,1\n5,10,0,random,4,4\n"
+                    "25,10,0,constant,1,1\n25,10,0,random,4,4\n25,10,0,reactive,2,1\n")
+        r = run(tool, f"full={full}")
+        assert r.returncode == 0, r.stderr
+        third = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}
+        assert third["ego"][0] == "gaps ≥ 15 m: cells", third["ego"]
+        # gap 25 only: constant 1 > 0, random 4 - 2 = 2, reactive 1 > 0
+        assert third["full"] == ["1", "1 (1)", "1 (2)", "1 (1)"], third["full"]
+        r = run(tool, "--from-gap", "5", f"full={full}")
+        third = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}
+        # gap 5 too: constant 1 - 1 = 0, random 4 - 3 = 1
+        assert third["full"] == ["2", "1 (1)", "2 (3)", "1 (1)"], third["full"]
+        # a grid without reactive traffic reads as a dash; a folder without the CSVs drops table 3
+        with open(os.path.join(full, "collisions.csv"), "w") as f:
+            f.write("gap,ramp_length,differential,policy,episodes,collisions\n25,10,0,constant,1,0\n")
+        r = run(tool, f"full={full}")
+        assert {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}["full"] == \
+            ["1", "0 (0)", "—", "—"], r.stdout
+        r = run(tool, f"full={full}", f"second={b}")
+        assert r.returncode == 0 and len(r.stdout.strip().split("\n\n")) == 2, r.stdout
+        with open(os.path.join(full, "collisions.csv"), "w") as f:
+            f.write("gap,policy\n25,constant\n")
+        r = run(tool, f"full={full}")
+        assert r.returncode != 0 and "collisions.csv" in r.stderr, r.stderr
     finally:
         shutil.rmtree(tmp)
     print("compare_tests: ok")
