@@ -10,6 +10,8 @@
 #include <climits>
 #include <cstring>
 #include <ctime>
+#include <tuple>
+#include <utility>
 
 #include "python/env_core.hpp"
 
@@ -18,17 +20,27 @@ namespace {
 
 constexpr int kSliceMs = 20;  // how long a sleeper sleeps before it looks at the sockets again
 
-unsigned char* slot_of(const py::buffer& block, int index) {
-  py::buffer_info b = block.request(true);
-  const size_t bytes = size_t(b.size) * size_t(b.itemsize);
+// The shared block's address and size. Throws: ValueError unless it is 64-byte aligned.
+std::pair<unsigned char*, size_t> block_memory(const py::buffer& block) {
+  const py::buffer_info b = block.request(true);
+  if (reinterpret_cast<uintptr_t>(b.ptr) % SyncSlot::kSize != 0) {
+    throw py::value_error("vector sync: the shared block is not 64-byte aligned");
+  }
+  return {static_cast<unsigned char*>(b.ptr), size_t(b.size) * size_t(b.itemsize)};
+}
+
+// Slot `index` of a block of `bytes` at `base`. Throws: ValueError for a slot outside it.
+unsigned char* slot_in(unsigned char* base, size_t bytes, int index) {
   if (index < 0 || (size_t(index) + 1) * SyncSlot::kSize > bytes) {
     throw py::value_error("vector sync: slot " + std::to_string(index) +
                           " lies outside the shared block of " + std::to_string(bytes) + " bytes");
   }
-  if (reinterpret_cast<uintptr_t>(b.ptr) % SyncSlot::kSize != 0) {
-    throw py::value_error("vector sync: the shared block is not 64-byte aligned");
-  }
-  return static_cast<unsigned char*>(b.ptr) + size_t(index) * SyncSlot::kSize;
+  return base + size_t(index) * SyncSlot::kSize;
+}
+
+unsigned char* slot_of(const py::buffer& block, int index) {
+  const auto [base, bytes] = block_memory(block);
+  return slot_in(base, bytes, index);
 }
 
 std::atomic_ref<uint32_t> word(unsigned char* slot, size_t offset) {
@@ -97,24 +109,13 @@ SyncParent::SyncParent(const py::object& block, const std::vector<int>& indices,
                        const std::vector<int>& fds, int spin_us)
     : block_(block), indices_(indices), fds_(fds), spin_us_(spin_us) {
   if (fds.size() != indices.size()) throw py::value_error("vector sync: one socket per worker");
-  {
-    const py::buffer_info b = py::reinterpret_borrow<py::buffer>(block).request(true);
-    base_ = static_cast<unsigned char*>(b.ptr);
-    bytes_ = size_t(b.size) * size_t(b.itemsize);
-  }
-  if (reinterpret_cast<uintptr_t>(base_) % SyncSlot::kSize != 0) {
-    throw py::value_error("vector sync: the shared block is not 64-byte aligned");
-  }
+  std::tie(base_, bytes_) = block_memory(py::reinterpret_borrow<py::buffer>(block));
   for (int i : indices_) slot(i);
 }
 
 unsigned char* SyncParent::slot(int index) const {
   if (base_ == nullptr) throw std::runtime_error("vector sync: the shared block was released");
-  if (index < 0 || (size_t(index) + 1) * SyncSlot::kSize > bytes_) {
-    throw py::value_error("vector sync: slot " + std::to_string(index) +
-                          " lies outside the shared block of " + std::to_string(bytes_) + " bytes");
-  }
-  return base_ + size_t(index) * SyncSlot::kSize;
+  return slot_in(base_, bytes_, index);
 }
 
 void SyncParent::post(int index, int cmd) {
