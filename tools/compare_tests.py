@@ -14,6 +14,11 @@ Reads DIR/summary.json (written by `rampmerge test`) for each NAME=DIR argument 
      rows). The bound is exact against constant traffic, clairvoyant against random traffic (it
      knows each episode's draws) and cooperative against reactive traffic (every vehicle's best
      joint plan), so only the constant column says what a causal ego surely could remove.
+  4. with --reference NAME (one of the NAME=DIR arguments, e.g. the `cell_plan` ego, a causal
+     reference: one plan per cell, chosen on other draws): per ego and traffic policy, the cells
+     at gaps >= --from-gap where the ego has more collisions than the reference, and where it has
+     fewer, as "cells (collisions)". Against a causal reference, the first count is excess that a
+     causal controller surely could remove.
 All results must come from the same grid. README "Results" was made this way, e.g.
 
   tools/compare_tests.py trained=runs/3v/test constant=runs/fixed/constant brake=runs/fixed/brake
@@ -83,6 +88,36 @@ def policy_excess(folder, from_gap):
     return out, len(cells)
 
 
+def cell_rows(folder, from_gap):
+    """{(gap, L, d, policy): collisions} of the rows at gaps >= from_gap (collisions.csv)."""
+    path = os.path.join(folder, "collisions.csv")
+    try:
+        with open(path) as f:
+            return {(float(r["gap"]), float(r["ramp_length"]), float(r["differential"]), r["policy"]):
+                    int(r["collisions"]) for r in csv.DictReader(f) if float(r["gap"]) >= from_gap}
+    except OSError as e:
+        fail(f"{path}: {e.strerror}")
+    except (KeyError, ValueError) as e:
+        fail(f"{path}: not a `rampmerge test` table ({type(e).__name__}: {e})")
+
+
+def against_reference(ego, ref):
+    """{policy: [cells above, collisions above, cells below, collisions below, rows]} of ego's
+    rows against the reference's rows of the same cell and policy."""
+    out = {}
+    for key, n in ego.items():
+        if key not in ref:
+            continue
+        o = out.setdefault(key[3], [0, 0, 0, 0, 0])
+        d = n - ref[key]
+        o[0] += d > 0
+        o[1] += max(d, 0)
+        o[2] += d < 0
+        o[3] += max(-d, 0)
+        o[4] += 1
+    return out
+
+
 def gap_label(g):
     return f"{float(g):g}"
 
@@ -94,8 +129,12 @@ def main():
     ap.add_argument("results", nargs="+", metavar="NAME=DIR", help="a name and a `rampmerge test` output folder")
     ap.add_argument("--from-gap", type=float, default=15.0, metavar="M",
                     help="table 3 counts the cells at gaps >= M metres (default 15)")
+    ap.add_argument("--reference", metavar="NAME",
+                    help="table 4: every ego's cells above and below this one's (one of the NAMEs)")
     a = ap.parse_args()
     runs = [load(r) for r in a.results]
+    if a.reference is not None and a.reference not in [name for name, _, _ in runs]:
+        fail(f"--reference '{a.reference}' is none of the NAME=DIR arguments")
 
     first_name, first_path, first = runs[0]
     for name, path, s in runs[1:]:
@@ -143,6 +182,22 @@ def main():
             print(f"| {name} | {cells} | " +
                   " | ".join(f"{out[p][0]} ({out[p][1]})" if out[p][2] else "—" for p in BOUND_POLICIES) +
                   " |")
+
+    if a.reference is not None:
+        rows = {name: cell_rows(os.path.dirname(path), a.from_gap) for name, path, _ in runs}
+        ref = rows[a.reference]
+        pols = [p for p in policies if any(k[3] == p for k in ref)]
+        print()
+        print("| ego | " + " | ".join(f"vs {p}: cells above {a.reference} (collisions) | below" for p in pols) +
+              " |")
+        print("|---|" + "---:|---:|" * len(pols))
+        for name, _, _ in runs:
+            if name == a.reference:
+                continue
+            out = against_reference(rows[name], ref)
+            cells = [f"{out[p][0]} ({out[p][1]}) | {out[p][2]} ({out[p][3]})" if p in out else "— | —"
+                     for p in pols]
+            print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -155,7 +155,8 @@ int run_test(const TestArgs& a, const dist::Ranks& ranks) {
     baselines.push_back(evaluation::EgoSpec::parse(b));
     if (baselines.back().kind == evaluation::EgoSpec::Kind::kCheckpoint) {
       throw ConfigError("--baselines '" + b +
-                        "': a baseline is a fixed ego (constant, accel, brake, random) or ideal");
+                        "': a baseline is a fixed ego (constant, accel, brake, random), ideal or "
+                        "cell_plan");
     }
   }
 
@@ -216,9 +217,9 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--ego", a->ego,
-                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, or ideal "
-                  "(the oracle's plans: "
-                  "the best possible, knowing each random episode's draws)")
+                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, ideal "
+                  "(the oracle's plans: the best possible, knowing each random episode's draws) "
+                  "or cell_plan (one plan per cell, chosen on other draws: a causal reference)")
       ->required()
       ->check(
           parses_with([](const std::string& s) { (void)evaluation::EgoSpec::parse(s); }, "EGO"));
@@ -246,8 +247,8 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
           [](const std::string& s) {
             if (evaluation::EgoSpec::parse(s).kind == evaluation::EgoSpec::Kind::kCheckpoint)
               throw UsageError("--baselines '" + s +
-                               "': a baseline is a fixed ego (constant, accel, brake, random) "
-                               "or ideal");
+                               "': a baseline is a fixed ego (constant, accel, brake, random), "
+                               "ideal or cell_plan");
           },
           "EGO"));
   cmd->add_option("--shield", a->shield,

@@ -6,7 +6,8 @@ namespace rampmerge::evaluation {
 
 namespace {
 constexpr std::string_view kPrefix = "checkpoint:";
-constexpr const char* kForms = "expected constant, accel, brake, random, ideal or checkpoint:PATH";
+constexpr const char* kForms =
+    "expected constant, accel, brake, random, ideal, cell_plan or checkpoint:PATH";
 }  // namespace
 
 std::string EgoSpec::text() const {
@@ -21,9 +22,9 @@ EgoSpec EgoSpec::parse(std::string_view spec) {
     e.name = std::string(spec);
     return e;
   }
-  if (spec == "ideal") {
-    e.kind = Kind::kIdeal;
-    e.name = "ideal";
+  if (spec == "ideal" || spec == "cell_plan") {
+    e.kind = spec == "ideal" ? Kind::kIdeal : Kind::kCellPlan;
+    e.name = std::string(spec);
     return e;
   }
   if (spec.substr(0, kPrefix.size()) == kPrefix) {

@@ -11,17 +11,19 @@ struct EgoSpec {
   enum class Kind {
     kFixed,       // constant (a = 0), accel (a_max), brake (a_min), random (U[a_min, a_max])
     kIdeal,       // the oracle's ego_vs_constant plan of each cell, played open loop
+    kCellPlan,    // a causal reference: one plan per cell and policy, chosen without the test's
+                  // draws (ideal::Oracle::best_shared_plan), played open loop
     kCheckpoint,  // a trained merge network from a checkpoint file
   };
   Kind kind = Kind::kFixed;
-  std::string name = "constant";     // fixed: the policy name; else "ideal" or "checkpoint"
+  std::string name = "constant";  // fixed: the policy name; else "ideal", "cell_plan", "checkpoint"
   std::filesystem::path checkpoint;  // kCheckpoint only
 
   // The spec as it was written: "constant", "ideal", "checkpoint:runs/x/ckpt_000025000.ckpt".
   std::string text() const;
 
-  // Parses constant|accel|brake|random|ideal|checkpoint:PATH. Does not open the checkpoint.
-  // Throws: ConfigError naming the spec and the accepted forms.
+  // Parses constant|accel|brake|random|ideal|cell_plan|checkpoint:PATH. Does not open the
+  // checkpoint. Throws: ConfigError naming the spec and the accepted forms.
   static EgoSpec parse(std::string_view spec);
 
   bool operator==(const EgoSpec&) const = default;

@@ -29,7 +29,8 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
     case EgoSpec::Kind::kFixed:
       ego_ = custom_ego ? std::move(custom_ego) : policy::make_fixed_ego_policy(ego.name, lim);
       break;
-    case EgoSpec::Kind::kIdeal: break;
+    case EgoSpec::Kind::kIdeal:
+    case EgoSpec::Kind::kCellPlan: break;
     case EgoSpec::Kind::kCheckpoint:
       ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config);
       break;
@@ -103,7 +104,9 @@ EvalTable StandardTest::empty_table() const {
 ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& cells,
                                const std::function<void()>& on_cell, const EpisodeHook& hook) {
   env::Controllers controllers;
-  controllers.merge = ego_spec_.kind == EgoSpec::Kind::kIdeal ? &plan_ : ego_.get();
+  const bool plays_plans =
+      ego_spec_.kind == EgoSpec::Kind::kIdeal || ego_spec_.kind == EgoSpec::Kind::kCellPlan;
+  controllers.merge = plays_plans ? &plan_ : ego_.get();
   controllers.traffic = {constant_.get(), random_.get(), reactive_.get()};
   std::optional<safety::RssShield> shield;
   if (rss_shield_) {
@@ -133,18 +136,29 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
     // seeds by the cell's index within its speed: every speed replays the same draws
     const uint64_t seed_cell = uint64_t(c % cells_per_speed);
 
-    // the ideal tables' verdicts; the ideal ego plays the ego_vs_constant plan
+    // the ideal tables' verdicts; the ideal and cell_plan egos play the ego_vs_constant plan
+    // against constant and reactive traffic
     const ideal::CellSolution sol = oracle_.solve(cell);
     CellIdeal verdict{
         int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0, {}};
 
     // the episodes of one row: `per_episode_bound`, the ideal ego plays each episode's best plan
-    // and the row's bound counts the episodes no merge controller keeps free of a collision
+    // and the row's bound counts the episodes no merge controller keeps free of a collision; the
+    // cell_plan ego plays one plan, the best on as many other draws (stream "cell_plan/")
     auto run_row = [&](CellStats s, const scenario::Scenario& sc, const std::string& name, int n,
                        bool per_episode_bound) {
       s.cell = int64_t(c);
       const std::string stream = "test/" + name;
       plan_.set(sol.ego_vs_constant.ego, sol.ego_vs_constant.front_merge);
+      const bool cell_plan = ego_spec_.kind == EgoSpec::Kind::kCellPlan && per_episode_bound;
+      if (cell_plan) {
+        std::vector<uint64_t> others(static_cast<size_t>(n));
+        for (int e = 0; e < n; ++e)
+          others[size_t(e)] =
+              derive_seed(config_.seed, "cell_plan/" + name, seed_cell * uint64_t(n) + uint64_t(e));
+        const ideal::SharedPlan p = oracle_.best_shared_plan(sc, others);
+        plan_.set(p.ego, p.front_merge);
+      }
       const int64_t interventions_before = shield ? shield->interventions() : 0;
       int64_t unavoidable = 0;
       std::vector<std::string> merge_vehicles;
@@ -156,7 +170,7 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
           // ego plays exactly that
           const ideal::Verdict v = oracle_.solve_random_episode(sc, seed);
           unavoidable += v.unavoidable;
-          plan_.set(v.ego, v.front_merge);
+          if (!cell_plan) plan_.set(v.ego, v.front_merge);
         }
         env::StepObserver* observer = hook ? hook(cell, name, e, seed) : nullptr;
         const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);

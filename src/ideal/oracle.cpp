@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <limits>
 #include <sstream>
 
@@ -480,7 +481,7 @@ CellSolution Oracle::solve(const scenario::GridCell& cell) {
   return s;
 }
 
-Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed) {
+Drivers Oracle::random_drivers(const scenario::Scenario& sc, uint64_t seed) {
   Drivers d;
   d.by_slot.assign(sc.vehicles.size(), Driver::constant_rule());
   for (size_t s = 0; s < sc.vehicles.size(); ++s) {
@@ -491,7 +492,73 @@ Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed
   }
   d.stream = Driver::spec_policy();
   d.seed = seed;
+  return d;
+}
+
+Verdict Oracle::solve_random_episode(const scenario::Scenario& sc, uint64_t seed) {
+  const Drivers d = random_drivers(sc, seed);
   return search(sc, {{"random seed " + std::to_string(seed), d}}, true, d);
+}
+
+SharedPlan Oracle::best_shared_plan(const scenario::Scenario& sc,
+                                    const std::vector<uint64_t>& seeds) {
+  RM_ASSERT(!seeds.empty(), "a shared plan needs at least one episode");
+  const scenario::VehicleSpec& ego = sc.vehicles.front();
+  const bool front_on_ramp = sc.vehicles.size() > 1 && sc.vehicles[1].role == Role::kFrontMerge;
+
+  // each episode's clairvoyant verdict: the count no pair can beat, and the candidates
+  SharedPlan best;
+  std::vector<Plan> ego_first;
+  std::vector<std::optional<Plan>> fronts;
+  for (uint64_t seed : seeds) {
+    const Verdict v = solve_random_episode(sc, seed);
+    best.unavoidable += v.unavoidable;
+    if (std::find(ego_first.begin(), ego_first.end(), v.ego) == ego_first.end())
+      ego_first.push_back(v.ego);
+    const std::optional<Plan> f = front_on_ramp ? v.front_merge : std::nullopt;
+    if (std::find(fronts.begin(), fronts.end(), f) == fronts.end()) fronts.push_back(f);
+  }
+  // the episodes' own plans first (a good count early prunes the rest), then the strategy set
+  std::vector<Track> tracks;
+  for (const Plan& p : ego_first) tracks.push_back(make_track(p, ego, ego_limits_));
+  for (const Track& t : tracks_for(sc.ramp_length_m, ego)) {
+    if (std::find(ego_first.begin(), ego_first.end(), t.plan) == ego_first.end())
+      tracks.push_back(t);
+  }
+
+  best.collisions = INT_MAX;
+  for (const std::optional<Plan>& front : fronts) {
+    std::deque<Background> bgs;
+    for (uint64_t seed : seeds) {
+      Drivers d = random_drivers(sc, seed);
+      if (front) d.by_slot[1] = Driver::follow(*front);
+      bgs.emplace_back(config_, sc, d);
+    }
+    for (const Track& t : tracks) {
+      int k = 0;
+      for (Background& bg : bgs) {
+        if (!avoids(judge(bg, t, ego).outcome) && ++k >= best.collisions) break;
+      }
+      if (k < best.collisions) {
+        best.collisions = k;
+        best.ego = t.plan;
+        best.front_merge = front;
+        if (k == best.unavoidable) break;
+      }
+    }
+    if (best.collisions == best.unavoidable) break;
+  }
+
+  // the chosen pair, re-run as whole episodes with the ego in the scene all along
+  int whole = 0;
+  for (uint64_t seed : seeds) {
+    Drivers d = random_drivers(sc, seed);
+    d.by_slot[0] = Driver::follow(best.ego);
+    if (best.front_merge) d.by_slot[1] = Driver::follow(*best.front_merge);
+    whole += run_episode(config_, sc, d).outcome == Outcome::kCollision;
+  }
+  RM_ASSERT(whole == best.collisions, "shared-plan search disagrees with whole episodes");
+  return best;
 }
 
 std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options) {

@@ -56,6 +56,14 @@ struct Verdict {
   bool operator==(const Verdict&) const = default;
 };
 
+// One plan pair for every episode of a cell (Oracle::best_shared_plan).
+struct SharedPlan {
+  Plan ego;
+  std::optional<Plan> front_merge;  // full scene, when the front merge vehicle starts on the ramp
+  int collisions = 0;               // the pair's merge collisions over the seeds it was chosen on
+  int unavoidable = 0;              // of those seeds, the episodes no plan avoids (clairvoyant)
+};
+
 // Both tables for one grid cell.
 struct CellSolution {
   scenario::GridCell cell;
@@ -101,6 +109,17 @@ class Oracle {
   // count (its plans reach every crossing time; docs).
   Verdict solve_random_episode(const scenario::Scenario& scenario, uint64_t seed);
 
+  // One causal reference against random traffic: the single plan (and, in the full scene, the
+  // single front merge plan) with the fewest merge collisions over the episodes of `seeds`, each
+  // drawn as solve_random_episode draws it. A controller that knows the cell but not the draws
+  // can play it, so, chosen on seeds other than the test's and played on the test's, it is a
+  // causal controller's score, where solve_random_episode is clairvoyant. The search: every ego
+  // plan of the strategy set (and each episode's clairvoyant plan) against each front merge plan
+  // that some episode's clairvoyant verdict chose; it stops early when the pair reaches the
+  // clairvoyant count. Precondition as for solve_random_episode.
+  SharedPlan best_shared_plan(const scenario::Scenario& scenario,
+                              const std::vector<uint64_t>& seeds);
+
   // The traffic strategies of the cooperative table for a scenario (the constant rule first).
   std::vector<TrafficStrategy> traffic_strategies(const scenario::Scenario& scenario) const;
 
@@ -139,6 +158,8 @@ class Oracle {
   Verdict refine(const scenario::Scenario& sc, Background& bg, const std::vector<Track>& tracks,
                  const std::optional<Plan>& front, const std::string& traffic);
   void verify(const scenario::Scenario& sc, const Verdict& v, const Drivers& traffic) const;
+  // The drivers of one random episode: every traffic vehicle drives its spec's policy.
+  static Drivers random_drivers(const scenario::Scenario& sc, uint64_t seed);
 
   config::Config config_;
   SearchOptions options_;

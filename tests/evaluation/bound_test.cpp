@@ -1,7 +1,8 @@
 // No controller scores below the best achievable: on the full standard grid of every scene, every
-// fixed ego and the `ideal` ego have no cell below any ideal table (docs/model.md §6 and §8: the
-// tables, the bound and the test count exactly the same events, merge collisions). The `ideal`
-// ego reaches the bound exactly against constant and random traffic.
+// fixed ego, the `ideal` ego and the `cell_plan` ego have no cell below any ideal table
+// (docs/model.md §6 and §8: the tables, the bound and the test count exactly the same events,
+// merge collisions). The `ideal` ego reaches the bound exactly against constant and random
+// traffic; the causal `cell_plan` ego only against constant traffic.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -65,12 +66,18 @@ TEST_P(NoEgoBelowTheBound, OnTheFullGrid) {
     EXPECT_EQ(j["ideal"]["ego_vs_constant"]["excess"], 0) << k.scene;
     EXPECT_EQ(j["ideal"]["ego_vs_random"]["excess"], 0) << k.scene;
   }
+  if (std::string(k.ego) == "cell_plan") {
+    // the causal reference plays the ideal plans against constant traffic; against random
+    // traffic one plan per cell, chosen on other draws, stays above the clairvoyant bound
+    EXPECT_EQ(j["ideal"]["ego_vs_constant"]["excess"], 0) << k.scene;
+    EXPECT_GT(j["ideal"]["ego_vs_random"]["excess"], 0) << k.scene;
+  }
 }
 
 std::vector<Case> cases() {
   std::vector<Case> out;
   for (const char* scene : {"two_vehicle", "three_vehicle", "full_scene"}) {
-    for (const char* ego : {"constant", "accel", "brake", "random", "ideal"})
+    for (const char* ego : {"constant", "accel", "brake", "random", "ideal", "cell_plan"})
       out.push_back({scene, ego});
   }
   return out;

@@ -94,6 +94,41 @@ void expect_sumo_reproduces_random_episodes(const std::string& scene, int episod
   EXPECT_LT(unavoidable, episodes / 4);
 }
 
+// The causal reference against random traffic (Oracle::best_shared_plan): one plan per cell,
+// played in SUMO against each episode it was chosen on, collides exactly as often as the oracle
+// counted. Every `stride`-th cell of the grid.
+void expect_sumo_reproduces_shared_plans(const std::string& scene, size_t stride, int episodes) {
+  IdealEgoWorld w(testing::shipped_config(scene), config::TrafficPolicy::kRandom);
+  const config::Config& c = w.world.config;
+  int collisions = 0, above_clairvoyant = 0;
+  const auto grid = scenario::test_grid(c.test);
+  for (size_t i = 0; i < grid.size(); i += stride) {
+    const auto& cell = grid[i];
+    const auto sc = scenario::test_scenario(c, cell, config::TrafficPolicy::kRandom);
+    std::vector<uint64_t> seeds;
+    for (int e = 0; e < episodes; ++e)
+      seeds.push_back(derive_seed(c.seed, "ideal_sumo_test/shared", i * 100 + size_t(e)));
+    const SharedPlan p = w.oracle.best_shared_plan(sc, seeds);
+    w.plan.set(p.ego, p.front_merge);
+    int k = 0;
+    for (uint64_t seed : seeds) k += w.run(sc, seed).outcome == reward::Outcome::kCollision;
+    EXPECT_EQ(k, p.collisions) << scene << " gap " << cell.gap_m << " L " << cell.ramp_length_m
+                               << " d " << cell.differential_m << ", plan " << p.ego.describe();
+    collisions += k;
+    above_clairvoyant += p.collisions > p.unavoidable;
+  }
+  EXPECT_GT(collisions, 0);
+  EXPECT_GT(above_clairvoyant, 0);  // cells where one plan cannot serve every draw
+}
+
+TEST(IdealEgoInSumo, ReproducesThreeVehicleSharedPlans) {
+  expect_sumo_reproduces_shared_plans("three_vehicle", 1, 4);
+}
+
+TEST(IdealEgoInSumo, ReproducesFullSceneSharedPlans) {
+  expect_sumo_reproduces_shared_plans("full_scene", 5, 3);
+}
+
 TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) {
   expect_sumo_reproduces_the_table("three_vehicle");
 }

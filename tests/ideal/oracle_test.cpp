@@ -195,6 +195,47 @@ TEST(Oracle, RandomEpisodeVerdictAgreesWithAFineSweepOfWholeEpisodes) {
   EXPECT_LT(unavoidable, n);
 }
 
+// The causal reference (best_shared_plan): one plan for all of a cell's random episodes. Its
+// count, re-counted on whole episodes, is what it says; it never beats the clairvoyant count; and
+// no constant plan of the strategy grid nor any episode's own clairvoyant plan does better over
+// the same episodes. In some cells no single plan serves every draw, so the two references differ.
+TEST(Oracle, SharedPlanIsTheBestSinglePlanAndNeverBeatsClairvoyance) {
+  const auto c = scene("three_vehicle");
+  Oracle o(c);
+  int differ = 0;
+  for (const Cell& cell : {Cell{15, 30, 0}, Cell{15, 50, 15}, Cell{25, 30, 0}, Cell{5, 10, 5},
+                           Cell{5, 20, 5}, Cell{5, 40, 10}, Cell{10, 60, -10}}) {
+    const auto [g, L, d] = cell;
+    const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
+    const std::vector<uint64_t> seeds{11, 12, 13, 14, 15, 16, 17, 18};
+    const SharedPlan p = o.best_shared_plan(sc, seeds);
+    auto collisions = [&](const Plan& plan) {
+      int k = 0;
+      for (uint64_t seed : seeds) {
+        Drivers drivers;
+        drivers.by_slot = {Driver::follow(plan), Driver::random(), Driver::random()};
+        drivers.seed = seed;
+        k += run_episode(c, sc, drivers).outcome == Outcome::kCollision;
+      }
+      return k;
+    };
+    const std::string where = std::to_string(g) + " " + std::to_string(L) + " " + std::to_string(d);
+    int clairvoyant = 0;
+    for (uint64_t seed : seeds) {
+      const Verdict v = o.solve_random_episode(sc, seed);
+      clairvoyant += v.unavoidable;
+      EXPECT_GE(collisions(v.ego), p.collisions) << where << " seed " << seed;
+    }
+    EXPECT_EQ(p.unavoidable, clairvoyant) << where;
+    EXPECT_GE(p.collisions, p.unavoidable) << where;
+    EXPECT_EQ(collisions(p.ego), p.collisions) << where << ", plan " << p.ego.describe();
+    for (int k = -50; k <= 40; ++k)
+      EXPECT_GE(collisions(Plan::constant(k * 0.1)), p.collisions) << where << " a " << k * 0.1;
+    differ += p.collisions > p.unavoidable;
+  }
+  EXPECT_GT(differ, 0);
+}
+
 TEST(Oracle, CooperativeAvoidsWhateverTheEgoAvoidsAgainstConstantTraffic) {
   for (const char* name : {"two_vehicle", "three_vehicle"}) {
     const auto cells = solve_grid(scene(name));

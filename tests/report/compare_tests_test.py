@@ -20,6 +20,12 @@ def rows(text):
     return [[c.strip() for c in line.strip().strip("|").split("|")] for line in text.splitlines() if line.startswith("|")]
 
 
+def write_rows(folder, lines):
+    """collisions.csv of `folder`, with `lines` after its header."""
+    with open(os.path.join(folder, "collisions.csv"), "w") as f:
+        f.write("gap,ramp_length,differential,policy,episodes,collisions\n" + "".join(line + "\n" for line in lines))
+
+
 def main():
     tool, data = sys.argv[1], sys.argv[2]
     a, b = os.path.join(data, "compare_a"), os.path.join(data, "compare_b")
@@ -81,10 +87,8 @@ def main():
             f.write("gap,ramp_length,differential,cooperative,ego_vs_constant,ego_vs_random,"
                     "episodes,best_achievable,collisions,excess\n"
                     "5,10,0,1,1,3,5,4,5,1\n25,10,0,0,0,2,7,2,6,4\n")
-        with open(os.path.join(full, "collisions.csv"), "w") as f:
-            f.write("gap,ramp_length,differential,policy,episodes,collisions\n"
-                    "5,10,0,constant,1,1\n5,10,0,random,4,4\n"
-                    "25,10,0,constant,1,1\n25,10,0,random,4,4\n25,10,0,reactive,2,1\n")
+        write_rows(full, ["5,10,0,constant,1,1", "5,10,0,random,4,4", "25,10,0,constant,1,1",
+                          "25,10,0,random,4,4", "25,10,0,reactive,2,1"])
         r = run(tool, f"full={full}")
         assert r.returncode == 0, r.stderr
         third = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}
@@ -95,9 +99,22 @@ def main():
         third = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}
         # gap 5 too: constant 1 - 1 = 0, random 4 - 3 = 1
         assert third["full"] == ["2", "1 (1)", "2 (3)", "1 (1)"], third["full"]
+        # table 4, --reference: each ego's cells above and below the reference's, per policy
+        ref = os.path.join(tmp, "ref")
+        shutil.copytree(full, ref)
+        write_rows(ref, ["5,10,0,constant,1,0", "5,10,0,random,4,0", "25,10,0,constant,1,0",
+                         "25,10,0,random,4,6", "25,10,0,reactive,2,1"])
+        r = run(tool, "--reference", "ref", f"full={full}", f"ref={ref}")
+        assert r.returncode == 0, r.stderr
+        fourth = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[3])}
+        assert "ref" not in fourth, fourth
+        assert fourth["ego"][0] == "vs constant: cells above ref (collisions)", fourth["ego"]
+        # gap 25 only: constant 1 over 0, random 4 under 6, reactive equal
+        assert fourth["full"] == ["1 (1)", "0 (0)", "0 (0)", "1 (2)", "0 (0)", "0 (0)"], fourth["full"]
+        r = run(tool, "--reference", "nobody", f"full={full}")
+        assert r.returncode != 0 and "'nobody'" in r.stderr, r.stderr
         # a grid without reactive traffic reads as a dash; a folder without the CSVs drops table 3
-        with open(os.path.join(full, "collisions.csv"), "w") as f:
-            f.write("gap,ramp_length,differential,policy,episodes,collisions\n25,10,0,constant,1,0\n")
+        write_rows(full, ["25,10,0,constant,1,0"])
         r = run(tool, f"full={full}")
         assert {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}["full"] == \
             ["1", "0 (0)", "—", "—"], r.stdout
