@@ -155,8 +155,8 @@ int run_test(const TestArgs& a, const dist::Ranks& ranks) {
     baselines.push_back(evaluation::EgoSpec::parse(b));
     if (baselines.back().kind == evaluation::EgoSpec::Kind::kCheckpoint) {
       throw ConfigError("--baselines '" + b +
-                        "': a baseline is a fixed ego (constant, accel, brake, random), ideal or "
-                        "cell_plan");
+                        "': a baseline is a fixed ego (constant, accel, brake, random) or a "
+                        "reference (ideal, cell_plan, replan)");
     }
   }
 
@@ -216,10 +216,12 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
   cmd->add_option("--config", a->config, "Config file (TOML), e.g. configs/three_vehicle.toml")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--ego", a->ego,
-                  "Merge controller: constant | accel | brake | random | checkpoint:PATH, ideal "
-                  "(the oracle's plans: the best possible, knowing each random episode's draws) "
-                  "or cell_plan (one plan per cell, chosen on other draws: a causal reference)")
+  cmd->add_option(
+         "--ego", a->ego,
+         "Merge controller: constant | accel | brake | random | checkpoint:PATH, ideal "
+         "(the oracle's plans: the best possible, knowing each random episode's draws), "
+         "cell_plan (one plan per cell, chosen on other draws: a causal reference) or replan "
+         "(replans every 0.5 s over sampled futures: a closed-loop causal reference)")
       ->required()
       ->check(
           parses_with([](const std::string& s) { (void)evaluation::EgoSpec::parse(s); }, "EGO"));
@@ -247,8 +249,8 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
           [](const std::string& s) {
             if (evaluation::EgoSpec::parse(s).kind == evaluation::EgoSpec::Kind::kCheckpoint)
               throw UsageError("--baselines '" + s +
-                               "': a baseline is a fixed ego (constant, accel, brake, random), "
-                               "ideal or cell_plan");
+                               "': a baseline is a fixed ego (constant, accel, brake, random) "
+                               "or a reference (ideal, cell_plan, replan)");
           },
           "EGO"));
   cmd->add_option("--shield", a->shield,

@@ -7,7 +7,7 @@ namespace rampmerge::evaluation {
 namespace {
 constexpr std::string_view kPrefix = "checkpoint:";
 constexpr const char* kForms =
-    "expected constant, accel, brake, random, ideal, cell_plan or checkpoint:PATH";
+    "expected constant, accel, brake, random, ideal, cell_plan, replan or checkpoint:PATH";
 }  // namespace
 
 std::string EgoSpec::text() const {
@@ -22,10 +22,14 @@ EgoSpec EgoSpec::parse(std::string_view spec) {
     e.name = std::string(spec);
     return e;
   }
-  if (spec == "ideal" || spec == "cell_plan") {
-    e.kind = spec == "ideal" ? Kind::kIdeal : Kind::kCellPlan;
-    e.name = std::string(spec);
-    return e;
+  for (const auto& [text, kind] :
+       {std::pair{"ideal", Kind::kIdeal}, std::pair{"cell_plan", Kind::kCellPlan},
+        std::pair{"replan", Kind::kReplan}}) {
+    if (spec == text) {
+      e.kind = kind;
+      e.name = text;
+      return e;
+    }
   }
   if (spec.substr(0, kPrefix.size()) == kPrefix) {
     const std::string_view path = spec.substr(kPrefix.size());

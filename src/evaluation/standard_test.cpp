@@ -30,7 +30,8 @@ StandardTest::StandardTest(const config::Config& config, const EgoSpec& ego,
       ego_ = custom_ego ? std::move(custom_ego) : policy::make_fixed_ego_policy(ego.name, lim);
       break;
     case EgoSpec::Kind::kIdeal:
-    case EgoSpec::Kind::kCellPlan: break;
+    case EgoSpec::Kind::kCellPlan:
+    case EgoSpec::Kind::kReplan: break;
     case EgoSpec::Kind::kCheckpoint:
       ego_ = load_network_policy(ego.checkpoint, Network::kMerge, config);
       break;
@@ -104,8 +105,9 @@ EvalTable StandardTest::empty_table() const {
 ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& cells,
                                const std::function<void()>& on_cell, const EpisodeHook& hook) {
   env::Controllers controllers;
-  const bool plays_plans =
-      ego_spec_.kind == EgoSpec::Kind::kIdeal || ego_spec_.kind == EgoSpec::Kind::kCellPlan;
+  const bool plays_plans = ego_spec_.kind == EgoSpec::Kind::kIdeal ||
+                           ego_spec_.kind == EgoSpec::Kind::kCellPlan ||
+                           ego_spec_.kind == EgoSpec::Kind::kReplan;
   controllers.merge = plays_plans ? &plan_ : ego_.get();
   controllers.traffic = {constant_.get(), random_.get(), reactive_.get()};
   std::optional<safety::RssShield> shield;
@@ -136,8 +138,8 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
     // seeds by the cell's index within its speed: every speed replays the same draws
     const uint64_t seed_cell = uint64_t(c % cells_per_speed);
 
-    // the ideal tables' verdicts; the ideal and cell_plan egos play the ego_vs_constant plan
-    // against constant and reactive traffic
+    // the ideal tables' verdicts; the ideal, cell_plan and replan egos play the ego_vs_constant
+    // plan against constant and reactive traffic
     const ideal::CellSolution sol = oracle_.solve(cell);
     CellIdeal verdict{
         int64_t(c), sol.cooperative.unavoidable, sol.ego_vs_constant.unavoidable, 0, {}};
@@ -170,7 +172,13 @@ ShardResults StandardTest::run(env::MergeEnv& env, const std::vector<size_t>& ce
           // ego plays exactly that
           const ideal::Verdict v = oracle_.solve_random_episode(sc, seed);
           unavoidable += v.unavoidable;
-          if (!cell_plan) plan_.set(v.ego, v.front_merge);
+          if (ego_spec_.kind == EgoSpec::Kind::kReplan) {
+            // decides as it goes, from what the episode has shown so far
+            const ideal::Verdict r = oracle_.replan_episode(sc, seed);
+            plan_.set(r.ego, r.front_merge);
+          } else if (!cell_plan) {
+            plan_.set(v.ego, v.front_merge);
+          }
         }
         env::StepObserver* observer = hook ? hook(cell, name, e, seed) : nullptr;
         const env::EpisodeStats st = runner.run(env, sc, seed, controllers, observer);

@@ -11,6 +11,7 @@
 #include "core/assert.hpp"
 #include "core/format.hpp"
 #include "core/kinematics.hpp"
+#include "core/rng.hpp"
 
 namespace rampmerge::ideal {
 
@@ -559,6 +560,115 @@ SharedPlan Oracle::best_shared_plan(const scenario::Scenario& sc,
   }
   RM_ASSERT(whole == best.collisions, "shared-plan search disagrees with whole episodes");
   return best;
+}
+
+Verdict Oracle::replan_episode(const scenario::Scenario& sc, uint64_t seed, int every_steps,
+                               int futures) {
+  return replan_episode(sc, random_drivers(sc, seed), every_steps, futures);
+}
+
+Verdict Oracle::replan_episode(const scenario::Scenario& sc, const Drivers& traffic,
+                               int every_steps, int futures) {
+  RM_ASSERT(every_steps >= 1 && futures >= 1, "replanning needs a period and a future");
+  const uint64_t seed = traffic.seed;
+  const scenario::VehicleSpec& ego = sc.vehicles.front();
+  const double g = options_.good_margin_m;
+  auto future_seed = [&](int step, int k) {
+    return derive_seed(seed, "replan", uint64_t(step) * uint64_t(futures) + uint64_t(k));
+  };
+
+  // the futures of a decision at step t: the traffic's own past up to t, then fresh draws
+  auto future = [&](const Drivers& base, int t, int k) {
+    Drivers d = base;
+    while (!d.reseeds.empty() && d.reseeds.back().step >= t) d.reseeds.pop_back();
+    d.reseeds.push_back({t, future_seed(t, k)});
+    return d;
+  };
+
+  // the full scene's front merge vehicle decides first, each time, from its constant plans: the
+  // one with the fewest of its own merge collisions over the futures, counted until kFrontWatch
+  // steps after its crossing (its later driving ends few episodes); it stops deciding after that
+  const bool has_front = sc.vehicles.size() > 1 && sc.vehicles[1].role == Role::kFrontMerge;
+  constexpr int kFrontWatch = 20;
+  std::vector<Plan> front_bases;
+  for (const Plan& p : front_plans_) {
+    if (p.is_constant()) front_bases.push_back(p);
+  }
+  std::optional<Plan> front;
+  std::vector<double> front_committed;
+  int front_watch_end = INT_MAX;  // the step after which the front merge vehicle stops deciding
+
+  Drivers truth = traffic;
+  std::vector<double> committed;  // the ego's accelerations of the steps decided so far
+  for (int t = 0;; t += every_steps) {
+    if (has_front && t <= front_watch_end) {
+      int best_n = INT_MAX;
+      for (const Plan& base : front_bases) {
+        Plan p = base;
+        p.prefix = front_committed;
+        const int cross = make_track(p, sc.vehicles[1], config_.scene.limits).cross_step;
+        const int until = std::min(config_.scene.max_steps,
+                                   (cross > 0 ? cross : config_.scene.max_steps) + kFrontWatch);
+        int n = 0;
+        for (int k = 0; k < futures && n <= best_n; ++k) {
+          Drivers d = future(truth, t, k);
+          d.by_slot[1] = Driver::follow(p);
+          Background bg(config_, sc, d);
+          n += bg.extend(until) == bg.end_step && bg.rollout.outcome() == Outcome::kCollision;
+        }
+        if (n < best_n) {
+          best_n = n;
+          front = std::move(p);
+          front_watch_end = until;
+          if (best_n == 0) break;
+        }
+      }
+      truth.by_slot[1] = Driver::follow(*front);
+    }
+
+    std::deque<Background> bgs;
+    for (int k = 0; k < futures; ++k) bgs.emplace_back(config_, sc, future(truth, t, k));
+    int best_n = INT_MAX;
+    double best_margin = -kInf;
+    Plan best;
+    for (const Plan& base : ego_plans_) {
+      Plan p = base;
+      p.prefix = committed;
+      const Track track = make_track(p, ego, ego_limits_);
+      int n = 0;
+      double margin = kInf;
+      for (Background& bg : bgs) {
+        const Judgement j = judge(bg, track, ego);
+        n += !avoids(j.outcome);
+        margin = std::min(margin, std::min(j.margin_m, g));
+        if (n > best_n) break;
+      }
+      if (n < best_n || (n == best_n && margin > best_margin)) {
+        best_n = n;
+        best_margin = margin;
+        best = std::move(p);
+        if (best_n == 0 && best_margin >= g) break;
+      }
+    }
+    // commit the decision's steps; the episode's own draws say whether it ends before the next
+    Drivers d = truth;
+    d.by_slot[0] = Driver::follow(best);
+    const RolloutResult r = run_episode(config_, sc, d);
+    if (r.steps <= t + every_steps) {
+      Verdict v;
+      v.unavoidable = r.outcome == Outcome::kCollision;
+      v.outcome = r.outcome;
+      v.steps = r.steps;
+      v.ego = best;
+      v.front_merge = front;
+      v.traffic = "random seed " + std::to_string(seed) + ", replanned";
+      return v;
+    }
+    for (int n = t; n < t + every_steps; ++n) {
+      committed.push_back(best.accel(n));
+      if (front) front_committed.push_back(front->accel(n));
+    }
+  }
 }
 
 std::vector<CellSolution> solve_grid(const config::Config& config, const SearchOptions& options) {

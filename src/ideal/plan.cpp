@@ -12,9 +12,12 @@ namespace rampmerge::ideal {
 namespace {}  // namespace
 
 std::string Plan::describe() const {
-  if (is_constant()) return "const " + format::number(a1_mps2);
-  return "bang " + format::number(a1_mps2) + " x" + std::to_string(switch_step) + " then " +
-         format::number(a2_mps2);
+  const std::string before =
+      prefix.empty() ? "" : std::to_string(prefix.size()) + " steps decided, then ";
+  if (switch_step == kNever || a1_mps2 == a2_mps2)
+    return before + "const " + format::number(a1_mps2);
+  return before + "bang " + format::number(a1_mps2) + " x" + std::to_string(switch_step) +
+         " then " + format::number(a2_mps2);
 }
 
 std::vector<Plan> merge_strategies(const Limits& lim, int max_steps, const StrategyOptions& opt) {

@@ -24,7 +24,8 @@ Rollout::Rollout(const config::Config& config, const scenario::Scenario& scenari
       stream_driver_(drivers.stream),
       constant_rule_(config.scene.limits),
       rules_(reward::step_rules(config.scene)),
-      rng_(drivers.seed) {
+      rng_(drivers.seed),
+      reseeds_(std::move(drivers.reseeds)) {
   RM_ASSERT(drivers_.size() == specs_.size(), "one driver per scenario slot");
   // the start state, in slot order, as the bridge reads it after inserting every vehicle
   for (int slot = 0; slot < int(specs_.size()); ++slot) {
@@ -82,6 +83,10 @@ void Rollout::step() {
 
   // every vehicle decides from the same snapshot, then all move (MergeEnv::step); the constant
   // rule is TivConstant itself in small scenes, its batch form in long streams
+  while (next_reseed_ < reseeds_.size() && reseeds_[next_reseed_].step <= now_.step) {
+    rng_.seed(reseeds_[next_reseed_].seed);
+    ++next_reseed_;
+  }
   const size_t n = now_.vehicles.size();
   accel_.assign(size_t(num_slots()), 0.0);
   const bool batch = n > kBatchFrom;

@@ -52,10 +52,19 @@ void constant_rule_brakes(const TrafficSnapshot& snap,
 // snapshot order, as EpisodeRunner draws policy::UniformRandom from MergeEnv's RNG reset with the
 // episode seed. With a merge controller that draws nothing (a network without noise, a plan) the
 // SUMO episode and the rollout see the same traffic accelerations, whatever the ego does.
+//
+// `reseeds` (by step, ascending): before the draws of that step the RNG is seeded anew, so the
+// episode's own traffic runs up to there and one possible future after (Oracle::replan_episode).
+struct Reseed {
+  int step = 0;
+  uint64_t seed = 0;
+  bool operator==(const Reseed&) const = default;
+};
 struct Drivers {
   std::vector<Driver> by_slot;
   Driver stream = Driver::constant_rule();
   uint64_t seed = 0;
+  std::vector<Reseed> reseeds;
 };
 
 // The oracle's world: the same discrete-time step as MergeEnv::step, with SUMO replaced by the
@@ -97,6 +106,8 @@ class Rollout {
   reward::StepRules rules_;
   observation::Observation no_obs_;  // TivConstant reads the snapshot, not the state vector
   Rng rng_;                          // random drivers' draws (test scenarios' streams draw nothing)
+  std::vector<Reseed> reseeds_;
+  size_t next_reseed_ = 0;
   TrafficSnapshot before_;
   TrafficSnapshot now_;
   std::vector<double> accel_;  // by slot

@@ -1,8 +1,8 @@
 // No controller scores below the best achievable: on the full standard grid of every scene, every
-// fixed ego, the `ideal` ego and the `cell_plan` ego have no cell below any ideal table
-// (docs/model.md §6 and §8: the tables, the bound and the test count exactly the same events,
-// merge collisions). The `ideal` ego reaches the bound exactly against constant and random
-// traffic; the causal `cell_plan` ego only against constant traffic.
+// fixed ego, the `ideal` ego and the causal `cell_plan` and `replan` egos have no cell below any
+// ideal table (docs/model.md §6 and §8: the tables, the bound and the test count exactly the
+// same events, merge collisions). The `ideal` ego reaches the bound exactly against constant and
+// random traffic; the causal egos only against constant traffic.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -66,10 +66,12 @@ TEST_P(NoEgoBelowTheBound, OnTheFullGrid) {
     EXPECT_EQ(j["ideal"]["ego_vs_constant"]["excess"], 0) << k.scene;
     EXPECT_EQ(j["ideal"]["ego_vs_random"]["excess"], 0) << k.scene;
   }
-  if (std::string(k.ego) == "cell_plan") {
-    // the causal reference plays the ideal plans against constant traffic; against random
-    // traffic one plan per cell, chosen on other draws, stays above the clairvoyant bound
+  if (std::string(k.ego) == "cell_plan" || std::string(k.ego) == "replan") {
+    // the causal references play the ideal plans against constant traffic
     EXPECT_EQ(j["ideal"]["ego_vs_constant"]["excess"], 0) << k.scene;
+  }
+  if (std::string(k.ego) == "cell_plan") {
+    // and one plan per cell, chosen on other draws, stays above the clairvoyant bound
     EXPECT_GT(j["ideal"]["ego_vs_random"]["excess"], 0) << k.scene;
   }
 }
@@ -79,6 +81,9 @@ std::vector<Case> cases() {
   for (const char* scene : {"two_vehicle", "three_vehicle", "full_scene"}) {
     for (const char* ego : {"constant", "accel", "brake", "random", "ideal", "cell_plan"})
       out.push_back({scene, ego});
+    // the closed-loop reference searches every 0.5 s: the small scenes only (the full scene's
+    // long streams make its grid take minutes; IdealEgoInSumo samples it)
+    if (std::string(scene) != "full_scene") out.push_back({scene, "replan"});
   }
   return out;
 }

@@ -173,6 +173,7 @@ TEST(EgoSpec, ParsesEveryFormAndRefusesOthers) {
   EXPECT_EQ(EgoSpec::parse("ideal").kind, EgoSpec::Kind::kIdeal);
   EXPECT_EQ(EgoSpec::parse("cell_plan").kind, EgoSpec::Kind::kCellPlan);
   EXPECT_EQ(EgoSpec::parse("cell_plan").text(), "cell_plan");
+  EXPECT_EQ(EgoSpec::parse("replan").kind, EgoSpec::Kind::kReplan);
   const EgoSpec c = EgoSpec::parse("checkpoint:runs/a b/ckpt.bin");
   EXPECT_EQ(c.kind, EgoSpec::Kind::kCheckpoint);
   EXPECT_EQ(c.checkpoint, std::filesystem::path("runs/a b/ckpt.bin"));

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 
 #include "agent/ddpg_agent.hpp"
 #include "agent/state_record.hpp"
@@ -167,10 +168,11 @@ TEST(StandardTest, RunsEveryCellUnderEachPolicyWithTheIdealVerdicts) {
   }
 }
 
-// The cell_plan ego, the causal reference: against constant traffic it plays the ideal ego's
-// plans; against random traffic one plan per cell chosen on other draws, so it never scores
-// below the clairvoyant bound, and on a grid with hard random cells it scores above it.
-TEST(StandardTest, TheCellPlanEgoPlaysOnePlanPerCellAndNeverBeatsTheBound) {
+// The causal references: against constant traffic they play the ideal ego's plans; against
+// random traffic cell_plan plays one plan per cell chosen on other draws and replan decides as it
+// goes, so neither scores below the clairvoyant bound; on a grid with hard random cells cell_plan
+// scores above replan.
+TEST(StandardTest, TheCausalReferencesNeverBeatTheBound) {
   config::Config c = small("three_vehicle");
   c.test.gaps_m = {5, 15};
   c.test.ramp_lengths_m = {10, 20};
@@ -178,23 +180,25 @@ TEST(StandardTest, TheCellPlanEgoPlaysOnePlanPerCellAndNeverBeatsTheBound) {
   c.test.random_episodes = 6;
   testing::SumoWorld world(c);
   StandardTest ideal(world.config, EgoSpec::parse("ideal"), std::nullopt);
-  StandardTest causal(world.config, EgoSpec::parse("cell_plan"), std::nullopt);
   std::vector<size_t> cells(ideal.grid().size());
   for (size_t i = 0; i < cells.size(); ++i) cells[i] = i;
   const ShardResults a = ideal.run(*world.env, cells);
-  const ShardResults b = causal.run(*world.env, cells);
-  ASSERT_EQ(a.rows.size(), b.rows.size());
-  EXPECT_EQ(a.ideal, b.ideal);  // the same bounds
-  int64_t above = 0;
-  for (size_t i = 0; i < a.rows.size(); ++i) {
-    if (a.rows[i].policy == TrafficPolicy::kConstant) {
-      EXPECT_EQ(b.rows[i], a.rows[i]) << "cell " << a.rows[i].cell;
-    } else {
-      EXPECT_GE(b.rows[i].collisions, a.rows[i].collisions) << "cell " << a.rows[i].cell;
-      above += b.rows[i].collisions - a.rows[i].collisions;
+  std::map<std::string, int64_t> above;
+  for (const char* ego : {"cell_plan", "replan"}) {
+    StandardTest causal(world.config, EgoSpec::parse(ego), std::nullopt);
+    const ShardResults b = causal.run(*world.env, cells);
+    ASSERT_EQ(a.rows.size(), b.rows.size());
+    EXPECT_EQ(a.ideal, b.ideal);  // the same bounds
+    for (size_t i = 0; i < a.rows.size(); ++i) {
+      if (a.rows[i].policy == TrafficPolicy::kConstant) {
+        EXPECT_EQ(b.rows[i], a.rows[i]) << ego << " cell " << a.rows[i].cell;
+      } else {
+        EXPECT_GE(b.rows[i].collisions, a.rows[i].collisions) << ego << " cell " << a.rows[i].cell;
+        above[ego] += b.rows[i].collisions - a.rows[i].collisions;
+      }
     }
   }
-  EXPECT_GT(above, 0);
+  EXPECT_GT(above["cell_plan"], above["replan"]);  // deciding as it goes beats one plan per cell
 }
 
 // Issue 18 items 4 and 5: a speed axis and mixed traffic. The speed-25 cells of a two-speed grid

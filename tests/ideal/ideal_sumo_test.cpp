@@ -66,17 +66,22 @@ void expect_sumo_reproduces_the_table(const std::string& scene, config::Range eg
 // plan; played in SUMO against the same seed, the episode ends exactly as the oracle said. This
 // checks the oracle's random drivers against SUMO's (the same draws in the same order) and that
 // ego_vs_random's unavoidable episodes are collisions of a real controller, not of the search.
-void expect_sumo_reproduces_random_episodes(const std::string& scene, int episodes_per_cell) {
+// With `replan`, the same for the closed-loop reference (Oracle::replan_episode): its decisions,
+// played in SUMO, end every episode as the oracle said. Every `stride`-th cell of the grid.
+void expect_sumo_reproduces_random_episodes(const std::string& scene, int episodes_per_cell,
+                                            bool replan = false, size_t stride = 1) {
   IdealEgoWorld w(testing::shipped_config(scene), config::TrafficPolicy::kRandom);
   const config::Config& c = w.world.config;
   int unavoidable = 0, episodes = 0;
   const auto grid = scenario::test_grid(c.test);
-  for (size_t i = 0; i < grid.size(); ++i) {
+  for (size_t i = 0; i < grid.size(); i += stride) {
     const auto& cell = grid[i];
     const auto sc = scenario::test_scenario(c, cell, config::TrafficPolicy::kRandom);
     for (int e = 0; e < episodes_per_cell; ++e) {
-      const uint64_t seed = derive_seed(c.seed, "ideal_sumo_test", i * 100 + size_t(e));
-      const Verdict v = w.oracle.solve_random_episode(sc, seed);
+      const uint64_t seed = derive_seed(
+          c.seed, replan ? "ideal_sumo_test/replan" : "ideal_sumo_test", i * 100 + size_t(e));
+      const Verdict v =
+          replan ? w.oracle.replan_episode(sc, seed) : w.oracle.solve_random_episode(sc, seed);
       w.plan.set(v.ego, v.front_merge);
       const env::EpisodeStats st = w.run(sc, seed);
       const std::string where = scene + " gap " + std::to_string(cell.gap_m) + " L " +
@@ -91,7 +96,7 @@ void expect_sumo_reproduces_random_episodes(const std::string& scene, int episod
     }
   }
   EXPECT_GT(unavoidable, 0);
-  EXPECT_LT(unavoidable, episodes / 4);
+  EXPECT_LT(unavoidable, replan ? episodes : episodes / 4);
 }
 
 // The causal reference against random traffic (Oracle::best_shared_plan): one plan per cell,
@@ -127,6 +132,14 @@ TEST(IdealEgoInSumo, ReproducesThreeVehicleSharedPlans) {
 
 TEST(IdealEgoInSumo, ReproducesFullSceneSharedPlans) {
   expect_sumo_reproduces_shared_plans("full_scene", 5, 3);
+}
+
+TEST(IdealEgoInSumo, ReproducesThreeVehicleReplannedEpisodes) {
+  expect_sumo_reproduces_random_episodes("three_vehicle", 2, true);
+}
+
+TEST(IdealEgoInSumo, ReproducesFullSceneReplannedEpisodes) {
+  expect_sumo_reproduces_random_episodes("full_scene", 1, true, 9);
 }
 
 TEST(IdealEgoInSumo, ReproducesTheThreeVehicleTable) {

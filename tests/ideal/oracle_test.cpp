@@ -236,6 +236,87 @@ TEST(Oracle, SharedPlanIsTheBestSinglePlanAndNeverBeatsClairvoyance) {
   EXPECT_GT(differ, 0);
 }
 
+// The closed-loop reference (replan_episode) is causal: reseeding the episode's own traffic from
+// step T on changes none of the decisions made up to T, so the first T + 5 steps (the decision at
+// T commits 5) are the same. It never beats clairvoyance, and its plan, as a whole episode, ends
+// as it says.
+TEST(Oracle, ReplanningDecidesOnlyFromThePastAndNeverBeatsClairvoyance) {
+  const auto c = scene("three_vehicle");
+  Oracle o(c);
+  int compared = 0, changed_later = 0, collisions = 0;
+  for (const Cell& cell :
+       {Cell{5, 40, 10}, Cell{5, 20, 5}, Cell{15, 50, 15}, Cell{10, 60, -10}, Cell{5, 100, 0}}) {
+    const auto [g, L, d] = cell;
+    const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
+    for (uint64_t seed = 21; seed <= 26; ++seed) {
+      const std::string where = std::to_string(g) + " " + std::to_string(L) + " " +
+                                std::to_string(d) + " seed " + std::to_string(seed);
+      const Verdict v = o.replan_episode(sc, seed);
+      const Verdict clairvoyant = o.solve_random_episode(sc, seed);
+      EXPECT_TRUE(!clairvoyant.unavoidable || v.unavoidable) << where;
+      collisions += v.unavoidable;
+      Drivers whole = Oracle::random_drivers(sc, seed);
+      whole.by_slot[0] = Driver::follow(v.ego);
+      const auto r = run_episode(c, sc, whole);
+      EXPECT_EQ(r.outcome, v.outcome) << where;
+      EXPECT_EQ(r.steps, v.steps) << where;
+      for (int T : {0, 5, 10}) {
+        Drivers other = Oracle::random_drivers(sc, seed);
+        other.reseeds.push_back({T, seed + 1000});
+        const Verdict w = o.replan_episode(sc, other, 5, 10);
+        const int n_same = std::min({T + 5, v.steps, w.steps});
+        for (int n = 0; n < n_same; ++n)
+          EXPECT_EQ(v.ego.accel(n), w.ego.accel(n))
+              << where << " reseeded at " << T << ", step " << n;
+        compared += n_same;
+        bool later = v.outcome != w.outcome || v.steps != w.steps;
+        for (int n = n_same; n < std::min(v.steps, w.steps) && !later; ++n)
+          later = v.ego.accel(n) != w.ego.accel(n);
+        changed_later += later;
+      }
+    }
+  }
+  EXPECT_GT(compared, 0);
+  EXPECT_GT(changed_later, 0);  // the reseeded futures did change what came after
+  EXPECT_GT(collisions, 0);
+}
+
+// The same in the full scene, where the front merge vehicle replans too, first.
+TEST(OracleFullScene, ReplanningDecidesOnlyFromThePast) {
+  const auto c = scene("full_scene");
+  Oracle o(c);
+  int compared = 0;
+  for (const Cell& cell : {Cell{15, 50, 0}, Cell{5, 30, 10}, Cell{5, 20, 0}, Cell{5, 40, -5},
+                           Cell{10, 30, 0}, Cell{5, 60, 5}}) {
+    const auto [g, L, d] = cell;
+    const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
+    for (uint64_t seed = 21; seed <= 24; ++seed) {
+      const std::string where = std::to_string(g) + " " + std::to_string(L) + " " +
+                                std::to_string(d) + " seed " + std::to_string(seed);
+      const Verdict v = o.replan_episode(sc, seed);
+      ASSERT_TRUE(v.front_merge.has_value()) << where;
+      Drivers whole = Oracle::random_drivers(sc, seed);
+      whole.by_slot[0] = Driver::follow(v.ego);
+      whole.by_slot[1] = Driver::follow(*v.front_merge);
+      const auto r = run_episode(c, sc, whole);
+      EXPECT_EQ(r.outcome, v.outcome) << where;
+      EXPECT_EQ(r.steps, v.steps) << where;
+      for (int T : {0, 5}) {
+        Drivers other = Oracle::random_drivers(sc, seed);
+        other.reseeds.push_back({T, seed + 1000});
+        const Verdict w = o.replan_episode(sc, other, 5, 10);
+        const int n_same = std::min({T + 5, v.steps, w.steps});
+        for (int n = 0; n < n_same; ++n) {
+          EXPECT_EQ(v.ego.accel(n), w.ego.accel(n)) << where << " reseeded at " << T;
+          EXPECT_EQ(v.front_merge->accel(n), w.front_merge->accel(n)) << where << " at " << T;
+        }
+        compared += n_same;
+      }
+    }
+  }
+  EXPECT_GT(compared, 0);
+}
+
 TEST(Oracle, CooperativeAvoidsWhateverTheEgoAvoidsAgainstConstantTraffic) {
   for (const char* name : {"two_vehicle", "three_vehicle"}) {
     const auto cells = solve_grid(scene(name));

@@ -61,9 +61,10 @@ def standard_test(config: _common.PathLike = _common.DEFAULT_CONFIG,
                   overrides: Any = None) -> dict:
     """The standard test of docs/model.md §8, as ``rampmerge test`` runs it; returns summary.json.
 
-    ``ego`` is an ego spec (constant, accel, brake, random, ideal, cell_plan, checkpoint:PATH), a
-    Policy of load_policy(), or any Python callable obs -> acceleration (obs: the merge state
-    vector, float32). ``out``: also write the usual folder (collisions.csv, summary.json, tables.md,
+    ``ego`` is an ego spec (constant, accel, brake, random, ideal, cell_plan, replan,
+    checkpoint:PATH), a Policy of load_policy(), or any Python callable obs -> acceleration (obs:
+    the merge state vector, float32). ``out``: also write the usual folder (collisions.csv,
+    summary.json, tables.md,
     bounds.csv). ``overrides`` changes config keys, e.g. {"test.gaps_m": [5.0]}.
 
     ``jobs``: specs and Policies run in ``jobs`` worker processes, one SUMO each (results do not
