@@ -239,8 +239,8 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
   cmd->add_flag("--no-fcd", a->no_fcd,
                 "With --capture: skip SUMO's FCD output beside each capture");
   cmd->add_option("--baselines", a->baselines,
-                  "Fixed egos to test beside against the same traffic (e.g. brake,constant): their "
-                  "reports go "
+                  "Fixed or reference egos to test beside against the same traffic (e.g. "
+                  "brake,constant or replan,ideal): their reports go "
                   "to DIR/baselines/<name>/, and a table of where the ego stands (collisions and "
                   "stalls next to "
                   "the best achievable and each baseline) to tables.md, summary.json and stdout")
