@@ -212,6 +212,11 @@ void visit_schema(Config& c, V& v) {
       "best.ckpt (0: off)");
   v.integer("keep_checkpoints", c.train.keep_checkpoints, 0, 100000, "checkpoints", D,
             "keep only the K best scored periodic checkpoints and the newest (0: keep all)");
+  v.number("demo_fraction", c.train.demo_fraction, 0.0, 1.0, "", D,
+           "share of episodes in which the merge vehicles play the causal replanning teacher "
+           "(the test's `replan` ego) instead of their network plus noise, against traffic drawn "
+           "without reactive vehicles; their transitions train the networks as any others (0: "
+           "none)");
 
   v.table("select");
   v.number("max_stall_fraction", c.select.max_stall_fraction, 0.0, 1.0, "", D,
@@ -716,6 +721,11 @@ void validate(const Config& c, const std::string& file) {
         ": a two_vehicle scene has one traffic vehicle, so a mix needs three_vehicle or "
         "full_scene");
   }
+  if (c.train.demo_fraction > 0.0 && demo_traffic_policies(c).empty()) {
+    bad("key 'train.demo_fraction' = " + toml_number(c.train.demo_fraction) +
+        ": the teacher's episodes draw their traffic from the constant and random policies of "
+        "sampling.traffic_policies, and it lists neither");
+  }
 }
 
 // The keys read as another key (Parser::synonym), for with_override.
@@ -831,6 +841,14 @@ std::string to_toml(const Config& config) {
   Writer w;
   visit_schema(c, w);
   return "# rampmerge resolved config\n" + w.str();
+}
+
+std::vector<TrafficPolicy> demo_traffic_policies(const Config& config) {
+  std::vector<TrafficPolicy> out;
+  for (TrafficPolicy p : config.sampling.traffic_policies) {
+    if (p == TrafficPolicy::kConstant || p == TrafficPolicy::kRandom) out.push_back(p);
+  }
+  return out;
 }
 
 bool uses_sumo_traffic(const Config& config) {

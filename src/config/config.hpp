@@ -234,6 +234,9 @@ struct TrainConfig {
   double progress_interval_s = 2.0;  // progress line period
   int finalists = 3;                 // at the end, re-test the K best on the full standard test
   int keep_checkpoints = 10;  // keep only the K best scored checkpoints and the newest (0: all)
+  // share of episodes in which the merge vehicles play the causal replanning teacher
+  // (ideal::Oracle::replan_episode) instead of their network plus noise (0: none)
+  double demo_fraction = 0.0;
 
   bool operator==(const TrainConfig&) const = default;
 };
@@ -292,6 +295,10 @@ struct Config {
            train == o.train && select == o.select && safety == o.safety && traffic == o.traffic;
   }
 };
+
+// The policies of sampling.traffic_policies that the replanning teacher's world holds (constant,
+// random): train.demo_fraction's episodes draw their traffic from these.
+std::vector<TrafficPolicy> demo_traffic_policies(const Config& config);
 
 // Whether any traffic vehicle of training or the test may be driven by SUMO (the `sumo` policy in
 // sampling.traffic_policies or test.traffic_policies): SUMO must then be started with its drivers.

@@ -117,6 +117,7 @@ void write_record(agent::BinaryWriter& w, const EpisodeRecord& r) {
   w.write_i32(r.merge_updates);
   w.write_i32(r.traffic_updates);
   w.write_i32(r.reactive_vehicles);
+  w.write_u32(r.demo ? 1u : 0u);
 }
 
 EpisodeRecord read_record(agent::BinaryReader& rd) {
@@ -133,6 +134,7 @@ EpisodeRecord read_record(agent::BinaryReader& rd) {
   r.merge_updates = rd.read_i32("merge updates");
   r.traffic_updates = rd.read_i32("traffic updates");
   r.reactive_vehicles = rd.read_i32("reactive vehicles");
+  r.demo = rd.read_u32("demo") != 0;
   return r;
 }
 

@@ -7,6 +7,7 @@
 #include "core/assert.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "ideal/plan.hpp"
 #include "scenario/scenario.hpp"
 
 namespace rampmerge::training {
@@ -49,6 +50,12 @@ Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
                                                 derive_seed(config.seed, "traffic_agent"));
   constant_ = policy::make_traffic_policy(TrafficPolicy::kConstant, config.scene.limits);
   random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, config.scene.limits);
+  if (config.train.demo_fraction > 0.0) {
+    // the teacher drives within the scene's limits (the test's under-powered ego is not its)
+    config::Config world = config;
+    world.test.ego_limits_mps2 = config::Range{};
+    teacher_ = std::make_unique<ideal::Oracle>(world);
+  }
 }
 
 void Trainer::set_rank_stream(int rank) {
@@ -106,9 +113,32 @@ void Trainer::begin_episode() {
     start_global_steps_ = global_steps_;
   }
   const uint64_t ep = uint64_t(episodes_done_);
+  // the teacher's episodes: a draw of their own, so that demo_fraction = 0 draws as before
+  demo_ = false;
+  if (teacher_) {
+    Rng coin(derive_seed(stream_seed_, "train/demo", ep));
+    demo_ = uniform01(coin) < config_.train.demo_fraction;
+  }
   Rng draw(derive_seed(stream_seed_, "train/scenario", ep));
-  const auto sc = scenario::sample_training_scenario(config_, draw);
+  scenario::Scenario sc;
+  if (demo_) {
+    config::Config world = config_;
+    world.sampling.traffic_policies = config::demo_traffic_policies(config_);
+    sc = scenario::sample_training_scenario(world, draw);
+  } else {
+    sc = scenario::sample_training_scenario(config_, draw);
+  }
   const uint64_t seed = derive_seed(stream_seed_, "train/episode", ep);
+  if (demo_) {
+    // the plans the closed-loop teacher commits to against this episode's own draws, which the
+    // SUMO episode replays (the oracle's world is SUMO's, docs/model.md §2); its caches are by
+    // ramp length and speed, which every training episode draws afresh
+    const ideal::Verdict v = teacher_->replan_episode(sc, seed);
+    teacher_->clear_caches();
+    demo_ego_ = v.ego;
+    demo_front_ = v.front_merge;
+    ++demo_episodes_;
+  }
   observer_ = hook_ ? hook_(int64_t(ep), seed) : nullptr;
   env_.reset(sc, seed);
   if (observer_) observer_->on_reset(env_);
@@ -119,6 +149,7 @@ void Trainer::begin_episode() {
   record_.ramp_length_m = sc.ramp_length_m;
   record_.differential_m = sc.differential_m;
   record_.gap_m = sc.gap_m;
+  record_.demo = demo_;
   merge_critic_sum_ = merge_actor_sum_ = traffic_critic_sum_ = traffic_actor_sum_ = 0.0;
   merge_actor_updates_ = traffic_actor_updates_ = 0;
   traffic_return_sum_ = 0.0;
@@ -158,7 +189,18 @@ bool Trainer::step() {
     }
     if (learner != nullptr) {
       RM_ASSERT(has_obs_[s], "observation of a present vehicle");
-      const double a = learner->explore(obs_[s].values());
+      double a = 0.0;
+      if (demo_ && scenario::is_merge(v.role)) {
+        // the teacher's plan; the noise decays on the same schedule as in other episodes
+        const ideal::Plan* plan = &demo_ego_;
+        if (v.role == Role::kFrontMerge) {
+          RM_ASSERT(demo_front_.has_value(), "the teacher planned no front merge vehicle");
+          plan = &*demo_front_;
+        }
+        a = plan->accel(env_.steps());
+      } else {
+        a = learner->explore(obs_[s].values());
+      }
       learner->decay_noise();
       accel_[s] = a;
       pending_.push_back({v.slot, learner, obs_[s], a});

@@ -14,6 +14,7 @@
 #include "config/config.hpp"
 #include "env/merge_env.hpp"
 #include "env/runner.hpp"
+#include "ideal/oracle.hpp"
 #include "observation/observation.hpp"
 #include "policy/policy.hpp"
 
@@ -40,6 +41,7 @@ struct EpisodeRecord {
   double ramp_length_m = 0.0;
   double differential_m = 0.0;
   double gap_m = 0.0;
+  bool demo = false;  // the merge vehicles played the teacher (train.demo_fraction; not in the csv)
 
   bool operator==(const EpisodeRecord&) const = default;
 };
@@ -52,6 +54,12 @@ agent::DdpgConfig ddpg_config(const config::LearnerConfig& learner, const Limits
 // learns from each of theirs; the two networks are separate. Constant and random traffic follow
 // their rules. Every controlled vehicle-step adds one transition to its network's replay and
 // makes one gradient update.
+//
+// With train.demo_fraction > 0, that share of the episodes (drawn per episode) are the teacher's:
+// their traffic is drawn from the constant and random policies only, and the merge vehicles play
+// the plans of ideal::Oracle::replan_episode (the test's causal `replan` ego) instead of their
+// network plus noise. Their transitions enter the merge replay and update the merge network like
+// any others (DDPG learns off-policy): demonstrations of merges the network rarely finds alone.
 //
 //   Trainer trainer(config, env);
 //   while (!trainer.step()) {}   // one env step + updates; true when all episodes are done
@@ -80,6 +88,8 @@ class Trainer {
   // The vehicles present after each env step of this process, summed (what SUMO's side of a
   // step costs grows with it; not saved in checkpoints).
   int64_t vehicle_steps() const { return vehicle_steps_; }
+  // the teacher's episodes so far (train.demo_fraction), in this process
+  int64_t demo_episodes() const { return demo_episodes_; }
   bool in_episode() const { return in_episode_; }
 
   const agent::DdpgAgent& merge_agent() const { return *merge_; }
@@ -167,6 +177,13 @@ class Trainer {
   bool marked_ = false;      // the agents hold the running episode's start
   int64_t start_global_steps_ = 0;
   EpisodeRecord record_;
+  // train.demo_fraction: the replanning teacher (none at 0), and the running episode's plans when
+  // it is the teacher's (by merge vehicle role)
+  std::unique_ptr<ideal::Oracle> teacher_;
+  bool demo_ = false;
+  ideal::Plan demo_ego_;
+  std::optional<ideal::Plan> demo_front_;
+  int64_t demo_episodes_ = 0;
   double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0,
          traffic_actor_sum_ = 0;
   double traffic_return_sum_ = 0;

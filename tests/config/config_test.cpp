@@ -224,6 +224,30 @@ TEST(Config, SpeedsAndMixesAreOffByDefaultAndTheOldSpeedKeyStillReads) {
   EXPECT_NE(config_hash(set), config_hash(c));
 }
 
+// train.demo_fraction: off by default; its teacher's world holds constant and random traffic
+// only, so a sampling with neither is refused naming the key; out of [0, 1] is refused too.
+TEST(Config, DemoFractionIsOffByDefaultAndNeedsTrafficTheTeacherKnows) {
+  EXPECT_EQ(parse_config(kHeader, "x.toml", kConfigs).train.demo_fraction, 0.0);
+  const Config set =
+      parse_config(std::string(kHeader) + "[train]\ndemo_fraction = 0.25\n", "x.toml", kConfigs);
+  EXPECT_EQ(set.train.demo_fraction, 0.25);
+  EXPECT_EQ(demo_traffic_policies(set),
+            (std::vector<TrafficPolicy>{TrafficPolicy::kConstant, TrafficPolicy::kRandom}));
+  std::string e = error_of(std::string(kHeader) +
+                           "[sampling]\ntraffic_policies = [\"reactive\"]\n"
+                           "[train]\ndemo_fraction = 0.25\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'train.demo_fraction' = 0.25")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("lists neither")) << e;
+  // the same sampling without demonstrations is fine
+  EXPECT_EQ(parse_config(std::string(kHeader) + "[sampling]\ntraffic_policies = [\"reactive\"]\n",
+                         "x.toml", kConfigs)
+                .sampling.traffic_policies,
+            (std::vector<TrafficPolicy>{TrafficPolicy::kReactive}));
+  e = error_of(std::string(kHeader) + "[train]\ndemo_fraction = 1.5\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'train.demo_fraction' = 1.5")) << e;
+}
+
 TEST(Config, BadSpeedsAreRefused) {
   std::string e = error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20, -5]\n");
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;

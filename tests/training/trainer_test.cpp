@@ -9,6 +9,8 @@
 #include "agent/checkpoint.hpp"
 #include "agent/state_record.hpp"
 #include "core/error.hpp"
+#include "core/rng.hpp"
+#include "ideal/oracle.hpp"
 #include "sumo_world.hpp"
 #include "training/run_folder.hpp"
 
@@ -354,6 +356,84 @@ TEST(Trainer, DrawnEgoLimitsClipTheEgoInSumoInTrainingEpisodes) {
   EXPECT_NE(check.limits[0], check.limits[1]);
   EXPECT_GT(check.steps, 0);
   EXPECT_GT(check.clipped, 0);  // exploration asks beyond the narrower limits
+}
+
+constexpr double kNone = 1e9;  // a step in which the front merge vehicle's slot asks nothing
+
+// train.demo_fraction (the replanning teacher): about that share of the episodes are the
+// teacher's; theirs hold no reactive vehicle, the merge vehicles ask exactly the accelerations of
+// ideal::Oracle::replan_episode for the episode (scenario and seed rebuilt here as the trainer
+// draws them), and SUMO ends the episode as the oracle's world does. The other episodes draw the
+// same scenarios as a run without the key, and every episode draws the same cell.
+TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
+  constexpr int kEpisodes = 24;
+  auto c = small("full_scene", kEpisodes);
+  std::vector<EpisodeRecord> plain;
+  {
+    testing::SumoWorld w(c);
+    Trainer t(w.config, *w.env);
+    while (!t.step()) {
+      if (t.episode_finished()) plain.push_back(t.last_episode());
+    }
+  }
+
+  c.train.demo_fraction = 0.5;
+  testing::SumoWorld w(c);
+  struct Asked : env::StepObserver {
+    std::vector<double> ego, front;
+    void on_reset(const env::MergeEnv&) override { ego.clear(), front.clear(); }
+    void on_step(const env::MergeEnv& e, std::span<const double> a) override {
+      ego.push_back(a[0]);
+      const auto* f = e.previous().find(1);  // the front merge vehicle, while it drives
+      front.push_back(f != nullptr && f->role == scenario::Role::kFrontMerge ? a[1] : kNone);
+    }
+  } asked;
+  uint64_t episode_seed = 0;
+  Trainer t(w.config, *w.env);
+  t.set_episode_hook([&](int64_t, uint64_t seed) {
+    episode_seed = seed;
+    return &asked;
+  });
+  config::Config world = w.config;
+  world.sampling.traffic_policies = config::demo_traffic_policies(w.config);
+  ideal::Oracle teacher(world);
+  int demos = 0, compared_front = 0;
+  while (!t.step()) {
+    if (!t.episode_finished()) continue;
+    const EpisodeRecord& r = t.last_episode();
+    const size_t k = size_t(r.episode - 1);
+    ASSERT_LT(k, plain.size());
+    EXPECT_EQ(r.ramp_length_m, plain[k].ramp_length_m);
+    EXPECT_EQ(r.differential_m, plain[k].differential_m);
+    EXPECT_EQ(r.gap_m, plain[k].gap_m);
+    if (!r.demo) continue;
+    ++demos;
+    EXPECT_EQ(r.reactive_vehicles, 0);
+    Rng draw(derive_seed(w.config.seed, "train/scenario", uint64_t(k)));
+    const auto sc = scenario::sample_training_scenario(world, draw);
+    const ideal::Verdict v = teacher.replan_episode(sc, episode_seed);
+    ASSERT_EQ(asked.ego.size(), size_t(r.steps));
+    for (size_t n = 0; n < asked.ego.size(); ++n) {
+      EXPECT_EQ(asked.ego[n], v.ego.accel(int(n))) << "episode " << r.episode << " step " << n;
+    }
+    const bool front_on_ramp =
+        sc.vehicles.size() > 1 && sc.vehicles[1].role == scenario::Role::kFrontMerge;
+    if (front_on_ramp) {
+      ASSERT_TRUE(v.front_merge.has_value());
+      for (size_t n = 0; n < asked.front.size(); ++n) {
+        if (asked.front[n] == kNone) continue;
+        EXPECT_EQ(asked.front[n], v.front_merge->accel(int(n)))
+            << "episode " << r.episode << " step " << n;
+        ++compared_front;
+      }
+    }
+    EXPECT_EQ(r.outcome, v.outcome) << "episode " << r.episode;
+    EXPECT_EQ(r.steps, v.steps) << "episode " << r.episode;
+  }
+  EXPECT_EQ(t.demo_episodes(), demos);
+  EXPECT_GE(demos, 4);
+  EXPECT_LE(demos, kEpisodes - 4);
+  EXPECT_GT(compared_front, 0);
 }
 
 TEST(RunFolder, MetricsRowsFollowTheHeader) {
