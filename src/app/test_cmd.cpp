@@ -221,7 +221,8 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
          "Merge controller: constant | accel | brake | random | checkpoint:PATH, ideal "
          "(the oracle's plans: the best possible, knowing each random episode's draws), "
          "cell_plan (one plan per cell, chosen on other draws: a causal reference) or replan "
-         "(replans every 0.5 s over sampled futures: a closed-loop causal reference)")
+         "(replans every test.replan_every_steps steps, 0.5 s by default, over sampled futures: a "
+         "closed-loop causal reference)")
       ->required()
       ->check(
           parses_with([](const std::string& s) { (void)evaluation::EgoSpec::parse(s); }, "EGO"));

@@ -129,6 +129,12 @@ void visit_schema(Config& c, V& v) {
   v.range("ego_limits_mps2", c.test.ego_limits_mps2, -20.0, 20.0, "m/s^2", D,
           "an under-powered ego: its commanded acceleration is clipped to [lo, hi], within "
           "[scene.a_min_mps2, scene.a_max_mps2] ([0, 0]: off; the paper's Future Work)");
+  v.integer("replan_every_steps", c.test.replan_every_steps, 1, 1000, "steps", D,
+            "the causal `replan` reference ego (and train.demo_fraction's teacher) decides every "
+            "this many steps");
+  v.integer("replan_futures", c.test.replan_futures, 1, 1000, "futures", D,
+            "each `replan` decision counts merge collisions over this many sampled futures of "
+            "the traffic");
 
   v.table("observation");
   v.number("noise_gap_m", c.observation.noise_gap_m, 0.0, 100.0, "m", D,

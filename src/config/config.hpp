@@ -123,6 +123,10 @@ struct TestConfig {
   // an under-powered ego: its commanded acceleration is clipped to [lo, hi] in test, within the
   // training limits ([0, 0]: off, the training limits; the paper's Future Work)
   Range ego_limits_mps2{0.0, 0.0};
+  // the causal `replan` reference (and train.demo_fraction's teacher): a decision every this many
+  // steps, each over this many sampled futures (ideal::Oracle::replan_episode)
+  int replan_every_steps = 5;
+  int replan_futures = 10;
 
   // Whether the test narrows the ego's limits.
   bool ego_limited() const { return !(ego_limits_mps2 == Range{}); }

@@ -562,9 +562,9 @@ SharedPlan Oracle::best_shared_plan(const scenario::Scenario& sc,
   return best;
 }
 
-Verdict Oracle::replan_episode(const scenario::Scenario& sc, uint64_t seed, int every_steps,
-                               int futures) {
-  return replan_episode(sc, random_drivers(sc, seed), every_steps, futures);
+Verdict Oracle::replan_episode(const scenario::Scenario& sc, uint64_t seed) {
+  return replan_episode(sc, random_drivers(sc, seed), config_.test.replan_every_steps,
+                        config_.test.replan_futures);
 }
 
 Verdict Oracle::replan_episode(const scenario::Scenario& sc, const Drivers& traffic,

@@ -122,16 +122,15 @@ class Oracle {
 
   // A closed-loop causal reference against random traffic: every `every_steps` steps, the ego
   // picks, from its strategy set, the plan with the fewest merge collisions over `futures`
-  // sampled continuations of the traffic (the episode's own draws up to that step, which a
-  // controller has seen, then fresh draws; Drivers::reseeds), ties broken by the
-  // larger clearance up to good_margin_m, and commits to it until the next decision. The full
-  // scene's front merge vehicle decides first, over the same futures: the constant plan of its
-  // strategy set with the fewest of its own merge collisions, counted up to 2 s after its
-  // crossing (after that it keeps its plan). Returns the episode's whole plans (the committed
-  // steps as their prefixes) and how the episode ends against its own draws. Precondition as for
-  // solve_random_episode.
-  Verdict replan_episode(const scenario::Scenario& scenario, uint64_t seed, int every_steps = 5,
-                         int futures = 10);
+  // (the config's test.replan_every_steps and test.replan_futures) sampled continuations of the
+  // traffic (the episode's own draws up to that step, which a controller has seen, then fresh
+  // draws; Drivers::reseeds), ties broken by the larger clearance up to good_margin_m, and commits
+  // to it until the next decision. The full scene's front merge vehicle decides first, over the
+  // same futures: the constant plan of its strategy set with the fewest of its own merge
+  // collisions, counted up to 2 s after its crossing (after that it keeps its plan). Returns the
+  // episode's whole plans (the committed steps as their prefixes) and how the episode ends against
+  // its own draws. Precondition as for solve_random_episode.
+  Verdict replan_episode(const scenario::Scenario& scenario, uint64_t seed);
   // The same against given traffic (random_drivers of an episode, possibly reseeded from some
   // step on; its seed seeds the futures). Tests use it to show that the decisions up to a step do
   // not depend on the draws after it.

@@ -281,6 +281,32 @@ TEST(Oracle, ReplanningDecidesOnlyFromThePastAndNeverBeatsClairvoyance) {
   EXPECT_GT(collisions, 0);
 }
 
+// test.replan_every_steps and test.replan_futures set the reference's period and futures (the
+// defaults are 5 and 10), and they change its decisions.
+TEST(Oracle, ReplanningReadsItsPeriodAndFuturesFromTheConfig) {
+  auto c = scene("three_vehicle");
+  EXPECT_EQ(c.test.replan_every_steps, 5);
+  EXPECT_EQ(c.test.replan_futures, 10);
+  Oracle by_default(c);
+  c.test.replan_every_steps = 2;
+  c.test.replan_futures = 3;
+  Oracle set(c);
+  int differ = 0;
+  for (const Cell& cell : {Cell{5, 40, 10}, Cell{5, 20, 5}, Cell{10, 60, -10}}) {
+    const auto [g, L, d] = cell;
+    const auto sc = scenario::test_scenario(c, GridCell{g, L, d}, config::TrafficPolicy::kRandom);
+    for (uint64_t seed = 21; seed <= 24; ++seed) {
+      const Drivers truth = Oracle::random_drivers(sc, seed);
+      const Verdict v5 = by_default.replan_episode(sc, seed);
+      EXPECT_EQ(v5, by_default.replan_episode(sc, truth, 5, 10));
+      const Verdict v2 = set.replan_episode(sc, seed);
+      EXPECT_EQ(v2, set.replan_episode(sc, truth, 2, 3));
+      differ += !(v2 == v5);
+    }
+  }
+  EXPECT_GT(differ, 0);
+}
+
 // The same in the full scene, where the front merge vehicle replans too, first.
 TEST(OracleFullScene, ReplanningDecidesOnlyFromThePast) {
   const auto c = scene("full_scene");
