@@ -38,6 +38,7 @@ struct TestArgs {
   std::vector<std::string> baselines;  // fixed egos tested beside, for the standing table
   std::string shield = "none";         // "rss": the ego acts through the RSS shield
   bool ssm = false;                    // SUMO's SSM device on the merge vehicles
+  std::vector<std::string> sets;       // --set table.key=value over the config file
   bool no_rss_evaluation = false;      // hidden: skip the safety figures (bench/safety times it)
 };
 
@@ -90,10 +91,11 @@ evaluation::EvalTable run_table(const config::Config& cfg, const TestArgs& a,
   evaluation::TestRun run{a.config, ego,   std::nullopt, a.jobs, a.shield == "rss",
                           a.ssm,    a.out, {},           {},     &ranks};
   if (!traffic.empty()) run.traffic_checkpoint = traffic;
+  for (const auto& s : a.sets) run.worker_args.insert(run.worker_args.end(), {"--set", s});
   run.rss_evaluation = !a.no_rss_evaluation;
   std::unique_ptr<replay::CaptureObserver> observer;
   if (capture && !a.capture.empty()) {
-    run.worker_args = {"--capture", a.capture};
+    run.worker_args.insert(run.worker_args.end(), {"--capture", a.capture});
     if (a.capture_all) run.worker_args.push_back("--capture-all");
     if (a.no_fcd) run.worker_args.push_back("--no-fcd");
     run.arm = [&](env::MergeEnv& env) {
@@ -142,7 +144,8 @@ int run_shard(const config::Config& cfg, const TestArgs& a) {
 }
 
 int run_test(const TestArgs& a, const dist::Ranks& ranks) {
-  const config::Config cfg = load(a.config, std::nullopt);
+  config::Config cfg = load(a.config, std::nullopt);
+  for (const auto& s : a.sets) cfg = config::with_override(cfg, s, "test --set");
   if (!a.shard.empty()) return run_shard(cfg, a);
   const evaluation::EgoSpec ego = evaluation::EgoSpec::parse(a.ego);
   // reactive traffic for the baselines: the given traffic network, else the ego's own
@@ -227,6 +230,9 @@ void add_test(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks
       ->check(
           parses_with([](const std::string& s) { (void)evaluation::EgoSpec::parse(s); }, "EGO"));
   cmd->add_option("--out", a->out, "Output folder (created if missing)")->required();
+  cmd->add_option("--set", a->sets,
+                  "Override one config key, table.key=value, e.g. test.replan_futures=30 "
+                  "(repeatable)");
   cmd->add_option("--jobs", a->jobs, "Worker processes, one SUMO each; results do not depend on it")
       ->check(CLI::Range(1, 256));
   cmd->add_option(

@@ -51,6 +51,37 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   return rows;
 }
 
+// --set overrides keys of the config file, in the workers too: one gap and random traffic only
+// give 9 cells of 3 episodes, the same bytes with --jobs 2 as with the key in the file; a wrong key
+// is refused naming it.
+TEST(TestCommand, SetOverridesConfigKeysInEveryWorker) {
+  const fs::path dir = temp_dir("set");
+  const fs::path cfg = small_config(dir);
+  const fs::path in_file = temp_dir("set_in_file") / "small.toml";
+  {
+    std::string text = slurp(small_config(in_file.parent_path()));
+    text.replace(text.find("gaps_m = [5.0, 25.0]"), 20, "gaps_m = [5.0]");
+    std::ofstream(in_file) << text << "traffic_policies = [\"random\"]\n";
+  }
+  const fs::path one = dir / "one", two = dir / "two";
+  const std::string sets = " --set 'test.gaps_m=[5.0]' --set 'test.traffic_policies=[\"random\"]'";
+  const auto r1 =
+      run_rampmerge("test --config " + in_file.string() + " --ego replan --out " + one.string());
+  ASSERT_EQ(r1.exit_code, 0) << r1.err;
+  const auto r2 = run_rampmerge("test --config " + cfg.string() + " --ego replan --jobs 2" + sets +
+                                " --out " + two.string());
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  for (const char* f : {"collisions.csv", "bounds.csv"}) {
+    EXPECT_EQ(slurp(one / f), slurp(two / f)) << f;
+  }
+  EXPECT_EQ(read_csv(two / "collisions.csv").size(), 10u);  // the header and 9 cells
+  const auto bad =
+      run_rampmerge("test --config " + cfg.string() +
+                    " --ego brake --set 'test.gapz_m=[5.0]' --out " + (dir / "bad").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("test.gapz_m")) << bad.err;
+}
+
 // A fourth policy row, `sumo` (issue 18 item 6), on taper_2lane (SUMO's drivers can change lanes
 // there): every cell gets its row, --jobs 2 gives the same bytes (each `sumo` episode starts from
 // one saved SUMO state, whatever its worker ran before), and the outputs say the best achievable is
