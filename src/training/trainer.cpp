@@ -51,10 +51,12 @@ Trainer::Trainer(const config::Config& config, env::MergeEnv& env)
   constant_ = policy::make_traffic_policy(TrafficPolicy::kConstant, config.scene.limits);
   random_ = policy::make_traffic_policy(TrafficPolicy::kRandom, config.scene.limits);
   if (config.train.demo_fraction > 0.0) {
-    // the teacher drives within the scene's limits (the test's under-powered ego is not its)
-    config::Config world = config;
-    world.test.ego_limits_mps2 = config::Range{};
-    teacher_ = std::make_unique<ideal::Oracle>(world);
+    // the teacher drives within the scene's limits (the test's under-powered ego is not its), and
+    // its episodes draw the traffic its world holds
+    demo_world_ = config;
+    demo_world_.test.ego_limits_mps2 = config::Range{};
+    demo_world_.sampling.traffic_policies = config::demo_traffic_policies(config);
+    teacher_ = std::make_unique<ideal::Oracle>(demo_world_);
   }
 }
 
@@ -122,9 +124,7 @@ void Trainer::begin_episode() {
   Rng draw(derive_seed(stream_seed_, "train/scenario", ep));
   scenario::Scenario sc;
   if (demo_) {
-    config::Config world = config_;
-    world.sampling.traffic_policies = config::demo_traffic_policies(config_);
-    sc = scenario::sample_training_scenario(world, draw);
+    sc = scenario::sample_training_scenario(demo_world_, draw);
   } else {
     sc = scenario::sample_training_scenario(config_, draw);
   }

@@ -179,6 +179,7 @@ class Trainer {
   EpisodeRecord record_;
   // train.demo_fraction: the replanning teacher (none at 0), and the running episode's plans when
   // it is the teacher's (by merge vehicle role)
+  config::Config demo_world_;  // the config of the teacher's world and its episodes' draws
   std::unique_ptr<ideal::Oracle> teacher_;
   bool demo_ = false;
   ideal::Plan demo_ego_;
