@@ -732,6 +732,11 @@ void validate(const Config& c, const std::string& file) {
         ": the teacher's episodes draw their traffic from the constant and random policies of "
         "sampling.traffic_policies, and it lists neither");
   }
+  if (c.train.demo_fraction > 0.0 && c.sampling.ego_limits_drawn()) {
+    bad("key 'train.demo_fraction' = " + toml_number(c.train.demo_fraction) +
+        ": the teacher plans within the scene's limits, so it cannot drive an ego whose limits "
+        "are drawn (sampling.ego_a_min_mps2, sampling.ego_a_max_mps2); set one or the other");
+  }
 }
 
 // The keys read as another key (Parser::synonym), for with_override.

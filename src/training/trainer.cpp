@@ -282,6 +282,7 @@ bool Trainer::step() {
 
 void Trainer::abandon_episode() {
   RM_ASSERT(keep_start_, "abandon_episode: episode starts are not kept");
+  if (in_episode_ && demo_) --demo_episodes_;  // begun, not done
   if (marked_) {
     merge_->rollback();
     traffic_->rollback();

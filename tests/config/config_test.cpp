@@ -244,6 +244,11 @@ TEST(Config, DemoFractionIsOffByDefaultAndNeedsTrafficTheTeacherKnows) {
                          "x.toml", kConfigs)
                 .sampling.traffic_policies,
             (std::vector<TrafficPolicy>{TrafficPolicy::kReactive}));
+  // nor can it drive an ego whose limits training draws
+  e = error_of(std::string(kHeader) +
+               "[sampling]\nego_a_min_mps2 = [-4.0, -3.0]\n[train]\ndemo_fraction = 0.25\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'train.demo_fraction' = 0.25")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("sampling.ego_a_min_mps2")) << e;
   e = error_of(std::string(kHeader) + "[train]\ndemo_fraction = 1.5\n");
   EXPECT_THAT(e, ::testing::HasSubstr("'train.demo_fraction' = 1.5")) << e;
 }

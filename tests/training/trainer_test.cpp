@@ -363,8 +363,8 @@ constexpr double kNone = 1e9;  // a step in which the front merge vehicle's slot
 // train.demo_fraction (the replanning teacher): about that share of the episodes are the
 // teacher's; theirs hold no reactive vehicle, the merge vehicles ask exactly the accelerations of
 // ideal::Oracle::replan_episode for the episode (scenario and seed rebuilt here as the trainer
-// draws them), and SUMO ends the episode as the oracle's world does. The other episodes draw the
-// same scenarios as a run without the key, and every episode draws the same cell.
+// draws them), and SUMO ends the episode as the oracle's world does. Every episode draws the same
+// cell (L, d, gap) as in a run without the key.
 TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   constexpr int kEpisodes = 24;
   auto c = small("full_scene", kEpisodes);
