@@ -727,15 +727,18 @@ void validate(const Config& c, const std::string& file) {
         ": a two_vehicle scene has one traffic vehicle, so a mix needs three_vehicle or "
         "full_scene");
   }
-  if (c.train.demo_fraction > 0.0 && demo_traffic_policies(c).empty()) {
-    bad("key 'train.demo_fraction' = " + toml_number(c.train.demo_fraction) +
-        ": the teacher's episodes draw their traffic from the constant and random policies of "
-        "sampling.traffic_policies, and it lists neither");
-  }
-  if (c.train.demo_fraction > 0.0 && c.sampling.ego_limits_drawn()) {
-    bad("key 'train.demo_fraction' = " + toml_number(c.train.demo_fraction) +
-        ": the teacher plans within the scene's limits, so it cannot drive an ego whose limits "
-        "are drawn (sampling.ego_a_min_mps2, sampling.ego_a_max_mps2); set one or the other");
+  if (c.train.demo_fraction > 0.0) {
+    const std::string shown = "key 'train.demo_fraction' = " + toml_number(c.train.demo_fraction);
+    if (demo_traffic_policies(c).empty()) {
+      bad(shown +
+          ": the teacher's episodes draw their traffic from the constant and random policies of "
+          "sampling.traffic_policies, and it lists neither");
+    }
+    if (c.sampling.ego_limits_drawn()) {
+      bad(shown +
+          ": the teacher plans within the scene's limits, so it cannot drive an ego whose limits "
+          "are drawn (sampling.ego_a_min_mps2, sampling.ego_a_max_mps2); set one or the other");
+    }
   }
 }
 

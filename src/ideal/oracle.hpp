@@ -145,10 +145,6 @@ class Oracle {
   const config::Config& config() const { return config_; }
   const SearchOptions& options() const { return options_; }
 
-  // Forgets the ego trajectories cached by ramp length and initial speed (training's scenarios
-  // draw both afresh, so a long-lived oracle would otherwise grow without bound).
-  void clear_caches() { tracks_.clear(); }
-
  private:
   // The ego's trajectory under one plan, alone: states[n] after n steps, up to the step in which
   // it crosses the goal line (cross_step) or max_steps.

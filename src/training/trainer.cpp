@@ -122,22 +122,14 @@ void Trainer::begin_episode() {
     demo_ = uniform01(coin) < config_.train.demo_fraction;
   }
   Rng draw(derive_seed(stream_seed_, "train/scenario", ep));
-  scenario::Scenario sc;
-  if (demo_) {
-    sc = scenario::sample_training_scenario(demo_world_, draw);
-  } else {
-    sc = scenario::sample_training_scenario(config_, draw);
-  }
+  const auto sc = scenario::sample_training_scenario(demo_ ? demo_world_ : config_, draw);
   const uint64_t seed = derive_seed(stream_seed_, "train/episode", ep);
   if (demo_) {
     // the plans the closed-loop teacher commits to against this episode's own draws, which the
-    // SUMO episode replays (the oracle's world is SUMO's, docs/model.md §2); its caches are by
-    // ramp length and speed, which every training episode draws afresh
+    // SUMO episode replays (the oracle's world is SUMO's, docs/model.md §2)
     const ideal::Verdict v = teacher_->replan_episode(sc, seed);
-    teacher_->clear_caches();
     demo_ego_ = v.ego;
     demo_front_ = v.front_merge;
-    ++demo_episodes_;
   }
   observer_ = hook_ ? hook_(int64_t(ep), seed) : nullptr;
   env_.reset(sc, seed);
@@ -282,7 +274,6 @@ bool Trainer::step() {
 
 void Trainer::abandon_episode() {
   RM_ASSERT(keep_start_, "abandon_episode: episode starts are not kept");
-  if (in_episode_ && demo_) --demo_episodes_;  // begun, not done
   if (marked_) {
     merge_->rollback();
     traffic_->rollback();

@@ -88,8 +88,6 @@ class Trainer {
   // The vehicles present after each env step of this process, summed (what SUMO's side of a
   // step costs grows with it; not saved in checkpoints).
   int64_t vehicle_steps() const { return vehicle_steps_; }
-  // the teacher's episodes so far (train.demo_fraction), in this process
-  int64_t demo_episodes() const { return demo_episodes_; }
   bool in_episode() const { return in_episode_; }
 
   const agent::DdpgAgent& merge_agent() const { return *merge_; }
@@ -184,7 +182,6 @@ class Trainer {
   bool demo_ = false;
   ideal::Plan demo_ego_;
   std::optional<ideal::Plan> demo_front_;
-  int64_t demo_episodes_ = 0;
   double merge_critic_sum_ = 0, merge_actor_sum_ = 0, traffic_critic_sum_ = 0,
          traffic_actor_sum_ = 0;
   double traffic_return_sum_ = 0;

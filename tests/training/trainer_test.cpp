@@ -430,7 +430,6 @@ TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
     EXPECT_EQ(r.outcome, v.outcome) << "episode " << r.episode;
     EXPECT_EQ(r.steps, v.steps) << "episode " << r.episode;
   }
-  EXPECT_EQ(t.demo_episodes(), demos);
   EXPECT_GE(demos, 4);
   EXPECT_LE(demos, kEpisodes - 4);
   EXPECT_GT(compared_front, 0);
