@@ -19,8 +19,9 @@ constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
 // noise floor, TD3's second critic and engine, and the replay's step counts (1 and 2: DDPG,
 // every transition one step); 4 adds n_step, which the trainer uses to build the returns the replay
 // holds (1 to 3 read it as 1, the only value those files' runs could have had before 4 except a
-// format-3 run with learner.n_step set, whose run config still says so)
-constexpr uint32_t kAgentFormat = 4;
+// format-3 run with learner.n_step set, whose run config still says so); 5 adds bc_weight and the
+// replay's demonstration flags (1 to 4 read them as 0 and none)
+constexpr uint32_t kAgentFormat = 5;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("learner config: " + field + " " + why);
@@ -78,6 +79,7 @@ void validate(const DdpgConfig& cfg) {
   if (cfg.policy_delay < 1)
     bad("learner.policy_delay", "must be >= 1, got " + std::to_string(cfg.policy_delay));
   nonnegative("learner.sigma_min_mps2", cfg.sigma_min_mps2);
+  nonnegative("learner.bc_weight", cfg.bc_weight);
   if (cfg.n_step < 1 || cfg.n_step > 255)
     bad("learner.n_step", "must be in [1, 255], got " + std::to_string(cfg.n_step));
   if (!(cfg.a_min < cfg.a_max) || !std::isfinite(cfg.a_min) || !std::isfinite(cfg.a_max)) {
@@ -124,6 +126,9 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       discount_(Vector::Zero(cfg.batch_size)),
       target_(Vector::Zero(cfg.batch_size)),
       target_noise_(Vector::Zero(cfg.batch_size)),
+      demo_(Vector::Zero(cfg.batch_size)),
+      stored_u_(Vector::Zero(cfg.batch_size)),
+      demo_keep_(Vector::Zero(cfg.batch_size)),
       grad_actor_(actor_.zero_like()),
       grad_critic_{critic_.zero_like(), critic_.zero_like()},
       one_in_(Vector::Zero(state_dim + 1)),
@@ -173,8 +178,8 @@ double BasicDdpgAgent<S>::q_value(std::span<const float> state, double action) c
 
 template <class S>
 void BasicDdpgAgent<S>::remember(std::span<const float> s, double a, double r,
-                                 std::span<const float> s_next, bool done, int steps) {
-  replay_.add(s, a, r, s_next, done, steps);
+                                 std::span<const float> s_next, bool done, int steps, bool demo) {
+  replay_.add(s, a, r, s_next, done, steps, demo);
 }
 
 template <class S>
@@ -193,6 +198,7 @@ std::optional<UpdateStats> BasicDdpgAgent<S>::learn() {
     double reward(int j) const { return rb.reward(slots[static_cast<size_t>(j)]); }
     bool done(int j) const { return rb.done(slots[static_cast<size_t>(j)]); }
     int steps(int j) const { return rb.steps(slots[static_cast<size_t>(j)]); }
+    bool demo(int j) const { return rb.demo(slots[static_cast<size_t>(j)]); }
   };
   load_transitions(cfg_.batch_size, FromReplay{replay_, slots_});
   return update_loaded(true);
@@ -206,7 +212,8 @@ void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
                 static_cast<int>(batch.next_states.size()) == n * state_dim_ &&
                 batch.size() == static_cast<int>(batch.rewards.size()) &&
                 batch.size() == static_cast<int>(batch.dones.size()) &&
-                (batch.steps.empty() || batch.size() == static_cast<int>(batch.steps.size())),
+                (batch.steps.empty() || batch.size() == static_cast<int>(batch.steps.size())) &&
+                (batch.demos.empty() || batch.size() == static_cast<int>(batch.demos.size())),
             "update: inconsistent batch");
   struct FromBatch {
     const Batch& b;
@@ -219,6 +226,7 @@ void BasicDdpgAgent<S>::load_batch(const Batch& batch) {
     double reward(int j) const { return b.rewards[static_cast<size_t>(j)]; }
     bool done(int j) const { return b.dones[static_cast<size_t>(j)] != 0; }
     int steps(int j) const { return b.steps.empty() ? 1 : b.steps[static_cast<size_t>(j)]; }
+    bool demo(int j) const { return !b.demos.empty() && b.demos[static_cast<size_t>(j)] != 0; }
   };
   load_transitions(n, FromBatch{batch, static_cast<size_t>(state_dim_)});
 }
@@ -252,6 +260,8 @@ void BasicDdpgAgent<S>::load_transitions(int n, const Source& src) {
     const double u = (src.action(j) - a_mid_) / a_half_;
     xc[d * ld + row] =
         static_cast<S>(static_cast<double>(in_mul_) * u + static_cast<double>(in_add_));
+    stored_u_(j) = static_cast<S>(u);
+    demo_(j) = src.demo(j) ? S(1) : S(0);
     scaled_reward_(j) = static_cast<S>(src.reward(j) * cfg_.reward_scale);
     const int k = src.steps(j);
     RM_ASSERT(k >= 1 && k <= kMaxSteps, "update: transition steps outside [1, 255]");
@@ -357,7 +367,32 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
     }
     penalty *= lambda / n;
   }
-  if (!with_grad) return -mean_q + penalty;
+  // behaviour cloning on the teacher's transitions where the critic (Q1 under TD3) rates the
+  // stored action above the actor's: bc_weight * (1/n) sum m_j (u_j - u_stored_j)^2, m_j that
+  // filter (Nair et al. 2018, eq. 6)
+  const double beta = cfg_.bc_weight;
+  bool cloning = false;
+  if (beta != 0.0) {
+    for (int j = 0; j < n && !cloning; ++j) cloning = demo_(j) != S(0);
+  }
+  double bc = 0.0;
+  if (cloning) {
+    // Q(s, a_stored) under the current critic (ws_critic_ still holds [s, a_stored]); q, of
+    // ws_critic_pi_, stays
+    critic_.forward(ws_critic_);
+    const S* q_stored = ws_critic_.output_data();
+    const S* u = ws_actor_.output_data();
+    for (int j = 0; j < n; ++j) {
+      const bool keep = demo_(j) != S(0) && q_stored[j] > q[j];
+      demo_keep_(j) = keep ? S(1) : S(0);
+      if (keep) {
+        const double e = static_cast<double>(u[j]) - static_cast<double>(stored_u_(j));
+        bc += e * e;
+      }
+    }
+    bc *= beta / n;
+  }
+  if (!with_grad) return -mean_q + penalty + bc;
 
   // actor follows the critic's action gradient: dL/du = -(1/n) dQ/da * da/du (Silver et al. 2014)
   S* gq = ws_critic_pi_.output_grad_data();
@@ -368,9 +403,14 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
       ws_critic_pi_.input_grad_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
   S* gu = ws_actor_.output_grad_data();
   for (int j = 0; j < n; ++j) gu[j] = dq_din[j] * in_mul_;
+  if (cloning) {
+    const S* u = ws_actor_.output_data();
+    const S two_beta_over_n = static_cast<S>(2.0 * beta / n);
+    for (int j = 0; j < n; ++j) gu[j] += demo_keep_(j) * two_beta_over_n * (u[j] - stored_u_(j));
+  }
   // then through tanh inside the actor's backward pass, with the penalty's lambda/n * u at z
   actor_.backward(ws_actor_, &grad_actor_, 0, 0, static_cast<S>(lambda / n));
-  return -mean_q + penalty;
+  return -mean_q + penalty + bc;
 }
 
 template <class S>
@@ -520,6 +560,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   w.write_i32(cfg_.policy_delay);
   w.write_f64(cfg_.sigma_min_mps2);
   w.write_i32(cfg_.n_step);
+  w.write_f64(cfg_.bc_weight);
 
   // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
@@ -590,6 +631,9 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   }
   h.cfg.n_step = format >= 4 ? r.read_i32("n-step") : 1;
   if (h.cfg.n_step < 1 || h.cfg.n_step > 255) r.fail("bad n-step " + std::to_string(h.cfg.n_step));
+  h.cfg.bc_weight = format >= 5 ? r.read_f64("behaviour-cloning weight") : 0.0;
+  if (!(h.cfg.bc_weight >= 0.0) || !std::isfinite(h.cfg.bc_weight))
+    r.fail("bad behaviour-cloning weight " + format::brief(h.cfg.bc_weight));
   if (format_out) *format_out = format;
   return h;
 }
@@ -698,7 +742,7 @@ void BasicDdpgAgent<S>::load_body(BinaryReader& r, uint32_t format) {
   read_adam(actor_, next.actor_adam_);
   read_adam(critic_, next.critic_adam_);
   if (td3()) read_adam(critic2_, next.critic2_adam_);
-  next.replay_.load(r, format >= 3);
+  next.replay_.load(r, format >= 3, format >= 5);
   next.init_rng_ = r.read_rng("init engine");
   next.replay_rng_ = r.read_rng("replay engine");
   next.noise_.load(r);

@@ -36,7 +36,8 @@ struct DdpgConfig : config::LearnerConfig {
 void validate(const DdpgConfig& cfg);
 
 // Losses of one update: the critic's mean squared TD error (on scaled rewards) and the actor's
-// loss, -mean Q(s, mu(s)), evaluated with the just-updated critic.
+// loss, -mean Q(s, mu(s)) (plus the saturation penalty and behaviour cloning), evaluated with the
+// just-updated critic.
 struct UpdateStats {
   double critic_loss = 0.0;   // TD3: the mean of the twin critics' losses
   double actor_loss = 0.0;    // 0 in a TD3 update that did not update the actor
@@ -84,9 +85,10 @@ class BasicDdpgAgent {
 
   // Stores a transition in the replay buffer. The reward is in paper units; for an n-step
   // transition it is the discounted sum of `steps` rewards, and s_next the state `steps` later,
-  // so its target bootstraps with gamma^steps. Precondition: 1 <= steps <= kMaxSteps.
+  // so its target bootstraps with gamma^steps. `demo`: a teacher chose the action (bc_weight
+  // clones it). Precondition: 1 <= steps <= kMaxSteps.
   void remember(std::span<const float> s, double a, double r, std::span<const float> s_next,
-                bool done, int steps = 1);
+                bool done, int steps = 1, bool demo = false);
   static constexpr int kMaxSteps = 255;
   // Samples a minibatch of batch_size from the replay buffer (uniform with replacement, with the
   // agent's "replay" engine) and updates. Returns nothing, and changes nothing, while the buffer
@@ -95,7 +97,9 @@ class BasicDdpgAgent {
   // One update from the given batch (1 <= size <= batch_size), k = the transition's steps:
   //   DDPG: y = r * reward_scale + gamma^k * (1 - done) * Q'(s', mu'(s'))     (target networks)
   //         critic: one Adam step on mean (Q(s, a) - y)^2
-  //         actor:  one Adam step on -mean Q(s, mu(s)) through the updated critic
+  //         actor:  one Adam step on -mean Q(s, mu(s)) through the updated critic, plus
+  //                 bc_weight * mean m (u(s) - u_a)^2, u the actions in tanh units and m = 1 on a
+  //                 demonstration whose Q(s, a) > Q(s, mu(s)) under the updated critic, else 0
   //         targets: theta' <- tau theta + (1 - tau) theta'.
   //   TD3:  y = r * reward_scale + gamma^k (1 - done) min(Q1'(s', a~), Q2'(s', a~)),
   //         a~ = clip(mu'(s') + clip(eps, -c, c), a_min, a_max), eps ~ N(0, target_noise^2)
@@ -231,6 +235,9 @@ class BasicDdpgAgent {
   Vector discount_;      // gamma^k * (1 - done)
   Vector target_;        // y
   Vector target_noise_;  // TD3: per sample, m/s^2 before clipping
+  Vector demo_;          // 1 where the sample is a demonstration
+  Vector stored_u_;      // the stored action in tanh units
+  Vector demo_keep_;     // 1 where behaviour cloning applies (the Q filter passes)
   Vector grad_actor_;
   Vector grad_critic_[2];
   std::vector<int> slots_;  // replay slots of learn()'s minibatch

@@ -16,6 +16,7 @@ void Batch::resize(int n, int dim) {
   rewards.resize(un);
   dones.resize(un);
   steps.resize(un, 1);
+  demos.resize(un, 0);
 }
 
 ReplayBuffer::ReplayBuffer(int capacity, int state_dim)
@@ -26,12 +27,13 @@ ReplayBuffer::ReplayBuffer(int capacity, int state_dim)
       rewards_(static_cast<size_t>(capacity)),
       next_states_(static_cast<size_t>(capacity) * static_cast<size_t>(state_dim)),
       dones_(static_cast<size_t>(capacity)),
-      steps_(static_cast<size_t>(capacity), 1) {
+      steps_(static_cast<size_t>(capacity), 1),
+      demos_(static_cast<size_t>(capacity), 0) {
   RM_ASSERT(capacity >= 1 && state_dim >= 1, "replay buffer needs capacity and state_dim >= 1");
 }
 
 void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<const float> s_next,
-                       bool done, int steps) {
+                       bool done, int steps, bool demo) {
   RM_ASSERT(steps >= 1 && steps <= 255, "replay: steps outside [1, 255]");
   RM_ASSERT(
       static_cast<int>(s.size()) == state_dim_ && static_cast<int>(s_next.size()) == state_dim_,
@@ -44,6 +46,7 @@ void ReplayBuffer::add(std::span<const float> s, double a, double r, std::span<c
   rewards_[cursor_] = r;
   dones_[cursor_] = done ? 1 : 0;
   steps_[cursor_] = static_cast<uint8_t>(steps);
+  demos_[cursor_] = demo ? 1 : 0;
   // ring: overwrite the oldest once full
   cursor_ = (cursor_ + 1) % capacity_;
   size_ = std::min(size_ + 1, capacity_);
@@ -60,6 +63,7 @@ void ReplayBuffer::mark() {
   journal_rewards_.clear();
   journal_dones_.clear();
   journal_steps_.clear();
+  journal_demos_.clear();
 }
 
 void ReplayBuffer::journal(int slot) {
@@ -73,6 +77,7 @@ void ReplayBuffer::journal(int slot) {
   journal_rewards_.push_back(rewards_[slot]);
   journal_dones_.push_back(dones_[slot]);
   journal_steps_.push_back(steps_[slot]);
+  journal_demos_.push_back(demos_[slot]);
 }
 
 void ReplayBuffer::rollback() {
@@ -90,6 +95,7 @@ void ReplayBuffer::rollback() {
     rewards_[slot] = journal_rewards_[i];
     dones_[slot] = journal_dones_[i];
     steps_[slot] = journal_steps_[i];
+    demos_[slot] = journal_demos_[i];
   }
   size_ = marked_size_;
   cursor_ = marked_cursor_;
@@ -129,6 +135,7 @@ void ReplayBuffer::sample(Rng& rng, int n, Batch& out) const {
     out.rewards[j] = rewards_[slot];
     out.dones[j] = dones_[slot];
     out.steps[j] = steps_[slot];
+    out.demos[j] = demos_[slot];
   }
 }
 
@@ -144,6 +151,7 @@ void ReplayBuffer::gather(std::span<const int> slots, Batch& out) const {
     out.rewards[j] = rewards_[slot];
     out.dones[j] = dones_[slot];
     out.steps[j] = steps_[slot];
+    out.demos[j] = demos_[slot];
   }
 }
 
@@ -160,9 +168,10 @@ void ReplayBuffer::save(BinaryWriter& w) const {
   w.write_array(std::span<const float>(next_states_.data(), nd));
   w.write_array(std::span<const uint8_t>(dones_.data(), n));
   w.write_array(std::span<const uint8_t>(steps_.data(), n));
+  w.write_array(std::span<const uint8_t>(demos_.data(), n));
 }
 
-void ReplayBuffer::load(BinaryReader& r, bool with_steps) {
+void ReplayBuffer::load(BinaryReader& r, bool with_steps, bool with_demos) {
   r.expect_i32(capacity_, "replay capacity");
   r.expect_i32(state_dim_, "replay state_dim");
   const int32_t size = r.read_i32("replay size");
@@ -191,6 +200,13 @@ void ReplayBuffer::load(BinaryReader& r, bool with_steps) {
       if (next.steps_[i] < 1) r.fail("bad replay step count " + std::to_string(next.steps_[i]));
     }
   }
+  if (with_demos) {
+    r.read_array(std::span<uint8_t>(next.demos_.data(), n), "replay demonstration flags");
+    for (size_t i = 0; i < n; ++i) {
+      if (next.demos_[i] > 1)
+        r.fail("bad replay demonstration flag " + std::to_string(next.demos_[i]));
+    }
+  }
   next.size_ = size;
   next.cursor_ = cursor;
   *this = std::move(next);
@@ -208,7 +224,8 @@ bool ReplayBuffer::operator==(const ReplayBuffer& o) const {
          std::memcmp(actions_.data(), o.actions_.data(), n * sizeof(double)) == 0 &&
          std::memcmp(rewards_.data(), o.rewards_.data(), n * sizeof(double)) == 0 &&
          std::memcmp(dones_.data(), o.dones_.data(), n) == 0 &&
-         std::memcmp(steps_.data(), o.steps_.data(), n) == 0;
+         std::memcmp(steps_.data(), o.steps_.data(), n) == 0 &&
+         std::memcmp(demos_.data(), o.demos_.data(), n) == 0;
 }
 
 }  // namespace rampmerge::agent

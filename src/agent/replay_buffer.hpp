@@ -9,10 +9,11 @@
 
 namespace rampmerge::agent {
 
-// A minibatch of transitions (s, a, r, s', done, k), sample-major: sample j's state is
+// A minibatch of transitions (s, a, r, s', done, k, demo), sample-major: sample j's state is
 // states[j * state_dim, (j + 1) * state_dim). Actions and rewards are in paper units; k is the
-// number of env steps between s and s' (1, or n for an n-step return). An empty `steps` reads as
-// every k = 1.
+// number of env steps between s and s' (1, or n for an n-step return); demo marks a teacher's
+// action (train.demo_fraction), which learner.bc_weight clones. An empty `steps` reads as every
+// k = 1, an empty `demos` as no demonstration.
 struct Batch {
   int state_dim = 0;
   std::vector<float> states;
@@ -21,6 +22,7 @@ struct Batch {
   std::vector<float> next_states;
   std::vector<uint8_t> dones;
   std::vector<uint8_t> steps;
+  std::vector<uint8_t> demos;
 
   int size() const { return static_cast<int>(actions.size()); }
   // Sets the size; keeps the capacity, so a reused batch stops allocating.
@@ -35,10 +37,10 @@ class ReplayBuffer {
   // An empty buffer. Precondition: capacity >= 1, state_dim >= 1.
   ReplayBuffer(int capacity, int state_dim);
 
-  // Stores one transition in the slot at cursor() and advances the cursor (wrapping).
-  // Precondition: s and s_next have state_dim() values; 1 <= steps <= 255.
+  // Stores one transition in the slot at cursor() and advances the cursor (wrapping). `demo`: the
+  // action is a teacher's. Precondition: s and s_next have state_dim() values; 1 <= steps <= 255.
   void add(std::span<const float> s, double a, double r, std::span<const float> s_next, bool done,
-           int steps = 1);
+           int steps = 1, bool demo = false);
 
   // Draws n transitions uniformly with replacement from the size() stored, into out (resized to
   // n). Each draw is one uniform_index(rng, size()). Precondition: size() >= 1.
@@ -62,13 +64,15 @@ class ReplayBuffer {
   double reward(int slot) const { return rewards_[slot]; }
   bool done(int slot) const { return dones_[slot] != 0; }
   int steps(int slot) const { return steps_[slot]; }
+  bool demo(int slot) const { return demos_[slot] != 0; }
 
   // Writes capacity, state_dim, size, cursor and the stored transitions.
   void save(BinaryWriter& w) const;
   // Reads what save() wrote; `with_steps = false` reads the older layout without the step
-  // counts (every k = 1). Throws: CheckpointError if the capacity or state_dim differ from this
+  // counts (every k = 1), `with_demos = false` the one without the demonstration flags (none is
+  // a teacher's). Throws: CheckpointError if the capacity or state_dim differ from this
   // buffer's, or the data is inconsistent. On error the buffer is unchanged.
-  void load(BinaryReader& r, bool with_steps = true);
+  void load(BinaryReader& r, bool with_steps = true, bool with_demos = true);
 
   // Equality of shape, cursor and the stored transitions.
   bool operator==(const ReplayBuffer& other) const;
@@ -94,6 +98,7 @@ class ReplayBuffer {
   std::vector<float> next_states_;
   std::vector<uint8_t> dones_;
   std::vector<uint8_t> steps_;
+  std::vector<uint8_t> demos_;
 
   // the journal since mark(): the state then, and the overwritten transitions in order
   bool marked_ = false;
@@ -106,6 +111,7 @@ class ReplayBuffer {
   std::vector<double> journal_rewards_;
   std::vector<uint8_t> journal_dones_;
   std::vector<uint8_t> journal_steps_;
+  std::vector<uint8_t> journal_demos_;
 };
 
 }  // namespace rampmerge::agent

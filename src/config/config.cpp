@@ -192,6 +192,10 @@ void visit_schema(Config& c, V& v) {
   v.integer(
       "n_step", c.learner.n_step, 1, 255, "steps", D,
       "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");
+  v.number("bc_weight", c.learner.bc_weight, 0.0, 1e6, "", D,
+           "the actor's loss adds this * mean (mu(s) - a)^2, in tanh units, over the minibatch's "
+           "teacher transitions (train.demo_fraction) whose action a the critic rates above the "
+           "actor's (behaviour cloning with a Q filter, Nair et al. 2018; 0: off)");
   v.number("target_noise_mps2", c.learner.target_noise_mps2, 0.0, 100.0, "m/s^2", D,
            "td3: std of the noise on the target action (Fujimoto et al.: 0.2 of the half range)");
   v.number("target_noise_clip_mps2", c.learner.target_noise_clip_mps2, 0.0, 100.0, "m/s^2", D,
@@ -739,6 +743,11 @@ void validate(const Config& c, const std::string& file) {
           ": the teacher plans within the scene's limits, so it cannot drive an ego whose limits "
           "are drawn (sampling.ego_a_min_mps2, sampling.ego_a_max_mps2); set one or the other");
     }
+  }
+  if (c.learner.bc_weight > 0.0 && !(c.train.demo_fraction > 0.0)) {
+    bad("key 'learner.bc_weight' = " + toml_number(c.learner.bc_weight) +
+        ": behaviour cloning imitates the teacher's transitions, and train.demo_fraction = 0 "
+        "makes none");
   }
 }
 

@@ -224,6 +224,10 @@ struct LearnerConfig {
   // other merge vehicle's collision, the ego's merge for the front one) bootstraps its last
   // transitions from its next state instead of ending them (Pardo et al. 2018) [default: off]
   bool bootstrap_external_ends = false;
+  // the actor's loss adds this * mean over the minibatch of (mu(s) - a)^2, in tanh units, on the
+  // teacher's transitions (train.demo_fraction) whose action the critic rates above the actor's
+  // (behaviour cloning with a Q filter, Nair et al. 2018) [default: 0, off]
+  double bc_weight = 0.0;
 
   bool operator==(const LearnerConfig&) const = default;
 };

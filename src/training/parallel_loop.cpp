@@ -168,47 +168,6 @@ Report decode_report(const std::string& bytes, int rank) {
   return rep;
 }
 
-// A collector's transitions, as bytes: merge flag, state, action, return, next state, done, steps.
-void write_transition(std::string& out, bool merge, std::span<const float> s, double a, double r,
-                      std::span<const float> s1, bool done, int steps) {
-  auto put = [&out](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
-  const uint8_t head[4] = {uint8_t(merge), uint8_t(done), uint8_t(steps), uint8_t(s.size())};
-  put(head, 4);
-  put(&a, 8);
-  put(&r, 8);
-  put(s.data(), s.size() * sizeof(float));
-  put(s1.data(), s1.size() * sizeof(float));
-}
-
-// Stores the transitions of `bytes` of the networks this rank learns in its replays, in order;
-// counts the updates they owe.
-void insert_transitions(Trainer& learner, const std::string& bytes, int rank, bool learns_merge,
-                        bool learns_traffic, int64_t& merge_owed, int64_t& traffic_owed) {
-  std::vector<float> s, s1;
-  size_t at = 0;
-  while (at < bytes.size()) {
-    if (bytes.size() - at < 20)
-      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
-    const auto* head = reinterpret_cast<const uint8_t*>(bytes.data() + at);
-    const bool merge = head[0] != 0, done = head[1] != 0;
-    const int steps = head[2], dim = head[3];
-    double a = 0, r = 0;
-    std::memcpy(&a, bytes.data() + at + 4, 8);
-    std::memcpy(&r, bytes.data() + at + 12, 8);
-    at += 20;
-    const size_t n = size_t(dim) * sizeof(float);
-    if (bytes.size() - at < 2 * n)
-      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
-    s.resize(size_t(dim));
-    s1.resize(size_t(dim));
-    std::memcpy(s.data(), bytes.data() + at, n);
-    std::memcpy(s1.data(), bytes.data() + at + n, n);
-    at += 2 * n;
-    if (!(merge ? learns_merge : learns_traffic)) continue;
-    if (learner.remember(merge, s, a, r, s1, done, steps)) ++(merge ? merge_owed : traffic_owed);
-  }
-}
-
 std::string rank_section(int r) { return "rank" + std::to_string(r); }
 
 // A section of the checkpoint itself, not the round state nor a rank's ("rank<r>").
@@ -298,6 +257,46 @@ void checkpoint(const Trainer& trainer, RunFolder* run, const dist::Ranks& ranks
 
 }  // namespace
 
+void write_transition(std::string& out, bool merge, std::span<const float> s, double a, double r,
+                      std::span<const float> s1, bool done, int steps, bool demo) {
+  auto put = [&out](const void* p, size_t n) { out.append(static_cast<const char*>(p), n); };
+  const uint8_t head[4] = {uint8_t(uint8_t(merge) | uint8_t(demo) << 1), uint8_t(done),
+                           uint8_t(steps), uint8_t(s.size())};
+  put(head, 4);
+  put(&a, 8);
+  put(&r, 8);
+  put(s.data(), s.size() * sizeof(float));
+  put(s1.data(), s1.size() * sizeof(float));
+}
+
+void insert_transitions(Trainer& learner, const std::string& bytes, int rank, bool learns_merge,
+                        bool learns_traffic, int64_t& merge_owed, int64_t& traffic_owed) {
+  std::vector<float> s, s1;
+  size_t at = 0;
+  while (at < bytes.size()) {
+    if (bytes.size() - at < 20)
+      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
+    const auto* head = reinterpret_cast<const uint8_t*>(bytes.data() + at);
+    const bool merge = (head[0] & 1) != 0, demo = (head[0] & 2) != 0, done = head[1] != 0;
+    const int steps = head[2], dim = head[3];
+    double a = 0, r = 0;
+    std::memcpy(&a, bytes.data() + at + 4, 8);
+    std::memcpy(&r, bytes.data() + at + 12, 8);
+    at += 20;
+    const size_t n = size_t(dim) * sizeof(float);
+    if (bytes.size() - at < 2 * n)
+      throw Error("transitions of rank " + std::to_string(rank) + ": cut short");
+    s.resize(size_t(dim));
+    s1.resize(size_t(dim));
+    std::memcpy(s.data(), bytes.data() + at, n);
+    std::memcpy(s1.data(), bytes.data() + at + n, n);
+    at += 2 * n;
+    if (!(merge ? learns_merge : learns_traffic)) continue;
+    if (learner.remember(merge, s, a, r, s1, done, steps, demo))
+      ++(merge ? merge_owed : traffic_owed);
+  }
+}
+
 agent::CheckpointFile compose_checkpoint(const std::vector<agent::CheckpointFile>& ranks) {
   RM_ASSERT(ranks.size() >= 2, "compose_checkpoint: 2 ranks or more");
   agent::CheckpointFile file;
@@ -377,8 +376,8 @@ LoopEnd train_parallel(Trainer& trainer, RunFolder* run, const config::Config& c
   std::string transitions;
   trainer.set_transition_sink([&transitions](bool merge, std::span<const float> s, double a,
                                              double r, std::span<const float> s1, bool done,
-                                             int steps) {
-    write_transition(transitions, merge, s, a, r, s1, done, steps);
+                                             int steps, bool demo) {
+    write_transition(transitions, merge, s, a, r, s1, done, steps, demo);
   });
   Shared shared;
   shared.ranks = n;

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -70,6 +72,16 @@ agent::CheckpointFile compose_checkpoint(const std::vector<agent::CheckpointFile
 // Rank r's own checkpoint (serialized) back from one compose_checkpoint made. Throws:
 // CheckpointError naming the file if its rank section is missing or damaged.
 std::string rank_checkpoint(const agent::CheckpointFile& file, int r);
+
+// A collector's transition appended to `out` as bytes: merge and demo flags (bits 0 and 1), done,
+// steps, state size, action, return, state, next state.
+void write_transition(std::string& out, bool merge, std::span<const float> s, double a, double r,
+                      std::span<const float> s1, bool done, int steps, bool demo);
+// Stores the transitions that rank `rank` wrote into `bytes`, of the networks this rank learns, in
+// the learner's replays in order (Trainer::remember); counts the updates they owe. Throws: Error
+// naming the rank if the bytes are cut short.
+void insert_transitions(Trainer& learner, const std::string& bytes, int rank, bool learns_merge,
+                        bool learns_traffic, int64_t& merge_owed, int64_t& traffic_owed);
 
 // Trains `trainer` (this rank's) until the run's episodes are done. Precondition: 2 or more
 // ranks. `run` is rank 0's run folder (nullptr on other ranks). hooks run on rank 0 only.

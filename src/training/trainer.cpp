@@ -81,11 +81,12 @@ void Trainer::learn(int64_t merge, int64_t traffic) {
 }
 
 bool Trainer::remember(bool merge, std::span<const float> s, double a, double r,
-                       std::span<const float> s_next, bool done, int steps) {
+                       std::span<const float> s_next, bool done, int steps, bool demo) {
   agent::DdpgAgent& agent = merge ? *merge_ : *traffic_;
   RM_ASSERT(int(s.size()) == agent.state_dim() && int(s_next.size()) == agent.state_dim(),
             "remember: a transition of another state size");
-  agent.remember(s, a, r, s_next, done, steps);
+  RM_ASSERT(merge || !demo, "remember: the teacher drives merge vehicles only");
+  agent.remember(s, a, r, s_next, done, steps, demo);
   return agent.replay().size() >= config_.learner.batch_size;
 }
 
@@ -233,6 +234,7 @@ bool Trainer::step() {
       returns_[s] = fresh;
     }
     const bool merge = p.agent == merge_.get();
+    const bool demo = demo_ && merge;  // the teacher's action
     // an end from outside the vehicle may bootstrap instead (learner.bootstrap_external_ends)
     const bool external = done && !gone && merge && config_.learner.bootstrap_external_ends &&
                           !reward::own_end(env_.events(), p.slot,
@@ -242,9 +244,9 @@ bool Trainer::step() {
                     [&](std::span<const float> s0, double a0, double ret, std::span<const float> s1,
                         bool terminal, int k) {
                       if (sink_) {
-                        sink_(merge, s0, a0, ret, s1, terminal, k);
+                        sink_(merge, s0, a0, ret, s1, terminal, k, demo);
                       } else {
-                        p.agent->remember(s0, a0, ret, s1, terminal, k);
+                        p.agent->remember(s0, a0, ret, s1, terminal, k, demo);
                       }
                     });
     if (sink_) continue;  // the learner makes the update

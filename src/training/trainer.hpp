@@ -104,15 +104,16 @@ class Trainer {
   // single-process run. Call before the first step().
   void set_rank_stream(int rank);
   // A collector's trainer: each transition goes to `sink` (merge: the merge network's, else the
-  // traffic network's) instead of its own replay, and no update is made.
+  // traffic network's; demo: the teacher's action) instead of its own replay, and no update is
+  // made.
   using TransitionSink =
       std::function<void(bool merge, std::span<const float> s, double a, double r,
-                         std::span<const float> s_next, bool done, int steps)>;
+                         std::span<const float> s_next, bool done, int steps, bool demo)>;
   void set_transition_sink(TransitionSink sink) { sink_ = std::move(sink); }
   // A learner's trainer: stores a collector's transition in its network's replay. Returns true
   // if the replay then holds a batch (the single-process rule: that transition owes an update).
   bool remember(bool merge, std::span<const float> s, double a, double r,
-                std::span<const float> s_next, bool done, int steps);
+                std::span<const float> s_next, bool done, int steps, bool demo);
   // `merge` updates of the merge network, then `traffic` of the traffic network (each a
   // minibatch from its replay). Precondition: both replays hold a batch if asked to update.
   void learn(int64_t merge, int64_t traffic);

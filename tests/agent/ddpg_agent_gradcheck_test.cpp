@@ -21,8 +21,9 @@ constexpr double kTolerance = 1e-5;
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
 Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty,
-                 Algorithm algorithm) {
+                 Algorithm algorithm, double bc_weight) {
   DdpgConfig cfg = testing::paper_config();
+  cfg.bc_weight = bc_weight;
   cfg.algorithm = algorithm;
   cfg.critic_normalized_action = normalized_action;
   cfg.actor_saturation_penalty = saturation_penalty;
@@ -41,14 +42,18 @@ Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturat
 enum class Which { kCritic, kCritic2, kActor };
 
 void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
-           Algorithm algorithm = Algorithm::kDdpg) {
+           Algorithm algorithm = Algorithm::kDdpg, double bc_weight = 0.0) {
   Rng rng(derive_seed(3, which == Which::kActor ? "actor" : "critic"));
   const int state_dim = 6;
-  Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm);
+  Agent agent =
+      make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm, bc_weight);
   const int critic = which == Which::kCritic2 ? 1 : 0;
   // rewards of order 1 after scaling keep the loss, and so its rounding, small
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
+  // every other sample a demonstration (behaviour cloning, when bc_weight > 0)
+  batch.demos.assign(32, 0);
+  for (size_t j = 0; j < 32; j += 2) batch.demos[j] = 1;
 
   Agent::Net& net =
       which == Which::kActor ? agent.actor() : (critic == 1 ? agent.critic2() : agent.critic());
@@ -92,6 +97,13 @@ TEST(DdpgGradcheck, ActorGradientFollowsTheCriticsActionGradient) { check(Which:
 TEST(DdpgGradcheck, ActorGradientWithTheActionInPaperUnits) { check(Which::kActor, false); }
 // lambda large enough that the log-cosh term is a sizeable share of the loss
 TEST(DdpgGradcheck, ActorGradientWithTheSaturationPenalty) { check(Which::kActor, true, 2.0); }
+// behaviour cloning on the demonstrations the Q filter passes, weighted to be a sizeable share
+TEST(DdpgGradcheck, ActorGradientWithBehaviourCloning) {
+  check(Which::kActor, true, 0.0, Algorithm::kDdpg, 5.0);
+}
+TEST(Td3Gradcheck, ActorGradientWithBehaviourCloningInPaperUnits) {
+  check(Which::kActor, false, 2.0, Algorithm::kTd3, 5.0);
+}
 // TD3: each twin regresses on the clipped double-Q target; the actor follows the first critic
 TEST(Td3Gradcheck, FirstCriticGradientMatchesItsTdLoss) {
   check(Which::kCritic, true, 0.0, Algorithm::kTd3);

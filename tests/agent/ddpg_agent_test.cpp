@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent_test_util.hpp"
@@ -200,18 +201,25 @@ TEST(DdpgAgent, SaturationPenaltyBringsAPinnedActorBack) {
   EXPECT_LT(recovering.act(s), penalized.a_max);
 }
 
+// A paper-config agent in double with random networks, and one with the same networks built with
+// `changed` (state_dim 5).
+std::pair<BasicDdpgAgent<double>, BasicDdpgAgent<double>> same_networks(const DdpgConfig& changed,
+                                                                        Rng& rng) {
+  std::pair<BasicDdpgAgent<double>, BasicDdpgAgent<double>> p{
+      BasicDdpgAgent<double>(5, testing::paper_config(), 9), BasicDdpgAgent<double>(5, changed, 9)};
+  testing::randomize(p.first.actor(), rng, 0.5);
+  testing::randomize(p.first.critic(), rng, 0.5);
+  p.second.actor() = p.first.actor();
+  p.second.critic() = p.first.critic();
+  return p;
+}
+
 // With the penalty, the actor loss adds lambda * mean(log cosh z) to -mean Q.
 TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
-  using Agent = BasicDdpgAgent<double>;
   DdpgConfig cfg = testing::paper_config();
-  Agent plain(5, cfg, 9);
   cfg.actor_saturation_penalty = 0.25;
-  Agent penalized(5, cfg, 9);
   Rng rng(10);
-  testing::randomize(plain.actor(), rng, 0.5);
-  testing::randomize(plain.critic(), rng, 0.5);
-  penalized.actor() = plain.actor();
-  penalized.critic() = plain.critic();
+  auto [plain, penalized] = same_networks(cfg, rng);
   const Batch batch = testing::random_batch(rng, 20, 5);
   double log_cosh = 0.0;
   for (int j = 0; j < 20; ++j) {
@@ -220,6 +228,98 @@ TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
     log_cosh += std::log(std::cosh(std::atanh(u))) / 20.0;
   }
   EXPECT_NEAR(penalized.actor_loss(batch), plain.actor_loss(batch) + 0.25 * log_cosh, 1e-9);
+}
+
+// With bc_weight, the actor loss adds bc_weight * (1/n) sum (u - u_a)^2 over the demonstrations
+// whose stored action the critic rates above the actor's (the Q filter); other samples, and
+// demonstrations the filter drops, add nothing.
+TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
+  DdpgConfig cfg = testing::paper_config();
+  cfg.bc_weight = 0.7;
+  Rng rng(10);
+  auto [plain, cloning] = same_networks(cfg, rng);
+  Batch batch = testing::random_batch(rng, 30, 5);
+  // no demonstration: the plain loss
+  EXPECT_EQ(cloning.actor_loss(batch), plain.actor_loss(batch));
+  batch.demos.assign(30, 0);
+  for (size_t j = 0; j < 30; j += 3) batch.demos[j] = 1;
+  const double half = (cfg.a_max - cfg.a_min) / 2, mid = (cfg.a_max + cfg.a_min) / 2;
+  double bc = 0.0;
+  int kept = 0, dropped = 0;
+  for (int j = 0; j < 30; ++j) {
+    if (!batch.demos[size_t(j)]) continue;
+    const std::span<const float> st(batch.states.data() + j * 5, 5);
+    const double a = batch.actions[size_t(j)], mu = plain.act(st);
+    if (plain.q_value(st, a) > plain.q_value(st, mu)) {
+      bc += std::pow((mu - mid) / half - (a - mid) / half, 2) / 30.0;
+      ++kept;
+    } else {
+      ++dropped;
+    }
+  }
+  ASSERT_GT(kept, 0);
+  ASSERT_GT(dropped, 0);  // the filter is exercised both ways
+  EXPECT_NEAR(cloning.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc, 1e-9);
+  // the flags mean nothing at bc_weight 0
+  EXPECT_EQ(plain.actor_loss(batch), [&] {
+    Batch none = batch;
+    none.demos.clear();
+    return plain.actor_loss(none);
+  }());
+}
+
+// The Q filter decides where cloning acts. Critic Q(s, a) = slope * (u + 1), u the action in tanh
+// units, and every sample a demonstration of a_max: with slope > 0 the critic prefers the teacher's
+// action, and cloning pulls the actor up harder than the critic alone; with slope < 0 it prefers
+// the actor's own, and the agent learns bit for bit as one without cloning.
+TEST(DdpgAgent, BehaviourCloningActsOnlyWhereTheQFilterPasses) {
+  for (const double slope : {1.0, -1.0}) {
+    DdpgConfig cfg = testing::paper_config();
+    cfg.critic_lr = 1e-12;  // the critic keeps its slope through the updates
+    DdpgAgent plain(4, cfg, 3);
+    cfg.bc_weight = 5.0;
+    DdpgAgent cloning(4, cfg, 3);
+    for (DdpgAgent* agent : {&plain, &cloning}) {
+      auto& q = agent->critic();
+      q.flat().setZero();
+      // a path through the hidden layers for the action input (column 4), ReLU-free for u > -1
+      q.weight(0)(0, 4) = 1.0f;
+      q.bias(0)(0) = 1.0f;
+      for (int l = 1; l + 1 < q.num_layers(); ++l) q.weight(l)(0, 0) = 1.0f;
+      q.weight(q.num_layers() - 1)(0, 0) = static_cast<float>(slope);
+    }
+    Rng rng(4);
+    const std::vector<float> s = random_state(rng, 4);
+    Batch batch;
+    batch.resize(cfg.batch_size, 4);
+    for (int j = 0; j < cfg.batch_size; ++j) {
+      std::copy(s.begin(), s.end(), batch.states.begin() + j * 4);
+      std::copy(s.begin(), s.end(), batch.next_states.begin() + j * 4);
+      batch.actions[size_t(j)] = cfg.a_max;
+      batch.demos[size_t(j)] = 1;
+    }
+    ASSERT_LT(plain.act(s), cfg.a_max - 1.0);
+    DdpgAgent::Vector gp, gc;
+    plain.actor_gradient(batch, gp);
+    cloning.actor_gradient(batch, gc);
+    // the output bias's gradient (the networks' flat() layout)
+    auto out_bias = [&](const DdpgAgent::Vector& g) {
+      auto net = plain.actor();
+      net.flat() = g;
+      return net.bias(net.num_layers() - 1)(0);
+    };
+    if (slope > 0) {
+      ASSERT_LT(out_bias(gp), 0.0f) << "the critic alone pulls the action up";
+      EXPECT_LT(out_bias(gc), out_bias(gp)) << "cloning pulls it up harder";
+    } else {
+      EXPECT_TRUE(gc == gp);
+      for (int k = 0; k < 50; ++k) {
+        plain.update(batch);
+        cloning.update(batch);
+      }
+      EXPECT_TRUE(cloning.actor().flat() == plain.actor().flat());
+    }
+  }
 }
 
 // update() is: one Adam step on the critic gradient, one Adam step on the actor gradient taken
@@ -486,6 +586,44 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
   expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
 }
 
+// The bytes of an agent's section as format 3 or 4 wrote them: format 5's bc_weight (after
+// n_step) and the replay's demonstration flags (its last array) removed, and for 3 n_step too.
+std::string older_format(const DdpgAgent& agent, uint32_t to) {
+  BinaryWriter w;
+  agent.save(w);
+  std::string v = w.bytes();
+  BinaryWriter rw;
+  agent.replay().save(rw);
+  const std::string replay = rw.bytes();
+  const size_t replay_at = v.find(replay);
+  EXPECT_NE(replay_at, std::string::npos);
+  EXPECT_EQ(v.find(replay, replay_at + 1), std::string::npos) << "the replay's bytes are unique";
+  const size_t flags = 8 + size_t(agent.replay().size());  // u64 count, then one byte each
+  v.erase(replay_at + replay.size() - flags, flags);
+
+  uint64_t tag_len = 0;
+  std::memcpy(&tag_len, v.data(), 8);
+  const size_t format_at = 8 + tag_len;
+  uint32_t format = 0;
+  std::memcpy(&format, v.data() + format_at, 4);
+  EXPECT_EQ(format, 5u);
+  std::memcpy(v.data() + format_at, &to, 4);
+  const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
+  uint32_t layers = 0;
+  std::memcpy(&layers, v.data() + hidden_at, 4);
+  // capacity, batch, 13 doubles, the critic-input flag, penalty, algorithm, 2 noises, delay, floor
+  const size_t n_step_at = hidden_at + 4 + 4 * layers + 4 + 4 + 13 * 8 + 1 + 8 + 4 + 16 + 4 + 8;
+  int32_t stored = 0;
+  std::memcpy(&stored, v.data() + n_step_at, 4);
+  EXPECT_EQ(stored, agent.config().n_step);
+  double bc = 0.0;
+  std::memcpy(&bc, v.data() + n_step_at + 4, 8);
+  EXPECT_EQ(bc, agent.config().bc_weight);
+  v.erase(n_step_at + 4, 8);
+  if (to < 4) v.erase(n_step_at, 4);
+  return v;
+}
+
 // Format 4 stores n_step; a format-3 section (the same bytes without it) restores with n_step 1.
 TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
   DdpgConfig cfg = testing::paper_config();
@@ -493,34 +631,52 @@ TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
   DdpgAgent agent(6, cfg, 1);
   BinaryWriter w;
   agent.save(w);
-  const std::string v4 = w.bytes();
-  BinaryReader r4(v4, "format 4");
-  EXPECT_EQ(DdpgAgent::restore(r4).config().n_step, 5);
+  BinaryReader r5(w.bytes(), "format 5");
+  EXPECT_EQ(DdpgAgent::restore(r5).config().n_step, 5);
 
-  std::string v3 = v4;
-  uint64_t tag_len = 0;
-  std::memcpy(&tag_len, v3.data(), 8);
-  const size_t format_at = 8 + tag_len;
-  uint32_t format = 0;
-  std::memcpy(&format, v3.data() + format_at, 4);
-  ASSERT_EQ(format, 4u);
-  const uint32_t three = 3;
-  std::memcpy(v3.data() + format_at, &three, 4);
-  const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
-  uint32_t layers = 0;
-  std::memcpy(&layers, v3.data() + hidden_at, 4);
-  // capacity, batch, 13 doubles, the critic-input flag, penalty, algorithm, 2 noises, delay, floor
-  const size_t n_step_at = hidden_at + 4 + 4 * layers + 4 + 4 + 13 * 8 + 1 + 8 + 4 + 16 + 4 + 8;
-  int32_t stored = 0;
-  std::memcpy(&stored, v3.data() + n_step_at, 4);
-  ASSERT_EQ(stored, 5);
-  v3.erase(n_step_at, 4);
+  const std::string v3 = older_format(agent, 3);
   BinaryReader r3(v3, "format 3");
   const DdpgAgent back = DdpgAgent::restore(r3);
   EXPECT_EQ(back.config().n_step, 1);
   DdpgConfig expect = cfg;
   expect.n_step = 1;
   EXPECT_EQ(back.config(), expect);
+}
+
+// Format 5 stores bc_weight and which replayed transitions are demonstrations; a format-4 section
+// restores with cloning off and none, every other transition as it was.
+TEST_F(DdpgAgentCheckpoint, DemonstrationFlagsRoundTripAndFormat4ReadsNone) {
+  DdpgConfig cfg = testing::paper_config();
+  cfg.bc_weight = 0.25;
+  DdpgAgent agent(6, cfg, 1);
+  Rng rng(2);
+  for (int t = 0; t < 40; ++t) {
+    agent.remember(random_state(rng, 6), 0.1 * t - 2.0, -1.0, random_state(rng, 6), t % 7 == 6,
+                   1 + t % 3, t % 4 == 1);
+  }
+  BinaryWriter w;
+  agent.save(w);
+  BinaryReader r5(w.bytes(), "format 5");
+  const DdpgAgent back = DdpgAgent::restore(r5);
+  EXPECT_TRUE(back == agent);
+  EXPECT_EQ(back.config().bc_weight, 0.25);
+  int demos = 0;
+  for (int k = 0; k < back.replay().size(); ++k) {
+    EXPECT_EQ(back.replay().demo(k), k % 4 == 1) << "slot " << k;
+    demos += back.replay().demo(k);
+  }
+  EXPECT_EQ(demos, 10);
+
+  const std::string v4 = older_format(agent, 4);
+  BinaryReader r4(v4, "format 4");
+  const DdpgAgent old = DdpgAgent::restore(r4);
+  EXPECT_EQ(old.config().bc_weight, 0.0);
+  ASSERT_EQ(old.replay().size(), 40);
+  for (int k = 0; k < 40; ++k) {
+    EXPECT_FALSE(old.replay().demo(k));
+    EXPECT_EQ(old.replay().action(k), agent.replay().action(k));
+    EXPECT_EQ(old.replay().steps(k), agent.replay().steps(k));
+  }
 }
 
 // Format 2 added the saturation penalty after the critic-input flag; a format-1 section (every

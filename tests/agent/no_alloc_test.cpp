@@ -90,13 +90,15 @@ TEST(NoAlloc, TheCounterSeesAllocations) {
 }
 
 template <class Agent>
-void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n_step = 1) {
+void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n_step = 1,
+                    double bc_weight = 0.0) {
 #ifndef RAMPMERGE_COUNT_MALLOC
-  (void)state_dim, (void)algorithm, (void)n_step;
+  (void)state_dim, (void)algorithm, (void)n_step, (void)bc_weight;
   GTEST_SKIP() << "needs glibc without sanitizers";
 #else
   DdpgConfig cfg = testing::paper_config();
   cfg.algorithm = algorithm;
+  cfg.bc_weight = bc_weight;
   Agent agent(state_dim, cfg, 1);
   NStepReturns returns(n_step, cfg.gamma, state_dim);
   Rng rng(2);
@@ -108,10 +110,12 @@ void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n
   }
   // warm up past the first full batch
   for (int i = 0; i < 100; ++i) {
-    agent.remember(states[i % 64], 0.5, -1.0, states[(i + 1) % 64], i % 10 == 9);
+    agent.remember(states[i % 64], 0.5, -1.0, states[(i + 1) % 64], i % 10 == 9, 1, i % 3 == 0);
     agent.learn();
   }
-  const Batch batch = testing::random_batch(rng, cfg.batch_size, state_dim);
+  Batch batch = testing::random_batch(rng, cfg.batch_size, state_dim);
+  batch.demos.assign(size_t(cfg.batch_size), 0);
+  for (size_t j = 0; j < batch.demos.size(); j += 2) batch.demos[j] = 1;
   double sink = 0.0;
   const uint64_t n = allocations_in([&] {
     for (int i = 0; i < 500; ++i) {
@@ -120,7 +124,7 @@ void check_hot_path(int state_dim, Algorithm algorithm = Algorithm::kDdpg, int n
       sink += agent.act(s) + agent.q_value(s, a);
       returns.add(s, a, -std::abs(a), states[(i + 7) % 64], i % 50 == 49,
                   [&](std::span<const float> s0, double a0, double r, std::span<const float> s1,
-                      bool done, int k) { agent.remember(s0, a0, r, s1, done, k); });
+                      bool done, int k) { agent.remember(s0, a0, r, s1, done, k, i % 2 == 0); });
       const auto stats = agent.learn();
       if (stats) sink += stats->critic_loss;
       agent.decay_noise();
@@ -136,6 +140,9 @@ TEST(NoAlloc, FloatAgentHotPathDoesNotAllocate) { check_hot_path<DdpgAgent>(6); 
 TEST(NoAlloc, DoubleAgentHotPathDoesNotAllocate) { check_hot_path<BasicDdpgAgent<double>>(5); }
 TEST(NoAlloc, Td3WithNStepReturnsDoesNotAllocate) {
   check_hot_path<DdpgAgent>(6, Algorithm::kTd3, 3);
+}
+TEST(NoAlloc, BehaviourCloningDoesNotAllocate) {
+  check_hot_path<DdpgAgent>(6, Algorithm::kDdpg, 3, 2.0);
 }
 
 }  // namespace

@@ -9,11 +9,12 @@
 namespace rampmerge::agent {
 namespace {
 
-// Adds transition i: state (i, -i), action i, reward 10 i, next state (i + 0.5, 0), done if odd.
+// Adds transition i: state (i, -i), action i, reward 10 i, next state (i + 0.5, 0), done if odd,
+// 1 + i % 4 steps, a demonstration if i is a multiple of 3.
 void add(ReplayBuffer& rb, int i) {
   const float f = static_cast<float>(i);
   const std::vector<float> s{f, -f}, sn{f + 0.5f, 0.0f};
-  rb.add(s, i, 10.0 * i, sn, i % 2 == 1);
+  rb.add(s, i, 10.0 * i, sn, i % 2 == 1, 1 + i % 4, i % 3 == 0);
 }
 
 TEST(ReplayBuffer, WrapsAroundAtCapacity) {
@@ -83,11 +84,14 @@ TEST(ReplayBuffer, GatherCopiesTheGivenSlots) {
   ReplayBuffer rb(10, 2);
   for (int i = 0; i < 4; ++i) add(rb, i);
   Batch b;
-  const std::vector<int> slots{3, 0, 3};
+  const std::vector<int> slots{3, 1, 3};
   rb.gather(slots, b);
   ASSERT_EQ(b.size(), 3);
-  EXPECT_EQ(b.actions, (std::vector<double>{3, 0, 3}));
-  EXPECT_EQ(b.dones, (std::vector<uint8_t>{1, 0, 1}));
+  EXPECT_EQ(b.actions, (std::vector<double>{3, 1, 3}));
+  EXPECT_EQ(b.dones, (std::vector<uint8_t>{1, 1, 1}));
+  EXPECT_EQ(b.steps, (std::vector<uint8_t>{4, 2, 4}));
+  EXPECT_EQ(b.demos, (std::vector<uint8_t>{1, 0, 1}));
+  for (int slot = 0; slot < 4; ++slot) EXPECT_EQ(rb.demo(slot), slot % 3 == 0) << slot;
 }
 
 TEST(ReplayBuffer, SaveLoadRoundTripAndShapeCheck) {
@@ -104,6 +108,19 @@ TEST(ReplayBuffer, SaveLoadRoundTripAndShapeCheck) {
   add(rb, 7);
   add(copy, 7);
   EXPECT_TRUE(copy == rb);
+
+  // a flag that is not 0 or 1 is refused, naming it; the last byte is the last slot's flag
+  std::string bad = w.bytes();
+  bad.back() = 2;
+  ReplayBuffer refused(5, 2);
+  BinaryReader rb2(bad, "test");
+  try {
+    refused.load(rb2);
+    ADD_FAILURE() << "no CheckpointError";
+  } catch (const CheckpointError& e) {
+    EXPECT_NE(std::string(e.what()).find("demonstration flag 2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(refused.size(), 0);
 
   ReplayBuffer other(6, 2);
   BinaryReader r2(w.bytes(), "test");

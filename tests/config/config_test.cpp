@@ -253,6 +253,20 @@ TEST(Config, DemoFractionIsOffByDefaultAndNeedsTrafficTheTeacherKnows) {
   EXPECT_THAT(e, ::testing::HasSubstr("'train.demo_fraction' = 1.5")) << e;
 }
 
+TEST(Config, BehaviourCloningIsOffByDefaultAndNeedsTheTeachersEpisodes) {
+  EXPECT_EQ(parse_config(kHeader, "x.toml", kConfigs).learner.bc_weight, 0.0);
+  const Config set = parse_config(
+      std::string(kHeader) + "[learner]\nbc_weight = 2.5\n[train]\ndemo_fraction = 0.2\n", "x.toml",
+      kConfigs);
+  EXPECT_EQ(set.learner.bc_weight, 2.5);
+  std::string e = error_of(std::string(kHeader) + "[learner]\nbc_weight = 2.5\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("bad.toml")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("'learner.bc_weight' = 2.5")) << e;
+  EXPECT_THAT(e, ::testing::HasSubstr("train.demo_fraction = 0")) << e;
+  e = error_of(std::string(kHeader) + "[learner]\nbc_weight = -1\n[train]\ndemo_fraction = 0.2\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'learner.bc_weight' = -1")) << e;
+}
+
 TEST(Config, BadSpeedsAreRefused) {
   std::string e = error_of(std::string(kHeader) + "[test]\nspeeds_mps = [20, -5]\n");
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml:4")) << e;

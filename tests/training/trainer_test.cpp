@@ -12,6 +12,7 @@
 #include "core/rng.hpp"
 #include "ideal/oracle.hpp"
 #include "sumo_world.hpp"
+#include "training/parallel_loop.hpp"
 #include "training/run_folder.hpp"
 
 namespace rampmerge::training {
@@ -154,7 +155,8 @@ TEST(Trainer, CollectorSinksTransitionsAndALearnerStoresThem) {
   };
   std::vector<T> got;
   collector.set_transition_sink([&](bool merge, std::span<const float> s, double a, double r,
-                                    std::span<const float> s1, bool done, int k) {
+                                    std::span<const float> s1, bool done, int k, bool demo) {
+    EXPECT_FALSE(demo) << "no teacher without train.demo_fraction";
     got.push_back({merge, {s.begin(), s.end()}, {s1.begin(), s1.end()}, a, r, done, k});
   });
   std::vector<double> ramps;
@@ -171,7 +173,7 @@ TEST(Trainer, CollectorSinksTransitionsAndALearnerStoresThem) {
   Trainer learner(w.config, *w.env);
   int64_t owed = 0;
   for (const auto& t : got) {
-    const bool ready = learner.remember(t.merge, t.s, t.a, t.r, t.s1, t.done, t.k);
+    const bool ready = learner.remember(t.merge, t.s, t.a, t.r, t.s1, t.done, t.k, false);
     const auto& agent = t.merge ? learner.merge_agent() : learner.traffic_agent();
     EXPECT_EQ(ready, agent.replay().size() >= c.learner.batch_size);
     owed += ready && t.merge;
@@ -368,6 +370,7 @@ constexpr double kNone = 1e9;  // a step in which the front merge vehicle's slot
 TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   constexpr int kEpisodes = 24;
   auto c = small("full_scene", kEpisodes);
+  c.learner.replay_capacity = 100000;  // every transition stays, to count the flagged ones
   std::vector<EpisodeRecord> plain;
   {
     testing::SumoWorld w(c);
@@ -398,10 +401,14 @@ TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   world.sampling.traffic_policies = config::demo_traffic_policies(w.config);
   ideal::Oracle teacher(world);
   int demos = 0, compared_front = 0;
+  int64_t merge_steps[2] = {0, 0};  // merge vehicle-steps of other and of the teacher's episodes
   while (!t.step()) {
     if (!t.episode_finished()) continue;
     const EpisodeRecord& r = t.last_episode();
     const size_t k = size_t(r.episode - 1);
+    merge_steps[r.demo] +=
+        int64_t(asked.ego.size()) +
+        std::count_if(asked.front.begin(), asked.front.end(), [](double a) { return a != kNone; });
     ASSERT_LT(k, plain.size());
     EXPECT_EQ(r.ramp_length_m, plain[k].ramp_length_m);
     EXPECT_EQ(r.differential_m, plain[k].differential_m);
@@ -433,6 +440,51 @@ TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   EXPECT_GE(demos, 4);
   EXPECT_LE(demos, kEpisodes - 4);
   EXPECT_GT(compared_front, 0);
+  // each merge vehicle-step is one transition, flagged iff its episode was the teacher's; traffic's
+  // never are
+  const auto& merge = t.merge_agent().replay();
+  ASSERT_EQ(merge.size(), merge_steps[0] + merge_steps[1]);
+  int64_t flagged = 0;
+  for (int i = 0; i < merge.size(); ++i) flagged += merge.demo(i);
+  EXPECT_EQ(flagged, merge_steps[1]);
+  const auto& traffic = t.traffic_agent().replay();
+  for (int i = 0; i < traffic.size(); ++i) ASSERT_FALSE(traffic.demo(i)) << i;
+}
+
+// Parallel training: a collector's bytes carry the teacher's flag to the learner's replay.
+TEST(Trainer, TheTeachersFlagCrossesFromACollectorToTheLearner) {
+  auto c = small("full_scene", 12);
+  c.learner.replay_capacity = 100000;
+  c.train.demo_fraction = 0.5;
+  c.learner.bc_weight = 1.0;
+  testing::SumoWorld w(c);
+  Trainer collector(w.config, *w.env);
+  collector.set_rank_stream(1);
+  std::string bytes;
+  int64_t sent[2][2] = {{0, 0}, {0, 0}};  // [merge][demo]
+  collector.set_transition_sink([&](bool merge, std::span<const float> s, double a, double r,
+                                    std::span<const float> s1, bool done, int k, bool demo) {
+    ++sent[merge][demo];
+    write_transition(bytes, merge, s, a, r, s1, done, k, demo);
+  });
+  while (!collector.step()) {
+  }
+  EXPECT_GT(sent[1][1], 0);
+  EXPECT_GT(sent[1][0], 0);
+  EXPECT_EQ(sent[0][1], 0) << "the teacher drives merge vehicles only";
+
+  Trainer learner(w.config, *w.env);
+  int64_t merge_owed = 0, traffic_owed = 0;
+  insert_transitions(learner, bytes, 1, true, false, merge_owed, traffic_owed);
+  const auto& replay = learner.merge_agent().replay();
+  ASSERT_EQ(replay.size(), sent[1][0] + sent[1][1]);
+  int64_t flagged = 0;
+  for (int i = 0; i < replay.size(); ++i) flagged += replay.demo(i);
+  EXPECT_EQ(flagged, sent[1][1]);
+  EXPECT_EQ(learner.traffic_agent().replay().size(), 0) << "rank 0 does not learn traffic";
+  EXPECT_THROW(insert_transitions(learner, bytes.substr(0, bytes.size() - 3), 1, true, false,
+                                  merge_owed, traffic_owed),
+               Error);
 }
 
 TEST(RunFolder, MetricsRowsFollowTheHeader) {
