@@ -20,8 +20,9 @@ constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
 // every transition one step); 4 adds n_step, which the trainer uses to build the returns the replay
 // holds (1 to 3 read it as 1, the only value those files' runs could have had before 4 except a
 // format-3 run with learner.n_step set, whose run config still says so); 5 adds bc_weight and the
-// replay's demonstration flags (1 to 4 read them as 0 and none)
-constexpr uint32_t kAgentFormat = 5;
+// replay's demonstration flags (1 to 4 read them as 0 and none); 6 adds bc_filter (1 to 5 read
+// it as q)
+constexpr uint32_t kAgentFormat = 6;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("learner config: " + field + " " + why);
@@ -367,9 +368,10 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
     }
     penalty *= lambda / n;
   }
-  // behaviour cloning on the teacher's transitions where the critic (Q1 under TD3) rates the
-  // stored action above the actor's: bc_weight * (1/n) sum m_j (u_j - u_stored_j)^2, m_j that
-  // filter (Nair et al. 2018, eq. 6)
+  // behaviour cloning on the teacher's transitions that pass the filter: bc_weight * (1/n)
+  // sum m_j (u_j - u_stored_j)^2, m_j = 1 where the reference beats Q(s, mu(s)). The reference is
+  // Q(s, a_stored) under the updated critic (Q1 under TD3; Nair et al. 2018, eq. 6), or the critic
+  // target y of the loaded batch (its n-step return, then bootstrapped)
   const double beta = cfg_.bc_weight;
   bool cloning = false;
   if (beta != 0.0) {
@@ -377,13 +379,15 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
   }
   double bc = 0.0;
   if (cloning) {
-    // Q(s, a_stored) under the current critic (ws_critic_ still holds [s, a_stored]); q, of
-    // ws_critic_pi_, stays
-    critic_.forward(ws_critic_);
-    const S* q_stored = ws_critic_.output_data();
+    const S* ref = target_.data();
+    if (cfg_.bc_filter == config::BcFilter::kQ) {
+      // ws_critic_ still holds [s, a_stored]; q, of ws_critic_pi_, stays
+      critic_.forward(ws_critic_);
+      ref = ws_critic_.output_data();
+    }
     const S* u = ws_actor_.output_data();
     for (int j = 0; j < n; ++j) {
-      const bool keep = demo_(j) != S(0) && q_stored[j] > q[j];
+      const bool keep = demo_(j) != S(0) && ref[j] > q[j];
       demo_keep_(j) = keep ? S(1) : S(0);
       if (keep) {
         const double e = static_cast<double>(u[j]) - static_cast<double>(stored_u_(j));
@@ -489,6 +493,8 @@ double BasicDdpgAgent<S>::critic_loss(const Batch& batch, int critic) {
 template <class S>
 double BasicDdpgAgent<S>::actor_loss(const Batch& batch) {
   load_batch(batch);
+  target_noise_.setZero();
+  compute_targets();  // the return filter's reference
   return actor_pass(false);
 }
 
@@ -504,6 +510,8 @@ void BasicDdpgAgent<S>::critic_gradient(const Batch& batch, Vector& grad, int cr
 template <class S>
 void BasicDdpgAgent<S>::actor_gradient(const Batch& batch, Vector& grad) {
   load_batch(batch);
+  target_noise_.setZero();
+  compute_targets();  // the return filter's reference
   actor_pass(true);
   grad = grad_actor_;
 }
@@ -561,6 +569,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   w.write_f64(cfg_.sigma_min_mps2);
   w.write_i32(cfg_.n_step);
   w.write_f64(cfg_.bc_weight);
+  w.write_u32(static_cast<uint32_t>(cfg_.bc_filter));
 
   // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
@@ -634,6 +643,9 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   h.cfg.bc_weight = format >= 5 ? r.read_f64("behaviour-cloning weight") : 0.0;
   if (!(h.cfg.bc_weight >= 0.0) || !std::isfinite(h.cfg.bc_weight))
     r.fail("bad behaviour-cloning weight " + format::brief(h.cfg.bc_weight));
+  const uint32_t filter = format >= 6 ? r.read_u32("behaviour-cloning filter") : 0;
+  if (filter > 1) r.fail("unknown behaviour-cloning filter " + std::to_string(filter));
+  h.cfg.bc_filter = static_cast<config::BcFilter>(filter);
   if (format_out) *format_out = format;
   return h;
 }

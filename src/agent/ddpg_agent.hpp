@@ -99,7 +99,8 @@ class BasicDdpgAgent {
   //         critic: one Adam step on mean (Q(s, a) - y)^2
   //         actor:  one Adam step on -mean Q(s, mu(s)) through the updated critic, plus
   //                 bc_weight * mean m (u(s) - u_a)^2, u the actions in tanh units and m = 1 on a
-  //                 demonstration whose Q(s, a) > Q(s, mu(s)) under the updated critic, else 0
+  //                 demonstration whose Q(s, a) under the updated critic (bc_filter q), or whose
+  //                 target y (bc_filter return), is above Q(s, mu(s)), else 0
   //         targets: theta' <- tau theta + (1 - tau) theta'.
   //   TD3:  y = r * reward_scale + gamma^k (1 - done) min(Q1'(s', a~), Q2'(s', a~)),
   //         a~ = clip(mu'(s') + clip(eps, -c, c), a_min, a_max), eps ~ N(0, target_noise^2)

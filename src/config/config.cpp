@@ -193,9 +193,13 @@ void visit_schema(Config& c, V& v) {
       "n_step", c.learner.n_step, 1, 255, "steps", D,
       "critic targets bootstrap after n steps: the discounted sum of n rewards, then gamma^n Q'");
   v.number("bc_weight", c.learner.bc_weight, 0.0, 1e6, "", D,
-           "the actor's loss adds this * mean (mu(s) - a)^2, in tanh units, over the minibatch's "
-           "teacher transitions (train.demo_fraction) whose action a the critic rates above the "
-           "actor's (behaviour cloning with a Q filter, Nair et al. 2018; 0: off)");
+           "the actor's loss adds this * (1/batch_size) * the sum of (mu(s) - a)^2, in tanh units, "
+           "over the minibatch's teacher transitions (train.demo_fraction) that pass bc_filter "
+           "(behaviour cloning, Nair et al. 2018; 0: off)");
+  v.choice("bc_filter", c.learner.bc_filter, kBcFilterNames, D,
+           "the teacher transitions bc_weight clones: q, where Q(s, a) > Q(s, mu(s)) (Nair et al. "
+           "2018); return, where the transition's critic target (its n-step return of the "
+           "teacher's actions, then bootstrapped) > Q(s, mu(s))");
   v.number("target_noise_mps2", c.learner.target_noise_mps2, 0.0, 100.0, "m/s^2", D,
            "td3: std of the noise on the target action (Fujimoto et al.: 0.2 of the half range)");
   v.number("target_noise_clip_mps2", c.learner.target_noise_clip_mps2, 0.0, 100.0, "m/s^2", D,

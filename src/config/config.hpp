@@ -201,6 +201,14 @@ inline constexpr NameTable<Algorithm, 2> kAlgorithmNames{
     {{{Algorithm::kDdpg, "ddpg"}, {Algorithm::kTd3, "td3"}}}};
 constexpr std::string_view to_string(Algorithm a) { return kAlgorithmNames.name(a); }
 
+// Which teacher transitions learner.bc_weight clones: where the critic rates the stored action
+// above the actor's, Q(s, a) > Q(s, mu(s)) (Nair et al. 2018), or where the transition's critic
+// target (its n-step return, then bootstrapped) is above Q(s, mu(s)).
+enum class BcFilter { kQ, kReturn };
+inline constexpr NameTable<BcFilter, 2> kBcFilterNames{
+    {{{BcFilter::kQ, "q"}, {BcFilter::kReturn, "return"}}}};
+constexpr std::string_view to_string(BcFilter f) { return kBcFilterNames.name(f); }
+
 // DDPG hyperparameters (docs/model.md §7), one set shared by the merge and traffic networks.
 struct LearnerConfig {
   Algorithm algorithm = Algorithm::kDdpg;
@@ -224,10 +232,11 @@ struct LearnerConfig {
   // other merge vehicle's collision, the ego's merge for the front one) bootstraps its last
   // transitions from its next state instead of ending them (Pardo et al. 2018) [default: off]
   bool bootstrap_external_ends = false;
-  // the actor's loss adds this * mean over the minibatch of (mu(s) - a)^2, in tanh units, on the
-  // teacher's transitions (train.demo_fraction) whose action the critic rates above the actor's
-  // (behaviour cloning with a Q filter, Nair et al. 2018) [default: 0, off]
+  // the actor's loss adds this * (1/batch_size) * the sum of (mu(s) - a)^2, in tanh units, over
+  // the minibatch's teacher transitions (train.demo_fraction) that pass bc_filter (behaviour
+  // cloning, Nair et al. 2018) [default: 0, off]
   double bc_weight = 0.0;
+  BcFilter bc_filter = BcFilter::kQ;  // which of them it clones
 
   bool operator==(const LearnerConfig&) const = default;
 };

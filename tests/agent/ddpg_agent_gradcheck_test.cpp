@@ -21,9 +21,10 @@ constexpr double kTolerance = 1e-5;
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
 Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty,
-                 Algorithm algorithm, double bc_weight) {
+                 Algorithm algorithm, double bc_weight, config::BcFilter bc_filter) {
   DdpgConfig cfg = testing::paper_config();
   cfg.bc_weight = bc_weight;
+  cfg.bc_filter = bc_filter;
   cfg.algorithm = algorithm;
   cfg.critic_normalized_action = normalized_action;
   cfg.actor_saturation_penalty = saturation_penalty;
@@ -42,11 +43,12 @@ Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturat
 enum class Which { kCritic, kCritic2, kActor };
 
 void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
-           Algorithm algorithm = Algorithm::kDdpg, double bc_weight = 0.0) {
+           Algorithm algorithm = Algorithm::kDdpg, double bc_weight = 0.0,
+           config::BcFilter bc_filter = config::BcFilter::kQ) {
   Rng rng(derive_seed(3, which == Which::kActor ? "actor" : "critic"));
   const int state_dim = 6;
-  Agent agent =
-      make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm, bc_weight);
+  Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm,
+                           bc_weight, bc_filter);
   const int critic = which == Which::kCritic2 ? 1 : 0;
   // rewards of order 1 after scaling keep the loss, and so its rounding, small
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
@@ -54,6 +56,21 @@ void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
   // every other sample a demonstration (behaviour cloning, when bc_weight > 0)
   batch.demos.assign(32, 0);
   for (size_t j = 0; j < 32; j += 2) batch.demos[j] = 1;
+  if (bc_weight > 0) {
+    // the filter keeps some demonstrations and drops others, or the check would be vacuous
+    const std::vector<double> y = agent.targets(batch, std::vector<double>(32, 0.0));
+    int kept = 0;
+    for (int j = 0; j < 32; j += 2) {
+      const std::span<const float> s(batch.states.data() + j * state_dim, size_t(state_dim));
+      const double mu = agent.q_value(s, agent.act(s));
+      const double ref = bc_filter == config::BcFilter::kQ
+                             ? agent.q_value(s, batch.actions[size_t(j)])
+                             : y[size_t(j)];
+      kept += ref > mu;
+    }
+    EXPECT_GT(kept, 0);
+    EXPECT_LT(kept, 16);
+  }
 
   Agent::Net& net =
       which == Which::kActor ? agent.actor() : (critic == 1 ? agent.critic2() : agent.critic());
@@ -100,6 +117,9 @@ TEST(DdpgGradcheck, ActorGradientWithTheSaturationPenalty) { check(Which::kActor
 // behaviour cloning on the demonstrations the Q filter passes, weighted to be a sizeable share
 TEST(DdpgGradcheck, ActorGradientWithBehaviourCloning) {
   check(Which::kActor, true, 0.0, Algorithm::kDdpg, 5.0);
+}
+TEST(DdpgGradcheck, ActorGradientWithBehaviourCloningByTheReturnFilter) {
+  check(Which::kActor, true, 0.0, Algorithm::kDdpg, 5.0, config::BcFilter::kReturn);
 }
 TEST(Td3Gradcheck, ActorGradientWithBehaviourCloningInPaperUnits) {
   check(Which::kActor, false, 2.0, Algorithm::kTd3, 5.0);

@@ -260,6 +260,32 @@ TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
   ASSERT_GT(kept, 0);
   ASSERT_GT(dropped, 0);  // the filter is exercised both ways
   EXPECT_NEAR(cloning.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc, 1e-9);
+  // the return filter compares the critic target y instead of Q(s, a): returns of both signs,
+  // so that it keeps some demonstrations and drops others
+  for (size_t j = 0; j < 30; ++j) batch.rewards[j] = (j / 3) % 2 ? 3000.0 : -3000.0;
+  cfg.bc_filter = config::BcFilter::kReturn;
+  BasicDdpgAgent<double> by_return(5, cfg, 9);
+  by_return.actor() = plain.actor();
+  by_return.critic() = plain.critic();
+  by_return.actor_target() = plain.actor_target();
+  by_return.critic_target() = plain.critic_target();
+  const std::vector<double> y = plain.targets(batch, std::vector<double>(30, 0.0));
+  double bc_return = 0.0;
+  int kept_return = 0, differ = 0;
+  for (int j = 0; j < 30; ++j) {
+    if (!batch.demos[size_t(j)]) continue;
+    const std::span<const float> st(batch.states.data() + j * 5, 5);
+    const double a = batch.actions[size_t(j)], mu = plain.act(st);
+    const bool by_y = y[size_t(j)] > plain.q_value(st, mu);
+    differ += by_y != (plain.q_value(st, a) > plain.q_value(st, mu));
+    if (by_y) {
+      bc_return += std::pow((mu - mid) / half - (a - mid) / half, 2) / 30.0;
+      ++kept_return;
+    }
+  }
+  ASSERT_GT(kept_return, 0);
+  ASSERT_GT(differ, 0) << "the two filters keep other samples here";
+  EXPECT_NEAR(by_return.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc_return, 1e-9);
   // the flags mean nothing at bc_weight 0
   EXPECT_EQ(plain.actor_loss(batch), [&] {
     Batch none = batch;
@@ -348,15 +374,23 @@ TEST(DdpgAgent, ReseedStreamsChangesTheDrawsNotTheNetworks) {
   EXPECT_TRUE(c == d);  // a function of the seed alone
 }
 
-TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
+// With bc_weight > 0 (demonstrations in half the batch, and a critic step large enough that the
+// Q filter decides otherwise for some of them after it), the filter uses the updated critic.
+void check_update_order(double bc_weight) {
   using Agent = BasicDdpgAgent<double>;
   DdpgConfig cfg = testing::paper_config();
   cfg.tau = 0.05;
+  cfg.bc_weight = bc_weight;
+  if (bc_weight > 0) cfg.critic_lr = 0.05;
   Agent agent(6, cfg, 11);
   Rng rng(12);
   testing::randomize(agent.actor(), rng, 0.3);
   testing::randomize(agent.critic(), rng, 0.3);
-  const Batch batch = testing::random_batch(rng, 32, 6);
+  Batch batch = testing::random_batch(rng, 32, 6);
+  if (bc_weight > 0) {
+    batch.demos.assign(32, 0);
+    for (size_t j = 0; j < 32; j += 2) batch.demos[j] = 1;
+  }
   const Agent before = agent;
 
   Agent probe = before;
@@ -373,6 +407,16 @@ TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
 
   // the actor gradient is taken with the critic already updated
   probe.critic().flat() = agent.critic().flat();
+  if (bc_weight > 0) {
+    int flips = 0;
+    for (int j = 0; j < 32; j += 2) {
+      const std::span<const float> s(batch.states.data() + j * 6, 6);
+      const double a = batch.actions[size_t(j)];
+      flips += (before.q_value(s, a) > before.q_value(s, before.act(s))) !=
+               (probe.q_value(s, a) > probe.q_value(s, probe.act(s)));
+    }
+    ASSERT_GT(flips, 0) << "the critic step changes no filter decision: the check would be vacuous";
+  }
   Agent::Vector ga;
   probe.actor_gradient(batch, ga);
   EXPECT_NEAR(stats.actor_loss, probe.actor_loss(batch), 1e-15);
@@ -390,6 +434,9 @@ TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) {
   EXPECT_EQ(agent.critic_optimizer().steps(), 1u);
   EXPECT_EQ(agent.actor_optimizer().steps(), 1u);
 }
+
+TEST(DdpgAgent, UpdateIsCriticStepThenActorStepThenSoftUpdates) { check_update_order(0.0); }
+TEST(DdpgAgent, CloningFiltersWithTheUpdatedCritic) { check_update_order(5.0); }
 
 // A smaller batch pads its rows; a later full batch must not see anything of it.
 TEST(DdpgAgent, BatchesOfDifferentSizesDoNotInterfere) {
@@ -586,8 +633,9 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
   expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
 }
 
-// The bytes of an agent's section as format 3 or 4 wrote them: format 5's bc_weight (after
-// n_step) and the replay's demonstration flags (its last array) removed, and for 3 n_step too.
+// The bytes of an agent's section as format 3, 4 or 5 wrote them: format 6's bc_filter (after
+// bc_weight) removed; for 4 and 3 also format 5's bc_weight (after n_step) and the replay's
+// demonstration flags (its last array); for 3 n_step too.
 std::string older_format(const DdpgAgent& agent, uint32_t to) {
   BinaryWriter w;
   agent.save(w);
@@ -599,14 +647,14 @@ std::string older_format(const DdpgAgent& agent, uint32_t to) {
   EXPECT_NE(replay_at, std::string::npos);
   EXPECT_EQ(v.find(replay, replay_at + 1), std::string::npos) << "the replay's bytes are unique";
   const size_t flags = 8 + size_t(agent.replay().size());  // u64 count, then one byte each
-  v.erase(replay_at + replay.size() - flags, flags);
+  if (to < 5) v.erase(replay_at + replay.size() - flags, flags);
 
   uint64_t tag_len = 0;
   std::memcpy(&tag_len, v.data(), 8);
   const size_t format_at = 8 + tag_len;
   uint32_t format = 0;
   std::memcpy(&format, v.data() + format_at, 4);
-  EXPECT_EQ(format, 5u);
+  EXPECT_EQ(format, 6u);
   std::memcpy(v.data() + format_at, &to, 4);
   const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
   uint32_t layers = 0;
@@ -619,7 +667,11 @@ std::string older_format(const DdpgAgent& agent, uint32_t to) {
   double bc = 0.0;
   std::memcpy(&bc, v.data() + n_step_at + 4, 8);
   EXPECT_EQ(bc, agent.config().bc_weight);
-  v.erase(n_step_at + 4, 8);
+  uint32_t filter = 9;
+  std::memcpy(&filter, v.data() + n_step_at + 12, 4);
+  EXPECT_EQ(filter, static_cast<uint32_t>(agent.config().bc_filter));
+  v.erase(n_step_at + 12, 4);
+  if (to < 5) v.erase(n_step_at + 4, 8);
   if (to < 4) v.erase(n_step_at, 4);
   return v;
 }
@@ -631,8 +683,8 @@ TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
   DdpgAgent agent(6, cfg, 1);
   BinaryWriter w;
   agent.save(w);
-  BinaryReader r5(w.bytes(), "format 5");
-  EXPECT_EQ(DdpgAgent::restore(r5).config().n_step, 5);
+  BinaryReader r6(w.bytes(), "format 6");
+  EXPECT_EQ(DdpgAgent::restore(r6).config().n_step, 5);
 
   const std::string v3 = older_format(agent, 3);
   BinaryReader r3(v3, "format 3");
@@ -643,11 +695,13 @@ TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
   EXPECT_EQ(back.config(), expect);
 }
 
-// Format 5 stores bc_weight and which replayed transitions are demonstrations; a format-4 section
-// restores with cloning off and none, every other transition as it was.
+// Format 5 stores bc_weight and which replayed transitions are demonstrations, format 6 bc_filter;
+// a format-5 section restores with the q filter, a format-4 one with cloning off and no
+// demonstration, every other transition as it was.
 TEST_F(DdpgAgentCheckpoint, DemonstrationFlagsRoundTripAndFormat4ReadsNone) {
   DdpgConfig cfg = testing::paper_config();
   cfg.bc_weight = 0.25;
+  cfg.bc_filter = config::BcFilter::kReturn;
   DdpgAgent agent(6, cfg, 1);
   Rng rng(2);
   for (int t = 0; t < 40; ++t) {
@@ -656,16 +710,24 @@ TEST_F(DdpgAgentCheckpoint, DemonstrationFlagsRoundTripAndFormat4ReadsNone) {
   }
   BinaryWriter w;
   agent.save(w);
-  BinaryReader r5(w.bytes(), "format 5");
-  const DdpgAgent back = DdpgAgent::restore(r5);
+  BinaryReader r6(w.bytes(), "format 6");
+  const DdpgAgent back = DdpgAgent::restore(r6);
   EXPECT_TRUE(back == agent);
   EXPECT_EQ(back.config().bc_weight, 0.25);
+  EXPECT_EQ(back.config().bc_filter, config::BcFilter::kReturn);
   int demos = 0;
   for (int k = 0; k < back.replay().size(); ++k) {
     EXPECT_EQ(back.replay().demo(k), k % 4 == 1) << "slot " << k;
     demos += back.replay().demo(k);
   }
   EXPECT_EQ(demos, 10);
+
+  const std::string v5 = older_format(agent, 5);
+  BinaryReader r5(v5, "format 5");
+  const DdpgAgent five = DdpgAgent::restore(r5);
+  EXPECT_EQ(five.config().bc_weight, 0.25);
+  EXPECT_EQ(five.config().bc_filter, config::BcFilter::kQ);
+  EXPECT_TRUE(five.replay() == agent.replay());
 
   const std::string v4 = older_format(agent, 4);
   BinaryReader r4(v4, "format 4");

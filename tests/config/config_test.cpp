@@ -263,6 +263,15 @@ TEST(Config, BehaviourCloningIsOffByDefaultAndNeedsTheTeachersEpisodes) {
   EXPECT_THAT(e, ::testing::HasSubstr("bad.toml")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("'learner.bc_weight' = 2.5")) << e;
   EXPECT_THAT(e, ::testing::HasSubstr("train.demo_fraction = 0")) << e;
+  EXPECT_EQ(set.learner.bc_filter, BcFilter::kQ);
+  EXPECT_EQ(parse_config(std::string(kHeader) +
+                             "[learner]\nbc_weight = 1.0\nbc_filter = \"return\"\n[train]\n"
+                             "demo_fraction = 0.2\n",
+                         "x.toml", kConfigs)
+                .learner.bc_filter,
+            BcFilter::kReturn);
+  e = error_of(std::string(kHeader) + "[learner]\nbc_filter = \"maybe\"\n");
+  EXPECT_THAT(e, ::testing::HasSubstr("'learner.bc_filter' = 'maybe'")) << e;
   e = error_of(std::string(kHeader) + "[learner]\nbc_weight = -1\n[train]\ndemo_fraction = 0.2\n");
   EXPECT_THAT(e, ::testing::HasSubstr("'learner.bc_weight' = -1")) << e;
 }

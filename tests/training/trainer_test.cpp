@@ -401,14 +401,15 @@ TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   world.sampling.traffic_policies = config::demo_traffic_policies(w.config);
   ideal::Oracle teacher(world);
   int demos = 0, compared_front = 0;
-  int64_t merge_steps[2] = {0, 0};  // merge vehicle-steps of other and of the teacher's episodes
+  std::vector<std::pair<int64_t, bool>> episodes;  // merge vehicle-steps, teacher's or not
   while (!t.step()) {
     if (!t.episode_finished()) continue;
     const EpisodeRecord& r = t.last_episode();
     const size_t k = size_t(r.episode - 1);
-    merge_steps[r.demo] +=
-        int64_t(asked.ego.size()) +
-        std::count_if(asked.front.begin(), asked.front.end(), [](double a) { return a != kNone; });
+    episodes.emplace_back(
+        int64_t(asked.ego.size()) + std::count_if(asked.front.begin(), asked.front.end(),
+                                                  [](double a) { return a != kNone; }),
+        r.demo);
     ASSERT_LT(k, plain.size());
     EXPECT_EQ(r.ramp_length_m, plain[k].ramp_length_m);
     EXPECT_EQ(r.differential_m, plain[k].differential_m);
@@ -440,13 +441,17 @@ TEST(Trainer, TeacherEpisodesPlayTheReplanningPlansInSumo) {
   EXPECT_GE(demos, 4);
   EXPECT_LE(demos, kEpisodes - 4);
   EXPECT_GT(compared_front, 0);
-  // each merge vehicle-step is one transition, flagged iff its episode was the teacher's; traffic's
-  // never are
+  // each merge vehicle-step is one transition, in episode order (the replay does not wrap here),
+  // flagged iff its episode was the teacher's; traffic's never are
   const auto& merge = t.merge_agent().replay();
-  ASSERT_EQ(merge.size(), merge_steps[0] + merge_steps[1]);
-  int64_t flagged = 0;
-  for (int i = 0; i < merge.size(); ++i) flagged += merge.demo(i);
-  EXPECT_EQ(flagged, merge_steps[1]);
+  int64_t slot = 0;
+  for (const auto& [steps, demo] : episodes) {
+    for (int64_t n = 0; n < steps; ++n, ++slot) {
+      ASSERT_LT(slot, merge.size());
+      ASSERT_EQ(merge.demo(int(slot)), demo) << "slot " << slot;
+    }
+  }
+  EXPECT_EQ(slot, merge.size());
   const auto& traffic = t.traffic_agent().replay();
   for (int i = 0; i < traffic.size(); ++i) ASSERT_FALSE(traffic.demo(i)) << i;
 }
@@ -462,9 +467,11 @@ TEST(Trainer, TheTeachersFlagCrossesFromACollectorToTheLearner) {
   collector.set_rank_stream(1);
   std::string bytes;
   int64_t sent[2][2] = {{0, 0}, {0, 0}};  // [merge][demo]
+  std::vector<bool> merge_flags;          // the merge transitions' flags, in order
   collector.set_transition_sink([&](bool merge, std::span<const float> s, double a, double r,
                                     std::span<const float> s1, bool done, int k, bool demo) {
     ++sent[merge][demo];
+    if (merge) merge_flags.push_back(demo);
     write_transition(bytes, merge, s, a, r, s1, done, k, demo);
   });
   while (!collector.step()) {
@@ -477,10 +484,8 @@ TEST(Trainer, TheTeachersFlagCrossesFromACollectorToTheLearner) {
   int64_t merge_owed = 0, traffic_owed = 0;
   insert_transitions(learner, bytes, 1, true, false, merge_owed, traffic_owed);
   const auto& replay = learner.merge_agent().replay();
-  ASSERT_EQ(replay.size(), sent[1][0] + sent[1][1]);
-  int64_t flagged = 0;
-  for (int i = 0; i < replay.size(); ++i) flagged += replay.demo(i);
-  EXPECT_EQ(flagged, sent[1][1]);
+  ASSERT_EQ(replay.size(), int64_t(merge_flags.size()));
+  for (int i = 0; i < replay.size(); ++i) ASSERT_EQ(replay.demo(i), merge_flags[size_t(i)]) << i;
   EXPECT_EQ(learner.traffic_agent().replay().size(), 0) << "rank 0 does not learn traffic";
   EXPECT_THROW(insert_transitions(learner, bytes.substr(0, bytes.size() - 3), 1, true, false,
                                   merge_owed, traffic_owed),
