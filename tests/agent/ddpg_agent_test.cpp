@@ -287,11 +287,9 @@ TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
   ASSERT_GT(differ, 0) << "the two filters keep other samples here";
   EXPECT_NEAR(by_return.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc_return, 1e-9);
   // the flags mean nothing at bc_weight 0
-  EXPECT_EQ(plain.actor_loss(batch), [&] {
-    Batch none = batch;
-    none.demos.clear();
-    return plain.actor_loss(none);
-  }());
+  Batch none = batch;
+  none.demos.clear();
+  EXPECT_EQ(plain.actor_loss(batch), plain.actor_loss(none));
 }
 
 // The Q filter decides where cloning acts. Critic Q(s, a) = slope * (u + 1), u the action in tanh
