@@ -230,9 +230,35 @@ TEST(DdpgAgent, ActorLossAddsTheSaturationPenalty) {
   EXPECT_NEAR(penalized.actor_loss(batch), plain.actor_loss(batch) + 0.25 * log_cosh, 1e-9);
 }
 
+// The cloning term, without its weight, that the actor loss should add on `batch`: (1/n) sum
+// (u - u_a)^2 over the demonstrations whose reference ref(j, state, action) beats Q(s, mu(s)).
+struct Cloning {
+  double term = 0.0;
+  int kept = 0, dropped = 0;
+};
+template <class Ref>
+Cloning expected_cloning(const BasicDdpgAgent<double>& agent, const Batch& batch, Ref ref) {
+  const DdpgConfig& cfg = agent.config();
+  const double half = (cfg.a_max - cfg.a_min) / 2, mid = (cfg.a_max + cfg.a_min) / 2;
+  const int n = batch.size(), d = batch.state_dim;
+  Cloning c;
+  for (int j = 0; j < n; ++j) {
+    if (!batch.demos[size_t(j)]) continue;
+    const std::span<const float> st(batch.states.data() + j * d, size_t(d));
+    const double a = batch.actions[size_t(j)], mu = agent.act(st);
+    if (ref(j, st, a) > agent.q_value(st, mu)) {
+      c.term += std::pow((mu - mid) / half - (a - mid) / half, 2) / n;
+      ++c.kept;
+    } else {
+      ++c.dropped;
+    }
+  }
+  return c;
+}
+
 // With bc_weight, the actor loss adds bc_weight * (1/n) sum (u - u_a)^2 over the demonstrations
-// whose stored action the critic rates above the actor's (the Q filter); other samples, and
-// demonstrations the filter drops, add nothing.
+// whose stored action the critic rates above the actor's (the Q filter), or whose critic target
+// does (the return filter); other samples, and demonstrations the filter drops, add nothing.
 TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
   DdpgConfig cfg = testing::paper_config();
   cfg.bc_weight = 0.7;
@@ -243,23 +269,13 @@ TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
   EXPECT_EQ(cloning.actor_loss(batch), plain.actor_loss(batch));
   batch.demos.assign(30, 0);
   for (size_t j = 0; j < 30; j += 3) batch.demos[j] = 1;
-  const double half = (cfg.a_max - cfg.a_min) / 2, mid = (cfg.a_max + cfg.a_min) / 2;
-  double bc = 0.0;
-  int kept = 0, dropped = 0;
-  for (int j = 0; j < 30; ++j) {
-    if (!batch.demos[size_t(j)]) continue;
-    const std::span<const float> st(batch.states.data() + j * 5, 5);
-    const double a = batch.actions[size_t(j)], mu = plain.act(st);
-    if (plain.q_value(st, a) > plain.q_value(st, mu)) {
-      bc += std::pow((mu - mid) / half - (a - mid) / half, 2) / 30.0;
-      ++kept;
-    } else {
-      ++dropped;
-    }
-  }
-  ASSERT_GT(kept, 0);
-  ASSERT_GT(dropped, 0);  // the filter is exercised both ways
-  EXPECT_NEAR(cloning.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc, 1e-9);
+  const Cloning by_q = expected_cloning(
+      plain, batch,
+      [&q = plain](int, std::span<const float> st, double a) { return q.q_value(st, a); });
+  ASSERT_GT(by_q.kept, 0);
+  ASSERT_GT(by_q.dropped, 0);  // the filter is exercised both ways
+  EXPECT_NEAR(cloning.actor_loss(batch), plain.actor_loss(batch) + 0.7 * by_q.term, 1e-9);
+
   // the return filter compares the critic target y instead of Q(s, a): returns of both signs,
   // so that it keeps some demonstrations and drops others
   for (size_t j = 0; j < 30; ++j) batch.rewards[j] = (j / 3) % 2 ? 3000.0 : -3000.0;
@@ -270,22 +286,12 @@ TEST(DdpgAgent, BehaviourCloningAddsTheQFilteredImitationLoss) {
   by_return.actor_target() = plain.actor_target();
   by_return.critic_target() = plain.critic_target();
   const std::vector<double> y = plain.targets(batch, std::vector<double>(30, 0.0));
-  double bc_return = 0.0;
-  int kept_return = 0, differ = 0;
-  for (int j = 0; j < 30; ++j) {
-    if (!batch.demos[size_t(j)]) continue;
-    const std::span<const float> st(batch.states.data() + j * 5, 5);
-    const double a = batch.actions[size_t(j)], mu = plain.act(st);
-    const bool by_y = y[size_t(j)] > plain.q_value(st, mu);
-    differ += by_y != (plain.q_value(st, a) > plain.q_value(st, mu));
-    if (by_y) {
-      bc_return += std::pow((mu - mid) / half - (a - mid) / half, 2) / 30.0;
-      ++kept_return;
-    }
-  }
-  ASSERT_GT(kept_return, 0);
-  ASSERT_GT(differ, 0) << "the two filters keep other samples here";
-  EXPECT_NEAR(by_return.actor_loss(batch), plain.actor_loss(batch) + 0.7 * bc_return, 1e-9);
+  const Cloning by_y = expected_cloning(
+      plain, batch, [&y](int j, std::span<const float>, double) { return y[size_t(j)]; });
+  ASSERT_GT(by_y.kept, 0);
+  ASSERT_GT(by_y.dropped, 0);
+  ASSERT_NE(by_y.term, by_q.term) << "the two filters keep other samples here";
+  EXPECT_NEAR(by_return.actor_loss(batch), plain.actor_loss(batch) + 0.7 * by_y.term, 1e-9);
   // the flags mean nothing at bc_weight 0
   Batch none = batch;
   none.demos.clear();
