@@ -1,7 +1,7 @@
 # The app only wires stages; every command has its own file.
 rampmerge_add_module(app_commands
   SOURCES common.cpp simulate.cpp config_cmd.cpp ideal_cmd.cpp test_cmd.cpp replay_cmd.cpp train_cmd.cpp
-          select_cmd.cpp sweep_cmd.cpp
+          select_cmd.cpp sweep_cmd.cpp inspect_cmd.cpp
   DEPS rampmerge_env rampmerge_training rampmerge_evaluation rampmerge_report rampmerge_replay CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(rampmerge main.cpp)
 target_link_libraries(rampmerge PRIVATE rampmerge_app_commands rampmerge_warnings rampmerge_options)

@@ -22,5 +22,6 @@ void add_replay(CLI::App& app, std::function<int()>& run);
 void add_train(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks);
 void add_select(CLI::App& app, std::function<int()>& run);
 void add_sweep(CLI::App& app, std::function<int()>& run, const dist::Ranks& ranks);
+void add_inspect(CLI::App& app, std::function<int()>& run);
 
 }  // namespace rampmerge::app

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   rampmerge::app::add_select(app, run);
   rampmerge::app::add_replay(app, run);
   rampmerge::app::add_sweep(app, run, *ranks);
+  rampmerge::app::add_inspect(app, run);
 
   try {
     app.parse(argc, argv);

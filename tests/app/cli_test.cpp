@@ -17,7 +17,8 @@ using testing::run_rampmerge;
 TEST(Cli, EveryCommandHasHelp) {
   const auto top = run_rampmerge("--help");
   EXPECT_EQ(top.exit_code, 0) << top.err;
-  for (const char* cmd : {"simulate", "config", "train", "test", "ideal", "select", "replay"}) {
+  for (const char* cmd :
+       {"simulate", "config", "train", "test", "ideal", "select", "replay", "sweep", "inspect"}) {
     if (top.out.find(std::string(cmd)) == std::string::npos) continue;  // not built yet
     const auto r = run_rampmerge(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.err;

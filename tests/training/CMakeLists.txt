@@ -4,7 +4,7 @@ rampmerge_add_test(training_test
   LABELS sumo)
 rampmerge_add_test(train_cli_test
   SOURCES train_cli_test.cpp
-  LIBS rampmerge_training
+  LIBS rampmerge_training nlohmann_json::nlohmann_json
   LABELS smoke
   TIMEOUT 300
   NEEDS_BIN)

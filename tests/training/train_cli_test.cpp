@@ -9,6 +9,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "agent/checkpoint.hpp"
@@ -427,6 +428,47 @@ TEST(TrainCli, DrawnEgoLimitsAreCapturedAndReplay) {
   }
   const auto limits = [](const std::string& h) { return h.substr(h.find("\"ego_limits\"")); };
   EXPECT_NE(limits(headers[0]).substr(0, 80), limits(headers[1]).substr(0, 80));
+}
+
+// `rampmerge inspect` on a trained checkpoint: one JSON object with both networks, the teacher's
+// transitions in the merge network's replay only; a damaged checkpoint is refused naming it.
+TEST(TrainCli, InspectReadsATrainedCheckpoint) {
+  const fs::path out = temp("inspected");
+  const auto r = run_rampmerge("train --config " + quick_config("demo_fraction = 0.3\n").string() +
+                               " --out " + out.string() + " --episodes 60 --checkpoint-every 60");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path ckpt = out / "checkpoints" / "ckpt_0000000060.ckpt";
+  const auto i = run_rampmerge("inspect " + ckpt.string() + " --json");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  const auto j = nlohmann::json::parse(i.out);  // throws if stdout holds anything else
+  ASSERT_TRUE(j["networks"].contains("merge") && j["networks"].contains("traffic")) << i.out;
+  const auto& merge = j["networks"]["merge"];
+  const auto& traffic = j["networks"]["traffic"];
+  EXPECT_EQ(merge["inputs"], 6);  // the three-vehicle merge state
+  EXPECT_EQ(traffic["inputs"], 5);
+  EXPECT_GT(merge["transitions"].get<int>(), 0);
+  EXPECT_GT(merge["demonstrations"].get<int>(), 0);
+  EXPECT_LT(merge["demonstrations"].get<int>(), merge["transitions"].get<int>());
+  EXPECT_EQ(traffic["demonstrations"], 0);  // the teacher drives only the merge vehicles
+  EXPECT_GT(merge["updates"].get<int>(), 0);
+  for (const char* k : {"coast_share", "demo_coast_share", "q_filter_pass", "return_filter_pass",
+                        "actor_at_min_share", "actor_at_max_share"}) {
+    EXPECT_GE(merge[k].get<double>(), 0.0) << k;
+    EXPECT_LE(merge[k].get<double>(), 1.0) << k;
+  }
+  // one network, as text
+  const auto t = run_rampmerge("inspect " + ckpt.string() + " --network traffic");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_THAT(t.out, ::testing::HasSubstr("traffic network (5 inputs)"));
+  EXPECT_THAT(t.out, ::testing::Not(::testing::HasSubstr("merge network")));
+  // a truncated copy
+  const fs::path cut = temp("cut.ckpt");
+  const std::string bytes = slurp(ckpt);
+  std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const auto c = run_rampmerge("inspect " + cut.string());
+  EXPECT_NE(c.exit_code, 0);
+  EXPECT_THAT(c.err, ::testing::HasSubstr(cut.string())) << c.err;
+  EXPECT_TRUE(c.out.empty()) << c.out;
 }
 
 }  // namespace
