@@ -41,8 +41,17 @@ int count_of(std::string_view bytes) {
   return static_cast<int>(bytes.size());
 }
 
-// Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
+// The gathered bytes cut back into one string per rank, in rank order.
+std::vector<std::string> split(const std::string& all, const std::vector<int>& offsets,
+                               const std::vector<int>& lengths) {
+  std::vector<std::string> out;
+  out.reserve(lengths.size());
+  for (size_t r = 0; r < lengths.size(); ++r)
+    out.emplace_back(all.substr(size_t(offsets[r]), size_t(lengths[r])));
+  return out;
+}
 
+// Every rank's bytes, in rank order, on rank 0 (an empty vector elsewhere).
 std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank) {
   const int n = count_of(mine);
   std::vector<int> lengths(size_t(size), 0);
@@ -53,11 +62,8 @@ std::vector<std::string> gather_bytes(std::string_view mine, int size, int rank)
   check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(), MPI_BYTE,
                     0, MPI_COMM_WORLD),
         "gatherv");
-  std::vector<std::string> out;
-  if (rank != 0) return out;
-  for (int r = 0; r < size; ++r)
-    out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
-  return out;
+  if (rank != 0) return {};
+  return split(all, offsets, lengths);
 }
 
 // Every rank's bytes, in rank order, on every rank.
@@ -71,10 +77,7 @@ std::vector<std::string> all_gather_bytes(std::string_view mine, int size) {
   check(MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), lengths.data(), offsets.data(),
                        MPI_BYTE, MPI_COMM_WORLD),
         "allgatherv");
-  std::vector<std::string> out;
-  for (int r = 0; r < size; ++r)
-    out.emplace_back(all.substr(size_t(offsets[size_t(r)]), size_t(lengths[size_t(r)])));
-  return out;
+  return split(all, offsets, lengths);
 }
 
 }  // namespace
