@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -87,9 +88,13 @@ Inspection inspect(DdpgAgent& agent, const InspectOptions& options) {
     double sum = 0;
     for (double v : dq) sum += v;
     out.mean_abs_dq_du = sum / static_cast<double>(dq.size());
+    // the median; of an even count, the mean of the two middle values
     const auto mid_it = dq.begin() + static_cast<std::ptrdiff_t>(dq.size() / 2);
     std::nth_element(dq.begin(), mid_it, dq.end());
     out.median_abs_dq_du = *mid_it;
+    if (dq.size() % 2 == 0) {
+      out.median_abs_dq_du = (out.median_abs_dq_du + *std::max_element(dq.begin(), mid_it)) / 2;
+    }
   }
   return out;
 }

@@ -1,8 +1,8 @@
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <iostream>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -109,11 +109,11 @@ void add_inspect(CLI::App& app, std::function<int()>& run) {
       "the critic's pull on the actor and whether the actor sits at an action limit "
       "(docs/training.md)");
   cmd->add_option("checkpoint", a->checkpoint,
-                  "A training checkpoint (ckpt_*.ckpt, best.ckpt, "
-                  "resume.ckpt)")
+                  "A training checkpoint (ckpt_*.ckpt, best.ckpt, resume.ckpt)")
       ->required();
   cmd->add_option("--network", a->network, "Which network's replay")
-      ->check(CLI::IsMember({"merge", "traffic", "both"}));
+      ->check(CLI::IsMember({"merge", "traffic", "both"}))
+      ->capture_default_str();
   cmd->add_flag("--json", a->json, "Print one JSON object on stdout instead of the summary");
   cmd->callback([&run, a] { run = [a] { return run_inspect(*a); }; });
 }

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "agent_test_util.hpp"
@@ -127,8 +129,10 @@ TEST(Inspect, ActorAtEachLimit) {
   }
 }
 
-// A critic that ignores the action (all zero) pulls with 0; a random one pulls.
-TEST(Inspect, CriticPull) {
+// The critic's pull by hand: the central difference at mu(s) of every slot, its mean and its median
+// (20 slots: the mean of the two middle values); a critic that ignores the action (all zero) pulls
+// with 0.
+TEST(Inspect, CriticPullByHand) {
   DdpgAgent agent(kDim, small_config(), 6);
   for (int k = 0; k < 20; ++k) {
     const auto s = state_of(k);
@@ -136,13 +140,70 @@ TEST(Inspect, CriticPull) {
   }
   Rng rng(7);
   randomize(agent.critic(), rng, 1.0);
+  const DdpgConfig& cfg = agent.config();
+  const double half = (cfg.a_max - cfg.a_min) / 2;
+  std::vector<double> pulls;
+  for (int k = 0; k < 20; ++k) {
+    const auto s = state_of(k);
+    const double mu = agent.act(s);
+    const double lo = std::max(cfg.a_min, mu - 0.01), hi = std::min(cfg.a_max, mu + 0.01);
+    pulls.push_back(std::abs(agent.q_value(s, hi) - agent.q_value(s, lo)) / (hi - lo) * half);
+  }
+  double sum = 0;
+  for (double p : pulls) sum += p;
+  std::sort(pulls.begin(), pulls.end());
+  ASSERT_LT(pulls[9], pulls[10]) << "the two middle values must differ for the median to be tested";
   const Inspection pulled = inspect(agent);
-  EXPECT_GT(pulled.mean_abs_dq_du, 0.0);
+  EXPECT_DOUBLE_EQ(pulled.mean_abs_dq_du, sum / 20);
+  EXPECT_DOUBLE_EQ(pulled.median_abs_dq_du, (pulls[9] + pulls[10]) / 2);
   EXPECT_GT(pulled.median_abs_dq_du, 0.0);
   agent.critic().flat().setZero();
   const Inspection flat = inspect(agent);
   EXPECT_EQ(flat.mean_abs_dq_du, 0.0);
   EXPECT_EQ(flat.median_abs_dq_du, 0.0);
+}
+
+// Non-terminal demonstrations, where y bootstraps through the target networks (and under TD3 would
+// take target-policy noise): each reward is set so that the noiseless y lands 0.1 above or below
+// Q(s, mu(s)), so the filter passes exactly the ones set above. Target-policy noise would move y by
+// more than that.
+TEST(Inspect, ReturnFilterBootstrapsWithoutNoise) {
+  for (const auto algorithm : {config::Algorithm::kDdpg, config::Algorithm::kTd3}) {
+    DdpgConfig cfg = small_config();
+    cfg.algorithm = algorithm;
+    DdpgAgent agent(kDim, cfg, 9);
+    Rng rng(10);
+    randomize(agent.critic(), rng, 1.0);
+    randomize(agent.critic_target(), rng, 1.0);
+    randomize(agent.critic2_target(), rng, 1.0);  // TD3's y takes the smaller of the two
+    int demos = 0, above = 0;
+    for (int k = 0; k < 22; ++k) {
+      const auto s = state_of(k);
+      const auto s_next = state_of(k + 1);
+      const double a = uniform(rng, cfg.a_min, cfg.a_max);
+      // y with reward 0, from a batch of this one transition
+      Batch one;
+      one.resize(1, kDim);
+      std::copy(s.begin(), s.end(), one.states.begin());
+      std::copy(s_next.begin(), s_next.end(), one.next_states.begin());
+      one.actions[0] = a;
+      one.rewards[0] = 0.0;
+      one.dones[0] = 0;
+      one.steps[0] = 1;
+      const double y0 = agent.targets(one, std::vector<double>{0.0})[0];
+      const double margin = k % 3 == 0 ? 0.1 : -0.1;
+      const double reward = (agent.q_value(s, agent.act(s)) - y0 + margin) / cfg.reward_scale;
+      const bool demo = k % 4 != 3;
+      demos += demo;
+      above += demo && margin > 0;
+      agent.remember(s, a, reward, s_next, false, 1, demo);
+    }
+    const Inspection i = inspect(agent);
+    ASSERT_EQ(i.demonstrations, demos);
+    ASSERT_GT(above, 0);
+    EXPECT_DOUBLE_EQ(i.return_filter_pass, double(above) / double(demos))
+        << config::to_string(algorithm);
+  }
 }
 
 // Nothing is drawn and nothing kept: the agent is unchanged, and a second call gives the same.

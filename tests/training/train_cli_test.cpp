@@ -456,11 +456,17 @@ TEST(TrainCli, InspectReadsATrainedCheckpoint) {
     EXPECT_GE(merge[k].get<double>(), 0.0) << k;
     EXPECT_LE(merge[k].get<double>(), 1.0) << k;
   }
-  // one network, as text
+  // one network at a time, as text; only the merge network has the cloning filters' line
+  const auto m = run_rampmerge("inspect " + ckpt.string() + " --network merge");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_THAT(m.out, ::testing::HasSubstr("merge network (6 inputs)"));
+  EXPECT_THAT(m.out, ::testing::HasSubstr("behaviour cloning's filters over the demonstrations"));
+  EXPECT_THAT(m.out, ::testing::Not(::testing::HasSubstr("traffic network")));
   const auto t = run_rampmerge("inspect " + ckpt.string() + " --network traffic");
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_THAT(t.out, ::testing::HasSubstr("traffic network (5 inputs)"));
   EXPECT_THAT(t.out, ::testing::Not(::testing::HasSubstr("merge network")));
+  EXPECT_THAT(t.out, ::testing::Not(::testing::HasSubstr("behaviour cloning")));
   // a truncated copy
   const fs::path cut = temp("cut.ckpt");
   const std::string bytes = slurp(ckpt);
