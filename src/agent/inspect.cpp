@@ -12,9 +12,8 @@ namespace rampmerge::agent {
 
 namespace {
 
-double share(int64_t count, int64_t of) {
-  return of > 0 ? static_cast<double>(count) / static_cast<double>(of) : 0.0;
-}
+// total / n: a share or a mean, 0 over an empty set
+double per(double total, int64_t n) { return n > 0 ? total / static_cast<double>(n) : 0.0; }
 
 }  // namespace
 
@@ -39,7 +38,6 @@ Inspection inspect(DdpgAgent& agent, const InspectOptions& options) {
     const auto s = replay.state(slot);
     const double a = replay.action(slot);
     const double mu = agent.act(s);
-    const double q_mu = agent.q_value(s, mu);
     const bool coasting = std::abs(a) <= options.coast_mps2;
     const double gap_u = std::abs(mu - a) / half;
     coast += coasting;
@@ -53,6 +51,7 @@ Inspection inspect(DdpgAgent& agent, const InspectOptions& options) {
     if (hi > lo)
       dq.push_back(std::abs(agent.q_value(s, hi) - agent.q_value(s, lo)) / (hi - lo) * half);
     if (replay.demo(slot)) {
+      const double q_mu = agent.q_value(s, mu);
       demos.push_back(slot);
       q_mu_of_demo.push_back(q_mu);
       demo_coast += coasting;
@@ -74,20 +73,20 @@ Inspection inspect(DdpgAgent& agent, const InspectOptions& options) {
   const int64_t all = replay.size();
   const auto n_demos = static_cast<int64_t>(demos.size());
   out.demonstrations = n_demos;
-  out.coast_share = share(coast, all);
-  out.demo_coast_share = share(demo_coast, n_demos);
-  out.mean_abs_action_mps2 = all > 0 ? abs_a / static_cast<double>(all) : 0.0;
-  out.demo_mean_abs_action_mps2 = n_demos > 0 ? demo_abs_a / static_cast<double>(n_demos) : 0.0;
-  out.mean_actor_gap_u = all > 0 ? gap / static_cast<double>(all) : 0.0;
-  out.demo_mean_actor_gap_u = n_demos > 0 ? demo_gap / static_cast<double>(n_demos) : 0.0;
-  out.q_filter_pass = share(q_pass, n_demos);
-  out.return_filter_pass = share(return_pass, n_demos);
-  out.actor_at_min_share = share(at_min, all);
-  out.actor_at_max_share = share(at_max, all);
+  out.coast_share = per(double(coast), all);
+  out.demo_coast_share = per(double(demo_coast), n_demos);
+  out.mean_abs_action_mps2 = per(abs_a, all);
+  out.demo_mean_abs_action_mps2 = per(demo_abs_a, n_demos);
+  out.mean_actor_gap_u = per(gap, all);
+  out.demo_mean_actor_gap_u = per(demo_gap, n_demos);
+  out.q_filter_pass = per(double(q_pass), n_demos);
+  out.return_filter_pass = per(double(return_pass), n_demos);
+  out.actor_at_min_share = per(double(at_min), all);
+  out.actor_at_max_share = per(double(at_max), all);
   if (!dq.empty()) {
     double sum = 0;
     for (double v : dq) sum += v;
-    out.mean_abs_dq_du = sum / static_cast<double>(dq.size());
+    out.mean_abs_dq_du = per(sum, static_cast<int64_t>(dq.size()));
     // the median; of an even count, the mean of the two middle values
     const auto mid_it = dq.begin() + static_cast<std::ptrdiff_t>(dq.size() / 2);
     std::nth_element(dq.begin(), mid_it, dq.end());

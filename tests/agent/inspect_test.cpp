@@ -24,6 +24,12 @@ DdpgConfig small_config() {
   return cfg;
 }
 
+DdpgAgent agent_of(config::Algorithm algorithm, uint64_t seed) {
+  DdpgConfig cfg = small_config();
+  cfg.algorithm = algorithm;
+  return DdpgAgent(kDim, cfg, seed);
+}
+
 std::vector<float> state_of(int k) {
   return {static_cast<float>(std::sin(k)), static_cast<float>(std::cos(3.0 * k)),
           static_cast<float>(0.1 * (k % 7) - 0.3)};
@@ -96,9 +102,7 @@ TEST(Inspect, TheActorsOwnActionsAreNoGapAndFailTheQFilter) {
 // below fails, in every batch of the walk (10 demonstrations, batches of 4), under DDPG and TD3.
 TEST(Inspect, ReturnFilterFollowsTheTargets) {
   for (const auto algorithm : {config::Algorithm::kDdpg, config::Algorithm::kTd3}) {
-    DdpgConfig cfg = small_config();
-    cfg.algorithm = algorithm;
-    DdpgAgent agent(kDim, cfg, 4);
+    DdpgAgent agent = agent_of(algorithm, 4);
     // high rewards at k = 0, 2, 3, 5, 6, 8, 9, 11; slots 5 and 11 are no demonstrations, so the
     // filter passes 6 of the 10
     for (int k = 0; k < 12; ++k) {
@@ -169,9 +173,8 @@ TEST(Inspect, CriticPullByHand) {
 // more than that.
 TEST(Inspect, ReturnFilterBootstrapsWithoutNoise) {
   for (const auto algorithm : {config::Algorithm::kDdpg, config::Algorithm::kTd3}) {
-    DdpgConfig cfg = small_config();
-    cfg.algorithm = algorithm;
-    DdpgAgent agent(kDim, cfg, 9);
+    DdpgAgent agent = agent_of(algorithm, 9);
+    const DdpgConfig& cfg = agent.config();
     Rng rng(10);
     randomize(agent.critic(), rng, 1.0);
     randomize(agent.critic_target(), rng, 1.0);
