@@ -19,6 +19,8 @@ Reads DIR/summary.json (written by `rampmerge test`) for each NAME=DIR argument 
      at gaps >= --from-gap where the ego has more collisions than the reference, and where it has
      fewer, as "cells (collisions)". Against a causal reference, the first count is excess that a
      causal controller surely could remove.
+  5. with --per-gap (and table 3): table 3's cells with excess over the best achievable, gap by
+     gap (each gap >= --from-gap) and traffic policy: where the excess lies.
 All results must come from the same grid. README "Results" was made this way, e.g.
 
   tools/compare_tests.py trained=runs/3v/test constant=runs/fixed/constant brake=runs/fixed/brake
@@ -57,8 +59,8 @@ BOUND_POLICIES = ("constant", "random", "reactive")
 
 
 def policy_excess(folder, from_gap):
-    """{policy: [cells with excess, excess collisions, rows]} over the cells at gaps >= from_gap,
-    and those cells' count; None when the folder has no bounds.csv or collisions.csv. The bound of a
+    """{policy: [cells with excess, excess collisions, rows, {gap: cells with excess}]} over the
+    cells at gaps >= from_gap, and those cells' count; None when the folder has no bounds.csv or collisions.csv. The bound of a
     policy's row is as in src/evaluation/eval_table.cpp: constant ego_vs_constant, random
     ego_vs_random, reactive cooperative (0/1 verdicts times the row's episodes, or a count)."""
     bounds_path, rows_path = os.path.join(folder, "bounds.csv"), os.path.join(folder, "collisions.csv")
@@ -71,7 +73,7 @@ def policy_excess(folder, from_gap):
         with open(rows_path) as f:
             rows = list(csv.DictReader(f))
         cells = [c for c in bounds if c[0] >= from_gap]
-        out = {p: [0, 0, 0] for p in BOUND_POLICIES}
+        out = {p: [0, 0, 0, {}] for p in BOUND_POLICIES}
         for r in rows:
             cell = tuple(float(r[k]) for k in key)
             if cell[0] < from_gap or r["policy"] not in out:
@@ -83,6 +85,8 @@ def policy_excess(folder, from_gap):
             out[r["policy"]][0] += excess > 0
             out[r["policy"]][1] += excess
             out[r["policy"]][2] += 1
+            per_gap = out[r["policy"]][3]
+            per_gap[cell[0]] = per_gap.get(cell[0], 0) + (excess > 0)
     except (KeyError, ValueError) as e:
         fail(f"{rows_path} or {bounds_path}: not a `rampmerge test` table ({type(e).__name__}: {e})")
     return out, len(cells)
@@ -129,6 +133,8 @@ def main():
     ap.add_argument("results", nargs="+", metavar="NAME=DIR", help="a name and a `rampmerge test` output folder")
     ap.add_argument("--from-gap", type=float, default=15.0, metavar="M",
                     help="table 3 counts the cells at gaps >= M metres (default 15)")
+    ap.add_argument("--per-gap", action="store_true",
+                    help="table 5: table 3's cells with excess, gap by gap and traffic policy")
     ap.add_argument("--reference", metavar="NAME",
                     help="table 4: every ego's cells above and below this one's (one of the NAMEs)")
     a = ap.parse_args()
@@ -184,20 +190,36 @@ def main():
                   " |")
 
     if a.reference is not None:
-        rows = {name: cell_rows(os.path.dirname(path), a.from_gap) for name, path, _ in runs}
-        ref = rows[a.reference]
-        pols = [p for p in policies if any(k[3] == p for k in ref)]
+        print_reference_table(runs, a, policies)
+
+    if a.per_gap and all(x is not None for x in split):
+        # every gap >= --from-gap that some ego has rows at, per traffic policy with rows
+        cols = sorted({(p, g) for out, _ in split for p in BOUND_POLICIES for g in out[p][3]},
+                      key=lambda pg: (BOUND_POLICIES.index(pg[0]), pg[1]))
         print()
-        print("| ego | " + " | ".join(f"vs {p}: cells above {a.reference} (collisions) | below" for p in pols) +
-              " |")
-        print("|---|" + "---:|---:|" * len(pols))
-        for name, _, _ in runs:
-            if name == a.reference:
-                continue
-            out = against_reference(rows[name], ref)
-            cells = [f"{out[p][0]} ({out[p][1]}) | {out[p][2]} ({out[p][3]})" if p in out else "— | —"
-                     for p in pols]
-            print(f"| {name} | " + " | ".join(cells) + " |")
+        print("| ego | " + " | ".join(f"vs {p}, gap {g:g} m: cells" for p, g in cols) + " |")
+        print("|---|" + "---:|" * len(cols))
+        for (name, _, _), (out, _) in zip(runs, split):
+            print(f"| {name} | " + " | ".join(str(out[p][3][g]) if g in out[p][3] else "—" for p, g in cols) +
+                  " |")
+
+
+def print_reference_table(runs, a, policies):
+    """Table 4: each ego's cells above and below the reference's, per traffic policy."""
+    rows = {name: cell_rows(os.path.dirname(path), a.from_gap) for name, path, _ in runs}
+    ref = rows[a.reference]
+    pols = [p for p in policies if any(k[3] == p for k in ref)]
+    print()
+    print("| ego | " + " | ".join(f"vs {p}: cells above {a.reference} (collisions) | below" for p in pols) +
+          " |")
+    print("|---|" + "---:|---:|" * len(pols))
+    for name, _, _ in runs:
+        if name == a.reference:
+            continue
+        out = against_reference(rows[name], ref)
+        cells = [f"{out[p][0]} ({out[p][1]}) | {out[p][2]} ({out[p][3]})" if p in out else "— | —"
+                 for p in pols]
+        print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

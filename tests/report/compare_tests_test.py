@@ -99,6 +99,15 @@ def main():
         third = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[2])}
         # gap 5 too: constant 1 - 1 = 0, random 4 - 3 = 1
         assert third["full"] == ["2", "1 (1)", "2 (3)", "1 (1)"], third["full"]
+        # table 5, --per-gap: table 3's cells gap by gap; a policy without rows at a gap is absent
+        r = run(tool, "--from-gap", "5", "--per-gap", f"full={full}")
+        assert r.returncode == 0, r.stderr
+        fifth = {row[0]: row[1:] for row in rows(r.stdout.split("\n\n")[3])}
+        assert fifth["ego"] == ["vs constant, gap 5 m: cells", "vs constant, gap 25 m: cells",
+                                "vs random, gap 5 m: cells", "vs random, gap 25 m: cells",
+                                "vs reactive, gap 25 m: cells"], fifth["ego"]
+        assert fifth["full"] == ["0", "1", "1", "1", "1"], fifth["full"]
+        assert len(run(tool, f"full={full}").stdout.strip().split("\n\n")) == 3  # off without the flag
         # table 4, --reference: each ego's cells above and below the reference's, per policy
         ref = os.path.join(tmp, "ref")
         shutil.copytree(full, ref)
