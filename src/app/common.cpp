@@ -48,9 +48,10 @@ config::Config load(const std::string& file, std::optional<uint64_t> seed) {
   return c;
 }
 
-Progress::Progress(std::string what, int64_t total, double interval_s)
+Progress::Progress(std::string what, int64_t total, double interval_s, int64_t before)
     : what_(std::move(what)),
       total_(total),
+      before_(before),
       interval_s_(interval_s),
       start_(std::chrono::steady_clock::now()),
       last_(start_),
@@ -66,7 +67,7 @@ void Progress::update(int64_t done, const std::string& status) {
     return;
   last_ = now;
   const double t = elapsed_s();
-  const double rate = t > 0 ? double(done) / t : 0.0;
+  const double rate = t > 0 ? double(done - before_) / t : 0.0;
   const double eta = rate > 0 ? double(total_ - done) / rate : 0.0;
   char per_s[32];  // slow items (a standard test each) would read 0/s without decimals
   std::snprintf(per_s, sizeof per_s, rate >= 10.0 ? "%.0f" : "%.2f", rate);

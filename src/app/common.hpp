@@ -53,11 +53,13 @@ int host_cores();
 config::Config load(const std::string& file, std::optional<uint64_t> seed);
 
 // A progress line on stderr for long runs: at most one per `interval_s`, starting after the
-// first interval, so short runs stay quiet.
+// first interval, so short runs stay quiet. `before` items of `total` were done by an earlier
+// call (a resumed run): the line counts them, and the rate and ETA come from this call's items.
 class Progress {
  public:
-  Progress(std::string what, int64_t total, double interval_s);
-  // Reports `done` items and a free-form status; prints only when the interval has passed.
+  Progress(std::string what, int64_t total, double interval_s, int64_t before = 0);
+  // Reports `done` items of the total (the earlier call's included) and a free-form status;
+  // prints only when the interval has passed.
   void update(int64_t done, const std::string& status);
   // Ends the line if anything was printed.
   void finish();
@@ -66,6 +68,7 @@ class Progress {
  private:
   std::string what_;
   int64_t total_;
+  int64_t before_;
   double interval_s_;
   std::chrono::steady_clock::time_point start_, last_;
   bool tty_;

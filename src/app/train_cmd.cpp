@@ -144,10 +144,10 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
                    budget->spent_s);
     }
   }
-  Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s);
+  int64_t start = trainer.episodes_done(), done = start, steps = 0;
+  Progress progress("train", cfg.train.episodes, cfg.train.progress_interval_s, start);
   auto spent_s = [&] { return (budget ? budget->spent_s : 0.0) + progress.elapsed_s(); };
   Recent recent(1000);
-  int64_t start = trainer.episodes_done(), done = start, steps = 0;
   const training::LoopHooks hooks{
       .on_episode =
           [&](const training::EpisodeRecord& r) {
@@ -155,9 +155,8 @@ int run_train(TrainArgs a, const dist::Ranks& ranks) {
             steps = r.global_step;
             recent.add(r.ego_return, r.outcome == reward::Outcome::kCollision);
             progress.update(
-                done - start,
-                fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}",
-                            recent.mean(), 100.0 * recent.collision_rate(), r.sigma));
+                done, fmt::format("| return (last 1000) {:.4g} | collisions {:.1f}% | sigma {:.3g}",
+                                  recent.mean(), 100.0 * recent.collision_rate(), r.sigma));
           },
       .on_checkpoint =
           [&](const fs::path& c) {

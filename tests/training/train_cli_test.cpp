@@ -26,15 +26,16 @@ using testing::slurp;
 
 fs::path temp(const std::string& name) { return testing::scratch_path("rampmerge_train", name); }
 
-// A three-vehicle config that trains quickly: no checkpoint scoring, cheap scoring and no
-// finalists or pruning unless `extra` sets them; `extra` goes into its [train] table, or opens
-// other tables.
+// A three-vehicle config that trains quickly: no progress lines, no checkpoint scoring, cheap
+// scoring and no finalists or pruning unless `extra` sets them; `extra` goes into its [train]
+// table, or opens other tables.
 fs::path quick_config(const std::string& extra = "") {
   static int n = 0;
   const fs::path p = temp("config" + std::to_string(n++) + ".toml");
-  std::string train = "progress_interval_s = 0.0\n";
-  for (const std::string d : {"eval_grid_fraction = 0.0", "eval_random_episodes = 2",
-                              "finalists = 0", "keep_checkpoints = 0"}) {
+  std::string train;
+  for (const std::string d :
+       {"progress_interval_s = 0.0", "eval_grid_fraction = 0.0", "eval_random_episodes = 2",
+        "finalists = 0", "keep_checkpoints = 0"}) {
     if (extra.find(d.substr(0, d.find(' ')) + " =") == std::string::npos) train += d + "\n";
   }
   std::ofstream(p)
@@ -152,6 +153,22 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
 
 // --minutes: the run ends after the episode in progress once the budget is spent, and is then the
 // run `--episodes N` gives for the N it reached; a resumed run keeps the budget and its spending.
+// After --resume the progress line counts the episodes of the whole run, and its rate only
+// this call's: a run resumed after 4 of 7 episodes reads 5/7, never 1/7.
+TEST(TrainCli, ProgressAfterResumeCountsTheWholeRun) {
+  const std::string cfg = quick_config("progress_interval_s = 0.000001\n").string();
+  const fs::path run = temp("progress");
+  const auto first = run_rampmerge("train --config " + cfg + " --episodes 4 --out " + run.string());
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_THAT(first.err, ::testing::HasSubstr("train 1/4 (25.0%)")) << first.err;
+  EXPECT_THAT(first.err, ::testing::HasSubstr("train 4/4 (100.0%)")) << first.err;
+  const auto resumed = run_rampmerge("train --resume --episodes 7 --out " + run.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_THAT(resumed.err, ::testing::HasSubstr("train 5/7 (71.4%)")) << resumed.err;
+  EXPECT_THAT(resumed.err, ::testing::HasSubstr("train 7/7 (100.0%)")) << resumed.err;
+  EXPECT_THAT(resumed.err, ::testing::Not(::testing::HasSubstr("train 1/7"))) << resumed.err;
+}
+
 TEST(TrainCli, ATimeBudgetEndsTheRunAsItsEpisodeCountWould) {
   const std::string cfg = quick_config().string();
   const fs::path timed = temp("timed"), counted = temp("counted");
