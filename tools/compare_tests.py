@@ -60,9 +60,10 @@ BOUND_POLICIES = ("constant", "random", "reactive")
 
 def policy_excess(folder, from_gap):
     """{policy: [cells with excess, excess collisions, rows, {gap: cells with excess}]} over the
-    cells at gaps >= from_gap, and those cells' count; None when the folder has no bounds.csv or collisions.csv. The bound of a
-    policy's row is as in src/evaluation/eval_table.cpp: constant ego_vs_constant, random
-    ego_vs_random, reactive cooperative (0/1 verdicts times the row's episodes, or a count)."""
+    cells at gaps >= from_gap, and those cells' count; None when the folder has no bounds.csv or
+    collisions.csv. The bound of a policy's row is as in src/evaluation/eval_table.cpp: constant
+    ego_vs_constant, random ego_vs_random, reactive cooperative (0/1 verdicts times the row's
+    episodes, or a count)."""
     bounds_path, rows_path = os.path.join(folder, "bounds.csv"), os.path.join(folder, "collisions.csv")
     if not (os.path.exists(bounds_path) and os.path.exists(rows_path)):
         return None
@@ -193,15 +194,7 @@ def main():
         print_reference_table(runs, a, policies)
 
     if a.per_gap and all(x is not None for x in split):
-        # every gap >= --from-gap that some ego has rows at, per traffic policy with rows
-        cols = sorted({(p, g) for out, _ in split for p in BOUND_POLICIES for g in out[p][3]},
-                      key=lambda pg: (BOUND_POLICIES.index(pg[0]), pg[1]))
-        print()
-        print("| ego | " + " | ".join(f"vs {p}, gap {g:g} m: cells" for p, g in cols) + " |")
-        print("|---|" + "---:|" * len(cols))
-        for (name, _, _), (out, _) in zip(runs, split):
-            print(f"| {name} | " + " | ".join(str(out[p][3][g]) if g in out[p][3] else "—" for p, g in cols) +
-                  " |")
+        print_per_gap_table(runs, split)
 
 
 def print_reference_table(runs, a, policies):
@@ -220,6 +213,17 @@ def print_reference_table(runs, a, policies):
         cells = [f"{out[p][0]} ({out[p][1]}) | {out[p][2]} ({out[p][3]})" if p in out else "— | —"
                  for p in pols]
         print(f"| {name} | " + " | ".join(cells) + " |")
+
+
+def print_per_gap_table(runs, split):
+    """Table 5: table 3's cells with excess at each gap some ego has rows at, per traffic policy."""
+    cols = sorted({(p, g) for out, _ in split for p in BOUND_POLICIES for g in out[p][3]},
+                  key=lambda pg: (BOUND_POLICIES.index(pg[0]), pg[1]))
+    print()
+    print("| ego | " + " | ".join(f"vs {p}, gap {g:g} m: cells" for p, g in cols) + " |")
+    print("|---|" + "---:|" * len(cols))
+    for (name, _, _), (out, _) in zip(runs, split):
+        print(f"| {name} | " + " | ".join(str(out[p][3][g]) if g in out[p][3] else "—" for p, g in cols) + " |")
 
 
 if __name__ == "__main__":

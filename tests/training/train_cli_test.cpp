@@ -151,8 +151,6 @@ TEST(TrainCli, KilledRunResumesToTheSameWeights) {
   EXPECT_EQ(slurp(straight / "metrics.csv"), slurp(killed / "metrics.csv"));
 }
 
-// --minutes: the run ends after the episode in progress once the budget is spent, and is then the
-// run `--episodes N` gives for the N it reached; a resumed run keeps the budget and its spending.
 // After --resume the progress line counts the episodes of the whole run, and its rate only
 // this call's: a run resumed after 4 of 7 episodes reads 5/7, never 1/7.
 TEST(TrainCli, ProgressAfterResumeCountsTheWholeRun) {
@@ -169,6 +167,8 @@ TEST(TrainCli, ProgressAfterResumeCountsTheWholeRun) {
   EXPECT_THAT(resumed.err, ::testing::Not(::testing::HasSubstr("train 1/7"))) << resumed.err;
 }
 
+// --minutes: the run ends after the episode in progress once the budget is spent, and is then the
+// run `--episodes N` gives for the N it reached; a resumed run keeps the budget and its spending.
 TEST(TrainCli, ATimeBudgetEndsTheRunAsItsEpisodeCountWould) {
   const std::string cfg = quick_config().string();
   const fs::path timed = temp("timed"), counted = temp("counted");
