@@ -93,6 +93,10 @@ void visit_schema(Config& c, V& v) {
             "the traffic vehicles of an episode share one speed draw from speed_mps (the full "
             "scene's stream then drives at one speed, as in the test); false: each vehicle draws "
             "its own [paper]");
+  v.number("shared_policy_fraction", c.sampling.shared_policy_fraction, 0.0, 1.0, "", D,
+           "the share of training episodes whose traffic vehicles all drive one policy, drawn "
+           "uniformly from traffic_policies (the test's streams are uniform); 0: each vehicle "
+           "draws its own [paper]");
   v.policies("traffic_policies", c.sampling.traffic_policies, P,
              "policies a traffic vehicle draws from, uniformly");
   v.range("ego_a_min_mps2", c.sampling.ego_a_min_mps2, -20.0, 20.0, "m/s^2", D,

@@ -87,6 +87,10 @@ struct SamplingConfig {
   // the traffic vehicles of an episode share one speed draw, as the test's stream drives at one
   // speed [default: off, each draws its own, the paper's]
   bool shared_traffic_speed = false;
+  // the share of episodes whose traffic vehicles all drive one policy, drawn uniformly from
+  // traffic_policies, as in the test's streams [default: 0, each vehicle draws its own, the
+  // paper's]
+  double shared_policy_fraction = 0.0;
   std::vector<TrafficPolicy> traffic_policies{TrafficPolicy::kConstant, TrafficPolicy::kRandom,
                                               TrafficPolicy::kReactive};
   // domain randomization of the ego's acceleration limits (the paper's Future Work): each
@@ -223,11 +227,11 @@ struct LearnerConfig {
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
   double actor_saturation_penalty = 1e-3;  // [default; paper: 0]
-  double target_noise_mps2 = 0.9;          // TD3 target-policy smoothing std
-  double target_noise_clip_mps2 = 2.25;    // and its clip
-  int policy_delay = 2;                    // TD3: critic updates per actor and target update
-  int n_step = 3;                          // transitions carry n-step returns [default; paper: 1]
-  double sigma_min_mps2 = 0.0;             // exploration std floor
+  double target_noise_mps2 = 0.9;        // TD3 target-policy smoothing std
+  double target_noise_clip_mps2 = 2.25;  // and its clip
+  int policy_delay = 2;                  // TD3: critic updates per actor and target update
+  int n_step = 3;                        // transitions carry n-step returns [default; paper: 1]
+  double sigma_min_mps2 = 0.0;           // exploration std floor
   // a merge vehicle whose episode ends by another vehicle's event (a traffic-only collision, the
   // other merge vehicle's collision, the ego's merge for the front one) bootstraps its last
   // transitions from its next state instead of ending them (Pardo et al. 2018) [default: off]

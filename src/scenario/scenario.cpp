@@ -124,6 +124,10 @@ Scenario sample_training_scenario(const config::Config& c, Rng& rng) {
   draws.merge_length_m = sm.merge_length_m;
   draws.tiv_threshold_s = sm.tiv_threshold_s;
   draws.policies = sm.traffic_policies;
+  // (drawn only when on, so the default's draws stay as they were)
+  if (sm.shared_policy_fraction > 0.0 && uniform(rng, 0.0, 1.0) < sm.shared_policy_fraction) {
+    draws.policies = {draw_policy(sm.traffic_policies, rng)};
+  }
   return build_scenario(c.scene.kind, L, d, gap, fm_gap, c.scene.stream_extent_m, draws, rng);
 }
 

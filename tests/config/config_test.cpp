@@ -143,6 +143,8 @@ TEST(Config, WithOverrideSetsOneKeyAndRefusesBadOnes) {
   EXPECT_THAT(refusal("learner.gama=0.9"), ::testing::HasSubstr("unknown key 'learner.gama'"));
   EXPECT_THAT(refusal("lerner.gamma=0.9"), ::testing::HasSubstr("unknown table 'lerner'"));
   EXPECT_THAT(refusal("learner.gamma=7"), ::testing::HasSubstr("learner.gamma"));
+  EXPECT_THAT(refusal("sampling.shared_policy_fraction=1.5"),
+              ::testing::HasSubstr("sampling.shared_policy_fraction"));
   EXPECT_THAT(refusal("learner.algorithm=sac"), ::testing::HasSubstr("sac"));
 }
 

@@ -171,6 +171,45 @@ TEST(Scenario, TrainingPoliciesAreDrawnUniformly) {
   for (int n : counts) EXPECT_NEAR(n, 1000, 120);
 }
 
+// sampling.shared_policy_fraction: that share of the episodes has one policy for the whole stream
+// (its regenerated vehicles too), uniform over the three; off (the paper's), each vehicle draws
+// its own, so a full-scene stream of 20-odd vehicles is uniform only by chance (a short, sparse
+// one).
+TEST(Scenario, SharedPolicyFractionGivesThatShareOneStreamPolicy) {
+  config::Config c = base(SceneKind::kFullScene);
+  const auto count_shared = [&c](uint64_t seed, int n, int per_policy[3], int& by_chance) {
+    Rng rng(seed);
+    int shared = 0;
+    by_chance = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto s = sample_training_scenario(c, rng);
+      std::vector<TrafficPolicy> seen;
+      for (const auto& v : s.vehicles) {
+        if (v.role == Role::kTraffic && std::find(seen.begin(), seen.end(), v.policy) == seen.end())
+          seen.push_back(v.policy);
+      }
+      EXPECT_FALSE(seen.empty());
+      if (s.stream.policies.size() == 1) {  // a shared draw: the stream regenerates with it too
+        ++shared;
+        EXPECT_EQ(seen, s.stream.policies);
+        ++per_policy[static_cast<int>(seen.front())];
+      } else {
+        EXPECT_EQ(s.stream.policies, c.sampling.traffic_policies);
+        by_chance += seen.size() == 1;
+      }
+    }
+    return shared;
+  };
+  int none[3] = {0, 0, 0}, all[3] = {0, 0, 0}, half[3] = {0, 0, 0}, by_chance = 0;
+  EXPECT_EQ(count_shared(31, 300, none, by_chance), 0);  // the paper's
+  EXPECT_LT(by_chance, 10);
+  c.sampling.shared_policy_fraction = 1.0;
+  EXPECT_EQ(count_shared(31, 300, all, by_chance), 300);
+  for (int n : all) EXPECT_NEAR(n, 100, 30);  // each policy about a third
+  c.sampling.shared_policy_fraction = 0.5;
+  EXPECT_NEAR(count_shared(32, 400, half, by_chance), 200, 40);
+}
+
 TEST(Scenario, GridIsGapMajorAndComplete) {
   const config::TestConfig t;
   const auto cells = test_grid(t);
