@@ -21,8 +21,8 @@ constexpr std::string_view kAgentTag = "rampmerge.ddpg_agent";
 // holds (1 to 3 read it as 1, the only value those files' runs could have had before 4 except a
 // format-3 run with learner.n_step set, whose run config still says so); 5 adds bc_weight and the
 // replay's demonstration flags (1 to 4 read them as 0 and none); 6 adds bc_filter (1 to 5 read
-// it as q)
-constexpr uint32_t kAgentFormat = 6;
+// it as q); 7 adds action_margin (1 to 6 read it as 0)
+constexpr uint32_t kAgentFormat = 7;
 
 [[noreturn]] void bad(const std::string& field, const std::string& why) {
   throw ConfigError("learner config: " + field + " " + why);
@@ -75,6 +75,8 @@ void validate(const DdpgConfig& cfg) {
   }
   positive("learner.reward_scale", cfg.reward_scale);
   nonnegative("learner.actor_saturation_penalty", cfg.actor_saturation_penalty);
+  if (!(cfg.action_margin >= 0.0 && cfg.action_margin <= 1.0))
+    bad("learner.action_margin", "must be in [0, 1], got " + num(cfg.action_margin));
   nonnegative("learner.target_noise_mps2", cfg.target_noise_mps2);
   nonnegative("learner.target_noise_clip_mps2", cfg.target_noise_clip_mps2);
   if (cfg.policy_delay < 1)
@@ -98,6 +100,7 @@ BasicDdpgAgent<S>::BasicDdpgAgent(int state_dim, const DdpgConfig& cfg, uint64_t
       cfg_((validate(cfg), cfg)),
       a_mid_(0.5 * (cfg.a_max + cfg.a_min)),
       a_half_(0.5 * (cfg.a_max - cfg.a_min)),
+      gain_(static_cast<S>(1.0 + cfg.action_margin)),
       in_mul_(static_cast<S>(cfg.critic_normalized_action ? 1.0 : a_half_)),
       in_add_(static_cast<S>(cfg.critic_normalized_action ? 0.0 : a_mid_)),
       init_rng_(derive_seed(seed, "init")),
@@ -154,8 +157,8 @@ double BasicDdpgAgent<S>::act(std::span<const float> state) const {
   for (int i = 0; i < state_dim_; ++i) one_in_(i) = static_cast<S>(state[i]);
   actor_.forward_one(std::span<const S>(one_in_.data(), static_cast<size_t>(state_dim_)),
                      std::span<S>(one_out_.data(), 1), one_scratch_);
-  // tanh output mapped affinely onto [a_min, a_max]
-  const double a = a_mid_ + a_half_ * static_cast<double>(one_out_(0));
+  // tanh output mapped affinely onto [a_min, a_max] (widened by the margin, then clipped)
+  const double a = a_mid_ + a_half_ * static_cast<double>(effective_u(one_out_(0)));
   return std::clamp(a, cfg_.a_min, cfg_.a_max);
 }
 
@@ -292,7 +295,7 @@ void BasicDdpgAgent<S>::compute_targets() {
     S* col2 = ws_critic2_target_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
     const double clip = cfg_.target_noise_clip_mps2;
     for (int j = 0; j < n; ++j) {
-      S uj = u[j];
+      S uj = effective_u(u[j]);
       if (td3()) {
         const double eps = std::clamp(static_cast<double>(target_noise_(j)), -clip, clip);
         uj = static_cast<S>(std::clamp(static_cast<double>(uj) + eps / a_half_, -1.0, 1.0));
@@ -348,7 +351,7 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
   {
     const S* u = ws_actor_.output_data();
     S* col = ws_critic_pi_.input_data() + static_cast<size_t>(d) * static_cast<size_t>(ld);
-    for (int j = 0; j < n; ++j) col[j] = in_mul_ * u[j] + in_add_;
+    for (int j = 0; j < n; ++j) col[j] = in_mul_ * effective_u(u[j]) + in_add_;
   }
   critic_.forward(ws_critic_pi_);
   const S* q = ws_critic_pi_.output_data();
@@ -390,7 +393,7 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
       const bool keep = demo_(j) != S(0) && ref[j] > q[j];
       demo_keep_(j) = keep ? S(1) : S(0);
       if (keep) {
-        const double e = static_cast<double>(u[j]) - static_cast<double>(stored_u_(j));
+        const double e = static_cast<double>(effective_u(u[j])) - static_cast<double>(stored_u_(j));
         bc += e * e;
       }
     }
@@ -410,7 +413,13 @@ double BasicDdpgAgent<S>::actor_pass(bool with_grad) {
   if (cloning) {
     const S* u = ws_actor_.output_data();
     const S two_beta_over_n = static_cast<S>(2.0 * beta / n);
-    for (int j = 0; j < n; ++j) gu[j] += demo_keep_(j) * two_beta_over_n * (u[j] - stored_u_(j));
+    for (int j = 0; j < n; ++j)
+      gu[j] += demo_keep_(j) * two_beta_over_n * (effective_u(u[j]) - stored_u_(j));
+  }
+  // through the margin's gain and clip: d u_eff / du = gain inside, 0 where clipped
+  if (gain_ != S(1)) {
+    const S* u = ws_actor_.output_data();
+    for (int j = 0; j < n; ++j) gu[j] *= std::abs(gain_ * u[j]) < S(1) ? gain_ : S(0);
   }
   // then through tanh inside the actor's backward pass, with the penalty's lambda/n * u at z
   actor_.backward(ws_actor_, &grad_actor_, 0, 0, static_cast<S>(lambda / n));
@@ -570,6 +579,7 @@ void BasicDdpgAgent<S>::save(BinaryWriter& w) const {
   w.write_i32(cfg_.n_step);
   w.write_f64(cfg_.bc_weight);
   w.write_u32(static_cast<uint32_t>(cfg_.bc_filter));
+  w.write_f64(cfg_.action_margin);
 
   // networks, then optimizers (step count and both moments); TD3's second critic after them
   write_net_values(w, actor_, actor_.flat());
@@ -646,6 +656,9 @@ typename BasicDdpgAgent<S>::Header BasicDdpgAgent<S>::read_header(BinaryReader& 
   const uint32_t filter = format >= 6 ? r.read_u32("behaviour-cloning filter") : 0;
   if (filter > 1) r.fail("unknown behaviour-cloning filter " + std::to_string(filter));
   h.cfg.bc_filter = static_cast<config::BcFilter>(filter);
+  h.cfg.action_margin = format >= 7 ? r.read_f64("action margin") : 0.0;
+  if (!(h.cfg.action_margin >= 0.0 && h.cfg.action_margin <= 1.0))
+    r.fail("bad action margin " + format::brief(h.cfg.action_margin));
   if (format_out) *format_out = format;
   return h;
 }

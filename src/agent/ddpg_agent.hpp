@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -199,9 +200,12 @@ class BasicDdpgAgent {
 
   int state_dim_;
   DdpgConfig cfg_;
-  // tanh output u -> action a = a_mid + a_half u; critic action input = in_mul * u + in_add
+  // tanh output u -> effective u_eff = clip(gain u, -1, 1) (gain = 1 + action_margin) -> action
+  // a = a_mid + a_half u_eff; critic action input = in_mul * u_eff + in_add
+  S effective_u(S u) const { return gain_ == S(1) ? u : std::clamp(gain_ * u, S(-1), S(1)); }
   double a_mid_;
   double a_half_;
+  S gain_;
   S in_mul_;
   S in_add_;
 

@@ -188,6 +188,10 @@ void visit_schema(Config& c, V& v) {
            "critic trains on reward * reward_scale");
   v.number("actor_saturation_penalty", c.learner.actor_saturation_penalty, 0.0, 1e3, "", D,
            "actor loss adds this * mean log cosh of its tanh pre-activation (0: off)");
+  v.number("action_margin", c.learner.action_margin, 0.0, 1.0, "", D,
+           "the actor's tanh output is mapped onto [a_min, a_max] widened by this share of its "
+           "half-range on each side, then clipped, so that a finite output reaches a limit "
+           "exactly (0: onto [a_min, a_max], the paper's)");
   v.number("sigma_min_mps2", c.learner.sigma_min_mps2, 0.0, 100.0, "m/s^2", D,
            "exploration noise std never decays below this (0: pure decay)");
   v.boolean("bootstrap_external_ends", c.learner.bootstrap_external_ends, D,

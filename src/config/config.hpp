@@ -227,6 +227,9 @@ struct LearnerConfig {
   double sigma_decay = 0.999995;
   double reward_scale = 1e-3;
   double actor_saturation_penalty = 1e-3;  // [default; paper: 0]
+  // the actor's tanh output spans [a_min, a_max] widened by this share of its half-range on each
+  // side, then clipped, so that a finite output reaches a limit exactly [default: 0, the paper's]
+  double action_margin = 0.0;
   double target_noise_mps2 = 0.9;        // TD3 target-policy smoothing std
   double target_noise_clip_mps2 = 2.25;  // and its clip
   int policy_delay = 2;                  // TD3: critic updates per actor and target update

@@ -21,8 +21,10 @@ constexpr double kTolerance = 1e-5;
 // An agent whose four networks are no longer copies of each other, with weights large enough for
 // gradients well above rounding.
 Agent make_agent(int state_dim, Rng& rng, bool normalized_action, double saturation_penalty,
-                 Algorithm algorithm, double bc_weight, config::BcFilter bc_filter) {
+                 Algorithm algorithm, double bc_weight, config::BcFilter bc_filter,
+                 double action_margin) {
   DdpgConfig cfg = testing::paper_config();
+  cfg.action_margin = action_margin;
   cfg.bc_weight = bc_weight;
   cfg.bc_filter = bc_filter;
   cfg.algorithm = algorithm;
@@ -44,14 +46,25 @@ enum class Which { kCritic, kCritic2, kActor };
 
 void check(Which which, bool normalized_action, double saturation_penalty = 0.0,
            Algorithm algorithm = Algorithm::kDdpg, double bc_weight = 0.0,
-           config::BcFilter bc_filter = config::BcFilter::kQ) {
+           config::BcFilter bc_filter = config::BcFilter::kQ, double action_margin = 0.0) {
   Rng rng(derive_seed(3, which == Which::kActor ? "actor" : "critic"));
   const int state_dim = 6;
   Agent agent = make_agent(state_dim, rng, normalized_action, saturation_penalty, algorithm,
-                           bc_weight, bc_filter);
+                           bc_weight, bc_filter, action_margin);
   const int critic = which == Which::kCritic2 ? 1 : 0;
   // rewards of order 1 after scaling keep the loss, and so its rounding, small
   Batch batch = testing::random_batch(rng, 32, state_dim, false);
+  if (action_margin > 0) {
+    // the margin's clip holds some samples at a limit (no gradient) and leaves others inside
+    int clipped = 0;
+    for (int j = 0; j < 32; ++j) {
+      const std::span<const float> s(batch.states.data() + j * state_dim, size_t(state_dim));
+      const double a = agent.act(s);
+      clipped += a == agent.config().a_min || a == agent.config().a_max;
+    }
+    EXPECT_GT(clipped, 0);
+    EXPECT_LT(clipped, 24);
+  }
   for (double& r : batch.rewards) r = uniform(rng, -1000.0, 1000.0);
   // every other sample a demonstration (behaviour cloning, when bc_weight > 0)
   batch.demos.assign(32, 0);
@@ -120,6 +133,13 @@ TEST(DdpgGradcheck, ActorGradientWithBehaviourCloning) {
 }
 TEST(DdpgGradcheck, ActorGradientWithBehaviourCloningByTheReturnFilter) {
   check(Which::kActor, true, 0.0, Algorithm::kDdpg, 5.0, config::BcFilter::kReturn);
+}
+// the action margin: the gain inside the range, no gradient where its clip holds the action
+TEST(DdpgGradcheck, ActorGradientThroughTheActionMargin) {
+  check(Which::kActor, true, 0.0, Algorithm::kDdpg, 0.0, config::BcFilter::kQ, 1.0);
+}
+TEST(Td3Gradcheck, ActorGradientThroughTheMarginWithCloningAndPenalty) {
+  check(Which::kActor, false, 2.0, Algorithm::kTd3, 5.0, config::BcFilter::kQ, 0.6);
 }
 TEST(Td3Gradcheck, ActorGradientWithBehaviourCloningInPaperUnits) {
   check(Which::kActor, false, 2.0, Algorithm::kTd3, 5.0);

@@ -60,6 +60,38 @@ TEST(DdpgAgent, ActIsDeterministicAndInsideTheActionRange) {
   EXPECT_NEAR(agent.act(random_state(rng, 6)), -0.5, 0.1);
 }
 
+// learner.action_margin widens the tanh output's map by that share of the half-range on each side,
+// then clips: the same actor's action is mid + (1 + margin) (a - mid), clipped, so that an actor
+// near saturation reaches a limit exactly, which a tanh onto [a_min, a_max] never does.
+TEST(DdpgAgent, ActionMarginWidensTheMapAndClipsToTheRange) {
+  using Agent = BasicDdpgAgent<double>;
+  DdpgConfig cfg = testing::paper_config();
+  Agent plain(6, cfg, 1);
+  cfg.action_margin = 0.1;
+  Agent wide(6, cfg, 1);
+  Rng wrng(3);
+  testing::randomize(plain.actor(), wrng, 0.8);  // outputs across the whole range, some saturated
+  wide.actor().flat() = plain.actor().flat();
+  const double mid = 0.5 * (cfg.a_max + cfg.a_min);
+  Rng rng(2);
+  int at_min = 0, at_max = 0, inside = 0, plain_at_limit = 0;
+  for (int i = 0; i < 400; ++i) {
+    const auto s = random_state(rng, 6);
+    const double a = plain.act(s), w = wide.act(s);
+    EXPECT_DOUBLE_EQ(w, std::clamp(mid + 1.1 * (a - mid), cfg.a_min, cfg.a_max));
+    at_min += w == cfg.a_min;
+    at_max += w == cfg.a_max;
+    inside += w > cfg.a_min && w < cfg.a_max;
+    plain_at_limit += a == cfg.a_min || a == cfg.a_max;
+  }
+  EXPECT_GT(at_min, 0);
+  EXPECT_GT(at_max, 0);
+  EXPECT_GT(inside, 100) << at_min << " " << at_max << " " << plain_at_limit;
+  EXPECT_LT(plain_at_limit, at_min + at_max);  // the margin reaches the limits more often
+  cfg.action_margin = 1.5;
+  EXPECT_THROW(Agent(6, cfg, 1), ConfigError);
+}
+
 TEST(DdpgAgent, ExploreAddsClippedGaussianNoiseAndDoesNotDecay) {
   DdpgConfig cfg = testing::paper_config();
   cfg.sigma0_mps2 = 100.0;
@@ -637,9 +669,10 @@ TEST_F(DdpgAgentCheckpoint, RestoreRebuildsAnAgentFromItsSectionAlone) {
   expect_refused([&] { BasicDdpgAgent<double>::restore(d); }, path, {"scalars"});
 }
 
-// The bytes of an agent's section as format 3, 4 or 5 wrote them: format 6's bc_filter (after
-// bc_weight) removed; for 4 and 3 also format 5's bc_weight (after n_step) and the replay's
-// demonstration flags (its last array); for 3 n_step too.
+// The bytes of an agent's section as format 3, 4, 5 or 6 wrote them: format 7's action_margin
+// (after bc_filter) removed; for 5 and below also format 6's bc_filter (after bc_weight); for 4
+// and 3 also format 5's bc_weight (after n_step) and the replay's demonstration flags (its last
+// array); for 3 n_step too.
 std::string older_format(const DdpgAgent& agent, uint32_t to) {
   BinaryWriter w;
   agent.save(w);
@@ -658,7 +691,7 @@ std::string older_format(const DdpgAgent& agent, uint32_t to) {
   const size_t format_at = 8 + tag_len;
   uint32_t format = 0;
   std::memcpy(&format, v.data() + format_at, 4);
-  EXPECT_EQ(format, 6u);
+  EXPECT_EQ(format, 7u);
   std::memcpy(v.data() + format_at, &to, 4);
   const size_t hidden_at = format_at + 4 + 4 + 4;  // format, scalar size, state_dim
   uint32_t layers = 0;
@@ -674,7 +707,11 @@ std::string older_format(const DdpgAgent& agent, uint32_t to) {
   uint32_t filter = 9;
   std::memcpy(&filter, v.data() + n_step_at + 12, 4);
   EXPECT_EQ(filter, static_cast<uint32_t>(agent.config().bc_filter));
-  v.erase(n_step_at + 12, 4);
+  double margin = -1.0;
+  std::memcpy(&margin, v.data() + n_step_at + 16, 8);
+  EXPECT_EQ(margin, agent.config().action_margin);
+  v.erase(n_step_at + 16, 8);
+  if (to < 6) v.erase(n_step_at + 12, 4);
   if (to < 5) v.erase(n_step_at + 4, 8);
   if (to < 4) v.erase(n_step_at, 4);
   return v;
@@ -687,8 +724,8 @@ TEST_F(DdpgAgentCheckpoint, NStepRoundTripsAndFormat3ReadsItAsOne) {
   DdpgAgent agent(6, cfg, 1);
   BinaryWriter w;
   agent.save(w);
-  BinaryReader r6(w.bytes(), "format 6");
-  EXPECT_EQ(DdpgAgent::restore(r6).config().n_step, 5);
+  BinaryReader r7(w.bytes(), "format 7");
+  EXPECT_EQ(DdpgAgent::restore(r7).config().n_step, 5);
 
   const std::string v3 = older_format(agent, 3);
   BinaryReader r3(v3, "format 3");
@@ -714,8 +751,8 @@ TEST_F(DdpgAgentCheckpoint, DemonstrationFlagsRoundTripAndFormat4ReadsNone) {
   }
   BinaryWriter w;
   agent.save(w);
-  BinaryReader r6(w.bytes(), "format 6");
-  const DdpgAgent back = DdpgAgent::restore(r6);
+  BinaryReader r7(w.bytes(), "format 7");
+  const DdpgAgent back = DdpgAgent::restore(r7);
   EXPECT_TRUE(back == agent);
   EXPECT_EQ(back.config().bc_weight, 0.25);
   EXPECT_EQ(back.config().bc_filter, config::BcFilter::kReturn);
@@ -743,6 +780,26 @@ TEST_F(DdpgAgentCheckpoint, DemonstrationFlagsRoundTripAndFormat4ReadsNone) {
     EXPECT_EQ(old.replay().action(k), agent.replay().action(k));
     EXPECT_EQ(old.replay().steps(k), agent.replay().steps(k));
   }
+}
+
+// Format 7 stores action_margin; a format-6 section (the same bytes without it) restores with the
+// margin off, every other field as it was.
+TEST_F(DdpgAgentCheckpoint, ActionMarginRoundTripsAndFormat6ReadsItAsZero) {
+  DdpgConfig cfg = testing::paper_config();
+  cfg.action_margin = 0.125;
+  DdpgAgent agent(6, cfg, 1);
+  BinaryWriter w;
+  agent.save(w);
+  BinaryReader r7(w.bytes(), "format 7");
+  const DdpgAgent back = DdpgAgent::restore(r7);
+  EXPECT_TRUE(back == agent);
+  EXPECT_EQ(back.config().action_margin, 0.125);
+
+  const std::string v6 = older_format(agent, 6);
+  BinaryReader r6(v6, "format 6");
+  DdpgConfig expect = cfg;
+  expect.action_margin = 0.0;
+  EXPECT_EQ(DdpgAgent::restore(r6).config(), expect);
 }
 
 // Format 2 added the saturation penalty after the critic-input flag; a format-1 section (every
